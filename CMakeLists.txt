@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(deltasim VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Variable-step DAE simulator for 3-DOF Delta parallel robots")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings are errors in CI (CI=true in the environment) and opt-in elsewhere.
+if(DEFINED ENV{CI})
+  set(_werror_default ON)
+else()
+  set(_werror_default OFF)
+endif()
+option(DELTASIM_WERROR "Treat compiler warnings as errors" ${_werror_default})
+option(DELTASIM_BUILD_TESTS "Build the test suite" ON)
+option(DELTASIM_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(SUNDIALS 6 REQUIRED CONFIG)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 2 REQUIRED)
+
+# Warnings for the project's own targets only.
+add_library(deltasim_warnings INTERFACE)
+target_compile_options(deltasim_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough
+  $<$<BOOL:${DELTASIM_WERROR}>:-Werror>)
+
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/deltasim/version.hpp @ONLY)
+
+add_subdirectory(src)
+if(DELTASIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DELTASIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Exported CMake package: find_package(deltasim) gives deltasim::deltasim.
+install(DIRECTORY include/deltasim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/deltasim/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/deltasim)
+install(EXPORT deltasimTargets NAMESPACE deltasim::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)
+configure_package_config_file(cmake/deltasimConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)

@@ -1,0 +1,130 @@
+#pragma once
+// Plain configuration structs: what a case file says, with every default in one place.
+// Parsing fills these (config/case_file.hpp); model building reads them (model/model.hpp).
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace deltasim {
+
+using Vec3Config = std::array<double, 3>;
+
+/// Link masses: given directly or computed from bar geometry and density (report eq. 77).
+struct LinkConfig {
+  std::optional<double> upper_arm_mass;     ///< m1 [kg]
+  std::optional<double> forearm_mass;       ///< m2 [kg]
+  std::optional<double> width;              ///< bar width w [m] (eq. 77)
+  std::optional<double> thickness;          ///< bar thickness h [m] (eq. 77)
+  std::optional<double> density;            ///< material density rho [kg/m^3] (eq. 77)
+  std::optional<double> upper_arm_inertia;  ///< I1 about the motor axis [kg m^2]; default m1 L1^2 / 3
+};
+
+struct RobotConfig {
+  double upper_arm_length = 0.5;   ///< L1 = |A_i B_i| [m]
+  double forearm_length = 0.6;     ///< L2 = |B_i D_i| [m]
+  double base_radius = 0.1;        ///< rA = |O A_i| [m]
+  double platform_radius = 0.05;   ///< rB = |P D_i| [m]
+  double platform_mass = 0.5;      ///< mp [kg]
+  double payload_mass = 0.0;       ///< added to mp [kg]
+  double gravity = 9.81;           ///< along -Z [m/s^2]
+  Vec3Config external_force{0.0, 0.0, 0.0};  ///< constant force on the platform [N]
+  LinkConfig links;
+};
+
+enum class Variant { seed, lumped, rod };
+
+struct ModelConfig {
+  Variant variant = Variant::lumped;
+  double alpha = 0.5;  ///< fraction of the forearm mass lumped at the elbow (`lumped`)
+};
+
+/// Initial pose and velocity; exactly one of each pair may be given.
+struct InitialConfig {
+  std::optional<Vec3Config> phi;                ///< motor angles [rad]
+  std::optional<Vec3Config> position;           ///< platform position p [m]
+  std::optional<Vec3Config> phi_rate;           ///< motor rates [rad/s]
+  std::optional<Vec3Config> platform_velocity;  ///< platform velocity p' [m/s]
+};
+
+enum class InputKind { constant, hold, sinusoid, table, pd };
+
+/// One motor's torque input. Fields not used by `kind` stay at their defaults.
+struct MotorInputConfig {
+  InputKind kind = InputKind::hold;
+  double torque = 0.0;      ///< constant: torque [N m]
+  double offset = 0.0;      ///< sinusoid: offset [N m]; pd: reference offset [rad]
+  double amplitude = 0.0;   ///< sinusoid [N m]; pd [rad]
+  double frequency = 0.0;   ///< [Hz]
+  double phase = 0.0;       ///< [rad]
+  double kp = 0.0;          ///< pd: stiffness [N m/rad]
+  double kd = 0.0;          ///< pd: damping [N m s/rad]
+  bool feedforward = true;  ///< pd: add the static holding torque at the reference offset
+  bool offset_given = false;  ///< pd: false means "reference offset = initial angle"
+  std::vector<double> table_time;    ///< table: sample times [s], strictly increasing
+  std::vector<double> table_torque;  ///< table: torques [N m]
+};
+
+struct InputConfig {
+  std::array<MotorInputConfig, 3> motors;
+  std::string table_file;  ///< resolved path of the CSV table, if any
+};
+
+enum class LinearSolverKind { klu, dense };
+enum class FormulationKind { index1 };
+
+struct SolverConfig {
+  FormulationKind formulation = FormulationKind::index1;
+  LinearSolverKind linear_solver = LinearSolverKind::klu;
+  double rtol = 1e-8;
+  // Absolute tolerances per group. Unless given, they follow rtol (in SI units; multipliers,
+  // of order 1-10 N/m here, get 1e3 rtol) so that `--set solver.rtol=...` alone sets the accuracy.
+  double atol_position = 1e-8;    ///< platform coordinates [m]
+  double atol_angle = 1e-8;       ///< motor angles [rad]
+  double atol_velocity = 1e-8;    ///< all velocities [m/s, rad/s]
+  double atol_multiplier = 1e-5;  ///< Lagrange multipliers [N/m]
+  bool multipliers_in_error_test = false;
+  int max_order = 5;
+  double max_step = 0.0;      ///< 0: no limit [s]
+  double initial_step = 0.0;  ///< 0: IDA's choice [s]
+  long max_steps = 2'000'000;
+  /// Step-size collapse: stop when the last `collapse_window` steps advanced less than
+  /// `collapse_fraction` of the duration (IDA would otherwise crawl for millions of steps).
+  int collapse_window = 500;
+  double collapse_fraction = 1e-4;
+};
+
+struct SafetyConfig {
+  double serial_margin = 1e-3;    ///< min |forearm . elbow direction| / (L1 L2) allowed
+  double parallel_margin = 1e-3;  ///< min |det(forearm directions)| allowed
+};
+
+struct SimulationConfig {
+  double duration = 1.0;  ///< [s]
+};
+
+struct OutputConfig {
+  double interval = 1e-3;  ///< sample spacing [s]
+};
+
+struct CaseConfig {
+  std::string name;       ///< case name (file stem unless given)
+  std::string source;     ///< path of the case file
+  std::string text;       ///< full case text, stored in the output
+  std::vector<std::string> overrides;  ///< --set arguments applied, in order
+  RobotConfig robot;
+  ModelConfig model;
+  InitialConfig initial;
+  InputConfig input;
+  SolverConfig solver;
+  SafetyConfig safety;
+  SimulationConfig simulation;
+  OutputConfig output;
+};
+
+const char* to_string(Variant v);
+const char* to_string(InputKind k);
+const char* to_string(LinearSolverKind k);
+const char* to_string(FormulationKind k);
+
+}  // namespace deltasim

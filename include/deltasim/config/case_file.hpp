@@ -1,0 +1,29 @@
+#pragma once
+// Case files (TOML, docs/case-format.md): parse, apply --set overrides, check every key and value,
+// and produce a CaseConfig. Every error names the file (or the --set argument), line and key.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_config.hpp"
+
+namespace deltasim {
+
+/// A problem with the case: "FILE:LINE: KEY: what is wrong".
+class CaseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Read, parse and validate a case file; `overrides` are "key.path=value" strings applied in order.
+CaseConfig load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+/// The same from text; `source` names it in messages and resolves relative paths (table files).
+CaseConfig parse_case(const std::string& text, const std::string& source,
+                      const std::vector<std::string>& overrides = {});
+
+/// Levenshtein distance, for "did you mean" suggestions.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+}  // namespace deltasim

@@ -1,0 +1,52 @@
+#pragma once
+// A formulation turns the index-3 Delta DAE into an implicit system F(t, y, y') = 0 that IDA can
+// integrate, with its analytic Jacobian dF/dy + cj dF/dy' and the sparsity of that Jacobian.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+/// Structural nonzeros of the Jacobian in compressed sparse column form, built once.
+struct SparsityPattern {
+  int n = 0;
+  std::vector<long> column_start;  ///< (n + 1)
+  std::vector<long> row_index;     ///< (nnz), ascending within each column
+  long nonzeros() const { return static_cast<long>(row_index.size()); }
+  static SparsityPattern from_structure(const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s);
+};
+
+/// What a formulation reports about the mechanical state at (t, y, y').
+struct MechanicalState {
+  Vec6 q, v;
+  Vec3 lambda;
+  Vec3 tau;
+};
+
+class Formulation {
+ public:
+  virtual ~Formulation() = default;
+
+  virtual int size() const = 0;
+  /// Per component: 1 differential, 0 algebraic (IDASetId).
+  virtual Eigen::VectorXd differential_ids() const = 0;
+  /// Absolute tolerances per component, from the per-group settings.
+  virtual Eigen::VectorXd absolute_tolerances() const = 0;
+  /// Name of component k of y, for messages ("v.phi2").
+  virtual std::string component_name(int k) const = 0;
+
+  /// F(t, y, y') into r. No allocation; returns false if the state is not evaluable.
+  virtual bool residual(double t, const double* y, const double* yp, double* r) const = 0;
+  /// dF/dy + cj dF/dy' into J (pre-sized n x n; entries outside pattern() stay zero).
+  virtual void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const = 0;
+  virtual const SparsityPattern& pattern() const = 0;
+
+  /// Power delivered by the inputs (torques and external force) [W]: integrated for the energy balance.
+  virtual double input_power(double t, const double* y) const = 0;
+  virtual MechanicalState mechanical_state(double t, const double* y) const = 0;
+};
+
+}  // namespace deltasim

@@ -1,0 +1,61 @@
+#pragma once
+// Kinematics of the Delta robot in q = (Xp, Yp, Zp, phi1, phi2, phi3): elbows, the loop
+// constraints g(q) = |p - B_i|^2 - L2^2 (report eqs. 54-56), their Jacobian G = dg/dq,
+// the bias term (dG/dt) q', forward and inverse kinematics, and singularity measures.
+#include <optional>
+
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+/// Everything about chain i that the constraint and its derivatives need.
+struct ChainPoint {
+  Vec3 elbow;  ///< B_i (eq. 5) [m]
+  Vec3 d;      ///< p - B_i: the forearm vector [m]
+  Vec3 e;      ///< dB_i/dphi_i [m/rad]
+  Vec3 f;      ///< d2B_i/dphi_i^2 [m/rad^2] (d3B/dphi3 = -e)
+};
+
+ChainPoint chain_point(const Model& model, const Vec6& q, int i);
+
+/// Elbow B_i for motor angle phi_i (eq. 5).
+Vec3 elbow_position(const Model& model, int i, double phi);
+
+/// g(q) (3) [m^2]: zero when every forearm has length L2.
+Vec3 constraint(const Model& model, const Vec6& q);
+
+/// G(q) = dg/dq (3x6). Row i: 2 d_i^T in the p columns, -2 d_i.e_i in column phi_i.
+Mat36 constraint_jacobian(const Model& model, const Vec6& q);
+
+/// (dG/dt) v (3) [m^2/s^2]: so that g'' = G v' + (dG/dt) v.
+Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v);
+
+/// Platform position p for motor angles phi: the intersection of the three spheres of radius
+/// L2 about the elbows, on the branch below the elbows. Empty if the spheres do not meet.
+std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi);
+
+/// Motor angles for platform position p, elbow-out branch (elbow radially outermost).
+/// Empty if some chain cannot reach p.
+std::optional<Vec3> inverse_kinematics(const Model& model, const Vec3& p);
+
+/// Joint coordinates q from phi by forward kinematics (empty if not assemblable).
+std::optional<Vec6> pose_from_angles(const Model& model, const Vec3& phi);
+
+/// Distance to the singularities, each in [0, 1]; 0 is singular.
+struct SingularityMeasures {
+  Vec3 serial;      ///< |d_i . e_i| / (L1 L2): the forearm perpendicular to the elbow path
+  double parallel;  ///< |det(d_1, d_2, d_3)| / L2^3: forearms coplanar or parallel
+};
+SingularityMeasures singularity_measures(const Model& model, const Vec6& q);
+
+/// Task-space Jacobian J(phi) of report eq. 73 (p' = J phi') from the velocity constraint:
+/// J = -G_p^{-1} G_phi.
+Mat3 task_jacobian(const Model& model, const Vec6& q);
+
+/// Velocities on G v = 0 from the platform velocity (phi' solved chain by chain).
+Vec6 velocity_from_platform(const Model& model, const Vec6& q, const Vec3& platform_velocity);
+
+/// Velocities on G v = 0 from the motor rates (p' = J phi').
+Vec6 velocity_from_angles(const Model& model, const Vec6& q, const Vec3& phi_rate);
+
+}  // namespace deltasim

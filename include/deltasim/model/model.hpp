@@ -1,0 +1,57 @@
+#pragma once
+// The immutable robot description: geometry, inertia and loads with derived constants.
+// Built once from the configuration; every algorithm takes it by const reference.
+#include <array>
+
+#include <Eigen/Core>
+
+#include "deltasim/config/case_config.hpp"
+
+namespace deltasim {
+
+using Vec3 = Eigen::Vector3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat3 = Eigen::Matrix3d;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Mat36 = Eigen::Matrix<double, 3, 6>;
+
+/// Coordinate order of q and v: platform (Xp, Yp, Zp), then motor angles (phi1, phi2, phi3).
+inline constexpr int kNumCoords = 6;
+inline constexpr int kNumChains = 3;
+inline constexpr int kPlatform = 0;  ///< offset of (Xp, Yp, Zp) in q
+inline constexpr int kArms = 3;      ///< offset of (phi1, phi2, phi3) in q
+
+struct Model {
+  // geometry [m]
+  double L1 = 0;  ///< upper arm |A_i B_i|
+  double L2 = 0;  ///< forearm |B_i D_i|
+  double rA = 0;  ///< base radius |O A_i|
+  double rB = 0;  ///< platform radius |P D_i|
+  double r = 0;   ///< rA - rB: the platform offset folded into the base (report eq. 5)
+  std::array<double, 3> cos_theta{};  ///< chain directions theta_i = 0, 2pi/3, 4pi/3
+  std::array<double, 3> sin_theta{};
+
+  // inertia
+  double mp = 0;  ///< platform mass including payload [kg]
+  double m1 = 0;  ///< upper arm mass [kg]
+  double m2 = 0;  ///< forearm mass [kg]
+  double I1 = 0;  ///< upper arm inertia about the motor axis [kg m^2]
+  double Jr = 0;  ///< reflected drive inertia per arm [kg m^2] (0 without drives)
+
+  // loads
+  double gravity = 9.81;   ///< [m/s^2] along -Z
+  Vec3 external_force = Vec3::Zero();  ///< on the platform [N]
+
+  Variant variant = Variant::lumped;
+  double alpha = 0.5;  ///< elbow share of the forearm mass (`lumped`)
+};
+
+/// Build the model from configuration (masses from eq. 77 when not given). Throws
+/// std::invalid_argument if the configuration is physically meaningless.
+Model build_model(const RobotConfig& robot, const ModelConfig& model);
+
+}  // namespace deltasim
+
+namespace deltasim {
+inline Vec3 to_vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+}  // namespace deltasim

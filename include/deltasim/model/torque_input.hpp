@@ -1,0 +1,38 @@
+#pragma once
+// Motor torques tau(t, q, v) in torque mode: constant, holding, sinusoid, table or joint PD.
+#include <array>
+#include <vector>
+
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+/// Torque of one motor with its partial derivatives (PD depends on its own joint).
+struct MotorTorque {
+  double value = 0;     ///< tau_i [N m]
+  double d_angle = 0;   ///< dtau_i/dphi_i [N m/rad]
+  double d_rate = 0;    ///< dtau_i/dphi_i' [N m s/rad]
+};
+
+/// Immutable after construction: holding torques are resolved against the model up front.
+class TorqueInput {
+ public:
+  /// `initial_q` resolves "hold" and the default PD reference offset. Throws std::invalid_argument.
+  TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q);
+
+  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v) const;
+  Vec3 torques(double t, const Vec6& q, const Vec6& v) const;
+  /// PD reference angle of motor i at t (NaN for other kinds), for output and plots.
+  double reference(int i, double t) const;
+
+ private:
+  struct Motor {
+    MotorInputConfig config;
+    double hold = 0;  ///< static holding torque used by `hold` and PD feed-forward [N m]
+    double offset = 0;
+  };
+  std::array<Motor, 3> motors_;
+};
+
+}  // namespace deltasim

@@ -1,0 +1,54 @@
+#pragma once
+// The integrator driver: from a resolved case to a stream of output samples and a run summary.
+// Samples sit on the case's output grid and come from IDA's interpolant, so the grid never
+// shapes the step sequence.
+#include <functional>
+#include <string>
+
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+/// One output sample: everything the HDF5 contract holds per time.
+struct Sample {
+  double t = 0;
+  Vec6 q, v;
+  Vec3 lambda, tau;
+  Vec3 constraint;           ///< g(q) [m^2]
+  Vec3 constraint_velocity;  ///< G(q) v [m^2/s]
+  double energy = 0;         ///< T + V - W(t) [J]
+  int order = 0;             ///< IDA order of the step that covers t
+  double step = 0;           ///< size of that step [s]
+};
+
+/// Receives samples in time order.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void write(const Sample& sample) = 0;
+};
+
+struct RunSummary {
+  SolverStats stats;
+  long samples = 0;
+  double t_end = 0;                  ///< time reached [s]
+  double max_constraint = 0;         ///< max |g| over samples [m^2]
+  double max_constraint_velocity = 0;///< max |G v| over samples [m^2/s]
+  double max_energy_error = 0;       ///< max |E(t) - E(0)| [J]
+  double wall_seconds = 0;
+  bool complete = false;
+  std::string failure;               ///< why the run stopped early (empty when complete)
+};
+
+/// Called every few steps with (t, steps, h) so a front end can show progress.
+using ProgressFn = std::function<void(double t, long steps, double h)>;
+
+
+/// Integrate the case. Failures during integration (solver, singularity, step collapse) end the
+/// run with complete = false and the reason; samples up to there have been written.
+/// Failures before integration (inconsistent initial values) throw.
+RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress = {});
+
+}  // namespace deltasim

@@ -1,0 +1,37 @@
+add_library(deltasim_lib
+  config/case_config.cpp
+  config/case_file.cpp
+  config/case_validation.cpp
+  model/model.cpp
+  model/kinematics.cpp
+  model/dynamics.cpp
+  model/statics.cpp
+  model/torque_input.cpp
+  formulation/sparsity.cpp
+  formulation/index1.cpp
+  formulation/initial_state.cpp
+  integrator/ida_integrator.cpp
+  simulation/simulate.cpp
+  simulation/robot_report.cpp
+  output/hdf5_writer.cpp)
+add_library(deltasim::deltasim ALIAS deltasim_lib)
+set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)
+target_include_directories(deltasim_lib PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(deltasim_lib
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::idas_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolklu_shared SUNDIALS::sunlinsoldense_shared
+          hdf5::hdf5 tomlplusplus::tomlplusplus fmt::fmt
+          $<BUILD_INTERFACE:deltasim_warnings>)
+target_compile_features(deltasim_lib PUBLIC cxx_std_20)
+
+add_executable(deltasim cli/main.cpp)
+set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
+
+install(TARGETS deltasim_lib EXPORT deltasimTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS deltasim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,28 @@
+#include "deltasim/config/case_config.hpp"
+
+namespace deltasim {
+
+const char* to_string(Variant v) {
+  switch (v) {
+    case Variant::seed: return "seed";
+    case Variant::lumped: return "lumped";
+    case Variant::rod: return "rod";
+  }
+  return "?";
+}
+
+const char* to_string(InputKind k) {
+  switch (k) {
+    case InputKind::constant: return "constant";
+    case InputKind::hold: return "hold";
+    case InputKind::sinusoid: return "sinusoid";
+    case InputKind::table: return "table";
+    case InputKind::pd: return "pd";
+  }
+  return "?";
+}
+
+const char* to_string(LinearSolverKind k) { return k == LinearSolverKind::klu ? "klu" : "dense"; }
+const char* to_string(FormulationKind) { return "index1"; }
+
+}  // namespace deltasim

@@ -1,0 +1,513 @@
+#include "deltasim/config/case_file.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "deltasim/config/case_validation.hpp"
+
+namespace deltasim {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+namespace {
+
+std::string nearest(const std::string& word, const std::vector<std::string>& choices) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
+  for (const auto& c : choices) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_d) best = c, best_d = d;
+  }
+  return best;
+}
+
+/// Where keys came from: the case file, or a --set argument.
+struct Origin {
+  std::string file;
+  std::map<std::string, std::string> overrides;  // dotted path -> "--set path=value"
+
+  std::string where(const std::string& path, const toml::source_region& src) const {
+    for (std::string p = path;; p = p.substr(0, p.rfind('.'))) {
+      if (auto it = overrides.find(p); it != overrides.end()) return it->second;
+      if (p.find('.') == std::string::npos) break;
+    }
+    if (src.begin.line > 0) return fmt::format("{}:{}", file, src.begin.line);
+    return file;
+  }
+};
+
+/// One TOML table being read: typed getters that remember which keys they were asked for, so
+/// anything left over is an unknown key (with the nearest known name suggested).
+class Section {
+ public:
+  Section(const toml::table* table, std::string path, const Origin& origin)
+      : table_(table), path_(std::move(path)), origin_(origin) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    const std::string full = key.empty() ? path_ : join(key);
+    const toml::source_region src = n ? n->source() : (table_ ? table_->source() : toml::source_region{});
+    throw CaseError(fmt::format("{}: {}: {}", origin_.where(full, src), full, what));
+  }
+
+  bool has(const std::string& key) {
+    known_.push_back(key);
+    return table_ && table_->contains(key);
+  }
+
+  std::optional<double> number(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    return to_number(key, *table_->get(key));
+  }
+  double number(const std::string& key, double fallback) { return number(key).value_or(fallback); }
+  double required_number(const std::string& key) {
+    auto v = number(key);
+    if (!v) fail(key, "missing required key");
+    return *v;
+  }
+
+  std::optional<long> integer(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::node& n = *table_->get(key);
+    if (!n.is_integer()) fail(key, fmt::format("expected an integer, got {}", describe(n)));
+    return n.value<int64_t>();
+  }
+
+  std::optional<bool> boolean(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::node& n = *table_->get(key);
+    if (!n.is_boolean()) fail(key, fmt::format("expected true or false, got {}", describe(n)));
+    return n.value<bool>();
+  }
+
+  std::optional<std::string> string(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::node& n = *table_->get(key);
+    if (!n.is_string()) fail(key, fmt::format("expected a string, got {}", describe(n)));
+    return *n.value<std::string>();
+  }
+
+  template <typename Enum>
+  std::optional<Enum> choice(const std::string& key, const std::vector<std::pair<std::string, Enum>>& choices) {
+    auto s = string(key);
+    if (!s) return std::nullopt;
+    return pick(key, *s, choices);
+  }
+
+  template <typename Enum>
+  Enum pick(const std::string& key, const std::string& s, const std::vector<std::pair<std::string, Enum>>& choices) const {
+    std::vector<std::string> names;
+    for (const auto& [name, value] : choices) {
+      if (name == s) return value;
+      names.push_back(name);
+    }
+    const std::string near = nearest(s, names);
+    fail(key, fmt::format("unknown value \"{}\" (valid: {}){}", s, fmt::join(names, ", "),
+                          near.empty() ? "" : fmt::format("; did you mean \"{}\"?", near)));
+  }
+
+  std::optional<std::array<double, 3>> vec3(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::array* a = table_->get(key)->as_array();
+    if (!a || a->size() != 3) fail(key, "expected an array of 3 numbers");
+    std::array<double, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const toml::node* e = a->get(i);
+      if (!e) fail(key, "expected an array of 3 numbers");
+      out[i] = to_number(key, *e);
+    }
+    return out;
+  }
+
+  /// A number, or an array of one number per motor.
+  std::optional<std::array<double, 3>> per_motor(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::node& n = *table_->get(key);
+    if (n.is_array()) return vec3(key);
+    const double x = to_number(key, n);
+    return std::array<double, 3>{x, x, x};
+  }
+
+  std::optional<std::array<std::string, 3>> per_motor_string(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::node& n = *table_->get(key);
+    if (n.is_string()) {
+      const std::string s = *n.value<std::string>();
+      return std::array<std::string, 3>{s, s, s};
+    }
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 3) fail(key, "expected a string or an array of 3 strings");
+    std::array<std::string, 3> out;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const toml::node* e = a->get(i);
+      if (!e || !e->is_string()) fail(key, "expected a string or an array of 3 strings");
+      out[i] = *e->value<std::string>();
+    }
+    return out;
+  }
+
+  Section sub(const std::string& key) {
+    if (!has(key)) return Section(nullptr, join(key), origin_);
+    const toml::table* t = table_->get(key)->as_table();
+    if (!t) fail(key, fmt::format("expected a table [{}], got {}", join(key), describe(*table_->get(key))));
+    return Section(t, join(key), origin_);
+  }
+
+  /// Reject keys nobody asked for.
+  void finish() const {
+    if (!table_) return;
+    for (auto&& [k, node] : *table_) {
+      const std::string key(k.str());
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      const std::string near = nearest(key, known_);
+      const std::string where = origin_.where(join(key), k.source());
+      throw CaseError(fmt::format("{}: {}: unknown key{}", where, join(key),
+                                  near.empty() ? "" : fmt::format("; did you mean '{}'?", join(near))));
+    }
+  }
+
+  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& path() const { return path_; }
+
+ private:
+  static std::string describe(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string: return fmt::format("the string \"{}\"", *n.value<std::string>());
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a number";
+      default: return "a date or time";
+    }
+  }
+
+  double to_number(const std::string& key, const toml::node& n) const {
+    if (!n.is_number()) fail(key, fmt::format("expected a number, got {}", describe(n)));
+    const double x = *n.value<double>();
+    if (!std::isfinite(x)) fail(key, fmt::format("must be finite, got {}", x));
+    return x;
+  }
+
+  const toml::table* table_;
+  std::string path_;
+  const Origin& origin_;
+  std::vector<std::string> known_;
+};
+
+/// Apply "a.b.c=value" to the document: the value is read as TOML, or taken as a bare string.
+void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw CaseError(fmt::format("--set {}: expected KEY.PATH=VALUE", arg));
+  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw CaseError(fmt::format("--set {}: empty key in '{}'", arg, path));
+    parts.push_back(part);
+  }
+  toml::table* t = &doc;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (!n) n = &t->insert_or_assign(parts[i], toml::table{}).first->second;
+    t = n->as_table();
+    if (!t) throw CaseError(fmt::format("--set {}: '{}' is not a table", arg, parts[i]));
+  }
+  origin.overrides[path] = "--set " + arg;
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    t->insert_or_assign(parts.back(), value);  // a bare word: a string
+    return;
+  }
+  parsed["v"].visit([&](auto&& node) { t->insert_or_assign(parts.back(), node); });
+}
+
+void read_csv_table(const std::filesystem::path& file, InputConfig& input, Section& s) {
+  std::ifstream in(file);
+  if (!in) s.fail("file", fmt::format("cannot read torque table '{}'", file.string()));
+  std::vector<double> time;
+  std::array<std::vector<double>, 3> torque;
+  std::string line;
+  for (int lineno = 1; std::getline(in, line); ++lineno) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> row;
+    std::stringstream ls(line);
+    bool numeric = true;
+    for (std::string cell; std::getline(ls, cell, ',');) {
+      const auto b = cell.find_first_not_of(" \t"), e = cell.find_last_not_of(" \t");
+      cell = b == std::string::npos ? "" : cell.substr(b, e - b + 1);
+      double x = 0;
+      const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
+      if (ec != std::errc() || ptr != cell.data() + cell.size() || !std::isfinite(x)) {
+        numeric = false;
+        break;
+      }
+      row.push_back(x);
+    }
+    if (!numeric && time.empty() && lineno == 1) continue;  // header
+    if (!numeric || row.size() != 4)
+      throw CaseError(fmt::format("{}:{}: expected 4 numbers: time, tau1, tau2, tau3", file.string(), lineno));
+    if (!time.empty() && !(row[0] > time.back()))
+      throw CaseError(fmt::format("{}:{}: times must increase strictly", file.string(), lineno));
+    time.push_back(row[0]);
+    for (int i = 0; i < 3; ++i) torque[i].push_back(row[i + 1]);
+  }
+  if (time.size() < 2) s.fail("file", fmt::format("torque table '{}' needs at least two rows", file.string()));
+  input.table_file = file.string();
+  for (int i = 0; i < 3; ++i) {
+    input.motors[i].table_time = time;
+    input.motors[i].table_torque = torque[i];
+  }
+}
+
+void read_robot(Section s, RobotConfig& r) {
+  auto positive = [&](const std::string& key, double fallback) {
+    const double x = s.number(key, fallback);
+    if (!(x > 0)) s.fail(key, fmt::format("must be positive, got {}", x));
+    return x;
+  };
+  r.upper_arm_length = positive("upper_arm_length", r.upper_arm_length);
+  r.forearm_length = positive("forearm_length", r.forearm_length);
+  r.base_radius = positive("base_radius", r.base_radius);
+  r.platform_radius = s.number("platform_radius", r.platform_radius);
+  if (!(r.platform_radius >= 0)) s.fail("platform_radius", "must not be negative");
+  r.platform_mass = positive("platform_mass", r.platform_mass);
+  r.payload_mass = s.number("payload_mass", r.payload_mass);
+  if (!(r.payload_mass >= 0)) s.fail("payload_mass", "must not be negative");
+  r.gravity = s.number("gravity", r.gravity);
+  if (!(r.gravity >= 0)) s.fail("gravity", "must not be negative (it acts along -Z)");
+  if (auto f = s.vec3("external_force")) r.external_force = *f;
+
+  Section l = s.sub("links");
+  LinkConfig& k = r.links;
+  auto optional_positive = [&](const std::string& key) {
+    auto x = l.number(key);
+    if (x && !(*x > 0)) l.fail(key, fmt::format("must be positive, got {}", *x));
+    return x;
+  };
+  k.upper_arm_mass = optional_positive("upper_arm_mass");
+  k.forearm_mass = optional_positive("forearm_mass");
+  k.width = optional_positive("width");
+  k.thickness = optional_positive("thickness");
+  k.density = optional_positive("density");
+  k.upper_arm_inertia = optional_positive("upper_arm_inertia");
+  const bool direct = k.upper_arm_mass || k.forearm_mass;
+  const bool geometric = k.width || k.thickness || k.density;
+  if (direct && geometric)
+    l.fail(k.width ? "width" : (k.thickness ? "thickness" : "density"),
+           "give the link masses either directly (upper_arm_mass, forearm_mass) or from width, thickness and "
+           "density, not both");
+  if (direct && !(k.upper_arm_mass && k.forearm_mass))
+    l.fail(k.upper_arm_mass ? "forearm_mass" : "upper_arm_mass", "missing required key (both masses are needed)");
+  if (geometric && !(k.width && k.thickness && k.density))
+    l.fail(!k.width ? "width" : (!k.thickness ? "thickness" : "density"),
+           "missing required key (masses from geometry need width, thickness and density)");
+  if (!direct && !geometric) l.fail("", "give upper_arm_mass and forearm_mass, or width, thickness and density");
+  l.finish();
+  s.finish();
+}
+
+void read_input(Section s, InputConfig& in, const std::filesystem::path& base_dir) {
+  const std::vector<std::pair<std::string, InputKind>> kinds = {
+      {"constant", InputKind::constant}, {"hold", InputKind::hold}, {"sinusoid", InputKind::sinusoid},
+      {"table", InputKind::table}, {"pd", InputKind::pd}};
+  const auto kind_names = s.per_motor_string("kind").value_or(std::array<std::string, 3>{"hold", "hold", "hold"});
+  std::set<InputKind> used;
+  for (int i = 0; i < 3; ++i) {
+    in.motors[i].kind = s.pick("kind", kind_names[i], kinds);
+    used.insert(in.motors[i].kind);
+  }
+  // Which kinds read which keys; a key given that no motor's kind reads is an error.
+  const std::vector<std::pair<std::string, std::set<InputKind>>> users = {
+      {"torque", {InputKind::constant}},
+      {"offset", {InputKind::sinusoid, InputKind::pd}},
+      {"amplitude", {InputKind::sinusoid, InputKind::pd}},
+      {"frequency", {InputKind::sinusoid, InputKind::pd}},
+      {"phase", {InputKind::sinusoid, InputKind::pd}},
+      {"kp", {InputKind::pd}},
+      {"kd", {InputKind::pd}},
+      {"feedforward", {InputKind::pd}},
+      {"file", {InputKind::table}}};
+  for (const auto& [key, readers] : users) {
+    if (!s.has(key)) continue;
+    bool read = false;
+    for (InputKind k : readers) read = read || used.count(k);
+    if (!read) s.fail(key, fmt::format("is not used by input kind {}", kind_names[0]));
+  }
+  auto assign = [&](const std::string& key, double MotorInputConfig::*field) {
+    if (auto v = s.per_motor(key))
+      for (int i = 0; i < 3; ++i) in.motors[i].*field = (*v)[i];
+  };
+  assign("torque", &MotorInputConfig::torque);
+  assign("offset", &MotorInputConfig::offset);
+  assign("amplitude", &MotorInputConfig::amplitude);
+  assign("frequency", &MotorInputConfig::frequency);
+  assign("phase", &MotorInputConfig::phase);
+  assign("kp", &MotorInputConfig::kp);
+  assign("kd", &MotorInputConfig::kd);
+  if (s.has("offset"))
+    for (auto& m : in.motors) m.offset_given = true;
+  if (auto ff = s.boolean("feedforward"))
+    for (auto& m : in.motors) m.feedforward = *ff;
+  for (int i = 0; i < 3; ++i) {
+    const MotorInputConfig& m = in.motors[i];
+    if (m.frequency < 0) s.fail("frequency", "must not be negative");
+    if (m.kind == InputKind::pd && (!(m.kp >= 0) || !(m.kd >= 0))) s.fail(m.kp < 0 ? "kp" : "kd", "must not be negative");
+  }
+  if (used.count(InputKind::table)) {
+    auto file = s.string("file");
+    if (!file) s.fail("file", "missing required key (input kind table)");
+    std::filesystem::path p(*file);
+    if (p.is_relative()) p = base_dir / p;
+    read_csv_table(p, in, s);
+  } else {
+    s.string("file");
+  }
+  s.finish();
+}
+
+void read_solver(Section s, SolverConfig& c) {
+  if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1}})) c.formulation = *f;
+  if (auto l = s.choice<LinearSolverKind>("linear_solver", {{"klu", LinearSolverKind::klu}, {"dense", LinearSolverKind::dense}}))
+    c.linear_solver = *l;
+  c.rtol = s.number("rtol", c.rtol);
+  if (!(c.rtol > 0 && c.rtol < 1)) s.fail("rtol", fmt::format("must be in (0, 1), got {}", c.rtol));
+  auto atol = [&](const std::string& key, double& field, double rtol_multiple) {
+    field = s.number(key, rtol_multiple * c.rtol);
+    if (!(field > 0)) s.fail(key, fmt::format("must be positive, got {}", field));
+  };
+  atol("atol_position", c.atol_position, 1.0);
+  atol("atol_angle", c.atol_angle, 1.0);
+  atol("atol_velocity", c.atol_velocity, 1.0);
+  atol("atol_multiplier", c.atol_multiplier, 1e3);
+  if (auto b = s.boolean("multipliers_in_error_test")) c.multipliers_in_error_test = *b;
+  if (auto k = s.integer("max_order")) {
+    if (*k < 1 || *k > 5) s.fail("max_order", fmt::format("must be 1 to 5, got {}", *k));
+    c.max_order = static_cast<int>(*k);
+  }
+  c.max_step = s.number("max_step", c.max_step);
+  if (!(c.max_step >= 0)) s.fail("max_step", "must not be negative (0: no limit)");
+  c.initial_step = s.number("initial_step", c.initial_step);
+  if (!(c.initial_step >= 0)) s.fail("initial_step", "must not be negative (0: IDA's choice)");
+  if (auto k = s.integer("max_steps")) {
+    if (*k < 1) s.fail("max_steps", "must be positive");
+    c.max_steps = *k;
+  }
+  if (auto k = s.integer("collapse_window")) {
+    if (*k < 10) s.fail("collapse_window", "must be at least 10");
+    c.collapse_window = static_cast<int>(*k);
+  }
+  c.collapse_fraction = s.number("collapse_fraction", c.collapse_fraction);
+  if (!(c.collapse_fraction > 0 && c.collapse_fraction < 1)) s.fail("collapse_fraction", "must be in (0, 1)");
+  s.finish();
+}
+
+}  // namespace
+
+CaseConfig parse_case(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  Origin origin{source, {}};
+  toml::table doc;
+  try {
+    doc = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", source, e.source().begin.line, e.source().begin.column,
+                                e.description()));
+  }
+  for (const auto& arg : overrides) apply_override(doc, arg, origin);
+
+  CaseConfig c;
+  c.source = source;
+  c.text = text;
+  c.overrides = overrides;
+  const std::filesystem::path base_dir = std::filesystem::path(source).parent_path();
+  Section root(&doc, "", origin);
+  c.name = root.string("name").value_or(std::filesystem::path(source).stem().string());
+  read_robot(root.sub("robot"), c.robot);
+  {
+    Section s = root.sub("model");
+    if (auto v = s.choice<Variant>("variant", {{"seed", Variant::seed}, {"lumped", Variant::lumped}, {"rod", Variant::rod}}))
+      c.model.variant = *v;
+    c.model.alpha = s.number("alpha", c.model.alpha);
+    if (!(c.model.alpha >= 0 && c.model.alpha <= 1)) s.fail("alpha", fmt::format("must be in [0, 1], got {}", c.model.alpha));
+    s.finish();
+  }
+  {
+    Section s = root.sub("initial");
+    c.initial.phi = s.vec3("phi");
+    c.initial.position = s.vec3("position");
+    c.initial.phi_rate = s.vec3("phi_rate");
+    c.initial.platform_velocity = s.vec3("platform_velocity");
+    if (c.initial.phi && c.initial.position) s.fail("position", "give initial.phi or initial.position, not both");
+    if (!c.initial.phi && !c.initial.position) s.fail("phi", "missing required key (or give initial.position)");
+    if (c.initial.phi_rate && c.initial.platform_velocity)
+      s.fail("platform_velocity", "give initial.phi_rate or initial.platform_velocity, not both");
+    s.finish();
+  }
+  read_input(root.sub("input"), c.input, base_dir);
+  read_solver(root.sub("solver"), c.solver);
+  {
+    Section s = root.sub("safety");
+    c.safety.serial_margin = s.number("serial_margin", c.safety.serial_margin);
+    c.safety.parallel_margin = s.number("parallel_margin", c.safety.parallel_margin);
+    if (!(c.safety.serial_margin >= 0 && c.safety.serial_margin < 1)) s.fail("serial_margin", "must be in [0, 1)");
+    if (!(c.safety.parallel_margin >= 0 && c.safety.parallel_margin < 1)) s.fail("parallel_margin", "must be in [0, 1)");
+    s.finish();
+  }
+  {
+    Section s = root.sub("simulation");
+    c.simulation.duration = s.number("duration", c.simulation.duration);
+    if (!(c.simulation.duration > 0)) s.fail("duration", fmt::format("must be positive, got {}", c.simulation.duration));
+    s.finish();
+  }
+  {
+    Section s = root.sub("output");
+    c.output.interval = s.number("interval", c.output.interval);
+    if (!(c.output.interval > 0 && c.output.interval <= c.simulation.duration))
+      s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", c.output.interval));
+    if (c.simulation.duration / c.output.interval > 1e8) s.fail("interval", "gives more than 1e8 samples");
+    s.finish();
+  }
+  root.finish();
+
+  // Checks that need the model: the pose must assemble and stay clear of singularities.
+  if (auto problem = check_initial_pose(c)) {
+    Section s = Section(&doc, "", origin).sub("initial");
+    s.fail(c.initial.phi ? "phi" : "position", *problem);
+  }
+  return c;
+}
+
+CaseConfig load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw CaseError(fmt::format("{}: cannot read the case file", file.string()));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_case(buffer.str(), file.string(), overrides);
+}
+
+}  // namespace deltasim

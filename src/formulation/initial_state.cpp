@@ -1,0 +1,88 @@
+#include "deltasim/formulation/initial_state.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include "deltasim/formulation/index1.hpp"
+#include "deltasim/model/dynamics.hpp"
+#include "deltasim/model/kinematics.hpp"
+
+namespace deltasim {
+
+MechanicalPose resolve_initial_pose(const Model& model, const InitialConfig& initial) {
+  MechanicalPose pose;
+  if (initial.phi) {
+    const Vec3 phi = to_vec3(*initial.phi);
+    const auto q = pose_from_angles(model, phi);
+    if (!q)
+      throw std::invalid_argument(fmt::format(
+          "initial.phi = ({}, {}, {}) rad cannot be assembled: the forearms cannot reach a common platform point",
+          phi[0], phi[1], phi[2]));
+    pose.q = *q;
+  } else if (initial.position) {
+    const Vec3 p = to_vec3(*initial.position);
+    const auto phi = inverse_kinematics(model, p);
+    if (!phi)
+      throw std::invalid_argument(fmt::format(
+          "initial.position = ({}, {}, {}) m is outside the workspace: some arm cannot reach it", p[0], p[1], p[2]));
+    pose.q << p, *phi;
+  } else {
+    throw std::invalid_argument("the initial pose needs initial.phi or initial.position");
+  }
+  if (initial.platform_velocity)
+    pose.v = velocity_from_platform(model, pose.q, to_vec3(*initial.platform_velocity));
+  else if (initial.phi_rate)
+    pose.v = velocity_from_angles(model, pose.q, to_vec3(*initial.phi_rate));
+  else
+    pose.v.setZero();
+  if (!pose.v.allFinite()) throw std::invalid_argument("the initial velocity is undefined: the pose is singular");
+  return pose;
+}
+
+AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau) {
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  using Vec9 = Eigen::Matrix<double, 9, 1>;
+  const Mat36 G = constraint_jacobian(model, q);
+  Mat9 A = Mat9::Zero();
+  A.topLeftCorner<6, 6>() = mass_matrix(model, q);
+  A.topRightCorner<6, 3>() = -G.transpose();
+  A.bottomLeftCorner<3, 6>() = G;
+  Vec9 b;
+  b.head<6>() = passive_force(model, q, v);
+  b.segment<3>(kArms) += tau;
+  b.tail<3>() = -constraint_bias(model, q, v);
+  const Vec9 x = A.fullPivLu().solve(b);
+  return {x.head<6>(), x.tail<3>()};
+}
+
+InitialValues index1_initial_values(const Model& model, const Formulation& formulation, const TorqueInput& input,
+                                    const MechanicalPose& pose, double t0) {
+  using L = Index1Layout;
+  const Vec3 tau = input.torques(t0, pose.q, pose.v);
+  const AccelerationSolution acc = solve_accelerations(model, pose.q, pose.v, tau);
+
+  InitialValues iv;
+  iv.y = Eigen::VectorXd::Zero(L::size);
+  iv.yp = Eigen::VectorXd::Zero(L::size);
+  iv.y.segment<6>(L::q) = pose.q;
+  iv.y.segment<6>(L::v) = pose.v;
+  iv.y.segment<3>(L::lambda) = acc.lambda;
+  iv.yp.segment<6>(L::q) = pose.v;
+  iv.yp.segment<6>(L::v) = acc.a;
+
+  Eigen::VectorXd r(L::size);
+  const bool ok = formulation.residual(t0, iv.y.data(), iv.yp.data(), r.data());
+  iv.residual_norm = ok ? r.lpNorm<Eigen::Infinity>() : INFINITY;
+  const double g = constraint(model, pose.q).lpNorm<Eigen::Infinity>();
+  // Scale of the dynamic rows: the largest generalised force present.
+  const double scale = 1.0 + passive_force(model, pose.q, pose.v).lpNorm<Eigen::Infinity>() + tau.lpNorm<Eigen::Infinity>();
+  if (!(iv.residual_norm <= 1e-9 * scale) || !(g <= 1e-10 * model.L2 * model.L2))
+    throw std::runtime_error(fmt::format(
+        "inconsistent initial values: residual {:.3e}, |g| {:.3e} m^2 (the pose may be singular)", iv.residual_norm, g));
+  return iv;
+}
+
+}  // namespace deltasim

@@ -1,0 +1,147 @@
+#include "deltasim/model/kinematics.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+namespace deltasim {
+
+Vec3 elbow_position(const Model& model, int i, double phi) {
+  const double radial = model.r + model.L1 * std::cos(phi);
+  return {radial * model.cos_theta[i], radial * model.sin_theta[i], -model.L1 * std::sin(phi)};
+}
+
+ChainPoint chain_point(const Model& model, const Vec6& q, int i) {
+  const double phi = q[kArms + i];
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double ct = model.cos_theta[i], st = model.sin_theta[i];
+  const double radial = model.r + model.L1 * c;
+  ChainPoint cp;
+  cp.elbow = Vec3(radial * ct, radial * st, -model.L1 * s);
+  cp.d = q.segment<3>(kPlatform) - cp.elbow;
+  cp.e = Vec3(-model.L1 * s * ct, -model.L1 * s * st, -model.L1 * c);
+  cp.f = Vec3(-model.L1 * c * ct, -model.L1 * c * st, model.L1 * s);
+  return cp;
+}
+
+Vec3 constraint(const Model& model, const Vec6& q) {
+  Vec3 g;
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    g[i] = cp.d.squaredNorm() - model.L2 * model.L2;
+  }
+  return g;
+}
+
+Mat36 constraint_jacobian(const Model& model, const Vec6& q) {
+  Mat36 G = Mat36::Zero();
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    G.block<1, 3>(i, kPlatform) = 2.0 * cp.d.transpose();
+    G(i, kArms + i) = -2.0 * cp.d.dot(cp.e);
+  }
+  return G;
+}
+
+Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v) {
+  Vec3 b;
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const double rate = v[kArms + i];
+    const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;  // d' = p' - B_i'
+    b[i] = 2.0 * w.squaredNorm() - 2.0 * cp.d.dot(cp.f) * rate * rate;
+  }
+  return b;
+}
+
+std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
+  // Trilateration with equal radii L2 in a frame spanned by the three elbows.
+  const Vec3 c1 = elbow_position(model, 0, phi[0]);
+  const Vec3 c2 = elbow_position(model, 1, phi[1]);
+  const Vec3 c3 = elbow_position(model, 2, phi[2]);
+  const double d = (c2 - c1).norm();
+  if (!(d > 1e-12)) return std::nullopt;
+  const Vec3 ex = (c2 - c1) / d;
+  const double i = ex.dot(c3 - c1);
+  Vec3 ey = c3 - c1 - i * ex;
+  const double j = ey.norm();
+  if (!(j > 1e-12)) return std::nullopt;  // elbows collinear
+  ey /= j;
+  const Vec3 ez = ex.cross(ey);
+  const double x = d / 2.0;
+  const double y = (i * i + j * j - 2.0 * i * x) / (2.0 * j);
+  const double z2 = model.L2 * model.L2 - x * x - y * y;
+  if (!(z2 >= 0.0)) return std::nullopt;
+  const double z = std::sqrt(z2);
+  const Vec3 a = c1 + x * ex + y * ey + z * ez;
+  const Vec3 b = c1 + x * ex + y * ey - z * ez;
+  return a.z() < b.z() ? a : b;
+}
+
+std::optional<Vec3> inverse_kinematics(const Model& model, const Vec3& p) {
+  Vec3 phi;
+  for (int i = 0; i < kNumChains; ++i) {
+    // In the chain's vertical plane: x radial from the shoulder, y tangential, z up.
+    const double ct = model.cos_theta[i], st = model.sin_theta[i];
+    const double x = p.x() * ct + p.y() * st - model.r;
+    const double y = -p.x() * st + p.y() * ct;
+    const double z = p.z();
+    // |p - B|^2 = L2^2  <=>  x cos(phi) - z sin(phi) = K  <=>  R cos(phi + beta) = K.
+    const double K = (x * x + y * y + z * z + model.L1 * model.L1 - model.L2 * model.L2) / (2.0 * model.L1);
+    const double R = std::hypot(x, z);
+    if (!(R > 0.0) || std::abs(K) > R) return std::nullopt;
+    const double beta = std::atan2(z, x);
+    const double gamma = std::acos(K / R);
+    const double a = std::remainder(-beta + gamma, 2.0 * std::numbers::pi);
+    const double b = std::remainder(-beta - gamma, 2.0 * std::numbers::pi);
+    phi[i] = std::cos(a) >= std::cos(b) ? a : b;  // elbow out: the larger radial reach
+  }
+  return phi;
+}
+
+std::optional<Vec6> pose_from_angles(const Model& model, const Vec3& phi) {
+  const auto p = forward_kinematics(model, phi);
+  if (!p) return std::nullopt;
+  Vec6 q;
+  q << *p, phi;
+  return q;
+}
+
+SingularityMeasures singularity_measures(const Model& model, const Vec6& q) {
+  SingularityMeasures s;
+  Mat3 D;
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    s.serial[i] = std::abs(cp.d.dot(cp.e)) / (model.L1 * model.L2);
+    D.col(i) = cp.d;
+  }
+  s.parallel = std::abs(D.determinant()) / (model.L2 * model.L2 * model.L2);
+  return s;
+}
+
+Mat3 task_jacobian(const Model& model, const Vec6& q) {
+  const Mat36 G = constraint_jacobian(model, q);
+  const Mat3 Gp = G.leftCols<3>();
+  const Mat3 Gphi = G.rightCols<3>();
+  return -Gp.partialPivLu().solve(Gphi);
+}
+
+Vec6 velocity_from_platform(const Model& model, const Vec6& q, const Vec3& platform_velocity) {
+  const Mat36 G = constraint_jacobian(model, q);
+  Vec6 v;
+  v.head<3>() = platform_velocity;
+  for (int i = 0; i < kNumChains; ++i)
+    v[kArms + i] = -G.block<1, 3>(i, kPlatform).dot(platform_velocity) / G(i, kArms + i);
+  return v;
+}
+
+Vec6 velocity_from_angles(const Model& model, const Vec6& q, const Vec3& phi_rate) {
+  Vec6 v;
+  v.head<3>() = task_jacobian(model, q) * phi_rate;
+  v.tail<3>() = phi_rate;
+  return v;
+}
+
+}  // namespace deltasim

@@ -1,0 +1,86 @@
+#include "deltasim/model/torque_input.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/statics.hpp"
+
+namespace deltasim {
+namespace {
+
+double interpolate_table(const std::vector<double>& time, const std::vector<double>& value, double t) {
+  if (t <= time.front()) return value.front();
+  if (t >= time.back()) return value.back();
+  const auto hi = std::upper_bound(time.begin(), time.end(), t);
+  const auto k = static_cast<std::size_t>(hi - time.begin());
+  const double s = (t - time[k - 1]) / (time[k] - time[k - 1]);
+  return value[k - 1] + s * (value[k] - value[k - 1]);
+}
+
+}  // namespace
+
+TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q) {
+  const StaticEquilibrium initial_hold = static_equilibrium(model, initial_q);
+  Vec3 reference_offsets = initial_q.segment<3>(kArms);
+  bool own_reference = false;
+  for (int i = 0; i < kNumChains; ++i) {
+    const MotorInputConfig& c = config.motors[i];
+    if (c.kind == InputKind::pd && c.offset_given) {
+      reference_offsets[i] = c.offset;
+      own_reference = true;
+    }
+  }
+  Vec3 reference_hold = initial_hold.torque;
+  if (own_reference) {
+    const auto q_ref = pose_from_angles(model, reference_offsets);
+    if (!q_ref) throw std::invalid_argument("input: the PD reference offset pose cannot be assembled");
+    reference_hold = static_equilibrium(model, *q_ref).torque;
+  }
+  for (int i = 0; i < kNumChains; ++i) {
+    Motor& m = motors_[i];
+    m.config = config.motors[i];
+    m.offset = reference_offsets[i];
+    m.hold = m.config.kind == InputKind::pd ? reference_hold[i] : initial_hold.torque[i];
+    if (m.config.kind == InputKind::table && m.config.table_time.size() < 2)
+      throw std::invalid_argument("input: a torque table needs at least two rows");
+  }
+}
+
+MotorTorque TorqueInput::motor(int i, double t, const Vec6& q, const Vec6& v) const {
+  const Motor& m = motors_[i];
+  const MotorInputConfig& c = m.config;
+  const double omega = 2.0 * std::numbers::pi * c.frequency;
+  MotorTorque out;
+  switch (c.kind) {
+    case InputKind::constant: out.value = c.torque; break;
+    case InputKind::hold: out.value = m.hold; break;
+    case InputKind::sinusoid: out.value = c.offset + c.amplitude * std::sin(omega * t + c.phase); break;
+    case InputKind::table: out.value = interpolate_table(c.table_time, c.table_torque, t); break;
+    case InputKind::pd: {
+      const double ref = m.offset + c.amplitude * std::sin(omega * t + c.phase);
+      const double ref_rate = c.amplitude * omega * std::cos(omega * t + c.phase);
+      const double ff = c.feedforward ? m.hold : 0.0;
+      out.value = ff + c.kp * (ref - q[kArms + i]) + c.kd * (ref_rate - v[kArms + i]);
+      out.d_angle = -c.kp;
+      out.d_rate = -c.kd;
+      break;
+    }
+  }
+  return out;
+}
+
+Vec3 TorqueInput::torques(double t, const Vec6& q, const Vec6& v) const {
+  return {motor(0, t, q, v).value, motor(1, t, q, v).value, motor(2, t, q, v).value};
+}
+
+double TorqueInput::reference(int i, double t) const {
+  const Motor& m = motors_[i];
+  if (m.config.kind != InputKind::pd) return std::numeric_limits<double>::quiet_NaN();
+  return m.offset + m.config.amplitude * std::sin(2.0 * std::numbers::pi * m.config.frequency * t + m.config.phase);
+}
+
+}  // namespace deltasim

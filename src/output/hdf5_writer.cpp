@@ -1,0 +1,268 @@
+#include "deltasim/output/hdf5_writer.hpp"
+
+#include <array>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include "deltasim/version.hpp"
+
+namespace deltasim {
+namespace {
+
+constexpr hsize_t kChunkRows = 1024;
+
+void check(herr_t status, const char* what) {
+  if (status < 0) throw OutputError(fmt::format("HDF5: {} failed", what));
+}
+
+hid_t checked(hid_t id, const char* what) {
+  if (id < 0) throw OutputError(fmt::format("HDF5: {} failed", what));
+  return id;
+}
+
+/// Owns one HDF5 identifier.
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    reset();
+    id_ = std::exchange(o.id_, -1);
+    close_ = o.close_;
+    return *this;
+  }
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+  hid_t get() const { return id_; }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+Handle string_type() {
+  Handle t(checked(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
+  check(H5Tset_size(t.get(), H5T_VARIABLE), "H5Tset_size");
+  check(H5Tset_cset(t.get(), H5T_CSET_UTF8), "H5Tset_cset");
+  return t;
+}
+
+void set_attribute(hid_t loc, const char* name, const std::string& value) {
+  if (H5Aexists(loc, name) > 0) check(H5Adelete(loc, name), "H5Adelete");
+  Handle type = string_type();
+  Handle space(checked(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+  Handle attr(checked(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  const char* data = value.c_str();
+  check(H5Awrite(attr.get(), type.get(), &data), name);
+}
+
+void set_attribute(hid_t loc, const char* name, const std::vector<std::string>& values) {
+  if (H5Aexists(loc, name) > 0) check(H5Adelete(loc, name), "H5Adelete");
+  Handle type = string_type();
+  const hsize_t n = values.size();
+  Handle space(checked(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose);
+  Handle attr(checked(H5Acreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  std::vector<const char*> data;
+  for (const auto& v : values) data.push_back(v.c_str());
+  check(H5Awrite(attr.get(), type.get(), data.data()), name);
+}
+
+template <typename T>
+void set_attribute(hid_t loc, const char* name, T value) {
+  if (H5Aexists(loc, name) > 0) check(H5Adelete(loc, name), "H5Adelete");
+  const hid_t type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_LLONG;
+  Handle space(checked(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+  Handle attr(checked(H5Acreate2(loc, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  if constexpr (std::is_floating_point_v<T>) {
+    const double v = value;
+    check(H5Awrite(attr.get(), type, &v), name);
+  } else {
+    const long long v = value;
+    check(H5Awrite(attr.get(), type, &v), name);
+  }
+}
+
+/// An (N x cols) or (N) dataset that grows by appending buffered rows.
+class Series {
+ public:
+  Series(hid_t parent, const char* name, std::vector<std::string> columns, std::vector<std::string> units,
+         hid_t mem_type, bool one_dimensional)
+      : cols_(columns.size()), mem_type_(mem_type), rank_(one_dimensional ? 1 : 2) {
+    const std::array<hsize_t, 2> dims{0, cols_}, max{H5S_UNLIMITED, cols_}, chunk{kChunkRows, cols_};
+    Handle space(checked(H5Screate_simple(rank_, dims.data(), max.data()), "H5Screate_simple"), H5Sclose);
+    Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+    check(H5Pset_chunk(plist.get(), rank_, chunk.data()), "H5Pset_chunk");
+    check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
+    check(H5Pset_deflate(plist.get(), 4), "H5Pset_deflate");
+    check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
+    const hid_t file_type = mem_type == H5T_NATIVE_DOUBLE ? H5T_IEEE_F64LE : H5T_STD_I32LE;
+    dataset_ = Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),
+                      H5Dclose);
+    set_attribute(dataset_.get(), "columns", columns);
+    set_attribute(dataset_.get(), "units", units);
+    buffer_.reserve(kChunkRows * cols_ * sizeof(double));
+  }
+
+  template <typename Row>
+  void append(const Row& row) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(row.data());
+    buffer_.insert(buffer_.end(), bytes, bytes + cols_ * element_size());
+    if (++pending_ == kChunkRows) flush();
+  }
+
+  void flush() {
+    if (pending_ == 0) return;
+    const std::array<hsize_t, 2> size{rows_ + pending_, cols_}, start{rows_, 0}, count{pending_, cols_};
+    check(H5Dset_extent(dataset_.get(), size.data()), "H5Dset_extent");
+    Handle file_space(checked(H5Dget_space(dataset_.get()), "H5Dget_space"), H5Sclose);
+    check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+          "H5Sselect_hyperslab");
+    Handle mem_space(checked(H5Screate_simple(rank_, count.data(), nullptr), "H5Screate_simple"), H5Sclose);
+    check(H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer_.data()), "H5Dwrite");
+    rows_ += pending_;
+    pending_ = 0;
+    buffer_.clear();
+  }
+
+ private:
+  std::size_t element_size() const { return mem_type_ == H5T_NATIVE_DOUBLE ? sizeof(double) : sizeof(int); }
+  hsize_t cols_;
+  hid_t mem_type_;
+  int rank_;
+  Handle dataset_;
+  std::vector<unsigned char> buffer_;
+  hsize_t rows_ = 0, pending_ = 0;
+};
+
+Handle make_group(hid_t file, const char* name) {
+  Handle plist(checked(H5Pcreate(H5P_GROUP_CREATE), "H5Pcreate"), H5Pclose);
+  check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
+  return Handle(checked(H5Gcreate2(file, name, H5P_DEFAULT, plist.get(), H5P_DEFAULT), name), H5Gclose);
+}
+
+const std::vector<std::string> kCoordinates{"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"};
+const std::vector<std::string> kChains{"1", "2", "3"};
+
+}  // namespace
+
+struct Hdf5Writer::Impl {
+  Handle file;
+  Handle state, input, diagnostics, solver;
+  std::vector<Series> series;  // in the order write() fills them
+  bool finished = false;
+
+  enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
+
+  void flush_all() {
+    for (auto& s : series) s.flush();
+    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush");
+  }
+};
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config) : impl_(std::make_unique<Impl>()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions with our own message
+  Impl& m = *impl_;
+  Handle fcpl(checked(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
+  check(H5Pset_obj_track_times(fcpl.get(), false), "H5Pset_obj_track_times");
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
+  if (file < 0) throw OutputError(fmt::format("cannot create the output file '{}' (check the directory and permissions)", path));
+  m.file = Handle(file, H5Fclose);
+
+  const hid_t root = m.file.get();
+  set_attribute(root, "status", std::string("incomplete"));
+  set_attribute(root, "failure", std::string("the run did not finish (interrupted or still running)"));
+  set_attribute(root, "program", std::string("deltasim"));
+  set_attribute(root, "version", std::string(kVersion));
+  set_attribute(root, "case_name", config.name);
+  set_attribute(root, "case_source", config.source);
+  set_attribute(root, "case_text", config.text);
+  set_attribute(root, "overrides", config.overrides.empty() ? std::vector<std::string>{""} : config.overrides);
+  set_attribute(root, "variant", std::string(to_string(config.model.variant)));
+  set_attribute(root, "alpha", config.model.alpha);
+  set_attribute(root, "formulation", std::string(to_string(config.solver.formulation)));
+  set_attribute(root, "linear_solver", std::string(to_string(config.solver.linear_solver)));
+  set_attribute(root, "rtol", config.solver.rtol);
+  set_attribute(root, "atol_position", config.solver.atol_position);
+  set_attribute(root, "atol_angle", config.solver.atol_angle);
+  set_attribute(root, "atol_velocity", config.solver.atol_velocity);
+  set_attribute(root, "atol_multiplier", config.solver.atol_multiplier);
+  set_attribute(root, "multipliers_in_error_test", static_cast<long long>(config.solver.multipliers_in_error_test));
+  set_attribute(root, "duration", config.simulation.duration);
+  set_attribute(root, "output_interval", config.output.interval);
+
+  m.state = make_group(root, "state");
+  m.input = make_group(root, "input");
+  m.diagnostics = make_group(root, "diagnostics");
+  m.solver = make_group(root, "solver");
+  const hid_t D = H5T_NATIVE_DOUBLE;
+  m.series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true);
+  m.series.emplace_back(m.state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false);
+  m.series.emplace_back(m.state.get(), "v", kCoordinates, std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false);
+  m.series.emplace_back(m.state.get(), "lambda", std::vector<std::string>{"lambda1", "lambda2", "lambda3"},
+                        std::vector<std::string>(3, "N/m"), D, false);
+  m.series.emplace_back(m.input.get(), "tau", std::vector<std::string>{"tau1", "tau2", "tau3"}, std::vector<std::string>(3, "N m"), D, false);
+  m.series.emplace_back(m.diagnostics.get(), "constraint", std::vector<std::string>{"g1", "g2", "g3"},
+                        std::vector<std::string>(3, "m^2"), D, false);
+  m.series.emplace_back(m.diagnostics.get(), "constraint_velocity", std::vector<std::string>{"Gv1", "Gv2", "Gv3"},
+                        std::vector<std::string>(3, "m^2/s"), D, false);
+  m.series.emplace_back(m.diagnostics.get(), "energy", std::vector<std::string>{"T + V - W"}, std::vector<std::string>{"J"}, D, true);
+  m.series.emplace_back(m.solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"}, H5T_NATIVE_INT, true);
+  m.series.emplace_back(m.solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true);
+  check(H5Fflush(root, H5F_SCOPE_GLOBAL), "H5Fflush");
+}
+
+Hdf5Writer::~Hdf5Writer() {
+  if (!impl_->finished) {
+    try {
+      impl_->flush_all();
+    } catch (...) {
+      // Destructors must not throw; the status attribute already says "incomplete".
+    }
+  }
+}
+
+void Hdf5Writer::write(const Sample& s) {
+  auto& S = impl_->series;
+  S[Impl::kTime].append(std::array<double, 1>{s.t});
+  S[Impl::kQ].append(s.q);
+  S[Impl::kV].append(s.v);
+  S[Impl::kLambda].append(s.lambda);
+  S[Impl::kTau].append(s.tau);
+  S[Impl::kConstraint].append(s.constraint);
+  S[Impl::kConstraintVelocity].append(s.constraint_velocity);
+  S[Impl::kEnergy].append(std::array<double, 1>{s.energy});
+  S[Impl::kOrder].append(std::array<int, 1>{s.order});
+  S[Impl::kStep].append(std::array<double, 1>{s.step});
+}
+
+void Hdf5Writer::finish(const RunSummary& r) {
+  Impl& m = *impl_;
+  m.flush_all();
+  const hid_t solver = m.solver.get();
+  set_attribute(solver, "steps", r.stats.steps);
+  set_attribute(solver, "residual_evals", r.stats.residual_evals);
+  set_attribute(solver, "jacobian_evals", r.stats.jacobian_evals);
+  set_attribute(solver, "linear_setups", r.stats.linear_setups);
+  set_attribute(solver, "nonlinear_iters", r.stats.nonlinear_iters);
+  set_attribute(solver, "nonlinear_conv_fails", r.stats.nonlinear_conv_fails);
+  set_attribute(solver, "error_test_fails", r.stats.error_test_fails);
+  const hid_t diag = m.diagnostics.get();
+  set_attribute(diag, "max_abs_constraint", r.max_constraint);
+  set_attribute(diag, "max_abs_constraint_velocity", r.max_constraint_velocity);
+  set_attribute(diag, "max_abs_energy_error", r.max_energy_error);
+  set_attribute(m.file.get(), "t_end", r.t_end);
+  set_attribute(m.file.get(), "samples", r.samples);
+  set_attribute(m.file.get(), "failure", r.failure);
+  set_attribute(m.file.get(), "status", std::string(r.complete ? "complete" : "incomplete"));
+  check(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush");
+  m.finished = true;
+}
+
+}  // namespace deltasim

@@ -1,0 +1,58 @@
+#include "deltasim/simulation/robot_report.hpp"
+
+#include <Eigen/SVD>
+#include <fmt/format.h>
+
+#include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/dynamics.hpp"
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/statics.hpp"
+
+namespace deltasim {
+
+std::string robot_report(const CaseConfig& config) {
+  const Model m = build_model(config.robot, config.model);
+  const MechanicalPose pose = resolve_initial_pose(m, config.initial);
+  const Vec6& q = pose.q;
+  std::string out;
+  auto line = [&out](const std::string& s) { out += s + "\n"; };
+
+  line(fmt::format("case        {} ({})", config.name, config.source));
+  line(fmt::format("variant     {}{}", to_string(m.variant),
+                   m.variant == Variant::lumped ? fmt::format(" (alpha = {})", m.alpha) : ""));
+  line("geometry    L1 = " + fmt::format("{} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", m.L1, m.L2, m.rA, m.rB, m.r));
+  line(fmt::format("masses      platform mp = {:.6g} kg (payload included), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg",
+                   m.mp, m.m1, m.m2));
+  line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {:.6g} kg m^2",
+                   m.I1, m.m2 * m.L1 * m.L1, m.Jr));
+  const Mat6 M = mass_matrix(m, q);
+  line(fmt::format("mass matrix diag(M) = ({:.6g}, {:.6g}, {:.6g}; {:.6g}, {:.6g}, {:.6g})", M(0, 0), M(1, 1), M(2, 2),
+                   M(3, 3), M(4, 4), M(5, 5)));
+  line(fmt::format("gravity     {} m/s^2 along -Z; external platform force ({}, {}, {}) N", m.gravity, m.external_force.x(),
+                   m.external_force.y(), m.external_force.z()));
+  line(fmt::format("home pose   phi = ({:.10g}, {:.10g}, {:.10g}) rad", q[3], q[4], q[5]));
+  line(fmt::format("            p = FK(phi) = ({:.10g}, {:.10g}, {:.10g}) m, |g| = {:.2e} m^2", q[0], q[1], q[2],
+                   constraint(m, q).lpNorm<Eigen::Infinity>()));
+  try {
+    const StaticEquilibrium s = static_equilibrium(m, q);
+    line(fmt::format("holding     tau = ({:.12g}, {:.12g}, {:.12g}) N m", s.torque[0], s.torque[1], s.torque[2]));
+    line(fmt::format("            lambda = ({:.10g}, {:.10g}, {:.10g}) N/m", s.multiplier[0], s.multiplier[1], s.multiplier[2]));
+  } catch (const std::exception& e) {
+    line(std::string("holding     undefined: ") + e.what());
+  }
+  const Mat3 J = task_jacobian(m, q);
+  line("task Jacobian J (eq. 73, p' = J phi') [m/rad]:");
+  for (int i = 0; i < 3; ++i) line(fmt::format("            [{:12.6g} {:12.6g} {:12.6g}]", J(i, 0), J(i, 1), J(i, 2)));
+  const Eigen::JacobiSVD<Mat3> svd(J);
+  const Vec3 sv = svd.singularValues();
+  line(fmt::format("            singular values {:.6g}, {:.6g}, {:.6g}; condition number {:.6g}", sv[0], sv[1], sv[2],
+                   sv[2] > 0 ? sv[0] / sv[2] : INFINITY));
+  const SingularityMeasures sm = singularity_measures(m, q);
+  line(fmt::format("singularity serial |d.e|/(L1 L2) = ({:.4f}, {:.4f}, {:.4f}) (stop below {:.1e})", sm.serial[0],
+                   sm.serial[1], sm.serial[2], config.safety.serial_margin));
+  line(fmt::format("            parallel |det(d1,d2,d3)|/L2^3 = {:.4f} (stop below {:.1e})", sm.parallel,
+                   config.safety.parallel_margin));
+  return out;
+}
+
+}  // namespace deltasim

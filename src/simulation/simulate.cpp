@@ -1,0 +1,134 @@
+#include "deltasim/simulation/simulate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include <fmt/format.h>
+
+#include "deltasim/formulation/index1.hpp"
+#include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/dynamics.hpp"
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/torque_input.hpp"
+
+namespace deltasim {
+namespace {
+
+class SingularityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws SingularityError when q is closer to a singularity than the case allows.
+void check_singularity(const Model& model, const SafetyConfig& safety, double t, const Vec6& q) {
+  const SingularityMeasures s = singularity_measures(model, q);
+  Eigen::Index arm = 0;
+  const double serial = s.serial.minCoeff(&arm);
+  if (!(serial >= safety.serial_margin))
+    throw SingularityError(fmt::format(
+        "serial singularity at t = {:.6g} s: arm {} measure |d.e|/(L1 L2) = {:.3e} < safety.serial_margin = {:.1e}",
+        t, arm + 1, serial, safety.serial_margin));
+  if (!(s.parallel >= safety.parallel_margin))
+    throw SingularityError(fmt::format(
+        "parallel singularity at t = {:.6g} s: measure |det(d1,d2,d3)|/L2^3 = {:.3e} < safety.parallel_margin = {:.1e}",
+        t, s.parallel, safety.parallel_margin));
+}
+
+/// Detects IDA crawling: the last `window` steps covered less than `fraction` of the duration.
+class CollapseMonitor {
+ public:
+  CollapseMonitor(const SolverConfig& c, double duration) : window_(c.collapse_window), span_(c.collapse_fraction * duration) {}
+  void record(double t, long steps) {
+    times_.push_back(t);
+    if (static_cast<int>(times_.size()) > window_ + 1) times_.pop_front();
+    if (static_cast<int>(times_.size()) == window_ + 1 && times_.back() - times_.front() < span_)
+      throw SolverError(fmt::format("step size collapsed at t = {:.9g} s: the last {} steps advanced only {:.3e} s "
+                                    "(mean step {:.2e} s, {} steps so far); loosen solver.rtol or keep the "
+                                    "multipliers out of the error test",
+                                    t, window_, times_.back() - times_.front(),
+                                    (times_.back() - times_.front()) / window_, steps),
+                        "STEP_SIZE_COLLAPSE", t);
+  }
+
+ private:
+  int window_;
+  double span_;
+  std::deque<double> times_;
+};
+
+}  // namespace
+
+RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Model model = build_model(config.robot, config.model);
+  const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+  check_singularity(model, config.safety, 0.0, pose.q);
+  const TorqueInput input(model, config.input, pose.q);
+  const Index1Formulation formulation(model, input, config.solver);
+  const double t0 = 0.0, t_end = config.simulation.duration;
+  const InitialValues iv = index1_initial_values(model, formulation, input, pose, t0);
+
+  IdaIntegrator ida(formulation, config.solver, t0, iv.y, iv.yp, t_end);
+  RunSummary summary;
+  Eigen::VectorXd y = iv.y, yp = iv.yp;
+  double energy0 = 0;
+
+  auto emit = [&](double t, int order, double h) {
+    const MechanicalState s = formulation.mechanical_state(t, y.data());
+    Sample out;
+    out.t = t;
+    out.q = s.q;
+    out.v = s.v;
+    out.lambda = s.lambda;
+    out.tau = s.tau;
+    out.constraint = constraint(model, s.q);
+    out.constraint_velocity = constraint_jacobian(model, s.q) * s.v;
+    out.energy = kinetic_energy(model, s.q, s.v) + potential_energy(model, s.q) - (t > t0 ? ida.work(t) : 0.0);
+    out.order = order;
+    out.step = h;
+    if (summary.samples == 0) energy0 = out.energy;
+    summary.max_constraint = std::max(summary.max_constraint, out.constraint.lpNorm<Eigen::Infinity>());
+    summary.max_constraint_velocity =
+        std::max(summary.max_constraint_velocity, out.constraint_velocity.lpNorm<Eigen::Infinity>());
+    summary.max_energy_error = std::max(summary.max_energy_error, std::abs(out.energy - energy0));
+    if (sink) sink->write(out);
+    ++summary.samples;
+  };
+
+  // Output grid t_k = k * interval; the last sample sits exactly on t_end.
+  const long n_intervals = std::max(1L, std::lround(t_end / config.output.interval));
+  auto sample_time = [&](long k) { return k == n_intervals ? t_end : t0 + static_cast<double>(k) * config.output.interval; };
+  emit(t0, 0, 0.0);
+  long next = 1;
+
+  CollapseMonitor collapse(config.solver, t_end - t0);
+  try {
+    double t = t0;
+    long steps = 0;
+    while (t < t_end) {
+      t = ida.step();
+      ++steps;
+      const int order = ida.last_order();
+      const double h = ida.last_step();
+      for (; next <= n_intervals && sample_time(next) <= t; ++next) {
+        ida.interpolate(sample_time(next), y, yp);
+        emit(sample_time(next), order, h);
+      }
+      check_singularity(model, config.safety, t, Eigen::Map<const Vec6>(ida.current_state() + Index1Layout::q));
+      collapse.record(t, steps);
+      if (progress && steps % 64 == 0) progress(t, steps, h);
+    }
+    summary.complete = true;
+  } catch (const SolverError& e) {
+    summary.failure = e.what();
+  } catch (const SingularityError& e) {
+    summary.failure = e.what();
+  }
+  summary.t_end = ida.time();
+  summary.stats = ida.stats();
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return summary;
+}
+
+}  // namespace deltasim
