@@ -1,1 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(deltasim_tests
+  model/test_kinematics.cpp
+  model/test_dynamics.cpp
+  formulation/test_index1.cpp
+  simulation/test_simulate.cpp
+  config/test_case_file.cpp
+  output/test_hdf5_writer.cpp
+  cli/test_cli.cpp)
+target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main hdf5::hdf5 fmt::fmt deltasim_warnings)
+target_compile_definitions(deltasim_tests PRIVATE
+  DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DELTASIM_EXE="$<TARGET_FILE:deltasim>")
+add_dependencies(deltasim_tests deltasim)
+gtest_discover_tests(deltasim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The plotting script on a fresh run: images exist and are not blank.
+add_test(NAME postprocess_plot_run
+         COMMAND ${CMAKE_COMMAND} -E env PYTHONDONTWRITEBYTECODE=1
+                 /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
+                 $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)

@@ -165,7 +165,6 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.check(IDASetId(mem, m.id.get()), "IDASetId");
   m.check(IDASetSuppressAlg(mem, config.multipliers_in_error_test ? SUNFALSE : SUNTRUE), "IDASetSuppressAlg");
   m.check(IDASetMaxOrd(mem, config.max_order), "IDASetMaxOrd");
-  m.check(IDASetMaxNumSteps(mem, config.max_steps), "IDASetMaxNumSteps");
   if (config.max_step > 0) m.check(IDASetMaxStep(mem, config.max_step), "IDASetMaxStep");
   if (config.initial_step > 0) m.check(IDASetInitStep(mem, config.initial_step), "IDASetInitStep");
   m.check(IDASetStopTime(mem, t_stop), "IDASetStopTime");

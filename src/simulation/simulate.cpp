@@ -38,7 +38,8 @@ void check_singularity(const Model& model, const SafetyConfig& safety, double t,
 /// Detects IDA crawling: the last `window` steps covered less than `fraction` of the duration.
 class CollapseMonitor {
  public:
-  CollapseMonitor(const SolverConfig& c, double duration) : window_(c.collapse_window), span_(c.collapse_fraction * duration) {}
+  CollapseMonitor(const SolverConfig& c, double t0, double duration)
+      : window_(c.collapse_window), span_(c.collapse_fraction * duration), times_{t0} {}
   void record(double t, long steps) {
     times_.push_back(t);
     if (static_cast<int>(times_.size()) > window_ + 1) times_.pop_front();
@@ -102,7 +103,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   emit(t0, 0, 0.0);
   long next = 1;
 
-  CollapseMonitor collapse(config.solver, t_end - t0);
+  CollapseMonitor collapse(config.solver, t0, t_end - t0);
   try {
     double t = t0;
     long steps = 0;
@@ -117,6 +118,10 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
       }
       check_singularity(model, config.safety, t, Eigen::Map<const Vec6>(ida.current_state() + Index1Layout::q));
       collapse.record(t, steps);
+      // IDA's own step limit counts per IDASolve call, which is one step here.
+      if (steps >= config.solver.max_steps && t < t_end)
+        throw SolverError(fmt::format("reached solver.max_steps = {} at t = {:.9g} s", config.solver.max_steps, t),
+                          "MAX_STEPS", t);
       if (progress && steps % 64 == 0) progress(t, steps, h);
     }
     summary.complete = true;

@@ -1,0 +1,79 @@
+// The executable: exit codes (0 ok, 1 simulation failed, 2 bad input or usage), messages and
+// the summary line.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+#include "test_support.hpp"
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(DELTASIM_EXE) + " " + args + " 2>&1";
+  Result r{-1, ""};
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string case_path(const std::string& name) { return deltasim::test::source_path("cases/" + name); }
+std::string out_path(const std::string& name) { return testing::TempDir() + "/" + name; }
+
+TEST(Cli, RunSucceedsAndPrintsASummary) {
+  const Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("cli.h5"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("report-pd: complete at t = 2 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("steps"), std::string::npos);
+  EXPECT_NE(r.output.find("max |g|"), std::string::npos);
+}
+
+TEST(Cli, VersionAndHelp) {
+  EXPECT_EQ(run("--version").code, 0);
+  EXPECT_NE(run("--version").output.find("deltasim"), std::string::npos);
+  for (const char* sub : {"", "run ", "info "}) {
+    const Result r = run(std::string(sub) + "--help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, InfoPrintsTheResolvedRobot) {
+  const Result r = run("info " + case_path("report-pd.toml"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("-2.22821489099"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("-0.5876827158"), std::string::npos);
+  EXPECT_NE(r.output.find("condition number"), std::string::npos);
+}
+
+TEST(Cli, BadInputExitsWithTwo) {
+  Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("bad.h5") + " --set model.alpah=0.4");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("did you mean 'model.alpha'?"), std::string::npos) << r.output;
+  EXPECT_EQ(run("run /nonexistent.toml").code, 2);
+  EXPECT_EQ(run("run").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+  r = run("run " + case_path("report-pd.toml") + " -o /nonexistent-dir/x.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("cannot create the output file"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SimulationFailureExitsWithOne) {
+  const Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("fail.h5") + " --set solver.max_steps=50");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("simulation failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("INCOMPLETE"), std::string::npos) << r.output;
+}
+
+}  // namespace

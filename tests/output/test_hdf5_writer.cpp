@@ -1,0 +1,166 @@
+// HDF5 output: a round trip of the samples through the file, the contract's datasets and
+// attributes, failed runs marked incomplete with what was computed, and identical bytes for
+// identical runs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <hdf5.h>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/output/hdf5_writer.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+struct Recorder : SampleSink {
+  SampleSink* next;
+  std::vector<Sample> samples;
+  explicit Recorder(SampleSink* n) : next(n) {}
+  void write(const Sample& s) override {
+    samples.push_back(s);
+    next->write(s);
+  }
+};
+
+std::vector<double> read_doubles(hid_t file, const char* name, std::vector<hsize_t>& dims) {
+  const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+  EXPECT_GE(d, 0) << name;
+  const hid_t s = H5Dget_space(d);
+  dims.assign(static_cast<std::size_t>(H5Sget_simple_extent_ndims(s)), 0);
+  H5Sget_simple_extent_dims(s, dims.data(), nullptr);
+  hsize_t n = 1;
+  for (hsize_t x : dims) n *= x;
+  std::vector<double> out(n);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(s);
+  H5Dclose(d);
+  return out;
+}
+
+std::string read_string_attribute(hid_t loc, const char* name) {
+  const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+  if (a < 0) return "<missing>";
+  const hid_t t = H5Aget_type(a);
+  char* value = nullptr;
+  H5Aread(a, t, &value);
+  std::string out = value ? value : "";
+  H5free_memory(value);
+  H5Tclose(t);
+  H5Aclose(a);
+  return out;
+}
+
+RunSummary run_to(const std::string& path, const std::vector<std::string>& overrides, std::vector<Sample>* samples = nullptr) {
+  const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"), overrides);
+  Hdf5Writer writer(path, c);
+  Recorder rec(&writer);
+  const RunSummary r = simulate(c, &rec);
+  writer.finish(r);
+  if (samples) *samples = rec.samples;
+  return r;
+}
+
+TEST(Hdf5Writer, RoundTripsEverySample) {
+  const std::string path = testing::TempDir() + "/roundtrip.h5";
+  std::vector<Sample> samples;
+  const RunSummary r = run_to(path, {"simulation.duration=2.5", "output.interval=0.001"}, &samples);  // > 2 chunks
+  ASSERT_TRUE(r.complete);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  std::vector<hsize_t> dims;
+  const auto time = read_doubles(f, "/time", dims);
+  ASSERT_EQ(dims, (std::vector<hsize_t>{samples.size()}));
+  const auto q = read_doubles(f, "/state/q", dims);
+  ASSERT_EQ(dims, (std::vector<hsize_t>{samples.size(), 6}));
+  const auto lambda = read_doubles(f, "/state/lambda", dims);
+  const auto tau = read_doubles(f, "/input/tau", dims);
+  const auto g = read_doubles(f, "/diagnostics/constraint", dims);
+  const auto energy = read_doubles(f, "/diagnostics/energy", dims);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    EXPECT_EQ(time[k], samples[k].t);
+    for (int j = 0; j < 6; ++j) EXPECT_EQ(q[6 * k + j], samples[k].q[j]);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_EQ(lambda[3 * k + j], samples[k].lambda[j]);
+      EXPECT_EQ(tau[3 * k + j], samples[k].tau[j]);
+      EXPECT_EQ(g[3 * k + j], samples[k].constraint[j]);
+    }
+    EXPECT_EQ(energy[k], samples[k].energy);
+  }
+  for (const char* name : {"/state/v", "/diagnostics/constraint_velocity", "/solver/order", "/solver/step_size"})
+    EXPECT_GT(H5Lexists(f, name, H5P_DEFAULT), 0) << name;
+  EXPECT_EQ(read_string_attribute(f, "status"), "complete");
+  EXPECT_EQ(read_string_attribute(f, "variant"), "lumped");
+  EXPECT_NE(read_string_attribute(f, "case_text").find("report-pd"), std::string::npos);
+  const hid_t q_set = H5Dopen2(f, "/state/q", H5P_DEFAULT);
+  EXPECT_GT(H5Aexists(q_set, "units"), 0);
+  EXPECT_GT(H5Aexists(q_set, "columns"), 0);
+  const hid_t plist = H5Dget_create_plist(q_set);
+  EXPECT_EQ(H5Pget_layout(plist), H5D_CHUNKED);
+  EXPECT_GT(H5Pget_nfilters(plist), 0);
+  H5Pclose(plist);
+  H5Dclose(q_set);
+  H5Fclose(f);
+}
+
+TEST(Hdf5Writer, FailedRunKeepsItsSamplesAndIsMarkedIncomplete) {
+  const std::string path = testing::TempDir() + "/failed.h5";
+  std::vector<Sample> samples;
+  const RunSummary r = run_to(path, {"solver.max_steps=300"}, &samples);
+  ASSERT_FALSE(r.complete);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  std::vector<hsize_t> dims;
+  read_doubles(f, "/time", dims);
+  EXPECT_EQ(dims[0], samples.size());
+  EXPECT_GT(samples.size(), 10u);
+  EXPECT_EQ(read_string_attribute(f, "status"), "incomplete");
+  EXPECT_NE(read_string_attribute(f, "failure").find("max_steps"), std::string::npos);
+  H5Fclose(f);
+}
+
+TEST(Hdf5Writer, AbandonedWriterLeavesAnIncompleteFile) {
+  const std::string path = testing::TempDir() + "/abandoned.h5";
+  {
+    const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"));
+    Hdf5Writer writer(path, c);
+    Sample s;
+    s.q.setZero();
+    s.v.setZero();
+    s.lambda.setZero();
+    s.tau.setZero();
+    s.constraint.setZero();
+    s.constraint_velocity.setZero();
+    writer.write(s);
+  }  // no finish(): as if the run died
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(read_string_attribute(f, "status"), "incomplete");
+  std::vector<hsize_t> dims;
+  read_doubles(f, "/time", dims);
+  EXPECT_EQ(dims[0], 1u);
+  H5Fclose(f);
+}
+
+TEST(Hdf5Writer, IdenticalRunsGiveIdenticalBytes) {
+  const std::string a = testing::TempDir() + "/same_a.h5", b = testing::TempDir() + "/same_b.h5";
+  run_to(a, {"simulation.duration=0.5"});
+  run_to(b, {"simulation.duration=0.5"});
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+  };
+  const auto x = bytes(a), y = bytes(b);
+  EXPECT_GT(x.size(), 1000u);
+  EXPECT_TRUE(x == y) << "run files differ";
+}
+
+TEST(Hdf5Writer, UnwritablePathIsAnOutputError) {
+  const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"));
+  EXPECT_THROW(Hdf5Writer("/nonexistent-dir/x.h5", c), OutputError);
+}
+
+}  // namespace
+}  // namespace deltasim

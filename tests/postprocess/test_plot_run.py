@@ -1,0 +1,35 @@
+#!/usr/bin/python3
+"""Run deltasim on a short case, plot it, and check every image exists and is not blank.
+
+usage: test_plot_run.py DELTASIM_EXE SOURCE_DIR WORK_DIR
+"""
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+
+exe, source, work = sys.argv[1:4]
+os.makedirs(work, exist_ok=True)
+run = os.path.join(work, "run.h5")
+subprocess.run([exe, "run", os.path.join(source, "cases", "report-pd.toml"), "-o", run, "--quiet",
+                "--set", "simulation.duration=0.5"], check=True)
+plots = os.path.join(work, "plots")
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_run.py"), run, "-o", plots], check=True)
+expected = ["platform", "angles", "rates", "platform_velocity", "torques", "multipliers", "drift_position",
+            "drift_velocity", "energy", "solver"]
+failures = []
+for name in expected:
+    path = os.path.join(plots, name + ".png")
+    if not os.path.exists(path):
+        failures.append(f"{name}.png missing")
+        continue
+    img = mpimg.imread(path)
+    if img.std() < 0.01:
+        failures.append(f"{name}.png is blank")
+if failures:
+    sys.exit("; ".join(failures))
+print(f"{len(expected)} plots present and not blank")

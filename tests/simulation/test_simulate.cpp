@@ -1,0 +1,139 @@
+// Whole runs: statics stay at rest, energy is conserved in the coast case and its error shrinks
+// with the tolerance, KLU and dense agree, the output grid is exact, and failures stop the run
+// with a reason instead of spinning or returning garbage.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/simulate.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+using test::source_path;
+
+struct Recorder : SampleSink {
+  std::vector<Sample> samples;
+  void write(const Sample& s) override { samples.push_back(s); }
+};
+
+CaseConfig bundled(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  return load_case(source_path("cases/" + name), overrides);
+}
+
+class RunVariant : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Variants, RunVariant, ::testing::Values("seed", "lumped", "rod"));
+
+TEST_P(RunVariant, HoldingTorqueKeepsTheRobotAtRest) {
+  Recorder rec;
+  const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + GetParam(), "initial.platform_velocity=[0,0,0]"}), &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  for (const Sample& s : rec.samples) {
+    EXPECT_LT((s.q - rec.samples.front().q).cwiseAbs().maxCoeff(), 1e-10) << "t = " << s.t;
+    EXPECT_LT(s.v.cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST_P(RunVariant, CoastConservesEnergyBetterAsTheToleranceTightens) {
+  std::vector<double> errors;
+  for (const char* rtol : {"1e-6", "1e-8", "1e-10"}) {
+    const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + GetParam(), std::string("solver.rtol=") + rtol}), nullptr);
+    ASSERT_TRUE(r.complete) << r.failure;
+    errors.push_back(r.max_energy_error);
+  }
+  // Kinetic energy of the coast is about 0.02 J.
+  EXPECT_LT(errors[2], 1e-8);
+  EXPECT_LT(errors[1], errors[0]);
+  EXPECT_LT(errors[2], errors[1]);
+}
+
+TEST(Simulate, KluAndDenseAgree) {
+  Recorder klu, dense;
+  const RunSummary a = simulate(bundled("report-pd.toml", {"solver.linear_solver=klu"}), &klu);
+  const RunSummary b = simulate(bundled("report-pd.toml", {"solver.linear_solver=dense"}), &dense);
+  ASSERT_TRUE(a.complete && b.complete);
+  ASSERT_EQ(klu.samples.size(), dense.samples.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < klu.samples.size(); ++k)
+    worst = std::max(worst, (klu.samples[k].q - dense.samples[k].q).cwiseAbs().maxCoeff());
+  // Roundoff differences shift a few steps; the paths agree far inside the integration error
+  // (about 1e-8 rad at rtol 1e-8).
+  EXPECT_LT(worst, 5e-9);
+  EXPECT_NEAR(static_cast<double>(a.stats.steps), static_cast<double>(b.stats.steps), 0.05 * static_cast<double>(a.stats.steps));
+}
+
+TEST(Simulate, SamplesSitExactlyOnTheOutputGrid) {
+  Recorder rec;
+  const RunSummary r = simulate(bundled("report-pd.toml", {"simulation.duration=0.25", "output.interval=0.01"}), &rec);
+  ASSERT_TRUE(r.complete);
+  ASSERT_EQ(rec.samples.size(), 26u);
+  for (std::size_t k = 0; k < rec.samples.size(); ++k) EXPECT_NEAR(rec.samples[k].t, 0.01 * static_cast<double>(k), 1e-15);
+  EXPECT_EQ(rec.samples.back().t, 0.25);
+  EXPECT_LT(r.stats.steps, 400);  // the grid does not force steps
+}
+
+TEST(Simulate, OutputGridDoesNotShapeTheStepSequence) {
+  const RunSummary coarse = simulate(bundled("report-pd.toml", {"output.interval=0.1"}), nullptr);
+  const RunSummary fine = simulate(bundled("report-pd.toml", {"output.interval=0.0001"}), nullptr);
+  EXPECT_EQ(coarse.stats.steps, fine.stats.steps);
+  EXPECT_EQ(coarse.stats.residual_evals, fine.stats.residual_evals);
+}
+
+TEST(Simulate, AccuracyImprovesWithTolerance) {
+  Recorder ref, loose, tight;
+  simulate(bundled("report-pd.toml", {"solver.rtol=1e-12"}), &ref);
+  simulate(bundled("report-pd.toml", {"solver.rtol=1e-6"}), &loose);
+  simulate(bundled("report-pd.toml", {"solver.rtol=1e-9"}), &tight);
+  auto error = [&](const Recorder& r) {
+    double e = 0;
+    for (std::size_t k = 0; k < r.samples.size(); ++k) e = std::max(e, (r.samples[k].q - ref.samples[k].q).cwiseAbs().maxCoeff());
+    return e;
+  };
+  EXPECT_LT(error(tight), 1e-7);
+  EXPECT_LT(error(tight), error(loose) / 20);
+}
+
+TEST(Simulate, CollapsingStepSizeStopsWithAMessage) {
+  // Multipliers in the error test at very tight tolerances: IDA crawls at order 1 (h ~ 3e-7 s).
+  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.multipliers_in_error_test=true", "solver.rtol=1e-11",
+                                                           "solver.atol_multiplier=1e-12"}),
+                                nullptr);
+  ASSERT_FALSE(r.complete);
+  EXPECT_NE(r.failure.find("step size collapsed"), std::string::npos) << r.failure;
+  EXPECT_LT(r.stats.steps, 100000);
+}
+
+TEST(Simulate, CollapseMonitorUsesTheConfiguredWindow) {
+  // The first steps of any run are tiny: a 10-step window needing 5 % of the duration trips at once.
+  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.collapse_window=10", "solver.collapse_fraction=0.05"}), nullptr);
+  ASSERT_FALSE(r.complete);
+  EXPECT_NE(r.failure.find("the last 10 steps"), std::string::npos) << r.failure;
+  EXPECT_EQ(r.stats.steps, 10);
+}
+
+TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
+  // Large constant torques swing the arms down until arm and forearm line up.
+  Recorder rec;
+  const RunSummary r = simulate(bundled("report-coast.toml", {"input.kind=constant", "input.torque=6.0",
+                                                              "initial.platform_velocity=[0,0,0]", "simulation.duration=3"}),
+                                &rec);
+  ASSERT_FALSE(r.complete);
+  EXPECT_NE(r.failure.find("singularity"), std::string::npos) << r.failure;
+  ASSERT_GT(rec.samples.size(), 2u);
+  EXPECT_LE(rec.samples.back().t, r.t_end);
+  EXPECT_GT(r.t_end, 0.0);
+}
+
+TEST(Simulate, StepLimitStopsTheRunWithTheTimeReached) {
+  // A step limit far below what the case needs.
+  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.max_steps=20"}), nullptr);
+  ASSERT_FALSE(r.complete);
+  EXPECT_NE(r.failure.find("max_steps"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("t = "), std::string::npos);
+  EXPECT_EQ(r.stats.steps, 20);
+}
+
+}  // namespace
+}  // namespace deltasim
