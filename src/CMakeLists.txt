@@ -22,15 +22,17 @@ target_include_directories(deltasim_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(deltasim_lib
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::idas_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixsparse_shared
-          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolklu_shared SUNDIALS::sunlinsoldense_shared
-          hdf5::hdf5 tomlplusplus::tomlplusplus fmt::fmt
+  PRIVATE SUNDIALS::idas_${DELTASIM_SUNDIALS_LINK} SUNDIALS::nvecserial_${DELTASIM_SUNDIALS_LINK}
+          SUNDIALS::sunmatrixsparse_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunmatrixdense_${DELTASIM_SUNDIALS_LINK}
+          SUNDIALS::sunlinsolklu_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunlinsoldense_${DELTASIM_SUNDIALS_LINK}
+          ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt
           $<BUILD_INTERFACE:deltasim_warnings>)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 
 add_executable(deltasim cli/main.cpp)
 set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
+target_link_options(deltasim PRIVATE -Wl,--as-needed)  # drop HDF5's unused extra libraries
 
 install(TARGETS deltasim_lib EXPORT deltasimTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

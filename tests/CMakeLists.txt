@@ -10,7 +10,7 @@ add_executable(deltasim_tests
   output/test_hdf5_writer.cpp
   cli/test_cli.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main hdf5::hdf5 fmt::fmt deltasim_warnings)
+target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
 target_compile_definitions(deltasim_tests PRIVATE
   DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DELTASIM_EXE="$<TARGET_FILE:deltasim>")

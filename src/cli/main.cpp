@@ -1,5 +1,6 @@
 // deltasim command line: a thin front end over the library.
 // Exit codes: 0 ok, 1 simulation failed, 2 bad input or usage.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -69,6 +70,11 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // zlib (HDF5's deflate filter) allocates and frees ~300 KB per chunk it compresses: keep that
+  // memory in the process instead of mapping and unmapping it each time (page faults dominated
+  // short runs).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"deltasim: dynamics of 3-DOF Delta parallel robots (index-reduced DAE, SUNDIALS IDA)"};
   app.set_version_flag("--version", std::string("deltasim ") + deltasim::kVersion);
   app.require_subcommand(1);

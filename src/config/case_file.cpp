@@ -404,7 +404,7 @@ void read_solver(Section s, SolverConfig& c) {
   atol("atol_position", c.atol_position, 1.0);
   atol("atol_angle", c.atol_angle, 1.0);
   atol("atol_velocity", c.atol_velocity, 1.0);
-  atol("atol_multiplier", c.atol_multiplier, 1e3);
+  atol("atol_multiplier", c.atol_multiplier, 0.1);
   if (auto b = s.boolean("multipliers_in_error_test")) c.multipliers_in_error_test = *b;
   if (auto k = s.integer("max_order")) {
     if (*k < 1 || *k > 5) s.fail("max_order", fmt::format("must be 1 to 5, got {}", *k));

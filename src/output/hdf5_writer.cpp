@@ -100,7 +100,8 @@ class Series {
     Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
     check(H5Pset_chunk(plist.get(), rank_, chunk.data()), "H5Pset_chunk");
     check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
-    check(H5Pset_deflate(plist.get(), 4), "H5Pset_deflate");
+    check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
+    check(H5Pset_fill_time(plist.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time");  // every row is written
     check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
     const hid_t file_type = mem_type == H5T_NATIVE_DOUBLE ? H5T_IEEE_F64LE : H5T_STD_I32LE;
     dataset_ = Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),

@@ -55,12 +55,15 @@ TEST(Simulate, KluAndDenseAgree) {
   const RunSummary b = simulate(bundled("report-pd.toml", {"solver.linear_solver=dense"}), &dense);
   ASSERT_TRUE(a.complete && b.complete);
   ASSERT_EQ(klu.samples.size(), dense.samples.size());
-  double worst = 0;
-  for (std::size_t k = 0; k < klu.samples.size(); ++k)
-    worst = std::max(worst, (klu.samples[k].q - dense.samples[k].q).cwiseAbs().maxCoeff());
-  // Roundoff differences shift a few steps; the paths agree far inside the integration error
-  // (about 1e-8 rad at rtol 1e-8).
-  EXPECT_LT(worst, 5e-9);
+  double worst_phi = 0, worst_p = 0;
+  for (std::size_t k = 0; k < klu.samples.size(); ++k) {
+    worst_phi = std::max(worst_phi, (klu.samples[k].q - dense.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
+    worst_p = std::max(worst_p, (klu.samples[k].q - dense.samples[k].q).head<3>().cwiseAbs().maxCoeff());
+  }
+  // Roundoff differences shift a few steps; the paths agree inside the integration error
+  // (about 7e-9 rad in phi at rtol 1e-8; the platform carries index-1 drift of ~2e-7 m).
+  EXPECT_LT(worst_phi, 5e-9);
+  EXPECT_LT(worst_p, 3e-7);
   EXPECT_NEAR(static_cast<double>(a.stats.steps), static_cast<double>(b.stats.steps), 0.05 * static_cast<double>(a.stats.steps));
 }
 
@@ -86,13 +89,15 @@ TEST(Simulate, AccuracyImprovesWithTolerance) {
   simulate(bundled("report-pd.toml", {"solver.rtol=1e-12"}), &ref);
   simulate(bundled("report-pd.toml", {"solver.rtol=1e-6"}), &loose);
   simulate(bundled("report-pd.toml", {"solver.rtol=1e-9"}), &tight);
+  // Motor angles: the platform position also carries the index-1 constraint drift.
   auto error = [&](const Recorder& r) {
     double e = 0;
-    for (std::size_t k = 0; k < r.samples.size(); ++k) e = std::max(e, (r.samples[k].q - ref.samples[k].q).cwiseAbs().maxCoeff());
+    for (std::size_t k = 0; k < r.samples.size(); ++k)
+      e = std::max(e, (r.samples[k].q - ref.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
     return e;
   };
-  EXPECT_LT(error(tight), 1e-7);
-  EXPECT_LT(error(tight), error(loose) / 20);
+  EXPECT_LT(error(tight), 3e-9);
+  EXPECT_LT(error(tight), error(loose) / 100);
 }
 
 TEST(Simulate, CollapsingStepSizeStopsWithAMessage) {

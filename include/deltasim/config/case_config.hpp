@@ -77,12 +77,14 @@ struct SolverConfig {
   FormulationKind formulation = FormulationKind::index1;
   LinearSolverKind linear_solver = LinearSolverKind::klu;
   double rtol = 1e-8;
-  // Absolute tolerances per group. Unless given, they follow rtol (in SI units; multipliers,
-  // of order 1-10 N/m here, get 1e3 rtol) so that `--set solver.rtol=...` alone sets the accuracy.
+  // Absolute tolerances per group. Unless given they follow rtol (SI units) so that
+  // `--set solver.rtol=...` alone sets the accuracy. The multipliers are out of the error test by
+  // default, so their atol only sets how tightly Newton resolves them: 0.1 rtol measured fewest
+  // steps at equal accuracy on report-pd (docs/solver.md).
   double atol_position = 1e-8;    ///< platform coordinates [m]
   double atol_angle = 1e-8;       ///< motor angles [rad]
   double atol_velocity = 1e-8;    ///< all velocities [m/s, rad/s]
-  double atol_multiplier = 1e-5;  ///< Lagrange multipliers [N/m]
+  double atol_multiplier = 1e-9;  ///< Lagrange multipliers [N/m]
   bool multipliers_in_error_test = false;
   int max_order = 5;
   double max_step = 0.0;      ///< 0: no limit [s]

@@ -1,0 +1,84 @@
+// Benchmark: report-pd at several tolerances with KLU and dense. Reports the solver-only
+// real-time factor (simulated seconds per wall second, two output samples so only the solver is
+// timed), IDA's counters, and the accuracy reached: the max error in phi against a tight
+// reference run (rtol 1e-12, multipliers out of the error test). Compare ratios within one run.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/simulate.hpp"
+
+namespace {
+
+using namespace deltasim;
+
+const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/report-pd.toml";
+
+struct PhiRecorder : SampleSink {
+  std::vector<Vec3> phi;
+  void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
+};
+
+const PhiRecorder& reference() {
+  static const PhiRecorder ref = [] {
+    PhiRecorder r;
+    simulate(load_case(kCase, {"solver.rtol=1e-12"}), &r);
+    return r;
+  }();
+  return ref;
+}
+
+double phi_error(const std::vector<std::string>& overrides) {
+  PhiRecorder run;
+  simulate(load_case(kCase, overrides), &run);
+  double e = 0;
+  for (std::size_t k = 0; k < run.phi.size(); ++k) e = std::max(e, (run.phi[k] - reference().phi[k]).cwiseAbs().maxCoeff());
+  return e;
+}
+
+void report_pd(benchmark::State& state, const std::string& rtol, const std::string& solver) {
+  const std::vector<std::string> overrides{"solver.rtol=" + rtol, "solver.linear_solver=" + solver};
+  std::vector<std::string> solver_only = overrides;
+  solver_only.push_back("output.interval=2");
+  const CaseConfig config = load_case(kCase, solver_only);
+  RunSummary r;
+  for (auto _ : state) {
+    r = simulate(config, nullptr);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
+  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
+  state.counters["err_test_fails"] = static_cast<double>(r.stats.error_test_fails);
+  state.counters["phi_err"] = phi_error(overrides);
+}
+
+void full_run_with_output(benchmark::State& state) {
+  // Everything but the HDF5 file: 2001 samples with their diagnostics.
+  const CaseConfig config = load_case(kCase);
+  struct Null : SampleSink {
+    void write(const Sample&) override {}
+  } sink;
+  for (auto _ : state) benchmark::DoNotOptimize(simulate(config, &sink));
+}
+
+[[maybe_unused]] const bool registered = [] {
+  for (const char* rtol : {"1e-6", "1e-8", "1e-9", "1e-10"})
+    for (const char* solver : {"klu", "dense"})
+      benchmark::RegisterBenchmark((std::string("report_pd/rtol=") + rtol + "/" + solver).c_str(),
+                                   [rtol = std::string(rtol), solver = std::string(solver)](benchmark::State& s) {
+                                     report_pd(s, rtol, solver);
+                                   })
+          ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
