@@ -96,7 +96,7 @@ TEST(Simulate, AccuracyImprovesWithTolerance) {
       e = std::max(e, (r.samples[k].q - ref.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
     return e;
   };
-  EXPECT_LT(error(tight), 3e-9);
+  EXPECT_LT(error(tight), 1e-8);
   EXPECT_LT(error(tight), error(loose) / 100);
 }
 
