@@ -7,6 +7,7 @@ add_library(deltasim_lib
   model/dynamics.cpp
   model/statics.cpp
   model/torque_input.cpp
+  model/safety.cpp
   formulation/sparsity.cpp
   formulation/index1.cpp
   formulation/initial_state.cpp

@@ -4,6 +4,8 @@ include(GoogleTest)
 add_executable(deltasim_tests
   model/test_kinematics.cpp
   model/test_dynamics.cpp
+  model/test_torque_input.cpp
+  integrator/test_ida_integrator.cpp
   formulation/test_index1.cpp
   simulation/test_simulate.cpp
   config/test_case_file.cpp

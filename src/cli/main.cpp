@@ -62,8 +62,8 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
     summary = deltasim::simulate(config, &writer, [&](double t, long n, double h) { progress(t, n, h); });
   }
   writer.finish(summary);
+  std::cout << summary_line(config, summary, output) << std::endl;
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
-  std::cout << summary_line(config, summary, output) << "\n";
   return summary.complete ? kExitOk : kExitFailed;
 }
 

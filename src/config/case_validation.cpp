@@ -2,10 +2,8 @@
 
 #include <stdexcept>
 
-#include <fmt/format.h>
-
 #include "deltasim/formulation/initial_state.hpp"
-#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/safety.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
@@ -14,13 +12,8 @@ std::optional<std::string> check_initial_pose(const CaseConfig& config) {
   try {
     const Model model = build_model(config.robot, config.model);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    const SingularityMeasures s = singularity_measures(model, pose.q);
-    if (!(s.serial.minCoeff() >= config.safety.serial_margin))
-      return fmt::format("the initial pose is at or near a serial singularity (measure {:.3e} < safety.serial_margin {:.1e})",
-                         s.serial.minCoeff(), config.safety.serial_margin);
-    if (!(s.parallel >= config.safety.parallel_margin))
-      return fmt::format("the initial pose is at or near a parallel singularity (measure {:.3e} < safety.parallel_margin {:.1e})",
-                         s.parallel, config.safety.parallel_margin);
+    if (auto problem = singularity_violation(model, config.safety, pose.q))
+      return "the initial pose is at or near a " + *problem;
   } catch (const std::invalid_argument& e) {
     return std::string(e.what());
   }

@@ -10,6 +10,7 @@
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/safety.hpp"
 #include "deltasim/model/torque_input.hpp"
 
 namespace deltasim {
@@ -19,21 +20,6 @@ class SingularityError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-/// Throws SingularityError when q is closer to a singularity than the case allows.
-void check_singularity(const Model& model, const SafetyConfig& safety, double t, const Vec6& q) {
-  const SingularityMeasures s = singularity_measures(model, q);
-  Eigen::Index arm = 0;
-  const double serial = s.serial.minCoeff(&arm);
-  if (!(serial >= safety.serial_margin))
-    throw SingularityError(fmt::format(
-        "serial singularity at t = {:.6g} s: arm {} measure |d.e|/(L1 L2) = {:.3e} < safety.serial_margin = {:.1e}",
-        t, arm + 1, serial, safety.serial_margin));
-  if (!(s.parallel >= safety.parallel_margin))
-    throw SingularityError(fmt::format(
-        "parallel singularity at t = {:.6g} s: measure |det(d1,d2,d3)|/L2^3 = {:.3e} < safety.parallel_margin = {:.1e}",
-        t, s.parallel, safety.parallel_margin));
-}
 
 /// Detects IDA crawling: the last `window` steps covered less than `fraction` of the duration.
 class CollapseMonitor {
@@ -64,7 +50,6 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config.robot, config.model);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  check_singularity(model, config.safety, 0.0, pose.q);
   const TorqueInput input(model, config.input, pose.q);
   const Index1Formulation formulation(model, input, config.solver);
   const double t0 = 0.0, t_end = config.simulation.duration;
@@ -104,19 +89,45 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   long next = 1;
 
   CollapseMonitor collapse(config.solver, t0, t_end - t0);
+  double t_stopped = NAN;  // where a singularity stopped the run
   try {
     double t = t0;
     long steps = 0;
+    auto violation_at = [&](double time) {
+      ida.interpolate(time, y, yp);
+      return singularity_violation(model, config.safety, y.segment<6>(Index1Layout::q));
+    };
     while (t < t_end) {
+      const double t_prev = t;
       t = ida.step();
       ++steps;
       const int order = ida.last_order();
       const double h = ida.last_step();
-      for (; next <= n_intervals && sample_time(next) <= t; ++next) {
+      // Samples are valid up to t, or up to where the pose first crossed a safety margin in this
+      // step (located by bisection on IDA's interpolant).
+      double t_valid = t;
+      auto violation = singularity_violation(model, config.safety, Eigen::Map<const Vec6>(ida.current_state() + Index1Layout::q));
+      if (violation) {
+        double lo = t_prev, hi = t;
+        for (int k = 0; k < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++k) {
+          const double mid = 0.5 * (lo + hi);
+          if (auto v = violation_at(mid)) {
+            hi = mid;
+            violation = v;
+          } else {
+            lo = mid;
+          }
+        }
+        t_valid = hi;
+      }
+      for (; next <= n_intervals && sample_time(next) <= t_valid; ++next) {
         ida.interpolate(sample_time(next), y, yp);
         emit(sample_time(next), order, h);
       }
-      check_singularity(model, config.safety, t, Eigen::Map<const Vec6>(ida.current_state() + Index1Layout::q));
+      if (violation) {
+        t_stopped = t_valid;
+        throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
+      }
       collapse.record(t, steps);
       // IDA's own step limit counts per IDASolve call, which is one step here.
       if (steps >= config.solver.max_steps && t < t_end)
@@ -130,7 +141,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   } catch (const SingularityError& e) {
     summary.failure = e.what();
   }
-  summary.t_end = ida.time();
+  summary.t_end = std::isnan(t_stopped) ? ida.time() : t_stopped;
   summary.stats = ida.stats();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;

@@ -5,7 +5,10 @@
 
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/model/kinematics.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 
@@ -119,7 +122,7 @@ TEST(Simulate, CollapseMonitorUsesTheConfiguredWindow) {
 }
 
 TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
-  // Large constant torques swing the arms down until arm and forearm line up.
+  // Large constant torques drive the arms until the forearms become coplanar.
   Recorder rec;
   const RunSummary r = simulate(bundled("report-coast.toml", {"input.kind=constant", "input.torque=6.0",
                                                               "initial.platform_velocity=[0,0,0]", "simulation.duration=3"}),
@@ -128,7 +131,12 @@ TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
   EXPECT_NE(r.failure.find("singularity"), std::string::npos) << r.failure;
   ASSERT_GT(rec.samples.size(), 2u);
   EXPECT_LE(rec.samples.back().t, r.t_end);
-  EXPECT_GT(r.t_end, 0.0);
+  EXPECT_GT(r.t_end, rec.samples.back().t - 1e-3);
+  // The stop time is where the measure crosses the margin (1e-3), to bisection accuracy.
+  const Model m = build_model(bundled("report-coast.toml").robot, ModelConfig{});
+  const SingularityMeasures last = singularity_measures(m, rec.samples.back().q);
+  EXPECT_GT(std::min(last.serial.minCoeff(), last.parallel), 1e-3);
+  EXPECT_NE(r.failure.find(fmt::format("t = {:.9g} s", r.t_end)), std::string::npos) << r.failure;
 }
 
 TEST(Simulate, StepLimitStopsTheRunWithTheTimeReached) {
