@@ -24,3 +24,9 @@ add_test(NAME postprocess_plot_run
          COMMAND ${CMAKE_COMMAND} -E env PYTHONDONTWRITEBYTECODE=1
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
                  $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
+
+# The exported CMake package works for a downstream project.
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)

@@ -124,6 +124,7 @@ struct IdaIntegrator::Impl {
     std::vector<std::pair<double, int>> ranked;
     for (int k = 0; k < n; ++k) ranked.emplace_back(std::abs(NV_Ith_S(weights, k) * NV_Ith_S(errors, k)), k);
     std::sort(ranked.rbegin(), ranked.rend());
+    if (ranked.empty() || !(ranked[0].first > 0)) return "";  // no error estimate (the step failed before one)
     std::string out;
     for (int j = 0; j < std::min(3, n); ++j)
       out += fmt::format("{}{} ({:.2e})", j ? ", " : "", formulation.component_name(ranked[j].second), ranked[j].first);
