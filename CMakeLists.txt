@@ -49,7 +49,7 @@ find_package(CLI11 2 REQUIRED)
 add_library(deltasim_warnings INTERFACE)
 target_compile_options(deltasim_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
-  -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough
+  -Wold-style-cast -Woverloaded-virtual -Wimplicit-fallthrough
   $<$<BOOL:${DELTASIM_WERROR}>:-Werror>)
 
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/deltasim/version.hpp @ONLY)

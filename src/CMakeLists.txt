@@ -9,11 +9,16 @@ add_library(deltasim_lib
   model/torque_input.cpp
   model/safety.cpp
   formulation/sparsity.cpp
+  formulation/residual_blocks.cpp
   formulation/index1.cpp
+  formulation/ggl.cpp
+  formulation/minimal.cpp
+  formulation/make_formulation.cpp
   formulation/initial_state.cpp
   integrator/ida_integrator.cpp
   simulation/simulate.cpp
   simulation/robot_report.cpp
+  simulation/drift_study.cpp
   output/hdf5_writer.cpp)
 add_library(deltasim::deltasim ALIAS deltasim_lib)
 set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)

@@ -6,8 +6,9 @@ add_executable(deltasim_tests
   model/test_dynamics.cpp
   model/test_torque_input.cpp
   integrator/test_ida_integrator.cpp
-  formulation/test_index1.cpp
+  formulation/test_formulations.cpp
   simulation/test_simulate.cpp
+  simulation/test_drift.cpp
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
   cli/test_cli.cpp)

@@ -3,6 +3,7 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -12,6 +13,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
@@ -67,6 +69,26 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   return summary.complete ? kExitOk : kExitFailed;
 }
 
+int drift(const std::string& case_file, std::vector<std::string> overrides, const std::string& output,
+          const std::string& formulations, double duration) {
+  if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
+  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  std::vector<deltasim::FormulationKind> kinds;
+  try {
+    kinds = deltasim::parse_formulation_list(formulations);
+  } catch (const std::invalid_argument& e) {
+    throw deltasim::CaseError(std::string("--formulations: ") + e.what());
+  }
+  deltasim::Hdf5File file(output);
+  deltasim::write_case_attributes(file.id(), config);
+  const auto rows = deltasim::run_drift_study(config, kinds, &file);
+  std::cout << fmt::format("{}: drift study over {} s (dphi, dp: deviation from minimal) -> {}\n", config.name,
+                           config.simulation.duration, output)
+            << deltasim::format_drift_table(rows);
+  const bool all = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.complete; });
+  return all ? kExitOk : kExitFailed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,6 +116,15 @@ int main(int argc, char** argv) {
   info_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   info_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
+  CLI::App* drift_cmd = app.add_subcommand("drift", "Run a case under each formulation and compare constraint drift, accuracy and cost");
+  std::string drift_output = "drift.h5", formulations;
+  double duration = 0;
+  drift_cmd->add_option("case", case_file, "Case file (TOML)")->required();
+  drift_cmd->add_option("-o,--output", drift_output, "HDF5 file: one group per formulation and /drift_table")->capture_default_str();
+  drift_cmd->add_option("--formulations", formulations, "Comma-separated list (default: all): index1,baumgarte,ggl,minimal,projection");
+  drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
+  drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -103,6 +134,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*run_cmd) return run(case_file, overrides, output, quiet);
+    if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;

@@ -392,7 +392,12 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
 }
 
 void read_solver(Section s, SolverConfig& c) {
-  if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1}})) c.formulation = *f;
+  if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1},
+                                                         {"baumgarte", FormulationKind::baumgarte},
+                                                         {"ggl", FormulationKind::ggl},
+                                                         {"minimal", FormulationKind::minimal},
+                                                         {"projection", FormulationKind::projection}}))
+    c.formulation = *f;
   if (auto l = s.choice<LinearSolverKind>("linear_solver", {{"klu", LinearSolverKind::klu}, {"dense", LinearSolverKind::dense}}))
     c.linear_solver = *l;
   c.rtol = s.number("rtol", c.rtol);
@@ -405,11 +410,18 @@ void read_solver(Section s, SolverConfig& c) {
   atol("atol_angle", c.atol_angle, 1.0);
   atol("atol_velocity", c.atol_velocity, 1.0);
   atol("atol_multiplier", c.atol_multiplier, 0.1);
+  atol("atol_index2_multiplier", c.atol_index2_multiplier, 1e4);
   if (auto b = s.boolean("multipliers_in_error_test")) c.multipliers_in_error_test = *b;
   if (auto k = s.integer("max_order")) {
     if (*k < 1 || *k > 5) s.fail("max_order", fmt::format("must be 1 to 5, got {}", *k));
     c.max_order = static_cast<int>(*k);
   }
+  c.baumgarte_alpha = s.number("baumgarte_alpha", c.baumgarte_alpha);
+  if (!(c.baumgarte_alpha >= 0)) s.fail("baumgarte_alpha", "must not be negative");
+  c.baumgarte_beta = s.number("baumgarte_beta", c.baumgarte_beta);
+  if (!(c.baumgarte_beta >= 0)) s.fail("baumgarte_beta", "must not be negative");
+  c.projection_threshold = s.number("projection_threshold", 10.0 * c.rtol);
+  if (!(c.projection_threshold > 0)) s.fail("projection_threshold", "must be positive");
   c.max_step = s.number("max_step", c.max_step);
   if (!(c.max_step >= 0)) s.fail("max_step", "must not be negative (0: no limit)");
   c.initial_step = s.number("initial_step", c.initial_step);

@@ -1,12 +1,12 @@
 #include "deltasim/formulation/initial_state.hpp"
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include <Eigen/LU>
 #include <fmt/format.h>
 
-#include "deltasim/formulation/index1.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 
@@ -58,31 +58,41 @@ AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, cons
   return {x.head<6>(), x.tail<3>()};
 }
 
-InitialValues index1_initial_values(const Model& model, const Formulation& formulation, const TorqueInput& input,
-                                    const MechanicalPose& pose, double t0) {
-  using L = Index1Layout;
-  const Vec3 tau = input.torques(t0, pose.q, pose.v);
-  const AccelerationSolution acc = solve_accelerations(model, pose.q, pose.v, tau);
-
-  InitialValues iv;
-  iv.y = Eigen::VectorXd::Zero(L::size);
-  iv.yp = Eigen::VectorXd::Zero(L::size);
-  iv.y.segment<6>(L::q) = pose.q;
-  iv.y.segment<6>(L::v) = pose.v;
-  iv.y.segment<3>(L::lambda) = acc.lambda;
-  iv.yp.segment<6>(L::q) = pose.v;
-  iv.yp.segment<6>(L::v) = acc.a;
-
-  Eigen::VectorXd r(L::size);
-  const bool ok = formulation.residual(t0, iv.y.data(), iv.yp.data(), r.data());
+void check_initial_values(const Formulation& f, const Model& model, const MechanicalPose& pose, const Vec3& tau,
+                          double t0, InitialValues& iv) {
+  Eigen::VectorXd r(f.size());
+  const bool ok = f.residual(t0, iv.y.data(), iv.yp.data(), r.data());
   iv.residual_norm = ok ? r.lpNorm<Eigen::Infinity>() : INFINITY;
   const double g = constraint(model, pose.q).lpNorm<Eigen::Infinity>();
   // Scale of the dynamic rows: the largest generalised force present.
-  const double scale = 1.0 + passive_force(model, pose.q, pose.v).lpNorm<Eigen::Infinity>() + tau.lpNorm<Eigen::Infinity>();
+  const double scale =
+      1.0 + passive_force(model, pose.q, pose.v).lpNorm<Eigen::Infinity>() + tau.lpNorm<Eigen::Infinity>();
   if (!(iv.residual_norm <= 1e-9 * scale) || !(g <= 1e-10 * model.L2 * model.L2))
     throw std::runtime_error(fmt::format(
         "inconsistent initial values: residual {:.3e}, |g| {:.3e} m^2 (the pose may be singular)", iv.residual_norm, g));
-  return iv;
+}
+
+std::vector<GenericSample> generic_samples(const Model& model) {
+  std::mt19937 rng(20261212);
+  std::uniform_real_distribution<double> angle(0.2, 0.9), unit(-1.0, 1.0);
+  auto vec = [&](auto& x, double scale) {
+    for (auto& c : x) c = scale * unit(rng);
+  };
+  std::vector<GenericSample> out;
+  while (out.size() < 3) {
+    const auto q = pose_from_angles(model, Vec3(angle(rng), angle(rng), angle(rng)));
+    if (!q) continue;
+    GenericSample s;
+    s.q = *q;
+    vec(s.v, 1.0);
+    vec(s.a, 5.0);
+    vec(s.lambda, 3.0);
+    vec(s.lambda_rate, 3.0);
+    vec(s.mu, 0.1);
+    vec(s.mu_rate, 0.1);
+    out.push_back(s);
+  }
+  return out;
 }
 
 }  // namespace deltasim

@@ -15,4 +15,17 @@ SparsityPattern SparsityPattern::from_structure(const Eigen::Matrix<bool, Eigen:
   return p;
 }
 
+SparsityPattern probe_pattern(const Formulation& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples) {
+  const int n = f.size();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> s = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
+  Eigen::MatrixXd J(n, n);
+  double cj = 1.37;
+  for (const auto& [y, yp] : samples) {
+    f.jacobian(0.123, y.data(), yp.data(), cj, J);
+    s = s.array() || (J.array() != 0.0);
+    cj *= 3.1;
+  }
+  return SparsityPattern::from_structure(s);
+}
+
 }  // namespace deltasim

@@ -47,6 +47,8 @@ struct IdaIntegrator::Impl {
   MatrixPtr matrix;
   SolverPtr linear_solver;
   IdaPtr mem;
+  double t_stop = 0;
+  SolverStats before_reinit;  // counters accumulated before the last IDAReInit
   Eigen::MatrixXd jacobian;  // dense workspace the formulation fills (n x n)
   // A callback's exception is parked here and rethrown after IDA returns (never through C).
   std::exception_ptr pending;
@@ -171,6 +173,7 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.check(IDASetMaxOrd(mem, config.max_order), "IDASetMaxOrd");
   if (config.max_step > 0) m.check(IDASetMaxStep(mem, config.max_step), "IDASetMaxStep");
   if (config.initial_step > 0) m.check(IDASetInitStep(mem, config.initial_step), "IDASetInitStep");
+  m.t_stop = t_stop;
   m.check(IDASetStopTime(mem, t_stop), "IDASetStopTime");
 
   if (config.linear_solver == LinearSolverKind::klu) {
@@ -209,6 +212,18 @@ double IdaIntegrator::step() {
   }
   t_ = tret;
   return tret;
+}
+
+void IdaIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
+  Impl& m = *impl_;
+  const double w = work(t_);
+  m.before_reinit = stats();  // IDAReInit zeroes IDA's counters
+  std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.y.get()));
+  std::copy(yp.begin(), yp.end(), N_VGetArrayPointer(m.yp.get()));
+  m.check(IDAReInit(m.mem.get(), t_, m.y.get(), m.yp.get()), "IDAReInit");
+  NV_Ith_S(m.quad.get(), 0) = w;
+  m.check(IDAQuadReInit(m.mem.get(), m.quad.get()), "IDAQuadReInit");
+  m.check(IDASetStopTime(m.mem.get(), m.t_stop), "IDASetStopTime");
 }
 
 void IdaIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
@@ -252,6 +267,14 @@ SolverStats IdaIntegrator::stats() const {
   IDAGetNumNonlinSolvIters(mem, &s.nonlinear_iters);
   IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_conv_fails);
   IDAGetNumErrTestFails(mem, &s.error_test_fails);
+  const SolverStats& b = impl_->before_reinit;
+  s.steps += b.steps;
+  s.residual_evals += b.residual_evals;
+  s.jacobian_evals += b.jacobian_evals;
+  s.linear_setups += b.linear_setups;
+  s.nonlinear_iters += b.nonlinear_iters;
+  s.nonlinear_conv_fails += b.nonlinear_conv_fails;
+  s.error_test_fails += b.error_test_fails;
   return s;
 }
 

@@ -1,7 +1,6 @@
 #include "deltasim/model/kinematics.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -14,16 +13,7 @@ Vec3 elbow_position(const Model& model, int i, double phi) {
 }
 
 ChainPoint chain_point(const Model& model, const Vec6& q, int i) {
-  const double phi = q[kArms + i];
-  const double c = std::cos(phi), s = std::sin(phi);
-  const double ct = model.cos_theta[i], st = model.sin_theta[i];
-  const double radial = model.r + model.L1 * c;
-  ChainPoint cp;
-  cp.elbow = Vec3(radial * ct, radial * st, -model.L1 * s);
-  cp.d = q.segment<3>(kPlatform) - cp.elbow;
-  cp.e = Vec3(-model.L1 * s * ct, -model.L1 * s * st, -model.L1 * c);
-  cp.f = Vec3(-model.L1 * c * ct, -model.L1 * c * st, model.L1 * s);
-  return cp;
+  return chain_point_t<double>(model, q.segment<3>(kPlatform), q[kArms + i], i);
 }
 
 Vec3 constraint(const Model& model, const Vec6& q) {
@@ -82,22 +72,8 @@ std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
 
 std::optional<Vec3> inverse_kinematics(const Model& model, const Vec3& p) {
   Vec3 phi;
-  for (int i = 0; i < kNumChains; ++i) {
-    // In the chain's vertical plane: x radial from the shoulder, y tangential, z up.
-    const double ct = model.cos_theta[i], st = model.sin_theta[i];
-    const double x = p.x() * ct + p.y() * st - model.r;
-    const double y = -p.x() * st + p.y() * ct;
-    const double z = p.z();
-    // |p - B|^2 = L2^2  <=>  x cos(phi) - z sin(phi) = K  <=>  R cos(phi + beta) = K.
-    const double K = (x * x + y * y + z * z + model.L1 * model.L1 - model.L2 * model.L2) / (2.0 * model.L1);
-    const double R = std::hypot(x, z);
-    if (!(R > 0.0) || std::abs(K) > R) return std::nullopt;
-    const double beta = std::atan2(z, x);
-    const double gamma = std::acos(K / R);
-    const double a = std::remainder(-beta + gamma, 2.0 * std::numbers::pi);
-    const double b = std::remainder(-beta - gamma, 2.0 * std::numbers::pi);
-    phi[i] = std::cos(a) >= std::cos(b) ? a : b;  // elbow out: the larger radial reach
-  }
+  for (int i = 0; i < kNumChains; ++i)
+    if (!chain_inverse_kinematics_t<double>(model, p, i, phi[i])) return std::nullopt;
   return phi;
 }
 

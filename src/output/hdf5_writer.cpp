@@ -153,32 +153,37 @@ const std::vector<std::string> kChains{"1", "2", "3"};
 
 }  // namespace
 
-struct Hdf5Writer::Impl {
+struct Hdf5File::Impl {
   Handle file;
-  Handle state, input, diagnostics, solver;
-  std::vector<Series> series;  // in the order write() fills them
-  bool finished = false;
-
-  enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
-
-  void flush_all() {
-    for (auto& s : series) s.flush();
-    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush");
-  }
 };
 
-Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config) : impl_(std::make_unique<Impl>()) {
+Hdf5File::Hdf5File(const std::string& path) : impl_(std::make_unique<Impl>()) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions with our own message
-  Impl& m = *impl_;
   Handle fcpl(checked(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
   check(H5Pset_obj_track_times(fcpl.get(), false), "H5Pset_obj_track_times");
   const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
-  if (file < 0) throw OutputError(fmt::format("cannot create the output file '{}' (check the directory and permissions)", path));
-  m.file = Handle(file, H5Fclose);
+  if (file < 0)
+    throw OutputError(fmt::format(
+        "cannot create the output file '{}' (check the directory, its permissions, and that no other program has the "
+        "file open)",
+        path));
+  impl_->file = Handle(file, H5Fclose);
+  set_status(false, "the run did not finish (interrupted or still running)");
+}
 
-  const hid_t root = m.file.get();
-  set_attribute(root, "status", std::string("incomplete"));
-  set_attribute(root, "failure", std::string("the run did not finish (interrupted or still running)"));
+Hdf5File::~Hdf5File() = default;
+
+long long Hdf5File::id() const { return impl_->file.get(); }
+
+void Hdf5File::set_status(bool complete, const std::string& failure) {
+  set_attribute(impl_->file.get(), "status", std::string(complete ? "complete" : "incomplete"));
+  set_attribute(impl_->file.get(), "failure", failure);
+}
+
+void Hdf5File::flush() { check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "H5Fflush"); }
+
+void write_case_attributes(long long location, const CaseConfig& config) {
+  const hid_t root = location;
   set_attribute(root, "program", std::string("deltasim"));
   set_attribute(root, "version", std::string(kVersion));
   set_attribute(root, "case_name", config.name);
@@ -197,26 +202,71 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config) : impl
   set_attribute(root, "multipliers_in_error_test", static_cast<long long>(config.solver.multipliers_in_error_test));
   set_attribute(root, "duration", config.simulation.duration);
   set_attribute(root, "output_interval", config.output.interval);
+}
 
-  m.state = make_group(root, "state");
-  m.input = make_group(root, "input");
-  m.diagnostics = make_group(root, "diagnostics");
-  m.solver = make_group(root, "solver");
-  const hid_t D = H5T_NATIVE_DOUBLE;
-  m.series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true);
-  m.series.emplace_back(m.state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false);
-  m.series.emplace_back(m.state.get(), "v", kCoordinates, std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false);
-  m.series.emplace_back(m.state.get(), "lambda", std::vector<std::string>{"lambda1", "lambda2", "lambda3"},
+struct Hdf5Writer::Impl {
+  std::unique_ptr<Hdf5File> owned;  // when the writer made the file itself
+  Hdf5File* file = nullptr;
+  Handle group;                     // where the run goes: the root, or one group per run
+  bool at_root = true;
+  Handle state, input, diagnostics, solver;
+  std::vector<Series> series;  // in the order write() fills them
+  bool finished = false;
+
+  enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
+
+  void flush_all() {
+    for (auto& s : series) s.flush();
+    file->flush();
+  }
+
+  void open(const std::string& group_name, const CaseConfig& config) {
+    const hid_t file_id = file->id();
+    at_root = group_name.empty();
+    group = at_root ? Handle(checked(H5Gopen2(file_id, "/", H5P_DEFAULT), "H5Gopen2"), H5Gclose)
+                    : make_group(file_id, group_name.c_str());
+    const hid_t root = group.get();
+    write_case_attributes(root, config);
+    if (!at_root) {
+      set_attribute(root, "status", std::string("incomplete"));
+      set_attribute(root, "failure", std::string("the run did not finish (interrupted or still running)"));
+    }
+    state = make_group(root, "state");
+    input = make_group(root, "input");
+    diagnostics = make_group(root, "diagnostics");
+    solver = make_group(root, "solver");
+    const hid_t D = H5T_NATIVE_DOUBLE;
+    series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true);
+    series.emplace_back(state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false);
+    series.emplace_back(state.get(), "v", kCoordinates,
+                        std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false);
+    series.emplace_back(state.get(), "lambda", std::vector<std::string>{"lambda1", "lambda2", "lambda3"},
                         std::vector<std::string>(3, "N/m"), D, false);
-  m.series.emplace_back(m.input.get(), "tau", std::vector<std::string>{"tau1", "tau2", "tau3"}, std::vector<std::string>(3, "N m"), D, false);
-  m.series.emplace_back(m.diagnostics.get(), "constraint", std::vector<std::string>{"g1", "g2", "g3"},
+    series.emplace_back(input.get(), "tau", std::vector<std::string>{"tau1", "tau2", "tau3"},
+                        std::vector<std::string>(3, "N m"), D, false);
+    series.emplace_back(diagnostics.get(), "constraint", std::vector<std::string>{"g1", "g2", "g3"},
                         std::vector<std::string>(3, "m^2"), D, false);
-  m.series.emplace_back(m.diagnostics.get(), "constraint_velocity", std::vector<std::string>{"Gv1", "Gv2", "Gv3"},
+    series.emplace_back(diagnostics.get(), "constraint_velocity", std::vector<std::string>{"Gv1", "Gv2", "Gv3"},
                         std::vector<std::string>(3, "m^2/s"), D, false);
-  m.series.emplace_back(m.diagnostics.get(), "energy", std::vector<std::string>{"T + V - W"}, std::vector<std::string>{"J"}, D, true);
-  m.series.emplace_back(m.solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"}, H5T_NATIVE_INT, true);
-  m.series.emplace_back(m.solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true);
-  check(H5Fflush(root, H5F_SCOPE_GLOBAL), "H5Fflush");
+    series.emplace_back(diagnostics.get(), "energy", std::vector<std::string>{"T + V - W"}, std::vector<std::string>{"J"},
+                        D, true);
+    series.emplace_back(solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"},
+                        H5T_NATIVE_INT, true);
+    series.emplace_back(solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true);
+    file->flush();
+  }
+};
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->owned = std::make_unique<Hdf5File>(path);
+  impl_->file = impl_->owned.get();
+  impl_->open("", config);
+}
+
+Hdf5Writer::Hdf5Writer(Hdf5File& file, const std::string& group, const CaseConfig& config)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->file = &file;
+  impl_->open(group, config);
 }
 
 Hdf5Writer::~Hdf5Writer() {
@@ -258,11 +308,17 @@ void Hdf5Writer::finish(const RunSummary& r) {
   set_attribute(diag, "max_abs_constraint", r.max_constraint);
   set_attribute(diag, "max_abs_constraint_velocity", r.max_constraint_velocity);
   set_attribute(diag, "max_abs_energy_error", r.max_energy_error);
-  set_attribute(m.file.get(), "t_end", r.t_end);
-  set_attribute(m.file.get(), "samples", r.samples);
-  set_attribute(m.file.get(), "failure", r.failure);
-  set_attribute(m.file.get(), "status", std::string(r.complete ? "complete" : "incomplete"));
-  check(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush");
+  set_attribute(solver, "projections", r.projections);
+  const hid_t group = m.group.get();
+  set_attribute(group, "t_end", r.t_end);
+  set_attribute(group, "samples", r.samples);
+  if (m.at_root) {
+    m.file->set_status(r.complete, r.failure);
+  } else {
+    set_attribute(group, "failure", r.failure);
+    set_attribute(group, "status", std::string(r.complete ? "complete" : "incomplete"));
+  }
+  m.file->flush();
   m.finished = true;
 }
 

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/formulation/index1.hpp"
+#include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -51,9 +51,10 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   const Model model = build_model(config.robot, config.model);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
   const TorqueInput input(model, config.input, pose.q);
-  const Index1Formulation formulation(model, input, config.solver);
+  const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, config.solver);
+  const Formulation& formulation = *formulation_ptr;
   const double t0 = 0.0, t_end = config.simulation.duration;
-  const InitialValues iv = index1_initial_values(model, formulation, input, pose, t0);
+  const InitialValues iv = formulation.initial_values(pose, t0);
 
   IdaIntegrator ida(formulation, config.solver, t0, iv.y, iv.yp, t_end);
   RunSummary summary;
@@ -61,7 +62,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   double energy0 = 0;
 
   auto emit = [&](double t, int order, double h) {
-    const MechanicalState s = formulation.mechanical_state(t, y.data());
+    const MechanicalState s = formulation.mechanical_state(t, y.data(), yp.data());
     Sample out;
     out.t = t;
     out.q = s.q;
@@ -95,7 +96,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
     long steps = 0;
     auto violation_at = [&](double time) {
       ida.interpolate(time, y, yp);
-      return singularity_violation(model, config.safety, y.segment<6>(Index1Layout::q));
+      return singularity_violation(model, config.safety, formulation.mechanical_state(time, y.data(), nullptr).q);
     };
     while (t < t_end) {
       const double t_prev = t;
@@ -106,7 +107,8 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
       // Samples are valid up to t, or up to where the pose first crossed a safety margin in this
       // step (located by bisection on IDA's interpolant).
       double t_valid = t;
-      auto violation = singularity_violation(model, config.safety, Eigen::Map<const Vec6>(ida.current_state() + Index1Layout::q));
+      auto violation =
+          singularity_violation(model, config.safety, formulation.mechanical_state(t, ida.current_state(), nullptr).q);
       if (violation) {
         double lo = t_prev, hi = t;
         for (int k = 0; k < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++k) {
@@ -129,6 +131,13 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, steps);
+      if (formulation.may_project() && t < t_end) {
+        ida.interpolate(t, y, yp);
+        if (formulation.project(t, y, yp)) {
+          ida.reinit(y, yp);
+          ++summary.projections;
+        }
+      }
       // IDA's own step limit counts per IDASolve call, which is one step here.
       if (steps >= config.solver.max_steps && t < t_end)
         throw SolverError(fmt::format("reached solver.max_steps = {} at t = {:.9g} s", config.solver.max_steps, t),

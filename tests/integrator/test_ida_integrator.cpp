@@ -33,7 +33,8 @@ class Decay final : public Formulation {
   }
   const SparsityPattern& pattern() const override { return pattern_; }
   double input_power(double, const double* y) const override { return y[0]; }
-  MechanicalState mechanical_state(double, const double*) const override { return {}; }
+  MechanicalState mechanical_state(double, const double*, const double*) const override { return {}; }
+  InitialValues initial_values(const MechanicalPose&, double) const override { return {}; }
 
  private:
   static SparsityPattern make_pattern() {

@@ -3,6 +3,7 @@
 // with a reason instead of spinning or returning garbage.
 #include <gtest/gtest.h>
 
+#include <tuple>
 #include <vector>
 
 #include <fmt/format.h>
@@ -39,10 +40,18 @@ TEST_P(RunVariant, HoldingTorqueKeepsTheRobotAtRest) {
   }
 }
 
-TEST_P(RunVariant, CoastConservesEnergyBetterAsTheToleranceTightens) {
+class RunVariantAndFormulation : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+INSTANTIATE_TEST_SUITE_P(All, RunVariantAndFormulation,
+                         ::testing::Combine(::testing::Values("seed", "lumped", "rod"),
+                                            ::testing::Values("index1", "baumgarte", "ggl", "minimal", "projection")));
+
+TEST_P(RunVariantAndFormulation, CoastConservesEnergyBetterAsTheToleranceTightens) {
+  const auto& [variant, formulation] = GetParam();
   std::vector<double> errors;
   for (const char* rtol : {"1e-6", "1e-8", "1e-10"}) {
-    const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + GetParam(), std::string("solver.rtol=") + rtol}), nullptr);
+    const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + variant, "solver.formulation=" + formulation,
+                                                                std::string("solver.rtol=") + rtol}),
+                                  nullptr);
     ASSERT_TRUE(r.complete) << r.failure;
     errors.push_back(r.max_energy_error);
   }

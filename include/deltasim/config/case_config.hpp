@@ -71,7 +71,7 @@ struct InputConfig {
 };
 
 enum class LinearSolverKind { klu, dense };
-enum class FormulationKind { index1 };
+enum class FormulationKind { index1, baumgarte, ggl, minimal, projection };
 
 struct SolverConfig {
   FormulationKind formulation = FormulationKind::index1;
@@ -85,8 +85,17 @@ struct SolverConfig {
   double atol_angle = 1e-8;       ///< motor angles [rad]
   double atol_velocity = 1e-8;    ///< all velocities [m/s, rad/s]
   double atol_multiplier = 1e-9;  ///< Lagrange multipliers [N/m]
+  /// `ggl`'s lambda and mu are index-2 variables: Newton's corrections to them grow like 1/h, so
+  /// their tolerance must be looser (default 1e4 rtol; 0.1 rtol makes Newton fail at once).
+  double atol_index2_multiplier = 1e-4;  ///< [N/m, 1/s]
   bool multipliers_in_error_test = false;
   int max_order = 5;
+  /// Baumgarte stabilisation g'' + 2 alpha g' + beta^2 g = 0 [1/s] (docs/drift.md).
+  double baumgarte_alpha = 100.0;
+  double baumgarte_beta = 100.0;
+  /// Projection: project back onto g = 0, G v = 0 when max|g| or max|G v| exceeds this
+  /// [m^2, m^2/s]; default 10 rtol (tighter thresholds restart IDA so often that it crawls).
+  double projection_threshold = 1e-7;
   double max_step = 0.0;      ///< 0: no limit [s]
   double initial_step = 0.0;  ///< 0: IDA's choice [s]
   long max_steps = 2'000'000;

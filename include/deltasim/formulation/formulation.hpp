@@ -1,7 +1,9 @@
 #pragma once
 // A formulation turns the index-3 Delta DAE into an implicit system F(t, y, y') = 0 that IDA can
-// integrate, with its analytic Jacobian dF/dy + cj dF/dy' and the sparsity of that Jacobian.
+// integrate, with its analytic Jacobian dF/dy + cj dF/dy', the sparsity of that Jacobian, and
+// consistent initial values.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -9,6 +11,8 @@
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
+
+struct MechanicalPose;
 
 /// Structural nonzeros of the Jacobian in compressed sparse column form, built once.
 struct SparsityPattern {
@@ -24,6 +28,11 @@ struct MechanicalState {
   Vec6 q, v;
   Vec3 lambda;
   Vec3 tau;
+};
+
+struct InitialValues {
+  Eigen::VectorXd y, yp;
+  double residual_norm = 0;  ///< max |F(t0, y, y')|, checked against a bound
 };
 
 class Formulation {
@@ -44,9 +53,22 @@ class Formulation {
   virtual void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const = 0;
   virtual const SparsityPattern& pattern() const = 0;
 
+  /// Consistent y, y' at t0 from a pose on g = 0, G v = 0. Throws std::runtime_error if the
+  /// result does not satisfy F = 0.
+  virtual InitialValues initial_values(const MechanicalPose& pose, double t0) const = 0;
+
   /// Power delivered by the inputs (torques and external force) [W]: integrated for the energy balance.
   virtual double input_power(double t, const double* y) const = 0;
-  virtual MechanicalState mechanical_state(double t, const double* y) const = 0;
+  virtual MechanicalState mechanical_state(double t, const double* y, const double* yp) const = 0;
+
+  /// Called after each accepted step: may move (y, y') back onto the constraints and return
+  /// true, after which the integrator restarts from them. Most formulations never do.
+  virtual bool project(double /*t*/, Eigen::VectorXd& /*y*/, Eigen::VectorXd& /*yp*/) const { return false; }
+  virtual bool may_project() const { return false; }
 };
+
+/// Structural nonzeros found by evaluating the Jacobian at the given (y, y') samples with a
+/// generic cj. Samples should be generic (random, nonzero multipliers).
+SparsityPattern probe_pattern(const Formulation& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples);
 
 }  // namespace deltasim

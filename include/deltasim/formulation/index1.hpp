@@ -1,15 +1,19 @@
 #pragma once
-// Index-1 formulation: g = 0 replaced by its second derivative G q'' + (dG/dt) q' = 0.
-//   y = (q, v, lambda)      rows: kinematics q' - v = 0           (6)
-//                                 dynamics   M v' - Q - S tau - G^T lambda = 0   (6)
-//                                 constraint G v' + (dG/dt) v = 0  (3)
+// Acceleration-level formulations: g = 0 replaced by g'' + 2 alpha g' + beta^2 g = 0.
+//   `index1`      alpha = beta = 0: G q'' + (dG/dt) q' = 0; g and G v drift.
+//   `baumgarte`   alpha, beta > 0: the drift is damped (Baumgarte stabilisation).
+//   `projection`  index1, and (q, v) projected back onto g = 0, G v = 0 when the drift passes a
+//                 threshold (mass-weighted), after which IDA restarts.
+//   y = (q, v, lambda)      rows: kinematics q' - v = 0                              (6)
+//                                 dynamics   M v' - Q - S tau - G^T lambda = 0       (6)
+//                                 constraint G v' + (dG/dt) v + 2 alpha G v + beta^2 g = 0  (3)
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/torque_input.hpp"
 
 namespace deltasim {
 
-/// Offsets in y of the index-1 formulation.
+/// Offsets in y of the acceleration-level formulations.
 struct Index1Layout {
   static constexpr int q = 0;       ///< (6) positions and angles
   static constexpr int v = 6;       ///< (6) their rates
@@ -19,7 +23,8 @@ struct Index1Layout {
 
 class Index1Formulation final : public Formulation {
  public:
-  Index1Formulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+  /// `kind` is index1, baumgarte or projection.
+  Index1Formulation(const Model& model, const TorqueInput& input, const SolverConfig& solver, FormulationKind kind);
 
   int size() const override { return Index1Layout::size; }
   Eigen::VectorXd differential_ids() const override;
@@ -28,13 +33,18 @@ class Index1Formulation final : public Formulation {
   bool residual(double t, const double* y, const double* yp, double* r) const override;
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
   const SparsityPattern& pattern() const override { return pattern_; }
+  InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
-  MechanicalState mechanical_state(double t, const double* y) const override;
+  MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
+  bool project(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
+  bool may_project() const override { return projecting_; }
 
  private:
   const Model& model_;
   const TorqueInput& input_;
   SolverConfig solver_;
+  double alpha_ = 0, beta_ = 0;  ///< Baumgarte gains [1/s]
+  bool projecting_ = false;
   SparsityPattern pattern_;
 };
 

@@ -1,5 +1,8 @@
 #pragma once
-// Consistent initial values: q on g = 0, v on G v = 0, then v' and lambda from the index-1 system.
+// Consistent initial values: q on g = 0, v on G v = 0, then v' and lambda from the index-1
+// system; plus generic sample states used to probe Jacobian sparsity.
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "deltasim/config/case_config.hpp"
@@ -24,13 +27,17 @@ struct AccelerationSolution {
 };
 AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau);
 
-struct InitialValues {
-  Eigen::VectorXd y, yp;
-  double residual_norm = 0;  ///< max |F(t0, y, y')| after the solve, checked against a bound
-};
+/// Evaluate F at the initial values, store max |F| and throw std::runtime_error if F or g is not
+/// zero to the expected precision.
+void check_initial_values(const Formulation& f, const Model& model, const MechanicalPose& pose, const Vec3& tau,
+                          double t0, InitialValues& iv);
 
-/// Index-1 initial values at t0. Throws std::runtime_error if they are not consistent.
-InitialValues index1_initial_values(const Model& model, const Formulation& formulation,
-                                    const TorqueInput& input, const MechanicalPose& pose, double t0);
+/// Generic mechanical states (random but reproducible, on no special manifold, nonzero
+/// multipliers and rates) for probing Jacobian sparsity.
+struct GenericSample {
+  Vec6 q, v, a;
+  Vec3 lambda, lambda_rate, mu, mu_rate;
+};
+std::vector<GenericSample> generic_samples(const Model& model);
 
 }  // namespace deltasim

@@ -53,6 +53,9 @@ class IdaIntegrator {
   /// y at the end of the last step (size n).
   const double* current_state() const;
 
+  /// Restart from (y, y') at the current time (after a projection), keeping the work integral.
+  void reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp);
+
   /// Interpolated y (and y') at t within the last step.
   void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const;
   /// Interpolated work W(t) = integral of the input power.

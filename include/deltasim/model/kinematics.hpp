@@ -5,16 +5,12 @@
 #include <optional>
 
 #include "deltasim/model/model.hpp"
+#include "deltasim/model/model_terms.hpp"
 
 namespace deltasim {
 
 /// Everything about chain i that the constraint and its derivatives need.
-struct ChainPoint {
-  Vec3 elbow;  ///< B_i (eq. 5) [m]
-  Vec3 d;      ///< p - B_i: the forearm vector [m]
-  Vec3 e;      ///< dB_i/dphi_i [m/rad]
-  Vec3 f;      ///< d2B_i/dphi_i^2 [m/rad^2] (d3B/dphi3 = -e)
-};
+using ChainPoint = ChainPointT<double>;
 
 ChainPoint chain_point(const Model& model, const Vec6& q, int i);
 

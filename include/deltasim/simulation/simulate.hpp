@@ -37,6 +37,7 @@ struct RunSummary {
   double max_constraint = 0;         ///< max |g| over samples [m^2]
   double max_constraint_velocity = 0;///< max |G v| over samples [m^2/s]
   double max_energy_error = 0;       ///< max |E(t) - E(0)| [J]
+  long projections = 0;              ///< restarts after projection onto the constraints
   double wall_seconds = 0;
   bool complete = false;
   std::string failure;               ///< why the run stopped early (empty when complete)

@@ -1,0 +1,45 @@
+#pragma once
+// Stabilised index-2 formulation (Gear-Gupta-Leimkuhler): position and velocity constraints are
+// both enforced, a second multiplier mu keeps q' consistent with them.
+//   y = (q, v, lambda, mu)   rows: kinematics q' - v - G^T mu = 0             (6)
+//                                  dynamics   M v' - Q - S tau - G^T lambda = 0  (6)
+//                                  velocity   G v = 0                          (3)
+//                                  position   g(q) = 0                         (3)
+// lambda and mu are algebraic (index 2); by default they stay out of IDA's error test.
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/model/torque_input.hpp"
+
+namespace deltasim {
+
+struct GglLayout {
+  static constexpr int q = 0;
+  static constexpr int v = 6;
+  static constexpr int lambda = 12;
+  static constexpr int mu = 15;  ///< (3) velocity-correction multipliers [1/s]
+  static constexpr int size = 18;
+};
+
+class GglFormulation final : public Formulation {
+ public:
+  GglFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+
+  int size() const override { return GglLayout::size; }
+  Eigen::VectorXd differential_ids() const override;
+  Eigen::VectorXd absolute_tolerances() const override;
+  std::string component_name(int k) const override;
+  bool residual(double t, const double* y, const double* yp, double* r) const override;
+  void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
+  const SparsityPattern& pattern() const override { return pattern_; }
+  InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
+  double input_power(double t, const double* y) const override;
+  MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
+
+ private:
+  const Model& model_;
+  const TorqueInput& input_;
+  SolverConfig solver_;
+  SparsityPattern pattern_;
+};
+
+}  // namespace deltasim

@@ -1,0 +1,14 @@
+#pragma once
+// The formulation a case asks for (solver.formulation).
+#include <memory>
+
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/model/torque_input.hpp"
+
+namespace deltasim {
+
+/// The model and input must outlive the formulation.
+std::unique_ptr<Formulation> make_formulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+
+}  // namespace deltasim

@@ -1,0 +1,37 @@
+#pragma once
+// Row blocks shared by the formulations, each with its analytic derivatives:
+//   dynamics              M(q) a - Q(q, v) - S tau - G^T lambda          (6)
+//   position constraint   g(q)                                           (3)
+//   velocity constraint   G(q) v                                         (3)
+//   acceleration level    G a + (dG/dt) v + 2 alpha G v + beta^2 g       (3; Baumgarte, alpha = beta = 0: index 1)
+// The Jacobian writers add into J at the given row and column offsets.
+#include <Eigen/Core>
+
+#include "deltasim/model/model.hpp"
+#include "deltasim/model/torque_input.hpp"
+
+namespace deltasim {
+
+/// Where a block's unknowns sit in y: column offsets of q, v and the multiplier.
+struct BlockColumns {
+  int q, v, multiplier;
+};
+
+Vec6 dynamics_block(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
+                    const Vec6& a, const Vec3& lambda);
+/// d/dq, d/dv + cj d/da, d/dlambda of dynamics_block.
+void add_dynamics_jacobian(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
+                           const Vec6& a, const Vec3& lambda, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
+
+/// d(-G(q)^T w)/dq added into J (6 rows) for a fixed multiplier vector w.
+void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, Eigen::MatrixXd& J, int row, int col_q);
+
+/// scale * (d(G v)/dq, d(G v)/dv = G).
+void add_velocity_constraint_jacobian(const Model& model, const Vec6& q, const Vec6& v, Eigen::MatrixXd& J, int row,
+                                      BlockColumns c, double scale = 1.0);
+
+Vec3 acceleration_block(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha, double beta);
+void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha,
+                               double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
+
+}  // namespace deltasim

@@ -1,0 +1,146 @@
+#pragma once
+// The model's core expressions written once for any scalar type: double for simulation, Eigen's
+// AutoDiff scalars where a formulation differentiates through them (the `minimal` formulation).
+// The double-valued API in kinematics.hpp and dynamics.hpp is built on these.
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+template <typename S>
+using Vec3T = Eigen::Matrix<S, 3, 1>;
+template <typename S>
+using Vec6T = Eigen::Matrix<S, 6, 1>;
+template <typename S>
+using Mat6T = Eigen::Matrix<S, 6, 6>;
+
+/// Chain i at platform position p and motor angle phi.
+template <typename S>
+struct ChainPointT {
+  Vec3T<S> elbow;  ///< B_i (report eq. 5) [m]
+  Vec3T<S> d;      ///< p - B_i: the forearm vector [m]
+  Vec3T<S> e;      ///< dB_i/dphi_i [m/rad]
+  Vec3T<S> f;      ///< d2B_i/dphi_i^2 [m/rad^2] (d3B/dphi3 = -e)
+};
+
+template <typename S>
+ChainPointT<S> chain_point_t(const Model& model, const Vec3T<S>& p, const S& phi, int i) {
+  using std::cos;
+  using std::sin;
+  const S c = cos(phi), s = sin(phi);
+  const double ct = model.cos_theta[i], st = model.sin_theta[i];
+  const S radial = model.r + model.L1 * c;
+  ChainPointT<S> cp;
+  cp.elbow << radial * ct, radial * st, -model.L1 * s;
+  cp.d = p - cp.elbow;
+  cp.e << -model.L1 * s * ct, -model.L1 * s * st, -model.L1 * c;
+  cp.f << -model.L1 * c * ct, -model.L1 * c * st, model.L1 * s;
+  return cp;
+}
+
+/// The value of a scalar (double or AutoDiff), for branch decisions.
+inline double value_of(double x) { return x; }
+template <typename S>
+double value_of(const S& x) {
+  return x.value();
+}
+
+/// Inverse kinematics of chain i: the motor angle that puts the forearm end at p, elbow-out
+/// branch (elbow radially outermost), in (-pi, pi]. False if the chain cannot reach p.
+template <typename S>
+bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S& phi) {
+  using std::acos;
+  using std::atan2;
+  using std::sqrt;
+  // In the chain's vertical plane: x radial from the shoulder, y tangential, z up.
+  const double ct = model.cos_theta[i], st = model.sin_theta[i];
+  const S x = p.x() * ct + p.y() * st - model.r;
+  const S y = -p.x() * st + p.y() * ct;
+  const S z = p.z();
+  // |p - B|^2 = L2^2  <=>  x cos(phi) - z sin(phi) = K  <=>  R cos(phi + beta) = K.
+  const S K = (x * x + y * y + z * z + model.L1 * model.L1 - model.L2 * model.L2) / (2.0 * model.L1);
+  const S R2 = x * x + z * z;
+  if (!(value_of(R2) > 0.0) || value_of(K) * value_of(K) > value_of(R2)) return false;
+  const S R = sqrt(R2);
+  const S beta = atan2(z, x);
+  const S gamma = acos(K / R);
+  // Of -beta +- gamma, the root with the larger cos(phi) has the larger radial reach.
+  const double two_pi = 2.0 * 3.14159265358979323846;
+  const double a = std::remainder(value_of(-beta + gamma), two_pi), b = std::remainder(value_of(-beta - gamma), two_pi);
+  if (std::cos(a) >= std::cos(b))
+    phi = -beta + gamma - (value_of(-beta + gamma) - a);
+  else
+    phi = -beta - gamma - (value_of(-beta - gamma) - b);
+  return true;
+}
+
+/// The constant parts of each variant: platform mass, arm inertia, gravity weights on Zp and on
+/// each arm (Q_phi = arm_weight g L1 cos phi), and the p-phi coupling M(p, phi_i) = coupling e_i.
+struct VariantConstants {
+  double platform_mass;    ///< diagonal of the p block [kg]
+  double arm_inertia;      ///< diagonal of the phi block [kg m^2]
+  double platform_weight;  ///< mass whose weight acts on Zp [kg]
+  double arm_weight;       ///< signed mass whose weight acts on the arm at L1 [kg]
+  double coupling;         ///< [kg]
+};
+
+inline VariantConstants variant_constants(const Model& m) {
+  const double L1sq = m.L1 * m.L1;
+  switch (m.variant) {
+    case Variant::seed:
+      // Report eqs. 57-62 as written: m2 at the platform and at the elbow, and the arm
+      // gravity with the report's sign (it lifts the arms).
+      return {m.mp + 3.0 * m.m2, m.I1 + m.m2 * L1sq + m.Jr, m.mp + 3.0 * m.m2, -(m.m1 / 2.0 + m.m2), 0.0};
+    case Variant::lumped:
+      return {m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.I1 + m.alpha * m.m2 * L1sq + m.Jr,
+              m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.m1 / 2.0 + m.alpha * m.m2, 0.0};
+    case Variant::rod:
+      return {m.mp + m.m2, m.I1 + m.m2 * L1sq / 3.0 + m.Jr, m.mp + 1.5 * m.m2, (m.m1 + m.m2) / 2.0, m.m2 / 6.0};
+  }
+  return {};
+}
+
+/// M(q) (6x6).
+template <typename S>
+Mat6T<S> mass_matrix_t(const Model& model, const Vec6T<S>& q) {
+  const VariantConstants k = variant_constants(model);
+  Mat6T<S> M = Mat6T<S>::Zero();
+  for (int j = 0; j < 3; ++j) {
+    M(kPlatform + j, kPlatform + j) = S(k.platform_mass);
+    M(kArms + j, kArms + j) = S(k.arm_inertia);
+  }
+  if (k.coupling != 0.0) {
+    const Vec3T<S> p = q.template segment<3>(kPlatform);
+    for (int i = 0; i < kNumChains; ++i) {
+      const Vec3T<S> c = k.coupling * chain_point_t<S>(model, p, q[kArms + i], i).e;
+      M.template block<3, 1>(kPlatform, kArms + i) = c;
+      M.template block<1, 3>(kArms + i, kPlatform) = c.transpose();
+    }
+  }
+  return M;
+}
+
+/// Q(q, v) (6): gravity, external force, velocity terms; no torques, no constraint forces.
+template <typename S>
+Vec6T<S> passive_force_t(const Model& model, const Vec6T<S>& q, const Vec6T<S>& v) {
+  using std::cos;
+  const VariantConstants k = variant_constants(model);
+  Vec6T<S> Q = Vec6T<S>::Zero();
+  for (int j = 0; j < 3; ++j) Q[kPlatform + j] = S(model.external_force[j]);
+  Q[kPlatform + 2] -= k.platform_weight * model.gravity;
+  const Vec3T<S> p = q.template segment<3>(kPlatform);
+  for (int i = 0; i < kNumChains; ++i) {
+    Q[kArms + i] = k.arm_weight * model.gravity * model.L1 * cos(q[kArms + i]);
+    if (k.coupling != 0.0) {
+      // rod: d/dt of the coupling term leaves -(m2/6) f_i phi_i'^2 in the platform rows.
+      const S rate = v[kArms + i];
+      Q.template segment<3>(kPlatform) -= k.coupling * chain_point_t<S>(model, p, q[kArms + i], i).f * (rate * rate);
+    }
+  }
+  return Q;
+}
+
+}  // namespace deltasim

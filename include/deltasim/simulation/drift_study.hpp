@@ -1,0 +1,40 @@
+#pragma once
+// The `drift` study: one case under several formulations, each judged against the drift-free
+// `minimal` run: how far g and G v wander, what that does to accuracy, and what it costs.
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/integrator/ida_integrator.hpp"
+
+namespace deltasim {
+
+class Hdf5File;
+
+struct DriftRow {
+  FormulationKind formulation = FormulationKind::index1;
+  bool complete = false;
+  std::string failure;
+  long samples = 0;
+  double max_constraint = 0, final_constraint = 0;                    ///< max_i |g_i| [m^2]
+  double max_constraint_velocity = 0, final_constraint_velocity = 0;  ///< max_i |(G v)_i| [m^2/s]
+  double max_energy_error = 0;        ///< max |E(t) - E(0)|, E = T + V - W [J]
+  double max_angle_deviation = 0;     ///< max |phi - phi_minimal| [rad]
+  double max_position_deviation = 0;  ///< max |p - p_minimal| [m]
+  SolverStats stats;
+  long projections = 0;
+  double wall_seconds = 0;
+};
+
+/// Run `config` under each formulation (the `minimal` reference is always run, first). With a
+/// file, each run goes into group /<formulation> and the table into /drift_table.
+std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
+                                      Hdf5File* file);
+
+/// The table as text, one formulation per line.
+std::string format_drift_table(const std::vector<DriftRow>& rows);
+
+/// "index1,ggl" -> kinds; throws std::invalid_argument naming an unknown one.
+std::vector<FormulationKind> parse_formulation_list(const std::string& list);
+
+}  // namespace deltasim

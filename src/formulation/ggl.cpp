@@ -1,0 +1,116 @@
+#include "deltasim/formulation/ggl.hpp"
+
+#include <cmath>
+
+#include "deltasim/formulation/index1.hpp"
+#include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/residual_blocks.hpp"
+#include "deltasim/model/kinematics.hpp"
+
+namespace deltasim {
+namespace {
+
+using L = GglLayout;
+
+constexpr int kRowKinematics = 0;  // q' - v - G^T mu
+constexpr int kRowDynamics = 6;    // M v' - Q - S tau - G^T lambda
+constexpr int kRowVelocity = 12;   // G v
+constexpr int kRowPosition = 15;   // g
+constexpr BlockColumns kColumns{L::q, L::v, L::lambda};
+
+}  // namespace
+
+GglFormulation::GglFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver)
+    : model_(model), input_(input), solver_(solver) {
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> samples;
+  for (const GenericSample& s : generic_samples(model)) {
+    Eigen::VectorXd y(L::size), yp(L::size);
+    y << s.q, s.v, s.lambda, s.mu;
+    yp << s.v, s.a, s.lambda_rate, s.mu_rate;
+    samples.emplace_back(y, yp);
+  }
+  pattern_ = probe_pattern(*this, samples);
+}
+
+Eigen::VectorXd GglFormulation::differential_ids() const {
+  Eigen::VectorXd id = Eigen::VectorXd::Zero(L::size);
+  id.head<12>().setOnes();
+  return id;
+}
+
+Eigen::VectorXd GglFormulation::absolute_tolerances() const {
+  Eigen::VectorXd a(L::size);
+  a.segment<3>(L::q + kPlatform).setConstant(solver_.atol_position);
+  a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
+  a.segment<6>(L::v).setConstant(solver_.atol_velocity);
+  a.segment<6>(L::lambda).setConstant(solver_.atol_index2_multiplier);
+  return a;
+}
+
+std::string GglFormulation::component_name(int k) const {
+  if (k < L::v) return std::string("q.") + coordinate_name(k - L::q);
+  if (k < L::lambda) return std::string("v.") + coordinate_name(k - L::v);
+  if (k < L::mu) return "lambda" + std::to_string(k - L::lambda + 1);
+  return "mu" + std::to_string(k - L::mu + 1);
+}
+
+bool GglFormulation::residual(double t, const double* y, const double* yp, double* r) const {
+  const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v), qp(yp + L::q), a(yp + L::v);
+  const Eigen::Map<const Vec3> lambda(y + L::lambda), mu(y + L::mu);
+  const Mat36 G = constraint_jacobian(model_, q);
+  Eigen::Map<Vec6>(r + kRowKinematics) = qp - v - G.transpose() * mu;
+  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda);
+  Eigen::Map<Vec3>(r + kRowVelocity) = G * v;
+  Eigen::Map<Vec3>(r + kRowPosition) = constraint(model_, q);
+  for (int k = 0; k < L::size; ++k)
+    if (!std::isfinite(r[k])) return false;
+  return true;
+}
+
+void GglFormulation::jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const {
+  const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v), a(yp + L::v);
+  const Eigen::Map<const Vec3> lambda(y + L::lambda), mu(y + L::mu);
+  J.setZero();
+  const Mat36 G = constraint_jacobian(model_, q);
+  // kinematics rows
+  for (int j = 0; j < kNumCoords; ++j) {
+    J(kRowKinematics + j, L::q + j) = cj;
+    J(kRowKinematics + j, L::v + j) = -1.0;
+  }
+  add_constraint_force_dq(model_, q, mu, J, kRowKinematics, L::q);
+  J.block<6, 3>(kRowKinematics, L::mu) = -G.transpose();
+  // dynamics rows
+  add_dynamics_jacobian(model_, input_, t, q, v, a, lambda, cj, J, kRowDynamics, kColumns);
+  // constraint rows
+  add_velocity_constraint_jacobian(model_, q, v, J, kRowVelocity, kColumns);
+  J.block<3, 6>(kRowPosition, L::q) = G;
+}
+
+InitialValues GglFormulation::initial_values(const MechanicalPose& pose, double t0) const {
+  const Vec3 tau = input_.torques(t0, pose.q, pose.v);
+  const AccelerationSolution acc = solve_accelerations(model_, pose.q, pose.v, tau);
+  InitialValues iv;
+  iv.y = Eigen::VectorXd::Zero(L::size);
+  iv.yp = Eigen::VectorXd::Zero(L::size);
+  iv.y << pose.q, pose.v, acc.lambda, Vec3::Zero();  // mu = 0 on the constraint manifold
+  iv.yp.segment<6>(L::q) = pose.v;
+  iv.yp.segment<6>(L::v) = acc.a;
+  check_initial_values(*this, model_, pose, tau, t0, iv);
+  return iv;
+}
+
+double GglFormulation::input_power(double t, const double* y) const {
+  const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v);
+  return input_.torques(t, q, v).dot(v.segment<3>(kArms)) + model_.external_force.dot(v.segment<3>(kPlatform));
+}
+
+MechanicalState GglFormulation::mechanical_state(double t, const double* y, const double*) const {
+  MechanicalState s;
+  s.q = Eigen::Map<const Vec6>(y + L::q);
+  s.v = Eigen::Map<const Vec6>(y + L::v);
+  s.lambda = Eigen::Map<const Vec3>(y + L::lambda);
+  s.tau = input_.torques(t, s.q, s.v);
+  return s;
+}
+
+}  // namespace deltasim

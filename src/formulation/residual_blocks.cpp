@@ -1,0 +1,103 @@
+#include "deltasim/formulation/residual_blocks.hpp"
+
+#include "deltasim/model/dynamics.hpp"
+#include "deltasim/model/kinematics.hpp"
+
+namespace deltasim {
+
+Vec6 dynamics_block(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
+                    const Vec6& a, const Vec3& lambda) {
+  Vec6 r = mass_matrix(model, q) * a - passive_force(model, q, v);
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    r.segment<3>(kPlatform) -= 2.0 * lambda[i] * cp.d;                                     // G_p^T lambda
+    r[kArms + i] -= input.motor(i, t, q, v).value - 2.0 * lambda[i] * cp.d.dot(cp.e);  // tau + G_phi lambda
+  }
+  return r;
+}
+
+void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, Eigen::MatrixXd& J, int row, int col_q) {
+  // G^T w: platform rows sum_i 2 w_i d_i, arm row i -2 w_i d_i.e_i.
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const int arm = kArms + i;
+    for (int k = 0; k < 3; ++k) J(row + kPlatform + k, col_q + kPlatform + k) -= 2.0 * w[i];
+    J.block<3, 1>(row + kPlatform, col_q + arm) += 2.0 * w[i] * cp.e;
+    J.block<1, 3>(row + arm, col_q + kPlatform) += 2.0 * w[i] * cp.e.transpose();
+    J(row + arm, col_q + arm) -= 2.0 * w[i] * (cp.e.squaredNorm() - cp.d.dot(cp.f));
+  }
+}
+
+void add_dynamics_jacobian(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
+                           const Vec6& a, const Vec3& lambda, double cj, Eigen::MatrixXd& J, int row, BlockColumns c) {
+  DynamicsPartials partials;
+  dynamics_partials(model, q, v, a, partials);
+  J.block<6, 6>(row, c.q) += partials.mass_times_accel_dq - partials.passive_dq;
+  J.block<6, 6>(row, c.v) += cj * mass_matrix(model, q) - partials.passive_dv;
+  add_constraint_force_dq(model, q, lambda, J, row, c.q);
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const int arm = kArms + i;
+    const MotorTorque tau = input.motor(i, t, q, v);
+    J(row + arm, c.q + arm) -= tau.d_angle;
+    J(row + arm, c.v + arm) -= tau.d_rate;
+    J.block<3, 1>(row + kPlatform, c.multiplier + i) -= 2.0 * cp.d;
+    J(row + arm, c.multiplier + i) += 2.0 * cp.d.dot(cp.e);
+  }
+}
+
+void add_velocity_constraint_jacobian(const Model& model, const Vec6& q, const Vec6& v, Eigen::MatrixXd& J, int row,
+                                      BlockColumns c, double scale) {
+  // (G v)_i = 2 d_i . w_i with w_i = p' - e_i phi_i'.
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const int arm = kArms + i;
+    const double rate = v[arm];
+    const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;
+    J.block<1, 3>(row + i, c.q + kPlatform) += scale * 2.0 * w.transpose();
+    J(row + i, c.q + arm) += scale * (-2.0 * cp.e.dot(w) - 2.0 * cp.d.dot(cp.f) * rate);
+    J.block<1, 3>(row + i, c.v + kPlatform) += scale * 2.0 * cp.d.transpose();
+    J(row + i, c.v + arm) += scale * (-2.0 * cp.d.dot(cp.e));
+  }
+}
+
+Vec3 acceleration_block(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha, double beta) {
+  Vec3 r;
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const int arm = kArms + i;
+    const double rate = v[arm];
+    const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;
+    const double g = cp.d.squaredNorm() - model.L2 * model.L2;
+    const double gv = 2.0 * cp.d.dot(w);
+    r[i] = 2.0 * cp.d.dot(a.segment<3>(kPlatform) - cp.e * a[arm]) + 2.0 * w.squaredNorm() -
+           2.0 * cp.d.dot(cp.f) * rate * rate + 2.0 * alpha * gv + beta * beta * g;
+  }
+  return r;
+}
+
+void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha,
+                               double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c) {
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    const int arm = kArms + i, r = row + i;
+    const double rate = v[arm];
+    const double de = cp.d.dot(cp.e), df = cp.d.dot(cp.f), ee = cp.e.squaredNorm();
+    const Vec3 ap = a.segment<3>(kPlatform);
+    const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;
+    // g_i'' = 2 d.(a_p - e a_phi) + 2 |w|^2 - 2 (d.f) phi'^2
+    J.block<1, 3>(r, c.q + kPlatform) += (2.0 * (ap - cp.e * a[arm]) - 2.0 * cp.f * rate * rate).transpose();
+    J(r, c.q + arm) += -2.0 * cp.e.dot(ap) + 2.0 * (ee - df) * a[arm] - 4.0 * w.dot(cp.f) * rate +
+                       2.0 * (cp.e.dot(cp.f) + de) * rate * rate;
+    J.block<1, 3>(r, c.v + kPlatform) += (4.0 * w + 2.0 * cj * cp.d).transpose();
+    J(r, c.v + arm) += -4.0 * w.dot(cp.e) - 4.0 * df * rate - 2.0 * cj * de;
+    // Baumgarte terms: beta^2 g (dg/dq = G) and 2 alpha G v.
+    if (beta != 0.0) {
+      J.block<1, 3>(r, c.q + kPlatform) += beta * beta * 2.0 * cp.d.transpose();
+      J(r, c.q + arm) += beta * beta * (-2.0 * de);
+    }
+  }
+  if (alpha != 0.0) add_velocity_constraint_jacobian(model, q, v, J, row, c, 2.0 * alpha);
+}
+
+}  // namespace deltasim
