@@ -82,7 +82,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   deltasim::Hdf5File file(output);
   deltasim::write_case_attributes(file.id(), config);
   const auto rows = deltasim::run_drift_study(config, kinds, &file);
-  std::cout << fmt::format("{}: drift study over {} s (dphi, dp: deviation from minimal) -> {}\n", config.name,
+  std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
             << deltasim::format_drift_table(rows);
   const bool all = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.complete; });

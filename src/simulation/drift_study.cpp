@@ -14,6 +14,8 @@
 namespace deltasim {
 namespace {
 
+constexpr double kReferenceTighter = 1e-3;  // the reference's tolerances relative to the case's
+
 /// Keeps what the comparison needs and forwards every sample to the group writer.
 class DriftRecorder final : public SampleSink {
  public:
@@ -111,14 +113,34 @@ std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
   return out.empty() ? all : out;
 }
 
+CaseConfig reference_config(const CaseConfig& config) {
+  CaseConfig c = config;
+  SolverConfig& s = c.solver;
+  const double factor = std::max(kReferenceTighter, 1e-13 / s.rtol);
+  s.formulation = FormulationKind::minimal;
+  s.rtol *= factor;
+  s.atol_position *= factor;
+  s.atol_angle *= factor;
+  s.atol_velocity *= factor;
+  s.atol_multiplier *= factor;
+  s.atol_index2_multiplier *= factor;
+  return c;
+}
+
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       Hdf5File* file) {
-  // The minimal run is the reference, so it goes first.
+  // The minimal formulation at the case's tolerance is always in the table, first.
   formulations.erase(std::remove(formulations.begin(), formulations.end(), FormulationKind::minimal), formulations.end());
   formulations.insert(formulations.begin(), FormulationKind::minimal);
 
+  // Accuracy is judged against the drift-free formulation run much tighter: at the case's own
+  // tolerance minimal is not more accurate than the stabilised DAE forms (docs/drift.md).
+  DriftRecorder reference_run(nullptr);
+  const RunSummary ref = simulate(reference_config(config), &reference_run);
+  if (!ref.complete) throw std::runtime_error("drift study: the minimal reference run failed: " + ref.failure);
+  const std::vector<Vec6>& reference = reference_run.q;
+
   std::vector<DriftRow> rows;
-  std::vector<Vec6> reference;
   for (FormulationKind kind : formulations) {
     CaseConfig c = config;
     c.solver.formulation = kind;
@@ -141,7 +163,6 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
     row.stats = s.stats;
     row.projections = s.projections;
     row.wall_seconds = s.wall_seconds;
-    if (kind == FormulationKind::minimal) reference = recorder.q;
     const std::size_t n = std::min(reference.size(), recorder.q.size());
     for (std::size_t k = 0; k < n; ++k) {
       const Vec6 dq = recorder.q[k] - reference[k];
@@ -160,7 +181,9 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
 }
 
 std::string format_drift_table(const std::vector<DriftRow>& rows) {
-  std::string out = fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n",
+  std::string out = fmt::format("dphi, dp: deviation from the minimal formulation at {:g} times the case's tolerances\n",
+                                kReferenceTighter);
+  out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n",
                                 "formulation", "max|g|", "end|g|", "max|Gv|", "end|Gv|", "max|dE|", "dphi", "dp",
                                 "steps", "res", "jac", "proj", "wall");
   out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "", "[m^2]",

@@ -19,15 +19,16 @@ struct DriftRow {
   double max_constraint = 0, final_constraint = 0;                    ///< max_i |g_i| [m^2]
   double max_constraint_velocity = 0, final_constraint_velocity = 0;  ///< max_i |(G v)_i| [m^2/s]
   double max_energy_error = 0;        ///< max |E(t) - E(0)|, E = T + V - W [J]
-  double max_angle_deviation = 0;     ///< max |phi - phi_minimal| [rad]
-  double max_position_deviation = 0;  ///< max |p - p_minimal| [m]
+  double max_angle_deviation = 0;     ///< max |phi - phi_reference| [rad]
+  double max_position_deviation = 0;  ///< max |p - p_reference| [m]
   SolverStats stats;
   long projections = 0;
   double wall_seconds = 0;
 };
 
-/// Run `config` under each formulation (the `minimal` reference is always run, first). With a
-/// file, each run goes into group /<formulation> and the table into /drift_table.
+/// Run `config` under each formulation (`minimal` is always included, first), and judge each
+/// against a reference: `minimal` with tolerances 1e-3 times the case's (at most down to 1e-13).
+/// With a file, each run goes into group /<formulation> and the table into /drift_table.
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       Hdf5File* file);
 

@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""Plot a `deltasim drift` study: drift curves per formulation and accuracy against cost.
+
+usage: /usr/bin/python3 postprocess/plot_drift.py DRIFT.h5 -o DIR
+Writes DIR/drift_curves.png and DIR/accuracy_cost.png (Agg backend, Debian's h5py/matplotlib).
+"""
+import argparse
+import os
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _text(v):
+    return v.decode() if isinstance(v, bytes) else v
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("drift", help="HDF5 file written by deltasim drift")
+    parser.add_argument("-o", "--output", default="plots", help="directory for the PNG files")
+    args = parser.parse_args(argv)
+    os.makedirs(args.output, exist_ok=True)
+
+    with h5py.File(args.drift, "r") as f:
+        table = f["drift_table"][()]
+        case = _text(f.attrs.get("case_name", "?"))
+        names = [_text(n) for n in table["formulation"]]
+        curves = {}
+        for name in names:
+            g = f[name]
+            curves[name] = (g["time"][()], np.abs(g["diagnostics/constraint"][()]).max(axis=1),
+                            np.abs(g["diagnostics/constraint_velocity"][()]).max(axis=1))
+
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    floor = 1e-18  # minimal sits at roundoff; keep it visible on a log axis
+    for name in names:
+        t, g, gv = curves[name]
+        ax1.semilogy(t, np.maximum(g, floor), label=name)
+        ax2.semilogy(t, np.maximum(gv, floor), label=name)
+    ax1.set_ylabel("max_i |g_i| [m^2]")
+    ax2.set_ylabel("max_i |(G v)_i| [m^2/s]")
+    ax2.set_xlabel("t [s]")
+    ax1.set_title(f"constraint drift by formulation\n{case}")
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="small", ncol=3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.output, "drift_curves.png"), dpi=110)
+    plt.close(fig)
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for k, name in enumerate(names):
+        row = table[k]
+        for ax, cost in ((ax1, row["steps"]), (ax2, 1e3 * row["wall_seconds"])):
+            ax.loglog(cost, max(row["max_angle_deviation"], floor), "o")
+            ax.annotate(name, (cost, max(row["max_angle_deviation"], floor)), textcoords="offset points", xytext=(5, 5))
+    ax1.set_xlabel("IDA steps")
+    ax2.set_xlabel("wall time [ms]")
+    for ax in (ax1, ax2):
+        ax.set_ylabel("max |phi - phi_reference| [rad]")
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(f"accuracy against cost (reference: minimal at 1e-3 times the tolerances)\n{case}")
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.output, "accuracy_cost.png"), dpi=110)
+    plt.close(fig)
+    print(f"plots of {args.drift} written to {args.output}/")
+
+
+if __name__ == "__main__":
+    main()
