@@ -67,6 +67,21 @@ void full_run_with_output(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(simulate(config, &sink));
 }
 
+void report_pd_formulation(benchmark::State& state, const std::string& formulation) {
+  const std::vector<std::string> overrides{"solver.formulation=" + formulation};
+  std::vector<std::string> solver_only = overrides;
+  solver_only.push_back("output.interval=2");
+  const CaseConfig config = load_case(kCase, solver_only);
+  RunSummary r;
+  for (auto _ : state) r = simulate(config, nullptr);
+  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
+  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
+  state.counters["phi_err"] = phi_error(overrides);
+}
+
 [[maybe_unused]] const bool registered = [] {
   for (const char* rtol : {"1e-6", "1e-8", "1e-9", "1e-10"})
     for (const char* solver : {"klu", "dense"})
@@ -76,6 +91,10 @@ void full_run_with_output(benchmark::State& state) {
                                    })
           ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond);
+  for (const char* f : {"index1", "baumgarte", "ggl", "minimal", "projection"})
+    benchmark::RegisterBenchmark((std::string("report_pd/formulation=") + f).c_str(),
+                                 [f = std::string(f)](benchmark::State& s) { report_pd_formulation(s, f); })
+        ->Unit(benchmark::kMillisecond);
   return true;
 }();
 

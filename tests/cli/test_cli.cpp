@@ -69,6 +69,17 @@ TEST(Cli, BadInputExitsWithTwo) {
   EXPECT_NE(r.output.find("cannot create the output file"), std::string::npos) << r.output;
 }
 
+TEST(Cli, DriftPrintsTheTableForTheChosenFormulations) {
+  const Result r = run("drift " + case_path("report-pd.toml") + " -o " + out_path("drift.h5") +
+                       " --formulations index1,ggl --duration 0.2");
+  EXPECT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"minimal", "index1", "ggl", "max|g|", "steps"}) EXPECT_NE(r.output.find(name), std::string::npos) << name;
+  EXPECT_EQ(r.output.find("baumgarte"), std::string::npos);
+  const Result bad = run("drift " + case_path("report-pd.toml") + " -o " + out_path("drift.h5") + " --formulations index2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("unknown formulation 'index2'"), std::string::npos) << bad.output;
+}
+
 TEST(Cli, SimulationFailureExitsWithOne) {
   const Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("fail.h5") + " --set solver.max_steps=50");
   EXPECT_EQ(r.code, 1) << r.output;

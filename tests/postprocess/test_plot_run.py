@@ -30,6 +30,15 @@ for name in expected:
     img = mpimg.imread(path)
     if img.std() < 0.01:
         failures.append(f"{name}.png is blank")
+drift = os.path.join(work, "drift.h5")
+subprocess.run([exe, "drift", os.path.join(source, "cases", "report-pd.toml"), "-o", drift, "--duration", "0.3"],
+               check=True, stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_drift.py"), drift, "-o", plots], check=True)
+expected += ["drift_curves", "accuracy_cost"]
+for name in expected[-2:]:
+    path = os.path.join(plots, name + ".png")
+    if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
+        failures.append(f"{name}.png missing or blank")
 if failures:
     sys.exit("; ".join(failures))
 print(f"{len(expected)} plots present and not blank")
