@@ -19,7 +19,9 @@ add_library(deltasim_lib
   simulation/simulate.cpp
   simulation/robot_report.cpp
   simulation/drift_study.cpp
-  output/hdf5_writer.cpp)
+  output/hdf5_writer.cpp
+  compare/tube.cpp
+  compare/compare_runs.cpp)
 add_library(deltasim::deltasim ALIAS deltasim_lib)
 set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_lib PUBLIC

@@ -11,6 +11,7 @@ add_executable(deltasim_tests
   simulation/test_drift.cpp
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
+  compare/test_compare.cpp
   cli/test_cli.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
@@ -31,3 +32,20 @@ add_test(NAME package_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
+
+# Regression: each reference run in tests/reference/manifest.txt is re-run and tube-compared.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/reference/manifest.txt manifest_lines REGEX "^[^#].*[|]")
+foreach(line IN LISTS manifest_lines)
+  string(REPLACE "|" ";" fields "${line}")
+  list(GET fields 0 ref_name)
+  list(GET fields 1 ref_case)
+  list(GET fields 2 ref_overrides)
+  string(STRIP "${ref_name}" ref_name)
+  string(STRIP "${ref_case}" ref_case)
+  string(STRIP "${ref_overrides}" ref_overrides)
+  separate_arguments(ref_overrides UNIX_COMMAND "${ref_overrides}")
+  add_test(NAME reference_${ref_name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/run_and_compare.sh $<TARGET_FILE:deltasim>
+                   ${PROJECT_SOURCE_DIR}/${ref_case} ${CMAKE_CURRENT_SOURCE_DIR}/reference/${ref_name}.h5
+                   ${CMAKE_CURRENT_BINARY_DIR}/reference_${ref_name}.h5 ${ref_overrides})
+endforeach()

@@ -7,10 +7,12 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "deltasim/compare/compare_runs.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/drift_study.hpp"
@@ -89,6 +91,30 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   return all ? kExitOk : kExitFailed;
 }
 
+int compare(const std::string& run_file, const std::string& reference_file, const std::string& tolerances,
+            const std::vector<std::string>& signals, const std::string& report, const deltasim::TubeTolerance* cli) {
+  deltasim::CompareOptions options = deltasim::default_compare_options();
+  if (cli) {
+    options.defaults = *cli;
+    for (auto& [name, tol] : options.per_signal) {
+      const double floor = tol.absolute;
+      tol = *cli;
+      tol.absolute = std::max(floor, cli->absolute);
+    }
+  }
+  if (!tolerances.empty()) options = deltasim::load_tolerance_file(tolerances, options);
+  for (const std::string& s : signals) {
+    std::stringstream ss(s);
+    for (std::string item; std::getline(ss, item, ',');)
+      if (!item.empty()) options.signals.push_back(item);
+  }
+  const deltasim::CompareResult result =
+      deltasim::compare_runs(deltasim::read_run(run_file), deltasim::read_run(reference_file), options);
+  std::cout << deltasim::format_compare_summary(result);
+  if (!report.empty()) deltasim::write_compare_report(report, result);
+  return result.pass ? kExitOk : kExitFailed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -125,6 +151,20 @@ int main(int argc, char** argv) {
   drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
   drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
+  CLI::App* compare_cmd = app.add_subcommand("compare", "Tube comparison of a run against a reference run (exit 0 pass, 1 fail, 2 error)");
+  std::string run_file, reference_file, tolerance_file, report;
+  std::vector<std::string> signals;
+  deltasim::TubeTolerance tube;
+  compare_cmd->add_option("run", run_file, "HDF5 run to check")->required();
+  compare_cmd->add_option("reference", reference_file, "HDF5 reference run")->required();
+  compare_cmd->add_option("--signals", signals, "Datasets or columns to compare (state/q, state/q:phi1); default all but solver/*");
+  compare_cmd->add_option("--relative", tube.relative, "Tolerance relative to |reference|")->capture_default_str();
+  compare_cmd->add_option("--range", tube.range, "Tolerance relative to the reference's range")->capture_default_str();
+  compare_cmd->add_option("--absolute", tube.absolute, "Absolute tolerance in the signal's units")->capture_default_str();
+  compare_cmd->add_option("--time", tube.time, "Time tolerance relative to the reference's time span")->capture_default_str();
+  compare_cmd->add_option("--tolerances", tolerance_file, "TOML file with [default] and [signal.\"NAME\"] tolerances");
+  compare_cmd->add_option("--report", report, "Write time, reference, actual, low, high, violation (.csv or .h5)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -134,12 +174,20 @@ int main(int argc, char** argv) {
 
   try {
     if (*run_cmd) return run(case_file, overrides, output, quiet);
+    if (*compare_cmd) {
+      const bool custom = compare_cmd->count("--relative") + compare_cmd->count("--range") +
+                          compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;
+      return compare(run_file, reference_file, tolerance_file, signals, report, custom ? &tube : nullptr);
+    }
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;
     }
   } catch (const deltasim::CaseError& e) {
+    std::cerr << "deltasim: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const deltasim::CompareError& e) {
     std::cerr << "deltasim: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const deltasim::OutputError& e) {

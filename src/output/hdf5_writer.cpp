@@ -1,5 +1,6 @@
 #include "deltasim/output/hdf5_writer.hpp"
 
+#include <algorithm>
 #include <array>
 #include <utility>
 #include <vector>
@@ -12,7 +13,7 @@
 namespace deltasim {
 namespace {
 
-constexpr hsize_t kChunkRows = 1024;
+constexpr hsize_t kMaxChunkRows = 1024;  // 48 KB for a 6-column dataset: inside HDF5's 1 MB chunk cache
 
 void check(herr_t status, const char* what) {
   if (status < 0) throw OutputError(fmt::format("HDF5: {} failed", what));
@@ -93,29 +94,28 @@ void set_attribute(hid_t loc, const char* name, T value) {
 class Series {
  public:
   Series(hid_t parent, const char* name, std::vector<std::string> columns, std::vector<std::string> units,
-         hid_t mem_type, bool one_dimensional)
-      : cols_(columns.size()), mem_type_(mem_type), rank_(one_dimensional ? 1 : 2) {
-    const std::array<hsize_t, 2> dims{0, cols_}, max{H5S_UNLIMITED, cols_}, chunk{kChunkRows, cols_};
+         hid_t mem_type, bool one_dimensional, hsize_t chunk_rows)
+      : cols_(columns.size()), mem_type_(mem_type), rank_(one_dimensional ? 1 : 2), chunk_rows_(chunk_rows) {
+    const std::array<hsize_t, 2> dims{0, cols_}, max{H5S_UNLIMITED, cols_}, chunk{chunk_rows_, cols_};
     Handle space(checked(H5Screate_simple(rank_, dims.data(), max.data()), "H5Screate_simple"), H5Sclose);
     Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
     check(H5Pset_chunk(plist.get(), rank_, chunk.data()), "H5Pset_chunk");
     check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
     check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
-    check(H5Pset_fill_time(plist.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time");  // every row is written
     check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
     const hid_t file_type = mem_type == H5T_NATIVE_DOUBLE ? H5T_IEEE_F64LE : H5T_STD_I32LE;
     dataset_ = Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),
                       H5Dclose);
     set_attribute(dataset_.get(), "columns", columns);
     set_attribute(dataset_.get(), "units", units);
-    buffer_.reserve(kChunkRows * cols_ * sizeof(double));
+    buffer_.reserve(chunk_rows_ * cols_ * sizeof(double));
   }
 
   template <typename Row>
   void append(const Row& row) {
     const auto* bytes = reinterpret_cast<const unsigned char*>(row.data());
     buffer_.insert(buffer_.end(), bytes, bytes + cols_ * element_size());
-    if (++pending_ == kChunkRows) flush();
+    if (++pending_ == chunk_rows_) flush();
   }
 
   void flush() {
@@ -137,6 +137,7 @@ class Series {
   hsize_t cols_;
   hid_t mem_type_;
   int rank_;
+  hsize_t chunk_rows_;
   Handle dataset_;
   std::vector<unsigned char> buffer_;
   hsize_t rows_ = 0, pending_ = 0;
@@ -200,6 +201,10 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "atol_velocity", config.solver.atol_velocity);
   set_attribute(root, "atol_multiplier", config.solver.atol_multiplier);
   set_attribute(root, "multipliers_in_error_test", static_cast<long long>(config.solver.multipliers_in_error_test));
+  set_attribute(root, "upper_arm_length", config.robot.upper_arm_length);  // geometry, for animations
+  set_attribute(root, "forearm_length", config.robot.forearm_length);
+  set_attribute(root, "base_radius", config.robot.base_radius);
+  set_attribute(root, "platform_radius", config.robot.platform_radius);
   set_attribute(root, "duration", config.simulation.duration);
   set_attribute(root, "output_interval", config.output.interval);
 }
@@ -236,23 +241,26 @@ struct Hdf5Writer::Impl {
     diagnostics = make_group(root, "diagnostics");
     solver = make_group(root, "solver");
     const hid_t D = H5T_NATIVE_DOUBLE;
-    series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true);
-    series.emplace_back(state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false);
+    // Chunks no larger than the run: small runs stay small files.
+    const double expected = config.simulation.duration / config.output.interval + 1.0;
+    const hsize_t R = static_cast<hsize_t>(std::clamp(expected, 16.0, static_cast<double>(kMaxChunkRows)));
+    series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true, R);
+    series.emplace_back(state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false, R);
     series.emplace_back(state.get(), "v", kCoordinates,
-                        std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false);
+                        std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false, R);
     series.emplace_back(state.get(), "lambda", std::vector<std::string>{"lambda1", "lambda2", "lambda3"},
-                        std::vector<std::string>(3, "N/m"), D, false);
+                        std::vector<std::string>(3, "N/m"), D, false, R);
     series.emplace_back(input.get(), "tau", std::vector<std::string>{"tau1", "tau2", "tau3"},
-                        std::vector<std::string>(3, "N m"), D, false);
+                        std::vector<std::string>(3, "N m"), D, false, R);
     series.emplace_back(diagnostics.get(), "constraint", std::vector<std::string>{"g1", "g2", "g3"},
-                        std::vector<std::string>(3, "m^2"), D, false);
+                        std::vector<std::string>(3, "m^2"), D, false, R);
     series.emplace_back(diagnostics.get(), "constraint_velocity", std::vector<std::string>{"Gv1", "Gv2", "Gv3"},
-                        std::vector<std::string>(3, "m^2/s"), D, false);
+                        std::vector<std::string>(3, "m^2/s"), D, false, R);
     series.emplace_back(diagnostics.get(), "energy", std::vector<std::string>{"T + V - W"}, std::vector<std::string>{"J"},
-                        D, true);
+                        D, true, R);
     series.emplace_back(solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"},
-                        H5T_NATIVE_INT, true);
-    series.emplace_back(solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true);
+                        H5T_NATIVE_INT, true, R);
+    series.emplace_back(solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true, R);
     file->flush();
   }
 };

@@ -80,6 +80,43 @@ TEST(Cli, DriftPrintsTheTableForTheChosenFormulations) {
   EXPECT_NE(bad.output.find("unknown formulation 'index2'"), std::string::npos) << bad.output;
 }
 
+std::string reference(const std::string& name) { return deltasim::test::source_path("tests/reference/" + name + ".h5"); }
+
+TEST(Cli, CompareOfTwoRunsOfTheSameCasePasses) {
+  ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("same.h5")).code, 0);
+  const Result r = run("compare " + out_path("same.h5") + " " + reference("report-pd-lumped-index1"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("PASS: 25 signals, 0 failed"), std::string::npos) << r.output;
+}
+
+TEST(Cli, DeliberateModelChangesFailTheReferenceComparison) {
+  // A parameter off by 1 % (alpha, the forearm mass) and a flipped sign (variant seed has the
+  // report's arm-gravity sign) must all be caught.
+  for (const char* change : {"model.alpha=0.505", "robot.links.forearm_mass=0.12524", "model.variant=seed"}) {
+    ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("changed.h5") +
+                  " --set output.interval=0.01 --set " + change).code, 0);
+    const Result r = run("compare " + out_path("changed.h5") + " " + reference("report-pd-lumped-index1"));
+    EXPECT_EQ(r.code, 1) << change << "\n" << r.output;
+    EXPECT_NE(r.output.find("FAIL  state/q:phi"), std::string::npos) << change << "\n" << r.output;
+  }
+}
+
+TEST(Cli, CompareReportsAndErrors) {
+  ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("short.h5") + " --set simulation.duration=1").code, 0);
+  Result r = run("compare " + out_path("short.h5") + " " + reference("report-pd-lumped-index1") + " --report " +
+                 out_path("report.csv"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("does not cover"), std::string::npos) << r.output;
+  std::FILE* csv = std::fopen(out_path("report.csv").c_str(), "r");
+  ASSERT_NE(csv, nullptr);
+  std::array<char, 128> header{};
+  ASSERT_NE(std::fgets(header.data(), header.size(), csv), nullptr);
+  EXPECT_STREQ(header.data(), "signal,time,reference,actual,low,high,violation\n");
+  std::fclose(csv);
+  EXPECT_EQ(run("compare /nonexistent.h5 " + reference("report-pd-lumped-index1")).code, 2);
+  EXPECT_EQ(run("compare " + case_path("report-pd.toml") + " " + reference("report-pd-lumped-index1")).code, 2);
+}
+
 TEST(Cli, SimulationFailureExitsWithOne) {
   const Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("fail.h5") + " --set solver.max_steps=50");
   EXPECT_EQ(r.code, 1) << r.output;
