@@ -54,7 +54,9 @@ TEST(Tube, TimeToleranceAcceptsSmallShiftsOnly) {
   // has no samples beyond its span to sweep, as in csv-compare.
   const TubeResult small = compare_tube(t, sine(t), t, sine(t, 1.5e-3), tol);
   for (std::size_t k = 0; k < t.size(); ++k)
-    if (t[k] > 0.002 && t[k] < 1.998) EXPECT_EQ(small.violation[k], 0.0) << "t = " << t[k];
+    if (t[k] > 0.002 && t[k] < 1.998) {
+      EXPECT_EQ(small.violation[k], 0.0) << "t = " << t[k];
+    }
   EXPECT_GT(compare_tube(t, sine(t), t, sine(t, 6e-3), tol).violations, 100);
 }
 
