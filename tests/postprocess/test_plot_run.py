@@ -39,6 +39,22 @@ for name in expected[-2:]:
     path = os.path.join(plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{name}.png missing or blank")
+# Comparison overlays against the bundled reference, and the animation.
+reference = os.path.join(source, "tests", "reference", "report-pd-lumped-index1.h5")
+full = os.path.join(work, "full.h5")
+subprocess.run([exe, "run", os.path.join(source, "cases", "report-pd.toml"), "-o", full, "--quiet",
+                "--set", "output.interval=0.01", "--set", "model.alpha=0.505"], check=True)
+compare = subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_compare.py"), full, reference,
+                          "-o", plots, "--deltasim", exe, "--signals", "state/q"], stdout=subprocess.DEVNULL)
+if compare.returncode != 1:
+    failures.append(f"plot_compare.py should report the changed alpha as a failure, got exit {compare.returncode}")
+gif = os.path.join(work, "robot.gif")
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "animate.py"), run, "-o", gif, "--fps", "8"],
+               check=True, stdout=subprocess.DEVNULL)
+expected.append("compare_state_q")
+for path in (os.path.join(plots, "compare_state_q.png"), gif):
+    if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
+        failures.append(f"{os.path.basename(path)} missing or blank")
 if failures:
     sys.exit("; ".join(failures))
 print(f"{len(expected)} plots present and not blank")

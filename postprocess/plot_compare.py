@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""Overlay a run on a reference with the comparison tube, violations marked.
+
+usage: /usr/bin/python3 postprocess/plot_compare.py RUN.h5 REF.h5 [-o DIR] [--signals state/q ...]
+       [--deltasim build/deltasim] [deltasim compare options, e.g. --relative 1e-4]
+The tube comes from `deltasim compare --report` (one implementation of the tube, in C++).
+Writes DIR/compare_<dataset>.png, one figure per dataset with a panel per column.
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import deltasim_results  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def find_deltasim(given):
+    for candidate in (given, os.path.join(HERE, "..", "build", "deltasim"), shutil.which("deltasim")):
+        if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
+            return candidate
+    sys.exit("cannot find the deltasim executable: pass --deltasim PATH")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run")
+    parser.add_argument("reference")
+    parser.add_argument("-o", "--output", default="plots")
+    parser.add_argument("--signals", nargs="*", default=["state/q", "input/tau", "state/lambda"],
+                        help="datasets to draw (default: state/q input/tau state/lambda)")
+    parser.add_argument("--deltasim", help="path of the deltasim executable")
+    args, extra = parser.parse_known_args(argv)  # the rest goes to deltasim compare
+    extra = [a for a in extra if a != "--"]
+    os.makedirs(args.output, exist_ok=True)
+    run = deltasim_results.load(args.run)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        report = os.path.join(tmp, "report.h5")
+        cmd = [find_deltasim(args.deltasim), "compare", args.run, args.reference, "--report", report,
+               "--signals", ",".join(args.signals)] + extra
+        verdict = subprocess.run(cmd, capture_output=True, text=True)
+        if verdict.returncode == 2:
+            sys.exit(verdict.stderr.strip() or verdict.stdout.strip())
+        print(verdict.stdout, end="")
+        with h5py.File(report, "r") as f:
+            groups = {name: {k: f[name][k][()] for k in f[name]} | {"pass": bool(f[name].attrs["pass"])} for name in f}
+
+    for dataset in args.signals:
+        columns = sorted(n for n in groups if n.startswith(dataset.replace("/", ".") + ":"))
+        if not columns:
+            continue
+        fig, axes = plt.subplots(len(columns), 1, figsize=(9, 2.4 * len(columns)), sharex=True, squeeze=False)
+        units = run[dataset].units if dataset in run.signals else []
+        for ax, name, unit in zip(axes[:, 0], columns, units + [""] * len(columns)):
+            g = groups[name]
+            t = g["time"]
+            ax.fill_between(t, g["low"], g["high"], color="tab:green", alpha=0.25, label="tube")
+            ax.plot(t, g["reference"], color="tab:green", lw=1, label="reference")
+            ax.plot(t, g["actual"], color="tab:blue", lw=1, ls="--", label="run")
+            bad = g["violation"] > 0
+            if np.any(bad):
+                ax.plot(t[bad], g["actual"][bad], "x", color="tab:red", ms=4, label="violation")
+            ax.set_ylabel(f"{name.split(':')[1]} [{unit}]")
+            ax.set_title(f"{name.replace('.', '/')}: {'pass' if g['pass'] else 'FAIL'}", fontsize="small")
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].legend(fontsize="x-small", ncol=4)
+        axes[-1, 0].set_xlabel("t [s]")
+        fig.suptitle(f"{run.label} against {os.path.basename(args.reference)}")
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.output, f"compare_{dataset.replace('/', '_')}.png"), dpi=110)
+        plt.close(fig)
+    print(f"comparison plots written to {args.output}/")
+    return verdict.returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main())
