@@ -3,6 +3,9 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +24,19 @@
 #include "deltasim/version.hpp"
 
 namespace {
+
+// SIGINT/SIGTERM ask the run to stop after the current step; the HDF5 file is then closed with
+// what was computed and marked incomplete.
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) { g_stop.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = request_stop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
@@ -63,7 +79,7 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   deltasim::RunSummary summary;
   {
     Progress progress(!quiet);
-    summary = deltasim::simulate(config, &writer, [&](double t, long n, double h) { progress(t, n, h); });
+    summary = deltasim::simulate(config, &writer, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
   }
   writer.finish(summary);
   std::cout << summary_line(config, summary, output) << std::endl;
@@ -123,6 +139,7 @@ int main(int argc, char** argv) {
   // short runs).
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  install_signal_handlers();
   CLI::App app{"deltasim: dynamics of 3-DOF Delta parallel robots (index-reduced DAE, SUNDIALS IDA)"};
   app.set_version_flag("--version", std::string("deltasim ") + deltasim::kVersion);
   app.require_subcommand(1);

@@ -21,32 +21,36 @@ class SingularityError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Detects IDA crawling: the last `window` steps covered less than `fraction` of the duration.
+/// Detects IDA crawling: the mean step of the last `window` steps fell below `fraction` of the
+/// largest step the run has taken (a measure that does not depend on the run's duration).
 class CollapseMonitor {
  public:
-  CollapseMonitor(const SolverConfig& c, double t0, double duration)
-      : window_(c.collapse_window), span_(c.collapse_fraction * duration), times_{t0} {}
-  void record(double t, long steps) {
+  CollapseMonitor(const SolverConfig& c, double t0) : window_(c.collapse_window), fraction_(c.collapse_fraction), times_{t0} {}
+  void record(double t, double h, long steps) {
+    largest_ = std::max(largest_, h);
     times_.push_back(t);
     if (static_cast<int>(times_.size()) > window_ + 1) times_.pop_front();
-    if (static_cast<int>(times_.size()) == window_ + 1 && times_.back() - times_.front() < span_)
-      throw SolverError(fmt::format("step size collapsed at t = {:.9g} s: the last {} steps advanced only {:.3e} s "
-                                    "(mean step {:.2e} s, {} steps so far); loosen solver.rtol or keep the "
-                                    "multipliers out of the error test",
-                                    t, window_, times_.back() - times_.front(),
-                                    (times_.back() - times_.front()) / window_, steps),
+    if (static_cast<int>(times_.size()) < window_ + 1) return;
+    const double mean = (times_.back() - times_.front()) / window_;
+    if (mean < fraction_ * largest_)
+      throw SolverError(fmt::format("step size collapsed at t = {:.9g} s: the last {} steps averaged {:.2e} s against "
+                                    "{:.2e} s earlier ({} steps so far); loosen solver.rtol or keep the multipliers "
+                                    "out of the error test",
+                                    t, window_, mean, largest_, steps),
                         "STEP_SIZE_COLLAPSE", t);
   }
 
  private:
   int window_;
-  double span_;
+  double fraction_;
+  double largest_ = 0;
   std::deque<double> times_;
 };
 
 }  // namespace
 
-RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress) {
+RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
+                    const std::atomic<bool>* stop) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config.robot, config.model);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
@@ -89,7 +93,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   emit(t0, 0, 0.0);
   long next = 1;
 
-  CollapseMonitor collapse(config.solver, t0, t_end - t0);
+  CollapseMonitor collapse(config.solver, t0);
   double t_stopped = NAN;  // where a singularity stopped the run
   try {
     double t = t0;
@@ -130,7 +134,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         t_stopped = t_valid;
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
-      collapse.record(t, steps);
+      collapse.record(t, h, steps);
       if (formulation.may_project() && t < t_end) {
         ida.interpolate(t, y, yp);
         if (formulation.project(t, y, yp)) {
@@ -143,8 +147,12 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         throw SolverError(fmt::format("reached solver.max_steps = {} at t = {:.9g} s", config.solver.max_steps, t),
                           "MAX_STEPS", t);
       if (progress && steps % 64 == 0) progress(t, steps, h);
+      if (stop && stop->load() && t < t_end) {
+        summary.failure = fmt::format("interrupted at t = {:.9g} s (signal); samples up to here were kept", t);
+        break;
+      }
     }
-    summary.complete = true;
+    summary.complete = summary.failure.empty();
   } catch (const SolverError& e) {
     summary.failure = e.what();
   } catch (const SingularityError& e) {

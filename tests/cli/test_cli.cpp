@@ -5,7 +5,9 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <csignal>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "test_support.hpp"
 
@@ -115,6 +117,26 @@ TEST(Cli, CompareReportsAndErrors) {
   std::fclose(csv);
   EXPECT_EQ(run("compare /nonexistent.h5 " + reference("report-pd-lumped-index1")).code, 2);
   EXPECT_EQ(run("compare " + case_path("report-pd.toml") + " " + reference("report-pd-lumped-index1")).code, 2);
+}
+
+TEST(Cli, SigintClosesTheFileWithWhatWasComputed) {
+  const std::string out = out_path("interrupted.h5");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string c = case_path("report-coast-long.toml");
+    execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set", "simulation.duration=1e6",
+          "--set", "output.interval=0.1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  usleep(400000);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const Result r = run("compare " + out + " " + out);  // readable, and says it is incomplete
+  EXPECT_NE(r.output.find("is incomplete: interrupted at t = "), std::string::npos) << r.output;
 }
 
 TEST(Cli, SimulationFailureExitsWithOne) {

@@ -3,6 +3,7 @@
 // with a reason instead of spinning or returning garbage.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <tuple>
 #include <vector>
 
@@ -123,10 +124,11 @@ TEST(Simulate, CollapsingStepSizeStopsWithAMessage) {
 }
 
 TEST(Simulate, CollapseMonitorUsesTheConfiguredWindow) {
-  // The first steps of any run are tiny: a 10-step window needing 5 % of the duration trips at once.
-  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.collapse_window=10", "solver.collapse_fraction=0.05"}), nullptr);
+  // IDA's first steps grow, so their mean is below the largest: a 10-step window that asks for
+  // 99 % of the largest step trips as soon as it is full.
+  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.collapse_window=10", "solver.collapse_fraction=0.99"}), nullptr);
   ASSERT_FALSE(r.complete);
-  EXPECT_NE(r.failure.find("the last 10 steps"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("the last 10 steps averaged"), std::string::npos) << r.failure;
   EXPECT_EQ(r.stats.steps, 10);
 }
 
@@ -146,6 +148,21 @@ TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
   const SingularityMeasures last = singularity_measures(m, rec.samples.back().q);
   EXPECT_GT(std::min(last.serial.minCoeff(), last.parallel), 1e-3);
   EXPECT_NE(r.failure.find(fmt::format("t = {:.9g} s", r.t_end)), std::string::npos) << r.failure;
+}
+
+TEST(Simulate, LongSmoothRunsAreNotMistakenForACollapse) {
+  const RunSummary r = simulate(bundled("report-coast-long.toml", {"simulation.duration=600", "output.interval=1"}), nullptr);
+  EXPECT_TRUE(r.complete) << r.failure;
+}
+
+TEST(Simulate, AStopRequestEndsTheRunWithWhatWasComputed) {
+  Recorder rec;
+  std::atomic<bool> stop{true};
+  const RunSummary r = simulate(bundled("report-pd.toml"), &rec, {}, &stop);
+  ASSERT_FALSE(r.complete);
+  EXPECT_NE(r.failure.find("interrupted"), std::string::npos) << r.failure;
+  EXPECT_EQ(r.stats.steps, 1);
+  EXPECT_GE(rec.samples.size(), 1u);
 }
 
 TEST(Simulate, StepLimitStopsTheRunWithTheTimeReached) {

@@ -99,10 +99,10 @@ struct SolverConfig {
   double max_step = 0.0;      ///< 0: no limit [s]
   double initial_step = 0.0;  ///< 0: IDA's choice [s]
   long max_steps = 2'000'000;
-  /// Step-size collapse: stop when the last `collapse_window` steps advanced less than
-  /// `collapse_fraction` of the duration (IDA would otherwise crawl for millions of steps).
+  /// Step-size collapse: stop when the mean step of the last `collapse_window` steps falls below
+  /// `collapse_fraction` of the largest step taken (IDA would otherwise crawl for millions of steps).
   int collapse_window = 500;
-  double collapse_fraction = 1e-4;
+  double collapse_fraction = 1e-3;
 };
 
 struct SafetyConfig {

@@ -2,6 +2,7 @@
 // The integrator driver: from a resolved case to a stream of output samples and a run summary.
 // Samples sit on the case's output grid and come from IDA's interpolant, so the grid never
 // shapes the step sequence.
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -48,8 +49,10 @@ using ProgressFn = std::function<void(double t, long steps, double h)>;
 
 
 /// Integrate the case. Failures during integration (solver, singularity, step collapse) end the
-/// run with complete = false and the reason; samples up to there have been written.
-/// Failures before integration (inconsistent initial values) throw.
-RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress = {});
+/// run with complete = false and the reason; samples up to there have been written. Setting
+/// `*stop` (e.g. from a signal handler) ends the run the same way after the current step.
+/// Failures before integration (inconsistent initial values) and of the sink throw.
+RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress = {},
+                    const std::atomic<bool>* stop = nullptr);
 
 }  // namespace deltasim
