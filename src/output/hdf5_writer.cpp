@@ -156,10 +156,15 @@ const std::vector<std::string> kChains{"1", "2", "3"};
 
 struct Hdf5File::Impl {
   Handle file;
+  std::string path;
 };
 
 Hdf5File::Hdf5File(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  // HDF5's exit-time cleanup crashes on a file whose close failed (a full disk): we close every
+  // file ourselves, so it is not needed. Only effective before the library initialises.
+  H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions with our own message
+  impl_->path = path;
   Handle fcpl(checked(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
   check(H5Pset_obj_track_times(fcpl.get(), false), "H5Pset_obj_track_times");
   const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
@@ -181,7 +186,12 @@ void Hdf5File::set_status(bool complete, const std::string& failure) {
   set_attribute(impl_->file.get(), "failure", failure);
 }
 
-void Hdf5File::flush() { check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), "H5Fflush"); }
+void Hdf5File::flush() {
+  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0)
+    throw OutputError(fmt::format("writing '{}' failed: the disk may be full or the file system failed", impl_->path));
+}
+
+const std::string& Hdf5File::path() const { return impl_->path; }
 
 void write_case_attributes(long long location, const CaseConfig& config) {
   const hid_t root = location;
@@ -221,7 +231,11 @@ struct Hdf5Writer::Impl {
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
 
   void flush_all() {
-    for (auto& s : series) s.flush();
+    try {
+      for (auto& s : series) s.flush();
+    } catch (const OutputError& e) {
+      throw OutputError(fmt::format("writing '{}' failed (the disk may be full): {}", file->path(), e.what()));
+    }
     file->flush();
   }
 

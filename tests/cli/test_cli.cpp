@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <csignal>
 #include <sys/wait.h>
@@ -137,6 +138,20 @@ TEST(Cli, SigintClosesTheFileWithWhatWasComputed) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   const Result r = run("compare " + out + " " + out);  // readable, and says it is incomplete
   EXPECT_NE(r.output.find("is incomplete: interrupted at t = "), std::string::npos) << r.output;
+}
+
+TEST(Cli, AFullDiskStopsTheRunWithAMessageAndAnIncompleteFile) {
+  // A 64 KB tmpfs fills up during a 20 s run. Mounting needs privileges the test may not have.
+  const std::string dir = out_path("small-disk");
+  std::system(("mkdir -p " + dir).c_str());
+  if (std::system(("mount -t tmpfs -o size=64k tmpfs " + dir + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here";
+  const Result r = run("run " + case_path("report-pd.toml") + " -q -o " + dir + "/out.h5 --set simulation.duration=20");
+  const Result check = run("compare " + dir + "/out.h5 " + dir + "/out.h5");
+  std::system(("umount " + dir).c_str());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("the disk may be full"), std::string::npos) << r.output;
+  EXPECT_NE(check.output.find("is incomplete"), std::string::npos) << check.output;
 }
 
 TEST(Cli, SimulationFailureExitsWithOne) {

@@ -26,7 +26,8 @@ class Hdf5File {
   Hdf5File& operator=(const Hdf5File&) = delete;
   long long id() const;  ///< the HDF5 file identifier (hid_t)
   void set_status(bool complete, const std::string& failure);
-  void flush();
+  void flush();  ///< throws OutputError (e.g. disk full)
+  const std::string& path() const;
 
  private:
   struct Impl;
