@@ -12,8 +12,10 @@ add_executable(deltasim_tests
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp
-  cli/test_cli.cpp)
-target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  cli/test_cli.cpp
+  fuzz/test_fuzz_regressions.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp)
+target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
 target_compile_definitions(deltasim_tests PRIVATE
   DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -27,11 +29,14 @@ add_test(NAME postprocess_plot_run
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
                  $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
 
-# The exported CMake package works for a downstream project.
+# The exported CMake package works for a downstream project (not in sanitizer builds: the
+# consumer is built without the sanitizer runtime).
+if(NOT DELTASIM_SANITIZE)
 add_test(NAME package_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/package_consumer)
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
+endif()
 
 # Regression: each reference run in tests/reference/manifest.txt is re-run and tube-compared.
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/reference/manifest.txt manifest_lines REGEX "^[^#].*[|]")

@@ -247,6 +247,12 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
 }
 
 void read_csv_table(const std::filesystem::path& file, InputConfig& input, Section& s) {
+  constexpr std::uintmax_t kMaxTableBytes = 256u << 20;
+  std::error_code fs_error;
+  if (!std::filesystem::is_regular_file(file, fs_error))
+    s.fail("file", fmt::format("torque table '{}' is not a readable regular file", file.string()));
+  if (std::filesystem::file_size(file, fs_error) > kMaxTableBytes)
+    s.fail("file", fmt::format("torque table '{}' is larger than 256 MB", file.string()));
   std::ifstream in(file);
   if (!in) s.fail("file", fmt::format("cannot read torque table '{}'", file.string()));
   std::vector<double> time;

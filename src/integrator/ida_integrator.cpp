@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <numeric>
 #include <utility>
@@ -36,6 +37,14 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDelete
 using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
 using IdaPtr = std::unique_ptr<void, IdaDeleter>;
 
+/// IDA's name for a return flag (IDAGetReturnFlagName returns a malloc'd string).
+std::string flag_name(int flag) {
+  char* name = IDAGetReturnFlagName(flag);
+  std::string out = name ? name : "IDA_UNKNOWN";
+  std::free(name);
+  return out;
+}
+
 }  // namespace
 
 struct IdaIntegrator::Impl {
@@ -58,7 +67,7 @@ struct IdaIntegrator::Impl {
 
   void check(int flag, const char* call) const {
     if (flag < 0)
-      throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, IDAGetReturnFlagName(flag),
+      throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag),
                                            last_ida_message));
   }
 
@@ -204,11 +213,11 @@ double IdaIntegrator::step() {
   const int flag = IDASolve(m.mem.get(), t_ + 1.0, &tret, m.y.get(), m.yp.get(), IDA_ONE_STEP);
   if (m.pending) std::rethrow_exception(std::exchange(m.pending, nullptr));
   if (flag < 0) {
-    std::string what = fmt::format("IDA failed at t = {:.9g} s with {}", tret, IDAGetReturnFlagName(flag));
+    std::string what = fmt::format("IDA failed at t = {:.9g} s with {}", tret, flag_name(flag));
     const std::string worst = m.worst_components();
     if (!worst.empty()) what += "; largest weighted local errors: " + worst;
     if (!m.last_ida_message.empty()) what += " " + m.last_ida_message;
-    throw SolverError(what, IDAGetReturnFlagName(flag), tret);
+    throw SolverError(what, flag_name(flag), tret);
   }
   t_ = tret;
   return tret;

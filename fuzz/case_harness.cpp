@@ -1,0 +1,37 @@
+#include "case_harness.hpp"
+
+#include <exception>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/make_formulation.hpp"
+#include "deltasim/model/torque_input.hpp"
+
+namespace deltasim::fuzz {
+
+void exercise_case_input(const std::uint8_t* data, std::size_t size) {
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  std::string text = input;
+  std::vector<std::string> overrides;
+  if (const auto marker = input.find("#%SET\n"); marker != std::string::npos) {
+    text = input.substr(0, marker);
+    std::stringstream rest(input.substr(marker + 6));
+    for (std::string line; std::getline(rest, line) && overrides.size() < 16;) overrides.push_back(line);
+  }
+  try {
+    // Relative table paths resolve against the fuzzer's working directory.
+    const CaseConfig config = parse_case(text, "fuzz/case.toml", overrides);
+    const Model model = build_model(config.robot, config.model);
+    const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+    const TorqueInput input_torques(model, config.input, pose.q);
+    const auto formulation = make_formulation(model, input_torques, config.solver);
+    formulation->initial_values(pose, 0.0);
+  } catch (const std::exception&) {
+    // Rejected input: every rejection is an exception with a message; that is the contract.
+  }
+}
+
+}  // namespace deltasim::fuzz
