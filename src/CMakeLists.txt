@@ -8,6 +8,8 @@ add_library(deltasim_lib
   model/statics.cpp
   model/torque_input.cpp
   model/safety.cpp
+  model/trajectory.cpp
+  model/inverse_dynamics.cpp
   formulation/sparsity.cpp
   formulation/residual_blocks.cpp
   formulation/index1.cpp
@@ -19,6 +21,7 @@ add_library(deltasim_lib
   simulation/simulate.cpp
   simulation/robot_report.cpp
   simulation/drift_study.cpp
+  simulation/inverse_run.cpp
   output/hdf5_writer.cpp
   compare/tube.cpp
   compare/compare_runs.cpp)

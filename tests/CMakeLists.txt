@@ -9,6 +9,7 @@ add_executable(deltasim_tests
   formulation/test_formulations.cpp
   simulation/test_simulate.cpp
   simulation/test_drift.cpp
+  simulation/test_inverse.cpp
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp

@@ -19,6 +19,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
@@ -85,6 +86,24 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   std::cout << summary_line(config, summary, output) << std::endl;
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
   return summary.complete ? kExitOk : kExitFailed;
+}
+
+int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output) {
+  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  if (config.trajectory.kind == deltasim::TrajectoryKind::none)
+    throw deltasim::CaseError(config.source + ": trajectory: inverse dynamics needs a [trajectory] section");
+  deltasim::Hdf5Writer writer(output, config);
+  const deltasim::InverseSummary s = deltasim::run_inverse(config, &writer);
+  deltasim::RunSummary done;
+  done.complete = true;
+  done.samples = s.samples;
+  done.t_end = s.t_end;
+  writer.finish(done);
+  std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+                           "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, wall {:.1f} ms -> {}\n",
+                           config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2],
+                           s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.wall_seconds * 1e3, output);
+  return kExitOk;
 }
 
 int drift(const std::string& case_file, std::vector<std::string> overrides, const std::string& output,
@@ -168,6 +187,12 @@ int main(int argc, char** argv) {
   drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
   drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
+  CLI::App* inverse_cmd = app.add_subcommand("inverse", "Inverse dynamics along the case's planned trajectory (report control procedure)");
+  std::string inverse_output = "inverse.h5";
+  inverse_cmd->add_option("case", case_file, "Case file (TOML) with a [trajectory]")->required();
+  inverse_cmd->add_option("-o,--output", inverse_output, "HDF5 file (run layout plus /state/a)")->capture_default_str();
+  inverse_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
+
   CLI::App* compare_cmd = app.add_subcommand("compare", "Tube comparison of a run against a reference run (exit 0 pass, 1 fail, 2 error)");
   std::string run_file, reference_file, tolerance_file, report;
   std::vector<std::string> signals;
@@ -196,6 +221,7 @@ int main(int argc, char** argv) {
                           compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;
       return compare(run_file, reference_file, tolerance_file, signals, report, custom ? &tube : nullptr);
     }
+    if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));

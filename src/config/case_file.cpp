@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "deltasim/config/case_validation.hpp"
+#include "deltasim/model/model.hpp"
 
 namespace deltasim {
 
@@ -136,6 +137,32 @@ class Section {
       const toml::node* e = a->get(i);
       if (!e) fail(key, "expected an array of 3 numbers");
       out[i] = to_number(key, *e);
+    }
+    return out;
+  }
+
+  /// An array of numbers.
+  std::optional<std::vector<double>> number_list(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::array* a = table_->get(key)->as_array();
+    if (!a) fail(key, "expected an array of numbers");
+    std::vector<double> out;
+    for (const toml::node& e : *a) out.push_back(to_number(key, e));
+    return out;
+  }
+
+  /// An array of [x, y, z] arrays.
+  std::optional<std::vector<std::array<double, 3>>> vec3_list(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const toml::array* a = table_->get(key)->as_array();
+    if (!a) fail(key, "expected an array of [x, y, z] arrays");
+    std::vector<std::array<double, 3>> out;
+    for (const toml::node& e : *a) {
+      const toml::array* v = e.as_array();
+      if (!v || v->size() != 3) fail(key, "expected an array of [x, y, z] arrays");
+      std::array<double, 3> x{};
+      for (std::size_t i = 0; i < 3; ++i) x[i] = to_number(key, *v->get(i));
+      out.push_back(x);
     }
     return out;
   }
@@ -397,6 +424,48 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
   s.finish();
 }
 
+void read_trajectory(Section s, TrajectoryConfig& c) {
+  if (auto k = s.choice<TrajectoryKind>("kind", {{"waypoints", TrajectoryKind::waypoints},
+                                                {"pick_and_place", TrajectoryKind::pick_and_place}}))
+    c.kind = *k;
+  if (auto p = s.choice<ProfileKind>("profile", {{"quintic", ProfileKind::quintic}, {"double_s", ProfileKind::double_s}}))
+    c.profile = *p;
+  c.accel_fraction = s.number("accel_fraction", c.accel_fraction);
+  if (!(c.accel_fraction > 0 && c.accel_fraction <= 0.5)) s.fail("accel_fraction", "must be in (0, 0.5]");
+  c.jerk_fraction = s.number("jerk_fraction", c.jerk_fraction);
+  if (!(c.jerk_fraction > 0 && c.jerk_fraction <= 0.5)) s.fail("jerk_fraction", "must be in (0, 0.5]");
+  if (auto r = s.boolean("relative")) c.relative = *r;
+  if (auto w = s.vec3_list("waypoints")) c.waypoints = *w;
+  if (auto w = s.vec3_list("waypoints_phi")) c.waypoints_phi = *w;
+  if (auto d = s.number_list("durations")) c.durations = *d;
+  if (auto d = s.number_list("dwell")) c.dwell = *d;
+  c.cycle_time = s.number("cycle_time", c.cycle_time);
+  c.lift = s.number("lift", c.lift);
+  c.across = s.number("across", c.across);
+  if (auto d = s.vec3("direction")) c.direction = *d;
+  c.vertical_fraction = s.number("vertical_fraction", c.vertical_fraction);
+  if (auto n = s.integer("cycles")) c.cycles = static_cast<int>(*n);
+  if (c.kind == TrajectoryKind::waypoints) {
+    if (!c.waypoints.empty() && !c.waypoints_phi.empty()) s.fail("waypoints_phi", "give waypoints or waypoints_phi, not both");
+    const std::size_t n = std::max(c.waypoints.size(), c.waypoints_phi.size());
+    if (n == 0) s.fail("waypoints", "missing required key (or waypoints_phi)");
+    if (c.durations.size() != n) s.fail("durations", fmt::format("needs one duration per waypoint ({}), got {}", n, c.durations.size()));
+    for (double d : c.durations)
+      if (!(d > 0)) s.fail("durations", "every duration must be positive");
+    if (!c.dwell.empty() && c.dwell.size() != n) s.fail("dwell", fmt::format("needs one dwell time per waypoint ({})", n));
+    for (double d : c.dwell)
+      if (!(d >= 0)) s.fail("dwell", "dwell times must not be negative");
+  }
+  if (c.kind == TrajectoryKind::pick_and_place) {
+    if (!(c.cycle_time > 0)) s.fail("cycle_time", "must be positive");
+    if (!(c.lift >= 0) || !(c.across >= 0)) s.fail(c.lift >= 0 ? "across" : "lift", "must not be negative");
+    if (!(c.vertical_fraction > 0 && c.vertical_fraction < 0.5)) s.fail("vertical_fraction", "must be in (0, 0.5)");
+    if (c.cycles < 1) s.fail("cycles", "must be at least 1");
+    if (!(to_vec3(c.direction).norm() > 0)) s.fail("direction", "must not be zero");
+  }
+  s.finish();
+}
+
 void read_solver(Section s, SolverConfig& c) {
   if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1},
                                                          {"baumgarte", FormulationKind::baumgarte},
@@ -488,6 +557,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   }
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
+  read_trajectory(root.sub("trajectory"), c.trajectory);
   {
     Section s = root.sub("safety");
     c.safety.serial_margin = s.number("serial_margin", c.safety.serial_margin);
@@ -512,10 +582,16 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   }
   root.finish();
 
-  // Checks that need the model: the pose must assemble and stay clear of singularities.
+  // Checks that need the model: the pose must assemble and stay clear of singularities, and so
+  // must every point of a planned trajectory.
   if (auto problem = check_initial_pose(c)) {
     Section s = Section(&doc, "", origin).sub("initial");
     s.fail(c.initial.phi ? "phi" : "position", *problem);
+  }
+  if (auto problem = check_planned_trajectory(c)) {
+    Section s = Section(&doc, "", origin).sub("trajectory");
+    s.fail(c.trajectory.kind == TrajectoryKind::pick_and_place ? "kind" : (c.trajectory.waypoints.empty() ? "waypoints_phi" : "waypoints"),
+           *problem);
   }
   return c;
 }

@@ -4,6 +4,7 @@
 
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/safety.hpp"
+#include "deltasim/model/trajectory.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
@@ -18,6 +19,18 @@ std::optional<std::string> check_initial_pose(const CaseConfig& config) {
     return std::string(e.what());
   }
   return std::nullopt;
+}
+
+std::optional<std::string> check_planned_trajectory(const CaseConfig& config) {
+  if (config.trajectory.kind == TrajectoryKind::none) return std::nullopt;
+  try {
+    const Model model = build_model(config.robot, config.model);
+    const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+    const Trajectory path(model, config.trajectory, pose.q.head<3>());
+    return check_trajectory(model, config.safety, path);
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
 }
 
 }  // namespace deltasim

@@ -8,6 +8,7 @@
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model_terms.hpp"
+#include "deltasim/model/task_space.hpp"
 
 namespace deltasim {
 namespace {
@@ -15,32 +16,12 @@ namespace {
 using L = MinimalLayout;
 using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
 
-/// The joint-space state that (p, p', p'') imply, and the tangent map rows dphi_i/dp.
 template <typename S>
-struct Lifted {
-  Vec6T<S> q, v, a;
-  Eigen::Matrix<S, 3, 3> dphi_dp;  ///< row i: dphi_i/dp = -G_p,i / G_phi,i
-};
+using Lifted = LiftedState<S>;
 
 template <typename S>
 bool lift(const Model& model, const Vec3T<S>& p, const Vec3T<S>& pv, const Vec3T<S>& ap, Lifted<S>& out) {
-  out.q.template head<3>() = p;
-  out.v.template head<3>() = pv;
-  out.a.template head<3>() = ap;
-  for (int i = 0; i < kNumChains; ++i) {
-    S phi;
-    if (!chain_inverse_kinematics_t<S>(model, p, i, phi)) return false;
-    const ChainPointT<S> cp = chain_point_t<S>(model, p, phi, i);
-    const S g_phi = -2.0 * cp.d.dot(cp.e);  // G(i, phi_i)
-    out.dphi_dp.row(i) = (-2.0 / g_phi) * cp.d.transpose();
-    const S rate = out.dphi_dp.row(i).dot(pv);  // from G v = 0
-    const Vec3T<S> w = pv - cp.e * rate;
-    const S bias = 2.0 * w.squaredNorm() - 2.0 * cp.d.dot(cp.f) * rate * rate;
-    out.q[kArms + i] = phi;
-    out.v[kArms + i] = rate;
-    out.a[kArms + i] = (2.0 * cp.d.dot(ap) + bias) / -g_phi;  // from G a + (dG/dt) v = 0
-  }
-  return true;
+  return lift_platform_motion<S>(model, p, pv, ap, out);
 }
 
 /// Torques as the affine functions of (phi, phi') they are, so they carry derivatives too.

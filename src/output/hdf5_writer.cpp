@@ -113,7 +113,12 @@ class Series {
 
   template <typename Row>
   void append(const Row& row) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(row.data());
+    append_raw(row.data());
+  }
+
+  template <typename T>
+  void append_raw(const T* row) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(row);
     buffer_.insert(buffer_.end(), bytes, bytes + cols_ * element_size());
     if (++pending_ == chunk_rows_) flush();
   }
@@ -226,6 +231,9 @@ struct Hdf5Writer::Impl {
   bool at_root = true;
   Handle state, input, diagnostics, solver;
   std::vector<Series> series;  // in the order write() fills them
+  std::vector<Series> extra;   // add_series()
+  std::vector<Handle> extra_groups;
+  hsize_t chunk_rows = kMaxChunkRows;
   bool finished = false;
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
@@ -233,6 +241,7 @@ struct Hdf5Writer::Impl {
   void flush_all() {
     try {
       for (auto& s : series) s.flush();
+      for (auto& s : extra) s.flush();
     } catch (const OutputError& e) {
       throw OutputError(fmt::format("writing '{}' failed (the disk may be full): {}", file->path(), e.what()));
     }
@@ -258,6 +267,7 @@ struct Hdf5Writer::Impl {
     // Chunks no larger than the run: small runs stay small files.
     const double expected = config.simulation.duration / config.output.interval + 1.0;
     const hsize_t R = static_cast<hsize_t>(std::clamp(expected, 16.0, static_cast<double>(kMaxChunkRows)));
+    chunk_rows = R;
     series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true, R);
     series.emplace_back(state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false, R);
     series.emplace_back(state.get(), "v", kCoordinates,
@@ -313,6 +323,30 @@ void Hdf5Writer::write(const Sample& s) {
   S[Impl::kEnergy].append(std::array<double, 1>{s.energy});
   S[Impl::kOrder].append(std::array<int, 1>{s.order});
   S[Impl::kStep].append(std::array<double, 1>{s.step});
+}
+
+std::size_t Hdf5Writer::add_series(const std::string& path, const std::vector<std::string>& columns,
+                                   const std::vector<std::string>& units) {
+  Impl& m = *impl_;
+  const auto slash = path.rfind('/');
+  hid_t parent = m.group.get();
+  if (slash != std::string::npos) {
+    const std::string group = path.substr(0, slash);
+    if (H5Lexists(m.group.get(), group.c_str(), H5P_DEFAULT) > 0) {
+      m.extra_groups.emplace_back(checked(H5Gopen2(m.group.get(), group.c_str(), H5P_DEFAULT), "H5Gopen2"), H5Gclose);
+    } else {
+      m.extra_groups.push_back(make_group(m.group.get(), group.c_str()));
+    }
+    parent = m.extra_groups.back().get();
+  }
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  m.extra.emplace_back(parent, name.c_str(), columns, units, H5T_NATIVE_DOUBLE, columns.size() == 1, m.chunk_rows);
+  return m.extra.size() - 1;
+}
+
+void Hdf5Writer::write_series(std::size_t series, const double* row) {
+  Series& s = impl_->extra.at(series);
+  s.append_raw(row);
 }
 
 void Hdf5Writer::finish(const RunSummary& r) {

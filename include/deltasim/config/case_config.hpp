@@ -105,6 +105,29 @@ struct SolverConfig {
   double collapse_fraction = 1e-3;
 };
 
+enum class ProfileKind { quintic, double_s };
+enum class TrajectoryKind { none, waypoints, pick_and_place };
+
+/// A planned platform trajectory (docs/case-format.md, [trajectory]).
+struct TrajectoryConfig {
+  TrajectoryKind kind = TrajectoryKind::none;
+  ProfileKind profile = ProfileKind::quintic;
+  double accel_fraction = 1.0 / 3.0;  ///< double_s: acceleration phase / segment time, in (0, 0.5]
+  double jerk_fraction = 0.25;        ///< double_s: jerk phase / acceleration phase, in (0, 0.5]
+  bool relative = true;               ///< waypoints relative to the initial platform position
+  std::vector<Vec3Config> waypoints;      ///< Cartesian targets [m]
+  std::vector<Vec3Config> waypoints_phi;  ///< or joint-space targets [rad] (converted by FK)
+  std::vector<double> durations;          ///< motion time of each segment [s]
+  std::vector<double> dwell;              ///< rest after each waypoint [s] (default 0)
+  // pick_and_place: up `lift`, across `across` along `direction`, down, and back.
+  double cycle_time = 0.6;
+  double lift = 0.025;
+  double across = 0.305;
+  Vec3Config direction{1.0, 0.0, 0.0};
+  double vertical_fraction = 0.25;  ///< share of each half cycle spent on each vertical move
+  int cycles = 1;
+};
+
 struct SafetyConfig {
   double serial_margin = 1e-3;    ///< min |forearm . elbow direction| / (L1 L2) allowed
   double parallel_margin = 1e-3;  ///< min |det(forearm directions)| allowed
@@ -129,6 +152,7 @@ struct CaseConfig {
   InputConfig input;
   SolverConfig solver;
   SafetyConfig safety;
+  TrajectoryConfig trajectory;
   SimulationConfig simulation;
   OutputConfig output;
 };

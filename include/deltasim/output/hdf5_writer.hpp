@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -49,6 +50,11 @@ class Hdf5Writer final : public SampleSink {
   Hdf5Writer& operator=(const Hdf5Writer&) = delete;
 
   void write(const Sample& sample) override;
+  /// An additional (N x columns) time series at `path` (e.g. "state/a"), written row by row with
+  /// write_series alongside the samples.
+  std::size_t add_series(const std::string& path, const std::vector<std::string>& columns,
+                         const std::vector<std::string>& units);
+  void write_series(std::size_t series, const double* row);
   /// Flush the remaining samples, write solver statistics and the final status.
   void finish(const RunSummary& summary);
 

@@ -1,0 +1,143 @@
+#include "deltasim/model/trajectory.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/safety.hpp"
+
+namespace deltasim {
+namespace {
+
+/// Double-S (jerk-limited) profile on [0, 1]: piecewise-constant jerk +J, 0, -J, 0 (cruise),
+/// -J, 0, +J, integrated exactly and scaled so that s(1) = 1.
+Vec3 double_s(double ta, double tj, double tau) {
+  const std::array<double, 7> duration{tj, ta - 2 * tj, tj, 1 - 2 * ta, tj, ta - 2 * tj, tj};
+  const std::array<double, 7> jerk{1, 0, -1, 0, -1, 0, 1};
+  // Integrate with unit jerk to find the scale, then evaluate.
+  auto advance = [](Vec3 x, double j, double d) {  // x = (s, v, a)
+    return Vec3(x[0] + x[1] * d + x[2] * d * d / 2 + j * d * d * d / 6, x[1] + x[2] * d + j * d * d / 2, x[2] + j * d);
+  };
+  Vec3 end = Vec3::Zero();
+  for (int k = 0; k < 7; ++k) end = advance(end, jerk[k], duration[k]);
+  Vec3 x = Vec3::Zero();
+  double start = 0;
+  for (int k = 0; k < 7; ++k) {
+    if (tau <= start + duration[k] || k == 6) {
+      const Vec3 y = advance(x, jerk[k], std::min(tau - start, duration[k]));
+      return y / end[0];
+    }
+    x = advance(x, jerk[k], duration[k]);
+    start += duration[k];
+  }
+  return x / end[0];
+}
+
+}  // namespace
+
+Vec3 motion_profile(const TrajectoryConfig& config, double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  if (config.profile == ProfileKind::double_s)
+    return double_s(config.accel_fraction, config.jerk_fraction * config.accel_fraction, tau);
+  const double t2 = tau * tau, t3 = t2 * tau;
+  return {10 * t3 - 15 * t3 * tau + 6 * t3 * t2, 30 * t2 - 60 * t3 + 30 * t2 * t2, 60 * tau - 180 * t2 + 120 * t3};
+}
+
+Trajectory::Trajectory(const Model& model, const TrajectoryConfig& config, const Vec3& start) : config_(config) {
+  waypoints_.push_back(start);
+  std::vector<double> durations, dwell;
+  if (config.kind == TrajectoryKind::pick_and_place) {
+    if (!(config.cycle_time > 0)) throw std::invalid_argument("trajectory.cycle_time must be positive");
+    const Vec3 dir = to_vec3(config.direction).normalized();
+    const Vec3 up(0, 0, config.lift);
+    const double half = config.cycle_time / 2, vertical = config.vertical_fraction * half;
+    const double horizontal = half - 2 * vertical;
+    for (int c = 0; c < config.cycles; ++c) {
+      const Vec3 far = start + config.across * dir;
+      for (const Vec3& target : std::array<Vec3, 6>{start + up, far + up, far, far + up, start + up, start})
+        waypoints_.push_back(target);
+      for (double d : {vertical, horizontal, vertical, vertical, horizontal, vertical}) durations.push_back(d);
+    }
+    dwell.assign(durations.size(), 0.0);
+  } else {
+    const bool joint = !config.waypoints_phi.empty();
+    const auto& targets = joint ? config.waypoints_phi : config.waypoints;
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      Vec3 p = to_vec3(targets[k]);
+      if (joint) {
+        const auto fk = forward_kinematics(model, p);
+        if (!fk)
+          throw std::invalid_argument(fmt::format("trajectory: waypoint {} phi = ({}, {}, {}) rad cannot be assembled",
+                                                  k + 1, p[0], p[1], p[2]));
+        p = *fk;
+      } else if (config.relative) {
+        p += start;
+      }
+      waypoints_.push_back(p);
+    }
+    durations = config.durations;
+    dwell = config.dwell.empty() ? std::vector<double>(durations.size(), 0.0) : config.dwell;
+  }
+  double t = 0;
+  for (std::size_t k = 0; k < durations.size(); ++k) {
+    segments_.push_back({static_cast<int>(k + 1), t, durations[k], dwell[k]});
+    t += durations[k] + dwell[k];
+  }
+}
+
+PathPoint Trajectory::at(double t) const {
+  PathPoint out{waypoints_.back(), Vec3::Zero(), Vec3::Zero()};
+  for (const Segment& s : segments_) {
+    if (t >= s.t0 + s.T + s.dwell) continue;
+    const Vec3& from = waypoints_[s.to - 1];
+    const Vec3& to = waypoints_[s.to];
+    if (t >= s.t0 + s.T) return {to, Vec3::Zero(), Vec3::Zero()};
+    const Vec3 prof = motion_profile(config_, (t - s.t0) / s.T);
+    const Vec3 d = to - from;
+    return {from + prof[0] * d, prof[1] / s.T * d, prof[2] / (s.T * s.T) * d};
+  }
+  return out;
+}
+
+int Trajectory::target_at(double t) const {
+  for (const Segment& s : segments_)
+    if (t < s.t0 + s.T + s.dwell) return s.to;
+  return static_cast<int>(waypoints_.size()) - 1;
+}
+
+std::optional<std::string> check_trajectory(const Model& model, const SafetyConfig& safety, const Trajectory& path) {
+  // Waypoints first, so the message names the target the user wrote.
+  const auto& w = path.waypoints();
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const auto phi = inverse_kinematics(model, w[k]);
+    if (!phi)
+      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace", k, w[k].x(),
+                         w[k].y(), w[k].z());
+    if (auto v = singularity_violation(model, safety, (Vec6() << w[k], *phi).finished()))
+      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is at or near a {}", k, w[k].x(), w[k].y(),
+                         w[k].z(), *v);
+  }
+  // Then the path between them, sampled finely enough to catch a crossing.
+  const double end = path.end_time();
+  const int samples = std::max(2000, static_cast<int>(end / 1e-4));
+  for (int k = 0; k <= samples; ++k) {
+    const double t = end * k / samples;
+    const PathPoint pt = path.at(t);
+    const auto phi = inverse_kinematics(model, pt.p);
+    if (!phi)
+      return fmt::format("trajectory: the path from waypoint {} to waypoint {} leaves the workspace at t = {:.6g} s, "
+                         "p = ({:.6g}, {:.6g}, {:.6g}) m",
+                         path.target_at(t) - 1, path.target_at(t), t, pt.p.x(), pt.p.y(), pt.p.z());
+    if (auto v = singularity_violation(model, safety, (Vec6() << pt.p, *phi).finished()))
+      return fmt::format("trajectory: the path from waypoint {} to waypoint {} crosses a {} at t = {:.6g} s, "
+                         "p = ({:.6g}, {:.6g}, {:.6g}) m",
+                         path.target_at(t) - 1, path.target_at(t), *v, t, pt.p.x(), pt.p.y(), pt.p.z());
+  }
+  return std::nullopt;
+}
+
+}  // namespace deltasim
