@@ -26,7 +26,7 @@ void exercise_case_input(const std::uint8_t* data, std::size_t size) {
     const CaseConfig config = parse_case(text, "fuzz/case.toml", overrides);
     const Model model = build_model(config.robot, config.model);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    const TorqueInput input_torques(model, config.input, pose.q);
+    const TorqueInput input_torques(model, config.input, config.trajectory, pose.q);
     const auto formulation = make_formulation(model, input_torques, config.solver);
     formulation->initial_values(pose, 0.0);
   } catch (const std::exception&) {

@@ -18,6 +18,7 @@ const char* to_string(InputKind k) {
     case InputKind::sinusoid: return "sinusoid";
     case InputKind::table: return "table";
     case InputKind::pd: return "pd";
+    case InputKind::tracking: return "tracking";
   }
   return "?";
 }

@@ -368,7 +368,7 @@ void read_robot(Section s, RobotConfig& r) {
 void read_input(Section s, InputConfig& in, const std::filesystem::path& base_dir) {
   const std::vector<std::pair<std::string, InputKind>> kinds = {
       {"constant", InputKind::constant}, {"hold", InputKind::hold}, {"sinusoid", InputKind::sinusoid},
-      {"table", InputKind::table}, {"pd", InputKind::pd}};
+      {"table", InputKind::table}, {"pd", InputKind::pd}, {"tracking", InputKind::tracking}};
   const auto kind_names = s.per_motor_string("kind").value_or(std::array<std::string, 3>{"hold", "hold", "hold"});
   std::set<InputKind> used;
   for (int i = 0; i < 3; ++i) {
@@ -382,9 +382,9 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
       {"amplitude", {InputKind::sinusoid, InputKind::pd}},
       {"frequency", {InputKind::sinusoid, InputKind::pd}},
       {"phase", {InputKind::sinusoid, InputKind::pd}},
-      {"kp", {InputKind::pd}},
-      {"kd", {InputKind::pd}},
-      {"feedforward", {InputKind::pd}},
+      {"kp", {InputKind::pd, InputKind::tracking}},
+      {"kd", {InputKind::pd, InputKind::tracking}},
+      {"feedforward", {InputKind::pd, InputKind::tracking}},
       {"file", {InputKind::table}}};
   for (const auto& [key, readers] : users) {
     if (!s.has(key)) continue;
@@ -410,7 +410,8 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
   for (int i = 0; i < 3; ++i) {
     const MotorInputConfig& m = in.motors[i];
     if (m.frequency < 0) s.fail("frequency", "must not be negative");
-    if (m.kind == InputKind::pd && (!(m.kp >= 0) || !(m.kd >= 0))) s.fail(m.kp < 0 ? "kp" : "kd", "must not be negative");
+    if ((m.kind == InputKind::pd || m.kind == InputKind::tracking) && (!(m.kp >= 0) || !(m.kd >= 0)))
+      s.fail(m.kp < 0 ? "kp" : "kd", "must not be negative");
   }
   if (used.count(InputKind::table)) {
     auto file = s.string("file");
@@ -558,6 +559,9 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
   read_trajectory(root.sub("trajectory"), c.trajectory);
+  for (const MotorInputConfig& m : c.input.motors)
+    if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)
+      root.sub("input").fail("kind", "input kind tracking follows the planned trajectory: add a [trajectory] section");
   {
     Section s = root.sub("safety");
     c.safety.serial_margin = s.number("serial_margin", c.safety.serial_margin);

@@ -223,6 +223,11 @@ double IdaIntegrator::step() {
   return tret;
 }
 
+void IdaIntegrator::set_stop_time(double t) {
+  impl_->t_stop = t;
+  impl_->check(IDASetStopTime(impl_->mem.get(), t), "IDASetStopTime");
+}
+
 void IdaIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
   Impl& m = *impl_;
   const double w = work(t_);

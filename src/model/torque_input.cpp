@@ -6,7 +6,9 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/trajectory.hpp"
 #include "deltasim/model/statics.hpp"
 
 namespace deltasim {
@@ -23,7 +25,19 @@ double interpolate_table(const std::vector<double>& time, const std::vector<doub
 
 }  // namespace
 
-TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q) {
+TorqueInput::~TorqueInput() = default;
+
+TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const TrajectoryConfig& trajectory,
+                         const Vec6& initial_q)
+    : TorqueInput(model, config, initial_q) {
+  if (trajectory.kind != TrajectoryKind::none)
+    trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
+  for (const Motor& m : motors_)
+    if (m.config.kind == InputKind::tracking && !trajectory_)
+      throw std::invalid_argument("input: kind tracking needs a planned trajectory");
+}
+
+TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q) : model_(&model) {
   const StaticEquilibrium initial_hold = static_equilibrium(model, initial_q);
   Vec3 reference_offsets = initial_q.segment<3>(kArms);
   bool own_reference = false;
@@ -69,6 +83,17 @@ MotorTorque TorqueInput::motor(int i, double t, const Vec6& q, const Vec6& v) co
       out.d_rate = -c.kd;
       break;
     }
+    case InputKind::tracking: {
+      if (!trajectory_) throw std::logic_error("tracking input without a trajectory");
+      const PathPoint target = trajectory_->at(t);
+      const auto id = inverse_dynamics(*model_, target);
+      if (!id) throw std::runtime_error("tracking: the trajectory left the workspace");
+      const double ff = c.feedforward ? id->tau[i] : 0.0;
+      out.value = ff + c.kp * (id->q[kArms + i] - q[kArms + i]) + c.kd * (id->v[kArms + i] - v[kArms + i]);
+      out.d_angle = -c.kp;
+      out.d_rate = -c.kd;
+      break;
+    }
   }
   return out;
 }
@@ -77,8 +102,16 @@ Vec3 TorqueInput::torques(double t, const Vec6& q, const Vec6& v) const {
   return {motor(0, t, q, v).value, motor(1, t, q, v).value, motor(2, t, q, v).value};
 }
 
+std::vector<double> TorqueInput::breakpoints() const {
+  return trajectory_ ? trajectory_->breakpoints() : std::vector<double>{};
+}
+
 double TorqueInput::reference(int i, double t) const {
   const Motor& m = motors_[i];
+  if (m.config.kind == InputKind::tracking && trajectory_) {
+    const auto phi = inverse_kinematics(*model_, trajectory_->at(t).p);
+    return phi ? (*phi)[i] : std::numeric_limits<double>::quiet_NaN();
+  }
   if (m.config.kind != InputKind::pd) return std::numeric_limits<double>::quiet_NaN();
   return m.offset + m.config.amplitude * std::sin(2.0 * std::numbers::pi * m.config.frequency * t + m.config.phase);
 }

@@ -103,6 +103,22 @@ PathPoint Trajectory::at(double t) const {
   return out;
 }
 
+std::vector<double> Trajectory::breakpoints() const {
+  std::vector<double> fractions{0.0, 1.0};
+  if (config_.profile == ProfileKind::double_s) {
+    const double ta = config_.accel_fraction, tj = config_.jerk_fraction * ta;
+    fractions = {0.0, tj, ta - tj, ta, 1 - ta, 1 - ta + tj, 1 - tj, 1.0};
+  }
+  std::vector<double> out;
+  for (const Segment& s : segments_) {
+    for (double f : fractions) out.push_back(s.t0 + f * s.T);
+    out.push_back(s.t0 + s.T + s.dwell);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 int Trajectory::target_at(double t) const {
   for (const Segment& s : segments_)
     if (t < s.t0 + s.T + s.dwell) return s.to;

@@ -54,7 +54,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config.robot, config.model);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  const TorqueInput input(model, config.input, pose.q);
+  const TorqueInput input(model, config.input, config.trajectory, pose.q);
   const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, config.solver);
   const Formulation& formulation = *formulation_ptr;
   const double t0 = 0.0, t_end = config.simulation.duration;
@@ -92,6 +92,14 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   auto sample_time = [&](long k) { return k == n_intervals ? t_end : t0 + static_cast<double>(k) * config.output.interval; };
   emit(t0, 0, 0.0);
   long next = 1;
+
+  // Stop at the inputs' kinks (trajectory breakpoints) instead of stepping across them.
+  std::vector<double> stops;
+  for (double b : input.breakpoints())
+    if (b > t0 && b < t_end) stops.push_back(b);
+  stops.push_back(t_end);
+  std::size_t next_stop = 0;
+  ida.set_stop_time(stops[0]);
 
   CollapseMonitor collapse(config.solver, t0);
   double t_stopped = NAN;  // where a singularity stopped the run
@@ -135,6 +143,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, h, steps);
+      if (t >= stops[next_stop] && next_stop + 1 < stops.size()) ida.set_stop_time(stops[++next_stop]);
       if (formulation.may_project() && t < t_end) {
         ida.interpolate(t, y, yp);
         if (formulation.project(t, y, yp)) {

@@ -144,3 +144,28 @@ TEST(Trajectory, PickAndPlaceCycleVisitsItsCorners) {
 
 }  // namespace
 }  // namespace deltasim
+
+namespace deltasim {
+namespace {
+
+double tracking_error(const std::vector<std::string>& overrides) {
+  const CaseConfig c = load_case(test::source_path("cases/pick-and-place-torque.toml"), overrides);
+  Recorder run, plan;
+  const RunSummary r = simulate(c, &run);
+  EXPECT_TRUE(r.complete) << r.failure;
+  run_inverse(c, nullptr, &plan);
+  double e = 0;
+  for (std::size_t k = 0; k < std::min(run.samples.size(), plan.samples.size()); ++k)
+    e = std::max(e, (run.samples[k].q - plan.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
+  return e;
+}
+
+TEST(Tracking, InverseDynamicsFeedForwardTracksThePickAndPlaceCycle) {
+  const double with_ff = tracking_error({});
+  const double pd_only = tracking_error({"input.feedforward=false"});
+  EXPECT_LT(with_ff, 1e-5);             // computed torque: only integration error remains
+  EXPECT_GT(pd_only, 100 * with_ff);    // the PD loop alone lags the fast cycle
+}
+
+}  // namespace
+}  // namespace deltasim

@@ -47,7 +47,7 @@ struct InitialConfig {
   std::optional<Vec3Config> platform_velocity;  ///< platform velocity p' [m/s]
 };
 
-enum class InputKind { constant, hold, sinusoid, table, pd };
+enum class InputKind { constant, hold, sinusoid, table, pd, tracking };
 
 /// One motor's torque input. Fields not used by `kind` stay at their defaults.
 struct MotorInputConfig {
@@ -57,9 +57,9 @@ struct MotorInputConfig {
   double amplitude = 0.0;   ///< sinusoid [N m]; pd [rad]
   double frequency = 0.0;   ///< [Hz]
   double phase = 0.0;       ///< [rad]
-  double kp = 0.0;          ///< pd: stiffness [N m/rad]
-  double kd = 0.0;          ///< pd: damping [N m s/rad]
-  bool feedforward = true;  ///< pd: add the static holding torque at the reference offset
+  double kp = 0.0;          ///< pd, tracking: stiffness [N m/rad]
+  double kd = 0.0;          ///< pd, tracking: damping [N m s/rad]
+  bool feedforward = true;  ///< pd: static holding torque at the reference offset; tracking: inverse dynamics
   bool offset_given = false;  ///< pd: false means "reference offset = initial angle"
   std::vector<double> table_time;    ///< table: sample times [s], strictly increasing
   std::vector<double> table_torque;  ///< table: torques [N m]

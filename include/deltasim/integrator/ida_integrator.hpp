@@ -53,6 +53,9 @@ class IdaIntegrator {
   /// y at the end of the last step (size n).
   const double* current_state() const;
 
+  /// Do not step past t (a kink in the inputs); IDA keeps its history across it.
+  void set_stop_time(double t);
+
   /// Restart from (y, y') at the current time (after a projection), keeping the work integral.
   void reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp);
 

@@ -1,6 +1,9 @@
 #pragma once
-// Motor torques tau(t, q, v) in torque mode: constant, holding, sinusoid, table or joint PD.
+// Motor torques tau(t, q, v) in torque mode: constant, holding, sinusoid, table, joint PD, or
+// tracking of the planned trajectory (joint PD about its inverse kinematics, with its inverse
+// dynamics as feed-forward).
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
@@ -20,10 +23,17 @@ class TorqueInput {
  public:
   /// `initial_q` resolves "hold" and the default PD reference offset. Throws std::invalid_argument.
   TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q);
+  /// With a trajectory for `tracking` motors (it starts at the initial platform position).
+  TorqueInput(const Model& model, const InputConfig& config, const TrajectoryConfig& trajectory, const Vec6& initial_q);
+  ~TorqueInput();
+  TorqueInput(const TorqueInput&) = delete;
+  TorqueInput& operator=(const TorqueInput&) = delete;
 
   MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v) const;
   Vec3 torques(double t, const Vec6& q, const Vec6& v) const;
-  /// PD reference angle of motor i at t (NaN for other kinds), for output and plots.
+  /// Times where the torque is not smooth in t (trajectory kinks), for the integrator to stop at.
+  std::vector<double> breakpoints() const;
+  /// PD or tracking reference angle of motor i at t (NaN for other kinds), for output and plots.
   double reference(int i, double t) const;
 
  private:
@@ -33,6 +43,8 @@ class TorqueInput {
     double offset = 0;
   };
   std::array<Motor, 3> motors_;
+  const Model* model_ = nullptr;
+  std::unique_ptr<const class Trajectory> trajectory_;  ///< for `tracking`
 };
 
 }  // namespace deltasim

@@ -29,6 +29,9 @@ class Trajectory {
   const std::vector<Vec3>& waypoints() const { return waypoints_; }  ///< [0] is the start
   /// Index of the waypoint the motion at t heads for (1 .. n).
   int target_at(double t) const;
+  /// Times where the motion is not smooth (segment ends, profile phase changes), ascending:
+  /// the integrator stops there rather than step across a kink.
+  std::vector<double> breakpoints() const;
 
  private:
   struct Segment {
