@@ -2,10 +2,12 @@
 // Shared helpers for the tests: the report's robot and random states.
 #include <random>
 #include <string>
+#include <vector>
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model.hpp"
+#include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim::test {
 
@@ -41,5 +43,11 @@ inline Vec6 random_vector6(std::mt19937& rng, double scale) {
   for (auto& x : v) x = u(rng);
   return v;
 }
+
+/// Keeps every sample of a run.
+struct Recorder : SampleSink {
+  std::vector<Sample> samples;
+  void write(const Sample& s) override { samples.push_back(s); }
+};
 
 }  // namespace deltasim::test

@@ -87,30 +87,16 @@ void GglFormulation::jacobian(double t, const double* y, const double* yp, doubl
 }
 
 InitialValues GglFormulation::initial_values(const MechanicalPose& pose, double t0) const {
-  const Vec3 tau = input_.torques(t0, pose.q, pose.v);
-  const AccelerationSolution acc = solve_accelerations(model_, pose.q, pose.v, tau);
-  InitialValues iv;
-  iv.y = Eigen::VectorXd::Zero(L::size);
-  iv.yp = Eigen::VectorXd::Zero(L::size);
-  iv.y << pose.q, pose.v, acc.lambda, Vec3::Zero();  // mu = 0 on the constraint manifold
-  iv.yp.segment<6>(L::q) = pose.v;
-  iv.yp.segment<6>(L::v) = acc.a;
-  check_initial_values(*this, model_, pose, tau, t0, iv);
-  return iv;
+  return joint_initial_values(*this, model_, input_, pose, t0);  // mu = 0 on the constraint manifold
 }
 
 double GglFormulation::input_power(double t, const double* y) const {
-  const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v);
-  return input_.torques(t, q, v).dot(v.segment<3>(kArms)) + model_.external_force.dot(v.segment<3>(kPlatform));
+  return deltasim::input_power(model_, input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v));
 }
 
 MechanicalState GglFormulation::mechanical_state(double t, const double* y, const double*) const {
-  MechanicalState s;
-  s.q = Eigen::Map<const Vec6>(y + L::q);
-  s.v = Eigen::Map<const Vec6>(y + L::v);
-  s.lambda = Eigen::Map<const Vec3>(y + L::lambda);
-  s.tau = input_.torques(t, s.q, s.v);
-  return s;
+  return joint_state(input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v),
+                     Eigen::Map<const Vec3>(y + L::lambda));
 }
 
 }  // namespace deltasim

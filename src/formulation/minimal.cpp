@@ -6,6 +6,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/residual_blocks.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model_terms.hpp"
 #include "deltasim/model/task_space.hpp"
@@ -120,7 +121,7 @@ InitialValues MinimalFormulation::initial_values(const MechanicalPose& pose, dou
 
 double MinimalFormulation::input_power(double t, const double* y) const {
   const MechanicalState s = mechanical_state(t, y, nullptr);
-  return s.tau.dot(s.v.tail<3>()) + model_.external_force.dot(s.v.head<3>());
+  return deltasim::input_power(model_, input_, t, s.q, s.v);
 }
 
 MechanicalState MinimalFormulation::mechanical_state(double t, const double* y, const double* yp) const {

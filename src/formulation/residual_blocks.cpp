@@ -1,5 +1,6 @@
 #include "deltasim/formulation/residual_blocks.hpp"
 
+#include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 
@@ -98,6 +99,30 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
     }
   }
   if (alpha != 0.0) add_velocity_constraint_jacobian(model, q, v, J, row, c, 2.0 * alpha);
+}
+
+double input_power(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v) {
+  return input.torques(t, q, v).dot(v.segment<3>(kArms)) + model.external_force.dot(v.segment<3>(kPlatform));
+}
+
+MechanicalState joint_state(const TorqueInput& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda) {
+  return {q, v, lambda, input.torques(t, q, v)};
+}
+
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const TorqueInput& input,
+                                   const MechanicalPose& pose, double t0) {
+  const Vec3 tau = input.torques(t0, pose.q, pose.v);
+  const AccelerationSolution acc = solve_accelerations(model, pose.q, pose.v, tau);
+  InitialValues iv;
+  iv.y = Eigen::VectorXd::Zero(f.size());
+  iv.yp = Eigen::VectorXd::Zero(f.size());
+  iv.y.segment<6>(0) = pose.q;
+  iv.y.segment<6>(6) = pose.v;
+  iv.y.segment<3>(12) = acc.lambda;
+  iv.yp.segment<6>(0) = pose.v;
+  iv.yp.segment<6>(6) = acc.a;
+  check_initial_values(f, model, pose, tau, t0, iv);
+  return iv;
 }
 
 }  // namespace deltasim

@@ -22,10 +22,7 @@ namespace {
 
 using test::source_path;
 
-struct Recorder : SampleSink {
-  std::vector<Sample> samples;
-  void write(const Sample& s) override { samples.push_back(s); }
-};
+using test::Recorder;
 
 class Profiles : public ::testing::TestWithParam<ProfileKind> {};
 INSTANTIATE_TEST_SUITE_P(Both, Profiles, ::testing::Values(ProfileKind::quintic, ProfileKind::double_s));

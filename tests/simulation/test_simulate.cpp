@@ -19,10 +19,7 @@ namespace {
 
 using test::source_path;
 
-struct Recorder : SampleSink {
-  std::vector<Sample> samples;
-  void write(const Sample& s) override { samples.push_back(s); }
-};
+using test::Recorder;
 
 CaseConfig bundled(const std::string& name, const std::vector<std::string>& overrides = {}) {
   return load_case(source_path("cases/" + name), overrides);

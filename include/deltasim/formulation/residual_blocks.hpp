@@ -7,6 +7,7 @@
 // The Jacobian writers add into J at the given row and column offsets.
 #include <Eigen/Core>
 
+#include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/model.hpp"
 #include "deltasim/model/torque_input.hpp"
 
@@ -33,5 +34,17 @@ void add_velocity_constraint_jacobian(const Model& model, const Vec6& q, const V
 Vec3 acceleration_block(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha, double beta);
 void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha,
                                double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
+
+/// Input power tau . phi' + F_p . p' [W].
+double input_power(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v);
+
+/// The state of a formulation that carries q, v and lambda itself.
+MechanicalState joint_state(const TorqueInput& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda);
+
+/// Consistent (y, y') of size n for formulations whose y starts with (q, v, lambda) at offsets
+/// 0, 6, 12 (index1, baumgarte, projection, ggl): the index-1 accelerations and multipliers,
+/// everything after lambda zero.
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const TorqueInput& input,
+                                   const MechanicalPose& pose, double t0);
 
 }  // namespace deltasim
