@@ -82,6 +82,18 @@ void report_pd_formulation(benchmark::State& state, const std::string& formulati
   state.counters["phi_err"] = phi_error(overrides);
 }
 
+void report_pd_sampled(benchmark::State& state, const std::string& rate) {
+  const CaseConfig config = load_case(kCase, {"input.sample_rate=" + rate, "output.interval=2"});
+  RunSummary r;
+  for (auto _ : state) r = simulate(config, nullptr);
+  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
+  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
+  state.counters["err_test_fails"] = static_cast<double>(r.stats.error_test_fails);
+}
+
 [[maybe_unused]] const bool registered = [] {
   for (const char* rtol : {"1e-6", "1e-8", "1e-9", "1e-10"})
     for (const char* solver : {"klu", "dense"})
@@ -91,6 +103,10 @@ void report_pd_formulation(benchmark::State& state, const std::string& formulati
                                    })
           ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond);
+  for (const char* rate : {"0", "1000"})
+    benchmark::RegisterBenchmark((std::string("report_pd/sample_rate=") + rate).c_str(),
+                                 [rate = std::string(rate)](benchmark::State& s) { report_pd_sampled(s, rate); })
+        ->Unit(benchmark::kMillisecond);
   for (const char* f : {"index1", "baumgarte", "ggl", "minimal", "projection"})
     benchmark::RegisterBenchmark((std::string("report_pd/formulation=") + f).c_str(),
                                  [f = std::string(f)](benchmark::State& s) { report_pd_formulation(s, f); })

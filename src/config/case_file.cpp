@@ -413,6 +413,11 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
     if ((m.kind == InputKind::pd || m.kind == InputKind::tracking) && (!(m.kp >= 0) || !(m.kd >= 0)))
       s.fail(m.kp < 0 ? "kp" : "kd", "must not be negative");
   }
+  in.sample_rate = s.number("sample_rate", in.sample_rate);
+  if (!(in.sample_rate >= 0)) s.fail("sample_rate", "must not be negative (0: continuous-time control)");
+  if (in.sample_rate > 0 && !used.count(InputKind::pd) && !used.count(InputKind::tracking))
+    s.fail("sample_rate", "sampled control applies to the feedback kinds pd and tracking");
+  if (in.sample_rate > 1e6) s.fail("sample_rate", "must be at most 1 MHz");
   if (used.count(InputKind::table)) {
     auto file = s.string("file");
     if (!file) s.fail("file", "missing required key (input kind table)");

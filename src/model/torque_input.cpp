@@ -32,12 +32,14 @@ TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Tr
     : TorqueInput(model, config, initial_q) {
   if (trajectory.kind != TrajectoryKind::none)
     trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
+  sample(0.0, initial_q, Vec6::Zero());
   for (const Motor& m : motors_)
     if (m.config.kind == InputKind::tracking && !trajectory_)
       throw std::invalid_argument("input: kind tracking needs a planned trajectory");
 }
 
-TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q) : model_(&model) {
+TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q)
+    : sample_period_(config.sample_rate > 0 ? 1.0 / config.sample_rate : 0.0), model_(&model) {
   const StaticEquilibrium initial_hold = static_equilibrium(model, initial_q);
   Vec3 reference_offsets = initial_q.segment<3>(kArms);
   bool own_reference = false;
@@ -64,7 +66,17 @@ TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Ve
   }
 }
 
+void TorqueInput::sample(double t, const Vec6& q, const Vec6& v) {
+  for (int i = 0; i < kNumChains; ++i) held_[i] = continuous(i, t, q, v).value;
+}
+
 MotorTorque TorqueInput::motor(int i, double t, const Vec6& q, const Vec6& v) const {
+  const InputKind kind = motors_[i].config.kind;
+  if (sample_period_ > 0 && (kind == InputKind::pd || kind == InputKind::tracking)) return {held_[i], 0.0, 0.0};
+  return continuous(i, t, q, v);
+}
+
+MotorTorque TorqueInput::continuous(int i, double t, const Vec6& q, const Vec6& v) const {
   const Motor& m = motors_[i];
   const MotorInputConfig& c = m.config;
   const double omega = 2.0 * std::numbers::pi * c.frequency;

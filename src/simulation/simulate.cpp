@@ -1,5 +1,6 @@
 #include "deltasim/simulation/simulate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -54,7 +55,8 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config.robot, config.model);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  const TorqueInput input(model, config.input, config.trajectory, pose.q);
+  TorqueInput input(model, config.input, config.trajectory, pose.q);
+  input.sample(0.0, pose.q, pose.v);  // the first controller update, before the initial values
   const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, config.solver);
   const Formulation& formulation = *formulation_ptr;
   const double t0 = 0.0, t_end = config.simulation.duration;
@@ -93,10 +95,16 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   emit(t0, 0, 0.0);
   long next = 1;
 
-  // Stop at the inputs' kinks (trajectory breakpoints) instead of stepping across them.
+  // Stop at the inputs' kinks (trajectory breakpoints) instead of stepping across them, and at
+  // every controller sample of sampled control, where the held torque changes.
   std::vector<double> stops;
   for (double b : input.breakpoints())
     if (b > t0 && b < t_end) stops.push_back(b);
+  const double period = input.sample_period();
+  if (period > 0) {
+    for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back(t0 + static_cast<double>(k) * period);
+    std::sort(stops.begin(), stops.end());
+  }
   stops.push_back(t_end);
   std::size_t next_stop = 0;
   ida.set_stop_time(stops[0]);
@@ -143,7 +151,15 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, h, steps);
-      if (t >= stops[next_stop] && next_stop + 1 < stops.size()) ida.set_stop_time(stops[++next_stop]);
+      if (t >= stops[next_stop] && next_stop + 1 < stops.size()) {
+        if (period > 0) {
+          // Zero-order hold: the controller sees the state at the sample and its output holds
+          // until the next; IDA continues with its history (no restart).
+          const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
+          input.sample(t, now.q, now.v);
+        }
+        ida.set_stop_time(stops[++next_stop]);
+      }
       if (formulation.may_project() && t < t_end) {
         ida.interpolate(t, y, yp);
         if (formulation.project(t, y, yp)) {

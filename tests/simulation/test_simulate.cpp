@@ -162,6 +162,34 @@ TEST(Simulate, AStopRequestEndsTheRunWithWhatWasComputed) {
   EXPECT_GE(rec.samples.size(), 1u);
 }
 
+TEST(Simulate, SampledControlHoldsTheTorqueBetweenSamples) {
+  Recorder sampled, continuous;
+  const RunSummary a = simulate(bundled("report-pd.toml", {"input.sample_rate=1000", "output.interval=1e-4",
+                                                           "simulation.duration=0.2"}),
+                                &sampled);
+  simulate(bundled("report-pd.toml", {"output.interval=1e-4", "simulation.duration=0.2"}), &continuous);
+  ASSERT_TRUE(a.complete) << a.failure;
+  // Within each 1 ms hold the torque is constant; it changes at the samples.
+  int changes = 0;
+  for (std::size_t k = 1; k < sampled.samples.size(); ++k) {
+    // A controller sample (a multiple of 1 ms) at either end of this output interval.
+    const double t_a = sampled.samples[k - 1].t, t_b = sampled.samples[k].t;
+    const bool at_sample = std::floor((t_b + 1e-12) / 1e-3) != std::floor((t_a - 1e-12) / 1e-3);
+    const double jump = (sampled.samples[k].tau - sampled.samples[k - 1].tau).cwiseAbs().maxCoeff();
+    if (!at_sample) {
+      EXPECT_EQ(jump, 0.0) << "t = " << sampled.samples[k].t;
+    }
+    if (jump > 0) ++changes;
+  }
+  EXPECT_GT(changes, 150);
+  // A 1 kHz loop behaves nearly like the continuous one here (the plant's bandwidth is ~10 Hz).
+  double worst = 0;
+  for (std::size_t k = 0; k < sampled.samples.size(); ++k)
+    worst = std::max(worst, (sampled.samples[k].q - continuous.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
+  EXPECT_LT(worst, 1e-2);
+  EXPECT_GT(worst, 1e-6);  // but not identically
+}
+
 TEST(Simulate, StepLimitStopsTheRunWithTheTimeReached) {
   // A step limit far below what the case needs.
   const RunSummary r = simulate(bundled("report-pd.toml", {"solver.max_steps=20"}), nullptr);

@@ -67,6 +67,9 @@ struct MotorInputConfig {
 
 struct InputConfig {
   std::array<MotorInputConfig, 3> motors;
+  /// Sampled control of the feedback kinds (pd, tracking): the torque is computed at this rate
+  /// and held between samples (zero-order hold) [Hz]; 0 is continuous-time control.
+  double sample_rate = 0.0;
   std::string table_file;  ///< resolved path of the CSV table, if any
 };
 

@@ -18,7 +18,8 @@ struct MotorTorque {
   double d_rate = 0;    ///< dtau_i/dphi_i' [N m s/rad]
 };
 
-/// Immutable after construction: holding torques are resolved against the model up front.
+/// Holding torques are resolved against the model up front. With sampled control the only
+/// mutable state is the zero-order hold, set by the integrator driver through sample().
 class TorqueInput {
  public:
   /// `initial_q` resolves "hold" and the default PD reference offset. Throws std::invalid_argument.
@@ -31,6 +32,11 @@ class TorqueInput {
 
   MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v) const;
   Vec3 torques(double t, const Vec6& q, const Vec6& v) const;
+  /// Sampled control: period [s] (0: continuous), and the controller update at a sample time,
+  /// held until the next one. The driver calls it at t0 and then at every k * period.
+  double sample_period() const { return sample_period_; }
+  void sample(double t, const Vec6& q, const Vec6& v);
+
   /// Times where the torque is not smooth in t (trajectory kinks), for the integrator to stop at.
   std::vector<double> breakpoints() const;
   /// PD or tracking reference angle of motor i at t (NaN for other kinds), for output and plots.
@@ -42,7 +48,10 @@ class TorqueInput {
     double hold = 0;  ///< static holding torque used by `hold` and PD feed-forward [N m]
     double offset = 0;
   };
+  MotorTorque continuous(int i, double t, const Vec6& q, const Vec6& v) const;
   std::array<Motor, 3> motors_;
+  double sample_period_ = 0;
+  std::array<double, 3> held_{};  ///< zero-order hold of the sampled feedback torques [N m]
   const Model* model_ = nullptr;
   std::unique_ptr<const class Trajectory> trajectory_;  ///< for `tracking`
 };
