@@ -19,8 +19,8 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(DELTASIM_EXE) + " " + args + " 2>&1";
+Result run_command(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   Result r{-1, ""};
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -30,6 +30,8 @@ Result run(const std::string& args) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+Result run(const std::string& args) { return run_command(std::string(DELTASIM_EXE) + " " + args); }
 
 std::string case_path(const std::string& name) { return deltasim::test::source_path("cases/" + name); }
 std::string out_path(const std::string& name) { return testing::TempDir() + "/" + name; }
@@ -152,6 +154,18 @@ TEST(Cli, AFullDiskStopsTheRunWithAMessageAndAnIncompleteFile) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("the disk may be full"), std::string::npos) << r.output;
   EXPECT_NE(check.output.find("is incomplete"), std::string::npos) << check.output;
+}
+
+TEST(Cli, LongRunsShowProgressOnATerminalOnly) {
+  // About 1.4 s of work (sampled control is expensive); `script` gives the run a terminal.
+  const std::string args = "run " + case_path("report-pd.toml") + " -o " + out_path("progress.h5") +
+                           " --set simulation.duration=30 --set input.sample_rate=1000 --set output.interval=0.1";
+  const Result tty = run_command("script -qec \"" + std::string(DELTASIM_EXE) + " " + args + "\" /dev/null");
+  EXPECT_NE(tty.output.find("steps"), std::string::npos) << tty.output;
+  EXPECT_NE(tty.output.find("h = "), std::string::npos) << tty.output;
+  const Result piped = run(args);
+  EXPECT_EQ(piped.output.find("h = "), std::string::npos) << piped.output;
+  EXPECT_EQ(piped.output.find('\r'), std::string::npos);
 }
 
 TEST(Cli, SimulationFailureExitsWithOne) {
