@@ -466,7 +466,7 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
     if (!(c.cycle_time > 0)) s.fail("cycle_time", "must be positive");
     if (!(c.lift >= 0) || !(c.across >= 0)) s.fail(c.lift >= 0 ? "across" : "lift", "must not be negative");
     if (!(c.vertical_fraction > 0 && c.vertical_fraction < 0.5)) s.fail("vertical_fraction", "must be in (0, 0.5)");
-    if (c.cycles < 1) s.fail("cycles", "must be at least 1");
+    if (c.cycles < 1 || c.cycles > 10000) s.fail("cycles", "must be 1 to 10000");
     if (!(to_vec3(c.direction).norm() > 0)) s.fail("direction", "must not be zero");
   }
   s.finish();
@@ -564,6 +564,8 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
   read_trajectory(root.sub("trajectory"), c.trajectory);
+  if (c.input.sample_rate * c.simulation.duration > 1e8)
+    root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
   for (const MotorInputConfig& m : c.input.motors)
     if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)
       root.sub("input").fail("kind", "input kind tracking follows the planned trajectory: add a [trajectory] section");

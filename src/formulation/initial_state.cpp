@@ -79,11 +79,19 @@ std::vector<GenericSample> generic_samples(const Model& model) {
     for (auto& c : x) c = scale * unit(rng);
   };
   std::vector<GenericSample> out;
-  while (out.size() < 3) {
-    const auto q = pose_from_angles(model, Vec3(angle(rng), angle(rng), angle(rng)));
-    if (!q) continue;
+  // Assembled poses where the geometry allows them; the sparsity structure does not need it, so
+  // after a bounded number of tries any generic q will do (a fuzzer found geometries where no
+  // pose in this range assembles, and an unbounded search hung).
+  for (int attempt = 0; out.size() < 3; ++attempt) {
     GenericSample s;
-    s.q = *q;
+    const Vec3 phi(angle(rng), angle(rng), angle(rng));
+    if (const auto q = pose_from_angles(model, phi)) {
+      s.q = *q;
+    } else if (attempt >= 200) {
+      s.q << 0.1 * unit(rng), 0.1 * unit(rng), -model.L1 - 0.5 * model.L2 + 0.1 * unit(rng), phi;
+    } else {
+      continue;
+    }
     vec(s.v, 1.0);
     vec(s.a, 5.0);
     vec(s.lambda, 3.0);

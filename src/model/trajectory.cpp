@@ -139,7 +139,8 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
   }
   // Then the path between them, sampled finely enough to catch a crossing.
   const double end = path.end_time();
-  const int samples = std::max(2000, static_cast<int>(end / 1e-4));
+  // Every 0.1 ms, at least 2000 and at most 200 000 points (a fuzzer found hour-long segments).
+  const int samples = static_cast<int>(std::clamp(end / 1e-4, 2000.0, 200000.0));
   for (int k = 0; k <= samples; ++k) {
     const double t = end * k / samples;
     const PathPoint pt = path.at(t);
