@@ -22,14 +22,10 @@ constexpr BlockColumns kColumns{L::q, L::v, L::lambda};
 
 GglFormulation::GglFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver)
     : model_(model), input_(input), solver_(solver) {
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> samples;
-  for (const GenericSample& s : generic_samples(model)) {
-    Eigen::VectorXd y(L::size), yp(L::size);
+  pattern_ = probe_generic_pattern(*this, model, [](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y << s.q, s.v, s.lambda, s.mu;
     yp << s.v, s.a, s.lambda_rate, s.mu_rate;
-    samples.emplace_back(y, yp);
-  }
-  pattern_ = probe_pattern(*this, samples);
+  });
 }
 
 Eigen::VectorXd GglFormulation::differential_ids() const {

@@ -42,14 +42,10 @@ Index1Formulation::Index1Formulation(const Model& model, const TorqueInput& inpu
     beta_ = solver.baumgarte_beta;
   }
   projecting_ = kind == FormulationKind::projection;
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> samples;
-  for (const GenericSample& s : generic_samples(model)) {
-    Eigen::VectorXd y(L::size), yp(L::size);
+  pattern_ = probe_generic_pattern(*this, model, [](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y << s.q, s.v, s.lambda;
     yp << s.v, s.a, s.lambda_rate;
-    samples.emplace_back(y, yp);
-  }
-  pattern_ = probe_pattern(*this, samples);
+  });
 }
 
 Eigen::VectorXd Index1Formulation::differential_ids() const {

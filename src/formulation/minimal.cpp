@@ -61,14 +61,10 @@ bool minimal_residual(const Model& model, const TorqueInput& input, double t, co
 
 MinimalFormulation::MinimalFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver)
     : model_(model), input_(input), solver_(solver) {
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> samples;
-  for (const GenericSample& s : generic_samples(model)) {
-    Eigen::VectorXd y(L::size), yp(L::size);
+  pattern_ = probe_generic_pattern(*this, model, [](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y << s.q.head<3>(), s.v.head<3>();
     yp << s.v.head<3>(), s.a.head<3>();
-    samples.emplace_back(y, yp);
-  }
-  pattern_ = probe_pattern(*this, samples);
+  });
 }
 
 Eigen::VectorXd MinimalFormulation::absolute_tolerances() const {

@@ -151,18 +151,10 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
     if (writer) writer->finish(s);
 
     DriftRow row;
+    static_cast<RunSummary&>(row) = s;
     row.formulation = kind;
-    row.complete = s.complete;
-    row.failure = s.failure;
-    row.samples = s.samples;
-    row.max_constraint = s.max_constraint;
-    row.max_constraint_velocity = s.max_constraint_velocity;
     row.final_constraint = recorder.last.constraint.lpNorm<Eigen::Infinity>();
     row.final_constraint_velocity = recorder.last.constraint_velocity.lpNorm<Eigen::Infinity>();
-    row.max_energy_error = s.max_energy_error;
-    row.stats = s.stats;
-    row.projections = s.projections;
-    row.wall_seconds = s.wall_seconds;
     const std::size_t n = std::min(reference.size(), recorder.q.size());
     for (std::size_t k = 0; k < n; ++k) {
       const Vec6 dq = recorder.q[k] - reference[k];

@@ -40,4 +40,16 @@ struct GenericSample {
 };
 std::vector<GenericSample> generic_samples(const Model& model);
 
+/// The sparsity pattern of f probed at the generic samples, each packed into f's layout by `pack`.
+template <typename Pack>
+SparsityPattern probe_generic_pattern(const Formulation& f, const Model& model, Pack pack) {
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> samples;
+  for (const GenericSample& s : generic_samples(model)) {
+    Eigen::VectorXd y(f.size()), yp(f.size());
+    pack(s, y, yp);
+    samples.emplace_back(y, yp);
+  }
+  return probe_pattern(f, samples);
+}
+
 }  // namespace deltasim

@@ -5,25 +5,19 @@
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
-#include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim {
 
 class Hdf5File;
 
-struct DriftRow {
+/// One formulation's run summary plus what the study adds to it.
+struct DriftRow : RunSummary {
   FormulationKind formulation = FormulationKind::index1;
-  bool complete = false;
-  std::string failure;
-  long samples = 0;
-  double max_constraint = 0, final_constraint = 0;                    ///< max_i |g_i| [m^2]
-  double max_constraint_velocity = 0, final_constraint_velocity = 0;  ///< max_i |(G v)_i| [m^2/s]
-  double max_energy_error = 0;        ///< max |E(t) - E(0)|, E = T + V - W [J]
-  double max_angle_deviation = 0;     ///< max |phi - phi_reference| [rad]
-  double max_position_deviation = 0;  ///< max |p - p_reference| [m]
-  SolverStats stats;
-  long projections = 0;
-  double wall_seconds = 0;
+  double final_constraint = 0;            ///< max_i |g_i| at the last sample [m^2]
+  double final_constraint_velocity = 0;   ///< max_i |(G v)_i| at the last sample [m^2/s]
+  double max_angle_deviation = 0;         ///< max |phi - phi_reference| [rad]
+  double max_position_deviation = 0;      ///< max |p - p_reference| [m]
 };
 
 /// Run `config` under each formulation (`minimal` is always included, first), and judge each
