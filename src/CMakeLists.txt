@@ -7,6 +7,8 @@ add_library(deltasim_lib
   model/dynamics.cpp
   model/statics.cpp
   model/torque_input.cpp
+  model/drive.cpp
+  model/drive_system.cpp
   model/safety.cpp
   model/trajectory.cpp
   model/inverse_dynamics.cpp

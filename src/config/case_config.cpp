@@ -23,6 +23,16 @@ const char* to_string(InputKind k) {
   return "?";
 }
 
+const char* to_string(DriveMode m) {
+  switch (m) {
+    case DriveMode::none: return "none";
+    case DriveMode::voltage: return "voltage";
+    case DriveMode::current: return "current";
+    case DriveMode::position: return "position";
+  }
+  return "?";
+}
+
 const char* to_string(LinearSolverKind k) { return k == LinearSolverKind::klu ? "klu" : "dense"; }
 const char* to_string(FormulationKind k) {
   switch (k) {

@@ -472,6 +472,94 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
   s.finish();
 }
 
+void read_drive(Section s, DriveConfig& d) {
+  if (auto m = s.choice<DriveMode>("mode", {{"none", DriveMode::none}, {"voltage", DriveMode::voltage},
+                                            {"current", DriveMode::current}, {"position", DriveMode::position}}))
+    d.mode = *m;
+  auto positive = [](Section& t, const std::string& key, double& field) {
+    field = t.number(key, field);
+    if (!(field > 0)) t.fail(key, fmt::format("must be positive, got {}", field));
+  };
+  auto non_negative = [](Section& t, const std::string& key, double& field) {
+    field = t.number(key, field);
+    if (!(field >= 0)) t.fail(key, fmt::format("must not be negative, got {}", field));
+  };
+  const char* mode_name = to_string(d.mode);
+  // A sub-table the mode does not use is an error rather than silently ignored.
+  auto unused = [&](const std::string& key, bool used) {
+    if (!used && s.has(key)) s.fail(key, fmt::format("is not used by drive mode {}", mode_name));
+  };
+  const bool driven = d.mode != DriveMode::none;
+  unused("motor", driven);
+  unused("gearbox", driven);
+  unused("current_loop", driven);
+  unused("position_loop", d.mode == DriveMode::position);
+  unused("command", d.mode == DriveMode::voltage || d.mode == DriveMode::current);
+  {
+    Section t = s.sub("motor");
+    MotorConfig& m = d.motor;
+    positive(t, "resistance", m.resistance);
+    positive(t, "inductance", m.inductance);
+    positive(t, "torque_constant", m.torque_constant);
+    non_negative(t, "back_emf_constant", m.back_emf_constant);
+    non_negative(t, "rotor_inertia", m.rotor_inertia);
+    positive(t, "rated_current", m.rated_current);
+    positive(t, "max_speed", m.max_speed);
+    t.finish();
+  }
+  {
+    Section t = s.sub("gearbox");
+    GearboxConfig& g = d.gearbox;
+    positive(t, "ratio", g.ratio);
+    positive(t, "efficiency", g.efficiency);
+    if (g.efficiency > 1) t.fail("efficiency", fmt::format("must be in (0, 1], got {}", g.efficiency));
+    non_negative(t, "viscous", g.viscous);
+    non_negative(t, "coulomb", g.coulomb);
+    positive(t, "coulomb_speed", g.coulomb_speed);
+    t.finish();
+  }
+  {
+    Section t = s.sub("current_loop");
+    CurrentLoopConfig& c = d.current_loop;
+    non_negative(t, "kp", c.kp);
+    non_negative(t, "ki", c.ki);
+    positive(t, "voltage_limit", c.voltage_limit);
+    positive(t, "current_limit", c.current_limit);
+    if (d.mode == DriveMode::position && !(c.kp > 0 || c.ki > 0)) t.fail("kp", "kp or ki must be positive");
+    t.finish();
+  }
+  {
+    Section t = s.sub("position_loop");
+    PositionLoopConfig& p = d.position_loop;
+    non_negative(t, "kp", p.kp);
+    non_negative(t, "ki", p.ki);
+    non_negative(t, "kd", p.kd);
+    p.velocity_feedforward = t.number("velocity_feedforward", p.velocity_feedforward);
+    if (!(p.velocity_feedforward >= 0 && p.velocity_feedforward <= 1))
+      t.fail("velocity_feedforward", fmt::format("must be in [0, 1], got {}", p.velocity_feedforward));
+    if (auto b = t.boolean("dynamics_feedforward")) p.dynamics_feedforward = *b;
+    if (auto b = t.boolean("friction_feedforward")) p.friction_feedforward = *b;
+    non_negative(t, "sample_rate", p.sample_rate);
+    if (p.sample_rate > 1e6) t.fail("sample_rate", "must be at most 1 MHz");
+    t.finish();
+  }
+  {
+    Section t = s.sub("command");
+    SignalConfig& c = d.command;
+    if (auto k = t.choice<SignalKind>("kind", {{"constant", SignalKind::constant}, {"step", SignalKind::step},
+                                              {"ramp", SignalKind::ramp}, {"sinusoid", SignalKind::sinusoid}}))
+      c.kind = *k;
+    if (auto v = t.per_motor("value")) c.value = *v;
+    if (auto v = t.per_motor("slope")) c.slope = *v;
+    if (auto v = t.per_motor("amplitude")) c.amplitude = *v;
+    c.time = t.number("time", c.time);
+    non_negative(t, "frequency", c.frequency);
+    c.phase = t.number("phase", c.phase);
+    t.finish();
+  }
+  s.finish();
+}
+
 void read_solver(Section s, SolverConfig& c) {
   if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1},
                                                          {"baumgarte", FormulationKind::baumgarte},
@@ -561,11 +649,13 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
       s.fail("platform_velocity", "give initial.phi_rate or initial.platform_velocity, not both");
     s.finish();
   }
+  read_drive(root.sub("drive"), c.drive);
+  if (c.drive.mode != DriveMode::none && doc.contains("input"))
+    root.sub("input").fail("", fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",
+                                           to_string(c.drive.mode)));
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
   read_trajectory(root.sub("trajectory"), c.trajectory);
-  if (c.input.sample_rate * c.simulation.duration > 1e8)
-    root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
   for (const MotorInputConfig& m : c.input.motors)
     if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)
       root.sub("input").fail("kind", "input kind tracking follows the planned trajectory: add a [trajectory] section");
@@ -583,6 +673,11 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
     if (!(c.simulation.duration > 0)) s.fail("duration", fmt::format("must be positive, got {}", c.simulation.duration));
     s.finish();
   }
+  // Checks across sections, once the duration is known.
+  if (c.drive.position_loop.sample_rate * c.simulation.duration > 1e8)
+    root.sub("drive").sub("position_loop").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
+  if (c.input.sample_rate * c.simulation.duration > 1e8)
+    root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
   {
     Section s = root.sub("output");
     c.output.interval = s.number("interval", c.output.interval);

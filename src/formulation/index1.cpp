@@ -18,7 +18,7 @@ using L = Index1Layout;
 constexpr int kRowKinematics = 0;   // q' - v
 constexpr int kRowDynamics = 6;     // M v' - Q - S tau - G^T lambda
 constexpr int kRowConstraint = 12;  // g'' + 2 alpha g' + beta^2 g
-constexpr BlockColumns kColumns{L::q, L::v, L::lambda};
+constexpr BlockColumns kColumns{L::q, L::v, L::lambda, L::size};
 
 /// Mass-weighted projection of x onto {G x = r} along M^-1 G^T: x - M^-1 G^T (G M^-1 G^T)^-1 (G x - r).
 Vec6 project_step(const Mat6& M, const Mat36& G, const Vec3& residual) {
@@ -34,48 +34,53 @@ const char* coordinate_name(int j) {
   return names[j];
 }
 
-Index1Formulation::Index1Formulation(const Model& model, const TorqueInput& input, const SolverConfig& solver,
+Index1Formulation::Index1Formulation(const Model& model, const Actuator& input, const SolverConfig& solver,
                                      FormulationKind kind)
-    : model_(model), input_(input), solver_(solver) {
+    : model_(model), input_(input), actuator_(input, L::size), solver_(solver) {
   if (kind == FormulationKind::baumgarte) {
     alpha_ = solver.baumgarte_alpha;
     beta_ = solver.baumgarte_beta;
   }
   projecting_ = kind == FormulationKind::projection;
-  pattern_ = probe_generic_pattern(*this, model, [](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
-    y << s.q, s.v, s.lambda;
-    yp << s.v, s.a, s.lambda_rate;
+  pattern_ = probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
+    y.head<L::size>() << s.q, s.v, s.lambda;
+    yp.head<L::size>() << s.v, s.a, s.lambda_rate;
+    actuator_.pack_generic(s, y, yp);
   });
 }
 
 Eigen::VectorXd Index1Formulation::differential_ids() const {
-  Eigen::VectorXd id = Eigen::VectorXd::Ones(L::size);
+  Eigen::VectorXd id = Eigen::VectorXd::Ones(size());
   id.segment<3>(L::lambda).setZero();
+  actuator_.set_ids(id);
   return id;
 }
 
 Eigen::VectorXd Index1Formulation::absolute_tolerances() const {
-  Eigen::VectorXd a(L::size);
+  Eigen::VectorXd a(size());
   a.segment<3>(L::q + kPlatform).setConstant(solver_.atol_position);
   a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
   a.segment<6>(L::v).setConstant(solver_.atol_velocity);
   a.segment<3>(L::lambda).setConstant(solver_.atol_multiplier);
+  actuator_.set_tolerances(a, solver_.rtol);
   return a;
 }
 
 std::string Index1Formulation::component_name(int k) const {
   if (k < L::v) return std::string("q.") + coordinate_name(k - L::q);
   if (k < L::lambda) return std::string("v.") + coordinate_name(k - L::v);
-  return "lambda" + std::to_string(k - L::lambda + 1);
+  if (k < L::size) return "lambda" + std::to_string(k - L::lambda + 1);
+  return actuator_.name(k);
 }
 
 bool Index1Formulation::residual(double t, const double* y, const double* yp, double* r) const {
   const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v), qp(yp + L::q), a(yp + L::v);
   const Eigen::Map<const Vec3> lambda(y + L::lambda);
   Eigen::Map<Vec6>(r + kRowKinematics) = qp - v;
-  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda);
+  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda, actuator_.states(y));
   Eigen::Map<Vec3>(r + kRowConstraint) = acceleration_block(model_, q, v, a, alpha_, beta_);
-  for (int k = 0; k < L::size; ++k)
+  actuator_.residual(t, y, yp, r);
+  for (int k = 0, n = size(); k < n; ++k)
     if (!std::isfinite(r[k])) return false;
   return true;
 }
@@ -88,21 +93,23 @@ void Index1Formulation::jacobian(double t, const double* y, const double* yp, do
     J(kRowKinematics + j, L::q + j) = cj;
     J(kRowKinematics + j, L::v + j) = -1.0;
   }
-  add_dynamics_jacobian(model_, input_, t, q, v, a, lambda, cj, J, kRowDynamics, kColumns);
+  add_dynamics_jacobian(model_, input_, t, q, v, a, lambda, actuator_.states(y), cj, J, kRowDynamics, kColumns);
   add_acceleration_jacobian(model_, q, v, a, alpha_, beta_, cj, J, kRowConstraint, kColumns);
+  actuator_.add_jacobian(t, y, cj, J);
 }
 
 InitialValues Index1Formulation::initial_values(const MechanicalPose& pose, double t0) const {
-  return joint_initial_values(*this, model_, input_, pose, t0);
+  return joint_initial_values(*this, model_, input_, pose, t0, actuator_.offset());
 }
 
 double Index1Formulation::input_power(double t, const double* y) const {
-  return deltasim::input_power(model_, input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v));
+  return deltasim::input_power(model_, input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v),
+                               actuator_.states(y));
 }
 
 MechanicalState Index1Formulation::mechanical_state(double t, const double* y, const double*) const {
   return joint_state(input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v),
-                     Eigen::Map<const Vec3>(y + L::lambda));
+                     Eigen::Map<const Vec3>(y + L::lambda), actuator_.states(y));
 }
 
 bool Index1Formulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
@@ -117,8 +124,8 @@ bool Index1Formulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& y
     q += project_step(M, constraint_jacobian(model_, q), constraint(model_, q));
   const Mat36 G = constraint_jacobian(model_, q);
   v += project_step(mass_matrix(model_, q), G, G * v);
-  const AccelerationSolution acc = solve_accelerations(model_, q, v, input_.torques(t, q, v));
-  y << q, v, acc.lambda;
+  const AccelerationSolution acc = solve_accelerations(model_, q, v, input_.torques(t, q, v, actuator_.states(y.data())));
+  y.head<L::size>() << q, v, acc.lambda;
   yp.segment<6>(L::q) = v;
   yp.segment<6>(L::v) = acc.a;
   return true;

@@ -98,6 +98,8 @@ std::vector<GenericSample> generic_samples(const Model& model) {
     vec(s.lambda_rate, 3.0);
     vec(s.mu, 0.1);
     vec(s.mu_rate, 0.1);
+    vec(s.extra, 1.0);
+    vec(s.extra_rate, 1.0);
     out.push_back(s);
   }
   return out;

@@ -1,6 +1,7 @@
 #include "deltasim/formulation/minimal.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
@@ -27,12 +28,12 @@ bool lift(const Model& model, const Vec3T<S>& p, const Vec3T<S>& pv, const Vec3T
 
 /// Torques as the affine functions of (phi, phi') they are, so they carry derivatives too.
 template <typename S>
-Vec3T<S> torques(const TorqueInput& input, double t, const Vec6T<S>& q, const Vec6T<S>& v) {
+Vec3T<S> torques(const Actuator& input, double t, const Vec6T<S>& q, const Vec6T<S>& v) {
   Vec6 qd, vd;
   for (int j = 0; j < 6; ++j) qd[j] = value_of(q[j]), vd[j] = value_of(v[j]);
   Vec3T<S> tau;
   for (int i = 0; i < kNumChains; ++i) {
-    const MotorTorque m = input.motor(i, t, qd, vd);
+    const MotorTorque m = input.motor(i, t, qd, vd, nullptr);
     tau[i] = m.value + m.d_angle * (q[kArms + i] - qd[kArms + i]) + m.d_rate * (v[kArms + i] - vd[kArms + i]);
   }
   return tau;
@@ -40,14 +41,14 @@ Vec3T<S> torques(const TorqueInput& input, double t, const Vec6T<S>& q, const Ve
 
 /// M q'' - Q - S tau at the lifted state (6): lambda times G^T when the dynamics hold.
 template <typename S>
-Vec6T<S> joint_residual(const Model& model, const TorqueInput& input, double t, const Lifted<S>& s) {
+Vec6T<S> joint_residual(const Model& model, const Actuator& input, double t, const Lifted<S>& s) {
   Vec6T<S> r = mass_matrix_t<S>(model, s.q) * s.a - passive_force_t<S>(model, s.q, s.v);
   r.template tail<3>() -= torques<S>(input, t, s.q, s.v);
   return r;
 }
 
 template <typename S>
-bool minimal_residual(const Model& model, const TorqueInput& input, double t, const Vec6T<S>& y, const Vec6T<S>& yp,
+bool minimal_residual(const Model& model, const Actuator& input, double t, const Vec6T<S>& y, const Vec6T<S>& yp,
                       Vec6T<S>& r) {
   Lifted<S> s;
   if (!lift<S>(model, y.template head<3>(), y.template tail<3>(), yp.template tail<3>(), s)) return false;
@@ -59,8 +60,11 @@ bool minimal_residual(const Model& model, const TorqueInput& input, double t, co
 
 }  // namespace
 
-MinimalFormulation::MinimalFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver)
+MinimalFormulation::MinimalFormulation(const Model& model, const Actuator& input, const SolverConfig& solver)
     : model_(model), input_(input), solver_(solver) {
+  if (input.state_count() > 0)
+    throw std::invalid_argument("solver.formulation = minimal does not carry drive states: use index1, baumgarte, "
+                                "projection or ggl with drives");
   pattern_ = probe_generic_pattern(*this, model, [](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y << s.q.head<3>(), s.v.head<3>();
     yp << s.v.head<3>(), s.a.head<3>();
@@ -104,7 +108,7 @@ void MinimalFormulation::jacobian(double t, const double* y, const double* yp, d
 }
 
 InitialValues MinimalFormulation::initial_values(const MechanicalPose& pose, double t0) const {
-  const Vec3 tau = input_.torques(t0, pose.q, pose.v);
+  const Vec3 tau = input_.torques(t0, pose.q, pose.v, nullptr);
   const AccelerationSolution acc = solve_accelerations(model_, pose.q, pose.v, tau);
   InitialValues iv;
   iv.y = Eigen::VectorXd(L::size);
@@ -117,7 +121,7 @@ InitialValues MinimalFormulation::initial_values(const MechanicalPose& pose, dou
 
 double MinimalFormulation::input_power(double t, const double* y) const {
   const MechanicalState s = mechanical_state(t, y, nullptr);
-  return deltasim::input_power(model_, input_, t, s.q, s.v);
+  return deltasim::input_power(model_, input_, t, s.q, s.v, nullptr);
 }
 
 MechanicalState MinimalFormulation::mechanical_state(double t, const double* y, const double* yp) const {
@@ -134,7 +138,7 @@ MechanicalState MinimalFormulation::mechanical_state(double t, const double* y, 
   }
   out.q = s.q;
   out.v = s.v;
-  out.tau = input_.torques(t, s.q, s.v);
+  out.tau = input_.torques(t, s.q, s.v, nullptr);
   out.lambda.setConstant(NAN);
   if (yp) {
     // G^T lambda = M q'' - Q - S tau; its platform rows give lambda.

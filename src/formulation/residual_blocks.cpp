@@ -6,13 +6,13 @@
 
 namespace deltasim {
 
-Vec6 dynamics_block(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
-                    const Vec6& a, const Vec3& lambda) {
+Vec6 dynamics_block(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+                    const Vec6& a, const Vec3& lambda, const double* x) {
   Vec6 r = mass_matrix(model, q) * a - passive_force(model, q, v);
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint cp = chain_point(model, q, i);
     r.segment<3>(kPlatform) -= 2.0 * lambda[i] * cp.d;                                     // G_p^T lambda
-    r[kArms + i] -= input.motor(i, t, q, v).value - 2.0 * lambda[i] * cp.d.dot(cp.e);  // tau + G_phi lambda
+    r[kArms + i] -= input.motor(i, t, q, v, x).value - 2.0 * lambda[i] * cp.d.dot(cp.e);  // tau + G_phi lambda
   }
   return r;
 }
@@ -29,8 +29,9 @@ void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, E
   }
 }
 
-void add_dynamics_jacobian(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
-                           const Vec6& a, const Vec3& lambda, double cj, Eigen::MatrixXd& J, int row, BlockColumns c) {
+void add_dynamics_jacobian(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+                           const Vec6& a, const Vec3& lambda, const double* x, double cj, Eigen::MatrixXd& J, int row,
+                           BlockColumns c) {
   DynamicsPartials partials;
   dynamics_partials(model, q, v, a, partials);
   J.block<6, 6>(row, c.q) += partials.mass_times_accel_dq - partials.passive_dq;
@@ -39,9 +40,10 @@ void add_dynamics_jacobian(const Model& model, const TorqueInput& input, double 
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint cp = chain_point(model, q, i);
     const int arm = kArms + i;
-    const MotorTorque tau = input.motor(i, t, q, v);
+    const MotorTorque tau = input.motor(i, t, q, v, x);
     J(row + arm, c.q + arm) -= tau.d_angle;
     J(row + arm, c.v + arm) -= tau.d_rate;
+    if (tau.state >= 0) J(row + arm, c.x + tau.state) -= tau.d_state;
     J.block<3, 1>(row + kPlatform, c.multiplier + i) -= 2.0 * cp.d;
     J(row + arm, c.multiplier + i) += 2.0 * cp.d.dot(cp.e);
   }
@@ -101,21 +103,27 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
   if (alpha != 0.0) add_velocity_constraint_jacobian(model, q, v, J, row, c, 2.0 * alpha);
 }
 
-double input_power(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v) {
-  return input.torques(t, q, v).dot(v.segment<3>(kArms)) + model.external_force.dot(v.segment<3>(kPlatform));
+double input_power(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v, const double* x) {
+  return input.torques(t, q, v, x).dot(v.segment<3>(kArms)) + model.external_force.dot(v.segment<3>(kPlatform));
 }
 
-MechanicalState joint_state(const TorqueInput& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda) {
-  return {q, v, lambda, input.torques(t, q, v)};
+MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
+                            const double* x) {
+  return {q, v, lambda, input.torques(t, q, v, x)};
 }
 
-InitialValues joint_initial_values(const Formulation& f, const Model& model, const TorqueInput& input,
-                                   const MechanicalPose& pose, double t0) {
-  const Vec3 tau = input.torques(t0, pose.q, pose.v);
-  const AccelerationSolution acc = solve_accelerations(model, pose.q, pose.v, tau);
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
+                                   const MechanicalPose& pose, double t0, int x_offset) {
   InitialValues iv;
   iv.y = Eigen::VectorXd::Zero(f.size());
   iv.yp = Eigen::VectorXd::Zero(f.size());
+  const double* x = nullptr;
+  if (input.state_count() > 0) {
+    input.initial_states(t0, pose.q, pose.v, iv.y.data() + x_offset, iv.yp.data() + x_offset);
+    x = iv.y.data() + x_offset;
+  }
+  const Vec3 tau = input.torques(t0, pose.q, pose.v, x);
+  const AccelerationSolution acc = solve_accelerations(model, pose.q, pose.v, tau);
   iv.y.segment<6>(0) = pose.q;
   iv.y.segment<6>(6) = pose.v;
   iv.y.segment<3>(12) = acc.lambda;

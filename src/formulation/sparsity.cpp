@@ -25,6 +25,7 @@ SparsityPattern probe_pattern(const Formulation& f, const std::vector<std::pair<
     s = s.array() || (J.array() != 0.0);
     cj *= 3.1;
   }
+  f.mark_structure(s);
   return SparsityPattern::from_structure(s);
 }
 

@@ -62,6 +62,8 @@ struct IdaIntegrator::Impl {
   // A callback's exception is parked here and rethrown after IDA returns (never through C).
   std::exception_ptr pending;
   std::string last_ida_message;
+  std::vector<int> roots_found;  // IDAGetRootInfo after a root return
+  bool at_root = false;
 
   Impl(const Formulation& f, const SolverConfig& c) : formulation(f), config(c), n(f.size()) {}
 
@@ -79,6 +81,17 @@ struct IdaIntegrator::Impl {
     } catch (...) {
       self->pending = std::current_exception();
       return kUnrecoverable;
+    }
+  }
+
+  static int root_fn(double t, N_Vector yv, N_Vector, double* g, void* data) noexcept {
+    auto* self = static_cast<Impl*>(data);
+    try {
+      self->formulation.roots(t, N_VGetArrayPointer(yv), g);
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
     }
   }
 
@@ -201,6 +214,11 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.check(IDASetLinearSolver(mem, m.linear_solver.get(), m.matrix.get()), "IDASetLinearSolver");
   m.check(IDASetJacFn(mem, &Impl::jacobian_fn), "IDASetJacFn");
 
+  if (const int roots = formulation.root_count(); roots > 0) {
+    m.check(IDARootInit(mem, roots, &Impl::root_fn), "IDARootInit");
+    m.check(IDASetNoInactiveRootWarn(mem), "IDASetNoInactiveRootWarn");  // a restart sits on a root
+    m.roots_found.assign(static_cast<std::size_t>(roots), 0);
+  }
   m.check(IDAQuadInit(mem, &Impl::power, m.quad.get()), "IDAQuadInit");
   m.check(IDASetQuadErrCon(mem, SUNFALSE), "IDASetQuadErrCon");
 }
@@ -219,6 +237,8 @@ double IdaIntegrator::step() {
     if (!m.last_ida_message.empty()) what += " " + m.last_ida_message;
     throw SolverError(what, flag_name(flag), tret);
   }
+  m.at_root = flag == IDA_ROOT_RETURN;
+  if (m.at_root) m.check(IDAGetRootInfo(m.mem.get(), m.roots_found.data()), "IDAGetRootInfo");
   t_ = tret;
   return tret;
 }
@@ -268,6 +288,9 @@ double IdaIntegrator::last_step() const {
   return h;
 }
 
+bool IdaIntegrator::at_root() const { return impl_->at_root; }
+const std::vector<int>& IdaIntegrator::root_directions() const { return impl_->roots_found; }
+
 SolverStats IdaIntegrator::stats() const {
   void* mem = impl_->mem.get();
   SolverStats s;
@@ -281,6 +304,7 @@ SolverStats IdaIntegrator::stats() const {
   IDAGetNumNonlinSolvIters(mem, &s.nonlinear_iters);
   IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_conv_fails);
   IDAGetNumErrTestFails(mem, &s.error_test_fails);
+  if (!impl_->roots_found.empty()) IDAGetNumGEvals(mem, &s.root_evals);
   const SolverStats& b = impl_->before_reinit;
   s.steps += b.steps;
   s.residual_evals += b.residual_evals;
@@ -289,6 +313,7 @@ SolverStats IdaIntegrator::stats() const {
   s.nonlinear_iters += b.nonlinear_iters;
   s.nonlinear_conv_fails += b.nonlinear_conv_fails;
   s.error_test_fails += b.error_test_fails;
+  s.root_evals += b.root_evals;
   return s;
 }
 

@@ -4,6 +4,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "deltasim/model/drive.hpp"
+
 namespace deltasim {
 
 Model build_model(const RobotConfig& robot, const ModelConfig& model) {
@@ -42,6 +44,12 @@ Model build_model(const RobotConfig& robot, const ModelConfig& model) {
   m.external_force = Vec3(robot.external_force[0], robot.external_force[1], robot.external_force[2]);
   m.variant = model.variant;
   m.alpha = model.alpha;
+  return m;
+}
+
+Model build_model(const CaseConfig& config) {
+  Model m = build_model(config.robot, config.model);
+  m.Jr = reflected_inertia(config.drive);
   return m;
 }
 

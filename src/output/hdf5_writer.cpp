@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -235,6 +236,8 @@ struct Hdf5Writer::Impl {
   std::vector<Handle> extra_groups;
   hsize_t chunk_rows = kMaxChunkRows;
   bool finished = false;
+  // Series that only some runs have, created with their first sample (indices into `extra`).
+  std::optional<std::size_t> current, voltage, reference;
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
 
@@ -323,6 +326,20 @@ void Hdf5Writer::write(const Sample& s) {
   S[Impl::kEnergy].append(std::array<double, 1>{s.energy});
   S[Impl::kOrder].append(std::array<int, 1>{s.order});
   S[Impl::kStep].append(std::array<double, 1>{s.step});
+  Impl& m = *impl_;
+  if (s.drive) {
+    if (!m.current) {
+      m.current = add_series("drive/current", {"i1", "i2", "i3"}, {"A", "A", "A"});
+      m.voltage = add_series("drive/voltage", {"u1", "u2", "u3"}, {"V", "V", "V"});
+    }
+    write_series(*m.current, s.current.data());
+    write_series(*m.voltage, s.voltage.data());
+  }
+  if (s.tracking) {
+    if (!m.reference)
+      m.reference = add_series("reference/q", {"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"}, {"m", "m", "m", "rad", "rad", "rad"});
+    write_series(*m.reference, s.reference.data());
+  }
 }
 
 std::size_t Hdf5Writer::add_series(const std::string& path, const std::vector<std::string>& columns,
@@ -351,6 +368,24 @@ void Hdf5Writer::write_series(std::size_t series, const double* row) {
 
 void Hdf5Writer::finish(const RunSummary& r) {
   Impl& m = *impl_;
+  if (m.current) {
+    // Switching events: one row each (time, motor 1-3, limit 1 current / 2 voltage, side +-1,
+    // engaged 1 / released 0).
+    const std::size_t events = add_series("drive/events", {"t", "motor", "limit", "side", "engaged"},
+                                          {"s", "1", "1", "1", "1"});
+    for (const ActuatorEvent& e : r.events) {
+      const std::array<double, 5> row = {e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side),
+                                         e.engaged ? 1.0 : 0.0};
+      write_series(events, row.data());
+    }
+    set_attribute(m.diagnostics.get(), "peak_current", r.peak_current);
+    set_attribute(m.diagnostics.get(), "peak_voltage", r.peak_voltage);
+    set_attribute(m.diagnostics.get(), "electrical_energy", r.electrical_energy);
+    set_attribute(m.solver.get(), "switching_events", static_cast<long>(r.events.size()));
+    set_attribute(m.solver.get(), "restarts", r.restarts);
+  }
+  if (m.reference) set_attribute(m.diagnostics.get(), "max_tracking_error", r.max_tracking_error);
+  set_attribute(m.diagnostics.get(), "peak_torque", r.peak_torque);
   m.flush_all();
   const hid_t solver = m.solver.get();
   set_attribute(solver, "steps", r.stats.steps);

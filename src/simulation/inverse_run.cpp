@@ -17,7 +17,7 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
   const auto wall_start = std::chrono::steady_clock::now();
   if (config.trajectory.kind == TrajectoryKind::none)
     throw std::invalid_argument("inverse dynamics needs a planned trajectory: the case has no [trajectory] section");
-  const Model model = build_model(config.robot, config.model);
+  const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
   const Trajectory path(model, config.trajectory, pose.q.head<3>());
   std::size_t accel = 0;

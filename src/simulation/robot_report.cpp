@@ -11,7 +11,7 @@
 namespace deltasim {
 
 std::string robot_report(const CaseConfig& config) {
-  const Model m = build_model(config.robot, config.model);
+  const Model m = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(m, config.initial);
   const Vec6& q = pose.q;
   std::string out;

@@ -9,6 +9,7 @@
 
 #include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/safety.hpp"
@@ -48,15 +49,23 @@ class CollapseMonitor {
   std::deque<double> times_;
 };
 
+/// Torque inputs, or the drives when the case has them.
+std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0) {
+  if (config.drive.mode != DriveMode::none)
+    return std::make_unique<DriveSystem>(model, config.drive, config.trajectory, q0);
+  return std::make_unique<TorqueInput>(model, config.input, config.trajectory, q0);
+}
+
 }  // namespace
 
 RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
                     const std::atomic<bool>* stop) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Model model = build_model(config.robot, config.model);
+  const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  TorqueInput input(model, config.input, config.trajectory, pose.q);
-  input.sample(0.0, pose.q, pose.v);  // the first controller update, before the initial values
+  const std::unique_ptr<Actuator> input_ptr = make_actuator(model, config, pose.q);
+  Actuator& input = *input_ptr;
+  input.sample(0.0, pose.q, pose.v, nullptr);  // the first controller update, before the initial values
   const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, config.solver);
   const Formulation& formulation = *formulation_ptr;
   const double t0 = 0.0, t_end = config.simulation.duration;
@@ -66,6 +75,10 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   RunSummary summary;
   Eigen::VectorXd y = iv.y, yp = iv.yp;
   double energy0 = 0;
+  double last_power = 0, last_time = t0;
+  auto actuator_states = [&](const double* state) {
+    return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
+  };
 
   auto emit = [&](double t, int order, double h) {
     const MechanicalState s = formulation.mechanical_state(t, y.data(), yp.data());
@@ -80,6 +93,27 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
     out.energy = kinetic_energy(model, s.q, s.v) + potential_energy(model, s.q) - (t > t0 ? ida.work(t) : 0.0);
     out.order = order;
     out.step = h;
+    out.drive = input.electrical_state(t, s.q, s.v, actuator_states(y.data()), out.current, out.voltage);
+    const Vec3 phi_ref(input.reference(0, t), input.reference(1, t), input.reference(2, t));
+    if (phi_ref.allFinite()) {
+      if (const auto pose_ref = pose_from_angles(model, phi_ref)) {
+        out.tracking = true;
+        out.reference = *pose_ref;
+        summary.max_tracking_error =
+            std::max(summary.max_tracking_error, (s.q.segment<3>(kArms) - phi_ref).lpNorm<Eigen::Infinity>());
+        summary.max_platform_error =
+            std::max(summary.max_platform_error, (s.q.head<3>() - pose_ref->head<3>()).norm());
+      }
+    }
+    summary.peak_torque = std::max(summary.peak_torque, s.tau.lpNorm<Eigen::Infinity>());
+    if (out.drive) {
+      const double power = out.voltage.dot(out.current);
+      if (summary.samples > 0) summary.electrical_energy += 0.5 * (power + last_power) * (t - last_time);
+      last_power = power;
+      last_time = t;
+      summary.peak_current = std::max(summary.peak_current, out.current.lpNorm<Eigen::Infinity>());
+      summary.peak_voltage = std::max(summary.peak_voltage, out.voltage.lpNorm<Eigen::Infinity>());
+    }
     if (summary.samples == 0) energy0 = out.energy;
     summary.max_constraint = std::max(summary.max_constraint, out.constraint.lpNorm<Eigen::Infinity>());
     summary.max_constraint_velocity =
@@ -151,12 +185,23 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, h, steps);
+      if (ida.at_root()) {
+        // A limit engaged or released: switch the drive's equations and restart IDA from the
+        // state at the switching time (y and y' are continuous there; only the laws change).
+        ida.interpolate(t, y, yp);
+        const MechanicalState now = formulation.mechanical_state(t, y.data(), nullptr);
+        if (input.switch_modes(t, now.q, now.v, actuator_states(y.data()), ida.root_directions().data(),
+                               summary.events)) {
+          ida.reinit(y, yp);
+          ++summary.restarts;
+        }
+      }
       if (t >= stops[next_stop] && next_stop + 1 < stops.size()) {
         if (period > 0) {
           // Zero-order hold: the controller sees the state at the sample and its output holds
           // until the next; IDA continues with its history (no restart).
           const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
-          input.sample(t, now.q, now.v);
+          input.sample(t, now.q, now.v, actuator_states(ida.current_state()));
         }
         ida.set_stop_time(stops[++next_stop]);
       }

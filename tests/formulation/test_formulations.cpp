@@ -13,6 +13,7 @@
 #include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/torque_input.hpp"
 #include "test_support.hpp"
 
 // Count heap allocations in this test binary (used by ResidualAndJacobianDoNotAllocate below).

@@ -65,6 +65,15 @@ class Formulation {
   /// true, after which the integrator restarts from them. Most formulations never do.
   virtual bool project(double /*t*/, Eigen::VectorXd& /*y*/, Eigen::VectorXd& /*yp*/) const { return false; }
   virtual bool may_project() const { return false; }
+
+  /// Where the actuator's states (motor currents, controller integrators) start in y; size()
+  /// when it has none.
+  virtual int actuator_offset() const { return size(); }
+  /// Root functions of the actuator's switching (limits), for IDA's root finding.
+  virtual int root_count() const { return 0; }
+  virtual void roots(double /*t*/, const double* /*y*/, double* /*g*/) const {}
+  /// Structural entries beyond those seen when probing (switching modes not active then).
+  virtual void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& /*s*/) const {}
 };
 
 /// Structural nonzeros found by evaluating the Jacobian at the given (y, y') samples with a

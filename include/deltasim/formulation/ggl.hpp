@@ -8,7 +8,8 @@
 // lambda and mu are algebraic (index 2); by default they stay out of IDA's error test.
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
-#include "deltasim/model/torque_input.hpp"
+#include "deltasim/formulation/actuator_block.hpp"
+#include "deltasim/model/actuator.hpp"
 
 namespace deltasim {
 
@@ -22,22 +23,29 @@ struct GglLayout {
 
 class GglFormulation final : public Formulation {
  public:
-  GglFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+  GglFormulation(const Model& model, const Actuator& input, const SolverConfig& solver);
 
-  int size() const override { return GglLayout::size; }
+  int size() const override { return GglLayout::size + actuator_.size(); }
   Eigen::VectorXd differential_ids() const override;
   Eigen::VectorXd absolute_tolerances() const override;
   std::string component_name(int k) const override;
   bool residual(double t, const double* y, const double* yp, double* r) const override;
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
   const SparsityPattern& pattern() const override { return pattern_; }
+  int actuator_offset() const override { return actuator_.offset(); }
+  int root_count() const override { return actuator_.root_count(); }
+  void roots(double t, const double* y, double* g) const override { actuator_.roots(t, y, g); }
+  void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const override {
+    actuator_.mark_structure(s);
+  }
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
 
  private:
   const Model& model_;
-  const TorqueInput& input_;
+  const Actuator& input_;
+  ActuatorBlock actuator_;  ///< the actuator states after the mechanical unknowns
   SolverConfig solver_;
   SparsityPattern pattern_;
 };

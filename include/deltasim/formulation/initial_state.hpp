@@ -1,13 +1,13 @@
 #pragma once
 // Consistent initial values: q on g = 0, v on G v = 0, then v' and lambda from the index-1
 // system; plus generic sample states used to probe Jacobian sparsity.
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
-#include "deltasim/model/torque_input.hpp"
 
 namespace deltasim {
 
@@ -37,6 +37,7 @@ void check_initial_values(const Formulation& f, const Model& model, const Mechan
 struct GenericSample {
   Vec6 q, v, a;
   Vec3 lambda, lambda_rate, mu, mu_rate;
+  std::array<double, 16> extra{}, extra_rate{};  ///< actuator states and rates
 };
 std::vector<GenericSample> generic_samples(const Model& model);
 

@@ -4,11 +4,11 @@
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
-#include "deltasim/model/torque_input.hpp"
+#include "deltasim/model/actuator.hpp"
 
 namespace deltasim {
 
 /// The model and input must outlive the formulation.
-std::unique_ptr<Formulation> make_formulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+std::unique_ptr<Formulation> make_formulation(const Model& model, const Actuator& input, const SolverConfig& solver);
 
 }  // namespace deltasim

@@ -9,7 +9,7 @@
 // through the same model expressions (model/model_terms.hpp).
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
-#include "deltasim/model/torque_input.hpp"
+#include "deltasim/model/actuator.hpp"
 
 namespace deltasim {
 
@@ -21,7 +21,7 @@ struct MinimalLayout {
 
 class MinimalFormulation final : public Formulation {
  public:
-  MinimalFormulation(const Model& model, const TorqueInput& input, const SolverConfig& solver);
+  MinimalFormulation(const Model& model, const Actuator& input, const SolverConfig& solver);
 
   int size() const override { return MinimalLayout::size; }
   Eigen::VectorXd differential_ids() const override { return Eigen::VectorXd::Ones(MinimalLayout::size); }
@@ -36,7 +36,7 @@ class MinimalFormulation final : public Formulation {
 
  private:
   const Model& model_;
-  const TorqueInput& input_;
+  const Actuator& input_;
   SolverConfig solver_;
   SparsityPattern pattern_;
 };

@@ -9,20 +9,22 @@
 
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/model.hpp"
-#include "deltasim/model/torque_input.hpp"
+#include "deltasim/model/actuator.hpp"
 
 namespace deltasim {
 
-/// Where a block's unknowns sit in y: column offsets of q, v and the multiplier.
+/// Where a block's unknowns sit in y: column offsets of q, v, the multiplier and the actuator states.
 struct BlockColumns {
-  int q, v, multiplier;
+  int q, v, multiplier, x = -1;
 };
 
-Vec6 dynamics_block(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
-                    const Vec6& a, const Vec3& lambda);
-/// d/dq, d/dv + cj d/da, d/dlambda of dynamics_block.
-void add_dynamics_jacobian(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v,
-                           const Vec6& a, const Vec3& lambda, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
+/// x: the actuator states (nullptr if it has none).
+Vec6 dynamics_block(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+                    const Vec6& a, const Vec3& lambda, const double* x);
+/// d/dq, d/dv + cj d/da, d/dlambda, d/dx of dynamics_block.
+void add_dynamics_jacobian(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+                           const Vec6& a, const Vec3& lambda, const double* x, double cj, Eigen::MatrixXd& J, int row,
+                           BlockColumns c);
 
 /// d(-G(q)^T w)/dq added into J (6 rows) for a fixed multiplier vector w.
 void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, Eigen::MatrixXd& J, int row, int col_q);
@@ -36,15 +38,16 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
                                double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
 
 /// Input power tau . phi' + F_p . p' [W].
-double input_power(const Model& model, const TorqueInput& input, double t, const Vec6& q, const Vec6& v);
+double input_power(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v, const double* x);
 
 /// The state of a formulation that carries q, v and lambda itself.
-MechanicalState joint_state(const TorqueInput& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda);
+MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
+                            const double* x);
 
 /// Consistent (y, y') of size n for formulations whose y starts with (q, v, lambda) at offsets
-/// 0, 6, 12 (index1, baumgarte, projection, ggl): the index-1 accelerations and multipliers,
-/// everything after lambda zero.
-InitialValues joint_initial_values(const Formulation& f, const Model& model, const TorqueInput& input,
-                                   const MechanicalPose& pose, double t0);
+/// 0, 6, 12 (index1, baumgarte, projection, ggl) and ends with the actuator states at `x_offset`:
+/// the actuator's initial states, then the index-1 accelerations and multipliers; everything else zero.
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
+                                   const MechanicalPose& pose, double t0, int x_offset);
 
 }  // namespace deltasim

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -24,6 +25,7 @@ struct SolverStats {
   long nonlinear_iters = 0;
   long nonlinear_conv_fails = 0;
   long error_test_fails = 0;
+  long root_evals = 0;           ///< evaluations of the switching functions
 };
 
 /// A solver failure: IDA's flag name, the time reached and a readable account.
@@ -52,6 +54,11 @@ class IdaIntegrator {
   double time() const { return t_; }
   /// y at the end of the last step (size n).
   const double* current_state() const;
+
+  /// True if the last step() stopped at a root of the formulation's switching functions; then
+  /// root_directions()[k] is +1 (rising), -1 (falling) or 0 for each function.
+  bool at_root() const;
+  const std::vector<int>& root_directions() const;
 
   /// Do not step past t (a kink in the inputs); IDA keeps its history across it.
   void set_stop_time(double t);

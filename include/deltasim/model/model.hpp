@@ -49,6 +49,8 @@ struct Model {
 /// Build the model from configuration (masses from eq. 77 when not given). Throws
 /// std::invalid_argument if the configuration is physically meaningless.
 Model build_model(const RobotConfig& robot, const ModelConfig& model);
+/// The case's model, with the drives' reflected inertia N^2 Jm on each arm.
+Model build_model(const CaseConfig& config);
 
 }  // namespace deltasim
 

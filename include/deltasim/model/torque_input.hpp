@@ -7,40 +7,41 @@
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
 
-/// Torque of one motor with its partial derivatives (PD depends on its own joint).
-struct MotorTorque {
-  double value = 0;     ///< tau_i [N m]
-  double d_angle = 0;   ///< dtau_i/dphi_i [N m/rad]
-  double d_rate = 0;    ///< dtau_i/dphi_i' [N m s/rad]
-};
-
 /// Holding torques are resolved against the model up front. With sampled control the only
 /// mutable state is the zero-order hold, set by the integrator driver through sample().
-class TorqueInput {
+class TorqueInput final : public Actuator {
  public:
   /// `initial_q` resolves "hold" and the default PD reference offset. Throws std::invalid_argument.
   TorqueInput(const Model& model, const InputConfig& config, const Vec6& initial_q);
   /// With a trajectory for `tracking` motors (it starts at the initial platform position).
   TorqueInput(const Model& model, const InputConfig& config, const TrajectoryConfig& trajectory, const Vec6& initial_q);
-  ~TorqueInput();
+  ~TorqueInput() override;
   TorqueInput(const TorqueInput&) = delete;
   TorqueInput& operator=(const TorqueInput&) = delete;
 
+  using Actuator::torques;
+  using Actuator::sample;
   MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v) const;
   Vec3 torques(double t, const Vec6& q, const Vec6& v) const;
+  /// Torque inputs have no states: x is ignored.
+  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const override {
+    return motor(i, t, q, v);
+  }
   /// Sampled control: period [s] (0: continuous), and the controller update at a sample time,
   /// held until the next one. The driver calls it at t0 and then at every k * period.
-  double sample_period() const { return sample_period_; }
+  double sample_period() const override { return sample_period_; }
   void sample(double t, const Vec6& q, const Vec6& v);
+  void sample(double t, const Vec6& q, const Vec6& v, const double* /*x*/) override { sample(t, q, v); }
 
   /// Times where the torque is not smooth in t (trajectory kinks), for the integrator to stop at.
-  std::vector<double> breakpoints() const;
+  std::vector<double> breakpoints() const override;
   /// PD or tracking reference angle of motor i at t (NaN for other kinds), for output and plots.
-  double reference(int i, double t) const;
+  double reference(int i, double t) const override;
 
  private:
   struct Motor {

@@ -5,9 +5,11 @@
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
@@ -22,6 +24,10 @@ struct Sample {
   double energy = 0;         ///< T + V - W(t) [J]
   int order = 0;             ///< IDA order of the step that covers t
   double step = 0;           ///< size of that step [s]
+  bool drive = false;        ///< drives in the loop: current and voltage are set
+  Vec3 current, voltage;     ///< motor currents [A] and terminal voltages [V]
+  bool tracking = false;     ///< a controller follows a reference: reference is set
+  Vec6 reference;            ///< reference pose (platform from FK of the reference angles)
 };
 
 /// Receives samples in time order.
@@ -39,6 +45,14 @@ struct RunSummary {
   double max_constraint_velocity = 0;///< max |G v| over samples [m^2/s]
   double max_energy_error = 0;       ///< max |E(t) - E(0)| [J]
   long projections = 0;              ///< restarts after projection onto the constraints
+  double max_tracking_error = 0;     ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
+  double max_platform_error = 0;     ///< max |p - p_ref| over samples [m]
+  double peak_torque = 0;            ///< max |tau| over samples [N m]
+  double peak_current = 0;           ///< max |i| [A] (drives)
+  double peak_voltage = 0;           ///< max |u| [V] (drives)
+  double electrical_energy = 0;      ///< integral of sum u i over the samples (trapezoid) [J] (drives)
+  std::vector<ActuatorEvent> events; ///< limits engaged and released, in time order (drives)
+  long restarts = 0;                 ///< IDA restarts after a switching event
   double wall_seconds = 0;
   bool complete = false;
   std::string failure;               ///< why the run stopped early (empty when complete)

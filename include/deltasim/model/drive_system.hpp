@@ -1,0 +1,102 @@
+#pragma once
+// Three drives in the loop (docs/drives.md): per motor a DC servo with gearbox, and by mode
+//   voltage   u(t) commanded, limited to +-Umax              states: i
+//   current   ideal current source i(t), limited to +-Imax   states: none
+//   position  PID position loop (velocity, inverse-dynamics and friction feed-forward) giving a
+//             current reference limited to +-Imax, PI current loop giving a voltage limited to
+//             +-Umax, back-calculation anti-windup on both integrators
+//                                                            states: i, z_current, z_position
+// The limits switch the equations: each is a mode (free, +limit, -limit) changed by IDA root
+// functions, so the residual is smooth between events and the switching times are located.
+// With position_loop.sample_rate the position loop is digital: its current reference is
+// computed at the samples and held; z_position is then the controller's own memory.
+#include <array>
+#include <memory>
+
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuator.hpp"
+#include "deltasim/model/model.hpp"
+
+namespace deltasim {
+
+class Trajectory;
+
+class DriveSystem final : public Actuator {
+ public:
+  /// Throws std::invalid_argument (e.g. a reference that cannot be assembled).
+  DriveSystem(const Model& model, const DriveConfig& config, const TrajectoryConfig& trajectory, const Vec6& initial_q);
+  ~DriveSystem() override;
+  DriveSystem(const DriveSystem&) = delete;
+  DriveSystem& operator=(const DriveSystem&) = delete;
+
+  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v, const double* x) const override;
+
+  int state_count() const override { return state_count_; }
+  std::string state_name(int k) const override;
+  double state_tolerance(int k, double rtol) const override;
+  void state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
+                      double* r) const override;
+  void add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj, Eigen::MatrixXd& J,
+                          int row, ActuatorColumns c) const override;
+  void mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row,
+                            ActuatorColumns c) const override;
+  void initial_states(double t0, const Vec6& q, const Vec6& v, double* x, double* xp) const override;
+
+  double sample_period() const override { return sample_period_; }
+  void sample(double t, const Vec6& q, const Vec6& v, const double* x) override;
+  std::vector<double> breakpoints() const override;
+
+  int root_count() const override;
+  void roots(double t, const Vec6& q, const Vec6& v, const double* x, double* g) const override;
+  bool switch_modes(double t, const Vec6& q, const Vec6& v, const double* x, const int* crossed,
+                    std::vector<ActuatorEvent>& events) override;
+
+  double reference(int i, double t) const override;
+  bool electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
+                        Vec3& voltage) const override;
+
+  const DriveConfig& config() const { return config_; }
+
+  /// Position-loop reference of all motors at t: angle, rate and feed-forward torque.
+  struct Reference {
+    Vec3 angle, rate, feedforward;
+  };
+  Reference reference_at(double t) const;
+
+ private:
+  /// A value with its partials with respect to (phi_i, phi_i', i_i, z_current_i, z_position_i).
+  struct Linear {
+    double value = 0;
+    std::array<double, 5> d{};
+  };
+  enum Partial { kAngle = 0, kRate, kCurrent, kZCurrent, kZPosition };
+  /// The loop quantities of motor i in its current modes.
+  struct Loop {
+    Linear current_command;    ///< position loop output before the limit [A]
+    Linear current_reference;  ///< after the limit [A]
+    Linear voltage_command;    ///< current loop output (or the commanded voltage) before the limit [V]
+    Linear voltage;            ///< after the limit [V]
+    Linear position_error;     ///< phi_ref - phi [rad]
+  };
+  Loop loop(int i, double t, double angle, double rate, const double* x, const Reference& ref) const;
+  double command(int i, double t) const;  ///< voltage or current command signal
+  double command_rate(int i, double t) const;
+
+  // Offsets of the state groups in x (-1: absent).
+  int current_ = -1, z_current_ = -1, z_position_ = -1, state_count_ = 0;
+
+  const Model* model_;
+  DriveConfig config_;
+  double k_torque_;             ///< eta N Kt [N m/A]
+  double aw_position_ = 0;      ///< back-calculation gain of the position integrator [1/(N m s)]
+  double aw_current_ = 0;       ///< of the current integrator [1/V]
+  std::unique_ptr<const Trajectory> trajectory_;
+  Vec3 hold_angle_, hold_torque_;  ///< reference without a trajectory: stay at the initial pose
+  double sample_period_ = 0;
+  // Mutable switching state: -1, 0, +1 per motor and limit.
+  std::array<int, 3> current_mode_{}, voltage_mode_{};
+  // Sampled position loop: held current reference and the controller's integrator.
+  std::array<double, 3> held_reference_{}, held_integrator_{};
+};
+
+}  // namespace deltasim

@@ -1,0 +1,406 @@
+#include "deltasim/model/drive_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "deltasim/model/drive.hpp"
+#include "deltasim/model/inverse_dynamics.hpp"
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/statics.hpp"
+#include "deltasim/model/trajectory.hpp"
+
+namespace deltasim {
+namespace {
+
+/// Roots per motor, in this order: current command - Imax, + Imax, voltage command - Umax, + Umax
+/// (each limit present only where the mode has it).
+constexpr int kUpper = 0, kLower = 1;
+
+double limited(int mode, double command, double limit) { return mode == 0 ? command : mode * limit; }
+
+}  // namespace
+
+DriveSystem::~DriveSystem() = default;
+
+DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const TrajectoryConfig& trajectory,
+                         const Vec6& initial_q)
+    : model_(&model), config_(config), k_torque_(torque_per_ampere(config)) {
+  if (config.mode == DriveMode::none) throw std::invalid_argument("drive: mode none has no drives");
+  const PositionLoopConfig& p = config.position_loop;
+  const CurrentLoopConfig& c = config.current_loop;
+  int n = 0;
+  if (config.mode == DriveMode::voltage || config.mode == DriveMode::position) current_ = n, n += 3;
+  if (config.mode == DriveMode::position) {
+    z_current_ = n, n += 3;
+    sample_period_ = p.sample_rate > 0 ? 1.0 / p.sample_rate : 0.0;
+    if (sample_period_ == 0) z_position_ = n, n += 3;
+    // Back-calculation tracking time T_t = sqrt(Ti Td) (Astrom and Hagglund), or Ti without D.
+    if (p.ki > 0) {
+      const double tracking_time = p.kd > 0 ? std::sqrt(p.kd / p.ki) : (p.kp > 0 ? p.kp / p.ki : 1.0 / p.ki);
+      aw_position_ = 1.0 / (p.ki * tracking_time);
+    }
+    if (c.ki > 0 && c.kp > 0) aw_current_ = 1.0 / c.kp;  // T_t = Ti = kp / ki
+  }
+  state_count_ = n;
+  if (trajectory.kind != TrajectoryKind::none)
+    trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
+  hold_angle_ = initial_q.segment<3>(kArms);
+  hold_torque_ = static_equilibrium(model, initial_q).torque;
+  // Limits already exceeded at the start.
+  for (int i = 0; i < kNumChains; ++i) {
+    if (config.mode == DriveMode::voltage) {
+      const double u = command(i, 0.0);
+      voltage_mode_[i] = u > c.voltage_limit ? 1 : (u < -c.voltage_limit ? -1 : 0);
+    } else if (config.mode == DriveMode::current) {
+      const double ic = command(i, 0.0);
+      current_mode_[i] = ic > c.current_limit ? 1 : (ic < -c.current_limit ? -1 : 0);
+    }
+  }
+}
+
+double DriveSystem::command(int i, double t) const {
+  const SignalConfig& s = config_.command;
+  const auto k = static_cast<std::size_t>(i);
+  switch (s.kind) {
+    case SignalKind::constant: return s.value[k];
+    case SignalKind::step: return t >= s.time ? s.value[k] : 0.0;
+    case SignalKind::ramp: return s.value[k] + (t > s.time ? s.slope[k] * (t - s.time) : 0.0);
+    case SignalKind::sinusoid:
+      return s.value[k] + s.amplitude[k] * std::sin(2.0 * std::numbers::pi * s.frequency * t + s.phase);
+  }
+  return 0.0;
+}
+
+double DriveSystem::command_rate(int i, double t) const {
+  const SignalConfig& s = config_.command;
+  const auto k = static_cast<std::size_t>(i);
+  const double w = 2.0 * std::numbers::pi * s.frequency;
+  switch (s.kind) {
+    case SignalKind::ramp: return t > s.time ? s.slope[k] : 0.0;
+    case SignalKind::sinusoid: return s.amplitude[k] * w * std::cos(w * t + s.phase);
+    default: return 0.0;
+  }
+}
+
+DriveSystem::Reference DriveSystem::reference_at(double t) const {
+  Reference r{hold_angle_, Vec3::Zero(), Vec3::Zero()};
+  const PositionLoopConfig& p = config_.position_loop;
+  Vec3 dynamics = hold_torque_;
+  if (trajectory_) {
+    const auto id = inverse_dynamics(*model_, trajectory_->at(t));
+    if (!id) throw std::runtime_error(fmt::format("drive: the trajectory left the workspace at t = {:.9g} s", t));
+    r.angle = id->q.segment<3>(kArms);
+    r.rate = id->v.segment<3>(kArms);
+    dynamics = id->tau;
+  }
+  for (int i = 0; i < kNumChains; ++i) {
+    r.feedforward[i] = (p.dynamics_feedforward ? dynamics[i] : 0.0) +
+                       (p.friction_feedforward ? friction_torque(config_, r.rate[i]).value : 0.0);
+  }
+  return r;
+}
+
+DriveSystem::Loop DriveSystem::loop(int i, double t, double angle, double rate, const double* x,
+                                    const Reference& ref) const {
+  const PositionLoopConfig& p = config_.position_loop;
+  const CurrentLoopConfig& c = config_.current_loop;
+  Loop l;
+  if (config_.mode == DriveMode::position) {
+    l.position_error.value = ref.angle[i] - angle;
+    l.position_error.d[kAngle] = -1.0;
+    if (z_position_ >= 0) {
+      const double z = x[z_position_ + i];
+      const double torque = p.kp * l.position_error.value + p.ki * z +
+                            p.kd * (p.velocity_feedforward * ref.rate[i] - rate) + ref.feedforward[i];
+      l.current_command.value = torque / k_torque_;
+      l.current_command.d[kAngle] = -p.kp / k_torque_;
+      l.current_command.d[kRate] = -p.kd / k_torque_;
+      l.current_command.d[kZPosition] = p.ki / k_torque_;
+      l.current_reference = l.current_command;
+      if (current_mode_[i] != 0) l.current_reference = {current_mode_[i] * c.current_limit, {}};
+    } else {
+      l.current_command.value = l.current_reference.value = held_reference_[i];  // sampled: held
+    }
+    // PI current loop.
+    const double error = l.current_reference.value - x[current_ + i];
+    l.voltage_command.value = c.kp * error + c.ki * x[z_current_ + i];
+    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = c.kp * l.current_reference.d[k];
+    l.voltage_command.d[kCurrent] -= c.kp;
+    l.voltage_command.d[kZCurrent] += c.ki;
+  } else if (config_.mode == DriveMode::voltage) {
+    l.voltage_command.value = command(i, t);
+  } else {
+    l.current_command.value = command(i, t);
+    l.current_reference = {limited(current_mode_[i], l.current_command.value, c.current_limit), {}};
+    return l;
+  }
+  l.voltage = l.voltage_command;
+  if (voltage_mode_[i] != 0) l.voltage = {voltage_mode_[i] * c.voltage_limit, {}};
+  return l;
+}
+
+MotorTorque DriveSystem::motor(int i, double t, const Vec6& /*q*/, const Vec6& v, const double* x) const {
+  const double rate = v[kArms + i];
+  MotorTorque out;
+  if (current_ >= 0) {
+    const DriveTorque tau = joint_torque(config_, x[current_ + i], rate);
+    out.value = tau.value;
+    out.d_rate = tau.d_rate;
+    out.d_state = tau.d_current;
+    out.state = current_ + i;
+  } else {  // ideal current source
+    const double current = limited(current_mode_[i], command(i, t), config_.current_loop.current_limit);
+    const DriveTorque tau = joint_torque(config_, current, rate);
+    out.value = tau.value;
+    out.d_rate = tau.d_rate;
+  }
+  return out;
+}
+
+std::string DriveSystem::state_name(int k) const {
+  if (z_position_ >= 0 && k >= z_position_) return fmt::format("drive.z_position{}", k - z_position_ + 1);
+  if (z_current_ >= 0 && k >= z_current_) return fmt::format("drive.z_current{}", k - z_current_ + 1);
+  return fmt::format("drive.current{}", k - current_ + 1);
+}
+
+double DriveSystem::state_tolerance(int k, double rtol) const {
+  // In the states' own scales: amperes of the current limit, the current integrator's ampere
+  // seconds over the current loop's time constant, radian seconds of the position integrator.
+  const CurrentLoopConfig& c = config_.current_loop;
+  if (z_position_ >= 0 && k >= z_position_) return rtol * 1e-2;
+  if (z_current_ >= 0 && k >= z_current_) return rtol * c.current_limit * 1e-3;
+  return rtol * c.current_limit;
+}
+
+void DriveSystem::state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
+                                 double* r) const {
+  const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
+  const MotorConfig& m = config_.motor;
+  const double back_emf = m.back_emf_constant * config_.gearbox.ratio;
+  for (int i = 0; i < kNumChains; ++i) {
+    const double angle = q[kArms + i], rate = v[kArms + i];
+    const Loop l = loop(i, t, angle, rate, x, ref);
+    if (current_ >= 0) {
+      const double current = x[current_ + i];
+      r[current_ + i] = xp[current_ + i] - (l.voltage.value - m.resistance * current - back_emf * rate) / m.inductance;
+    }
+    if (z_current_ >= 0) {
+      const double error = l.current_reference.value - x[current_ + i];
+      r[z_current_ + i] = xp[z_current_ + i] - error - aw_current_ * (l.voltage.value - l.voltage_command.value);
+    }
+    if (z_position_ >= 0) {
+      r[z_position_ + i] = xp[z_position_ + i] - l.position_error.value -
+                           aw_position_ * k_torque_ * (l.current_reference.value - l.current_command.value);
+    }
+  }
+}
+
+void DriveSystem::add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj,
+                                     Eigen::MatrixXd& J, int row, ActuatorColumns c) const {
+  const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
+  const MotorConfig& m = config_.motor;
+  const double back_emf = m.back_emf_constant * config_.gearbox.ratio;
+  for (int i = 0; i < kNumChains; ++i) {
+    const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
+    const std::array<int, 5> col = {c.q + kArms + i, c.v + kArms + i, current_ >= 0 ? c.x + current_ + i : -1,
+                                    z_current_ >= 0 ? c.x + z_current_ + i : -1,
+                                    z_position_ >= 0 ? c.x + z_position_ + i : -1};
+    auto add = [&](int r, const std::array<double, 5>& d) {
+      for (int k = 0; k < 5; ++k)
+        if (col[static_cast<std::size_t>(k)] >= 0 && d[static_cast<std::size_t>(k)] != 0.0)
+          J(r, col[static_cast<std::size_t>(k)]) += d[static_cast<std::size_t>(k)];
+    };
+    if (current_ >= 0) {
+      std::array<double, 5> d{};
+      for (std::size_t k = 0; k < 5; ++k) d[k] = -l.voltage.d[k] / m.inductance;
+      d[kCurrent] += m.resistance / m.inductance + cj;
+      d[kRate] += back_emf / m.inductance;
+      add(row + current_ + i, d);
+    }
+    if (z_current_ >= 0) {
+      std::array<double, 5> d{};
+      for (std::size_t k = 0; k < 5; ++k)
+        d[k] = -l.current_reference.d[k] - aw_current_ * (l.voltage.d[k] - l.voltage_command.d[k]);
+      d[kCurrent] += 1.0;
+      d[kZCurrent] += cj;
+      add(row + z_current_ + i, d);
+    }
+    if (z_position_ >= 0) {
+      std::array<double, 5> d{};
+      for (std::size_t k = 0; k < 5; ++k)
+        d[k] = -l.position_error.d[k] - aw_position_ * k_torque_ * (l.current_reference.d[k] - l.current_command.d[k]);
+      d[kZPosition] += cj;
+      add(row + z_position_ + i, d);
+    }
+  }
+}
+
+void DriveSystem::mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row,
+                                       ActuatorColumns c) const {
+  // Each drive row may depend on its own motor's angle, rate and states, whatever the mode.
+  for (int i = 0; i < kNumChains; ++i) {
+    std::vector<int> cols = {c.q + kArms + i, c.v + kArms + i};
+    for (int group : {current_, z_current_, z_position_})
+      if (group >= 0) cols.push_back(c.x + group + i);
+    for (int group : {current_, z_current_, z_position_}) {
+      if (group < 0) continue;
+      for (int col : cols) s(row + group + i, col) = true;
+    }
+  }
+}
+
+void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double* x, double* xp) const {
+  const CurrentLoopConfig& c = config_.current_loop;
+  const PositionLoopConfig& p = config_.position_loop;
+  const MotorConfig& m = config_.motor;
+  if (config_.mode == DriveMode::voltage) {
+    for (int i = 0; i < kNumChains; ++i) {
+      x[current_ + i] = 0.0;  // a motor switched on at t0
+      const double u = limited(voltage_mode_[i], command(i, t0), c.voltage_limit);
+      xp[current_ + i] = current_rate(config_, u, 0.0, v[kArms + i]);
+    }
+    return;
+  }
+  if (config_.mode != DriveMode::position) return;
+  // Start in equilibrium: the position integrator supplies whatever the feed-forward does not of
+  // the torque that holds the start (bumpless), the current equals its reference, and the
+  // current integrator supplies the voltage that keeps it steady.
+  const Reference ref = reference_at(t0);
+  for (int i = 0; i < kNumChains; ++i) {
+    const double angle = q[kArms + i], rate = v[kArms + i];
+    const double needed = hold_torque_[i] + friction_torque(config_, rate).value;
+    const double pd = p.kp * (ref.angle[i] - angle) + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
+    const double integral = p.ki > 0 ? (needed - pd - ref.feedforward[i]) / p.ki : 0.0;
+    if (z_position_ >= 0) x[z_position_ + i] = integral;
+    const double torque = pd + ref.feedforward[i] + (p.ki > 0 ? p.ki * integral : 0.0);
+    const double current = std::clamp(z_position_ >= 0 ? torque / k_torque_ : held_reference_[i], -c.current_limit,
+                                      c.current_limit);
+    x[current_ + i] = current;
+    const double voltage = m.resistance * current + m.back_emf_constant * config_.gearbox.ratio * rate;
+    x[z_current_ + i] = c.ki > 0 ? std::clamp(voltage, -c.voltage_limit, c.voltage_limit) / c.ki : 0.0;
+  }
+  // The derivatives follow from the state equations with x' = 0 substituted.
+  Eigen::VectorXd r(state_count_), zero = Eigen::VectorXd::Zero(state_count_);
+  state_residual(t0, q, v, x, zero.data(), r.data());
+  for (int k = 0; k < state_count_; ++k) xp[k] = -r[k];
+}
+
+void DriveSystem::sample(double t, const Vec6& q, const Vec6& v, const double* /*x*/) {
+  if (config_.mode != DriveMode::position || z_position_ >= 0) return;
+  // Digital PID: the integrator sums the sampled error (conditional integration: not while the
+  // reference is limited and the error pushes further into the limit).
+  const PositionLoopConfig& p = config_.position_loop;
+  const double limit = config_.current_loop.current_limit;
+  const Reference ref = reference_at(t);
+  const bool first = t <= 0.0 && held_integrator_ == std::array<double, 3>{};
+  for (int i = 0; i < kNumChains; ++i) {
+    const double angle = q[kArms + i], rate = v[kArms + i];
+    const double error = ref.angle[i] - angle;
+    const double pd = p.kp * error + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
+    if (first && p.ki > 0) {  // bumpless start, as in the continuous loop
+      const double needed = hold_torque_[i] + friction_torque(config_, rate).value;
+      held_integrator_[i] = (needed - pd - ref.feedforward[i]) / p.ki;
+    }
+    const double command = (pd + p.ki * held_integrator_[i] + ref.feedforward[i]) / k_torque_;
+    held_reference_[i] = std::clamp(command, -limit, limit);
+    const bool pushing = (command > limit && error > 0) || (command < -limit && error < 0);
+    if (!pushing) held_integrator_[i] += error * sample_period_;
+  }
+}
+
+std::vector<double> DriveSystem::breakpoints() const {
+  std::vector<double> b = trajectory_ ? trajectory_->breakpoints() : std::vector<double>{};
+  if (config_.mode != DriveMode::position && (config_.command.kind == SignalKind::step || config_.command.kind == SignalKind::ramp))
+    b.push_back(config_.command.time);
+  std::sort(b.begin(), b.end());
+  return b;
+}
+
+int DriveSystem::root_count() const {
+  switch (config_.mode) {
+    case DriveMode::position: return z_position_ >= 0 ? 12 : 6;
+    case DriveMode::voltage:
+    case DriveMode::current: return 6;
+    case DriveMode::none: break;
+  }
+  return 0;
+}
+
+void DriveSystem::roots(double t, const Vec6& q, const Vec6& v, const double* x, double* g) const {
+  const CurrentLoopConfig& c = config_.current_loop;
+  const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
+  int k = 0;
+  for (int i = 0; i < kNumChains; ++i) {
+    const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
+    if (config_.mode == DriveMode::current || z_position_ >= 0) {
+      g[k++] = l.current_command.value - c.current_limit;
+      g[k++] = l.current_command.value + c.current_limit;
+    }
+    if (config_.mode != DriveMode::current) {
+      g[k++] = l.voltage_command.value - c.voltage_limit;
+      g[k++] = l.voltage_command.value + c.voltage_limit;
+    }
+  }
+}
+
+bool DriveSystem::switch_modes(double t, const Vec6& /*q*/, const Vec6& /*v*/, const double* /*x*/, const int* crossed,
+                               std::vector<ActuatorEvent>& events) {
+  bool changed = false;
+  // A limit engages when its command crosses it outwards and releases when it comes back.
+  auto update = [&](int i, const int* dir, int& mode, ActuatorEvent::Limit limit) {
+    int next = mode;
+    if (dir[kUpper] > 0) next = 1;
+    if (dir[kUpper] < 0 && mode == 1) next = 0;
+    if (dir[kLower] < 0) next = -1;
+    if (dir[kLower] > 0 && mode == -1) next = 0;
+    if (next == mode) return;
+    events.push_back({t, i, limit, next != 0 ? next : mode, next != 0});
+    mode = next;
+    changed = true;
+  };
+  int k = 0;
+  for (int i = 0; i < kNumChains; ++i) {
+    if (config_.mode == DriveMode::current || z_position_ >= 0) {
+      update(i, crossed + k, current_mode_[i], ActuatorEvent::current);
+      k += 2;
+    }
+    if (config_.mode != DriveMode::current) {
+      update(i, crossed + k, voltage_mode_[i], ActuatorEvent::voltage);
+      k += 2;
+    }
+  }
+  return changed;
+}
+
+double DriveSystem::reference(int i, double t) const {
+  if (config_.mode != DriveMode::position) return std::numeric_limits<double>::quiet_NaN();
+  if (!trajectory_) return hold_angle_[i];
+  const auto phi = inverse_kinematics(*model_, trajectory_->at(t).p);
+  return phi ? (*phi)[i] : std::numeric_limits<double>::quiet_NaN();
+}
+
+bool DriveSystem::electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
+                                   Vec3& voltage) const {
+  const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
+  const MotorConfig& m = config_.motor;
+  for (int i = 0; i < kNumChains; ++i) {
+    const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
+    if (current_ >= 0) {
+      current[i] = x[current_ + i];
+      voltage[i] = l.voltage.value;
+    } else {  // the voltage an ideal current source applies: R i + L di/dt + Ke N phi'
+      current[i] = l.current_reference.value;
+      const double di_dt = current_mode_[i] == 0 ? command_rate(i, t) : 0.0;
+      voltage[i] = m.resistance * current[i] + m.inductance * di_dt +
+                   m.back_emf_constant * config_.gearbox.ratio * v[kArms + i];
+    }
+  }
+  return true;
+}
+
+}  // namespace deltasim
