@@ -525,6 +525,7 @@ void read_drive(Section s, DriveConfig& d) {
     non_negative(t, "ki", c.ki);
     positive(t, "voltage_limit", c.voltage_limit);
     positive(t, "current_limit", c.current_limit);
+    if (auto b = t.boolean("back_emf_feedforward")) c.back_emf_feedforward = *b;
     if (d.mode == DriveMode::position && !(c.kp > 0 || c.ki > 0)) t.fail("kp", "kp or ki must be positive");
     t.finish();
   }

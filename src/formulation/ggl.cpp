@@ -42,7 +42,7 @@ Eigen::VectorXd GglFormulation::absolute_tolerances() const {
   a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
   a.segment<6>(L::v).setConstant(solver_.atol_velocity);
   a.segment<6>(L::lambda).setConstant(solver_.atol_index2_multiplier);
-  actuator_.set_tolerances(a, solver_.rtol);
+  actuator_.set_tolerances(a, solver_.atol_angle);
   return a;
 }
 

@@ -62,7 +62,7 @@ Eigen::VectorXd Index1Formulation::absolute_tolerances() const {
   a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
   a.segment<6>(L::v).setConstant(solver_.atol_velocity);
   a.segment<3>(L::lambda).setConstant(solver_.atol_multiplier);
-  actuator_.set_tolerances(a, solver_.rtol);
+  actuator_.set_tolerances(a, solver_.atol_angle);
   return a;
 }
 

@@ -88,6 +88,8 @@ double DriveSystem::command_rate(int i, double t) const {
 }
 
 DriveSystem::Reference DriveSystem::reference_at(double t) const {
+  // IDA evaluates the residual, the Jacobian and the root functions several times at one t.
+  if (t == cached_time_) return cached_reference_;
   Reference r{hold_angle_, Vec3::Zero(), Vec3::Zero()};
   const PositionLoopConfig& p = config_.position_loop;
   Vec3 dynamics = hold_torque_;
@@ -102,6 +104,8 @@ DriveSystem::Reference DriveSystem::reference_at(double t) const {
     r.feedforward[i] = (p.dynamics_feedforward ? dynamics[i] : 0.0) +
                        (p.friction_feedforward ? friction_torque(config_, r.rate[i]).value : 0.0);
   }
+  cached_time_ = t;
+  cached_reference_ = r;
   return r;
 }
 
@@ -132,6 +136,11 @@ DriveSystem::Loop DriveSystem::loop(int i, double t, double angle, double rate, 
     for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = c.kp * l.current_reference.d[k];
     l.voltage_command.d[kCurrent] -= c.kp;
     l.voltage_command.d[kZCurrent] += c.ki;
+    if (c.back_emf_feedforward) {
+      const double back_emf = config_.motor.back_emf_constant * config_.gearbox.ratio;
+      l.voltage_command.value += back_emf * rate;
+      l.voltage_command.d[kRate] += back_emf;
+    }
   } else if (config_.mode == DriveMode::voltage) {
     l.voltage_command.value = command(i, t);
   } else {
@@ -168,13 +177,18 @@ std::string DriveSystem::state_name(int k) const {
   return fmt::format("drive.current{}", k - current_ + 1);
 }
 
-double DriveSystem::state_tolerance(int k, double rtol) const {
-  // In the states' own scales: amperes of the current limit, the current integrator's ampere
-  // seconds over the current loop's time constant, radian seconds of the position integrator.
+double DriveSystem::state_tolerance(int k, double angle_tolerance) const {
+  // Errors that matter as much as an angle error of angle_tolerance: the torque the position
+  // loop makes of that error (kp atol), the current that gives this torque, and the integrator
+  // values that give the same loop outputs as their proportional paths.
   const CurrentLoopConfig& c = config_.current_loop;
-  if (z_position_ >= 0 && k >= z_position_) return rtol * 1e-2;
-  if (z_current_ >= 0 && k >= z_current_) return rtol * c.current_limit * 1e-3;
-  return rtol * c.current_limit;
+  const PositionLoopConfig& p = config_.position_loop;
+  const bool position = config_.mode == DriveMode::position && p.kp > 0;
+  const double torque = position ? p.kp * angle_tolerance : k_torque_ * c.current_limit * angle_tolerance;
+  const double current = torque / k_torque_;
+  if (z_position_ >= 0 && k >= z_position_) return p.ki > 0 && p.kp > 0 ? angle_tolerance * p.kp / p.ki : angle_tolerance;
+  if (z_current_ >= 0 && k >= z_current_) return c.ki > 0 && c.kp > 0 ? current * c.kp / c.ki : current * 1e-3;
+  return current;
 }
 
 void DriveSystem::state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
@@ -281,8 +295,9 @@ void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double
     const double current = std::clamp(z_position_ >= 0 ? torque / k_torque_ : held_reference_[i], -c.current_limit,
                                       c.current_limit);
     x[current_ + i] = current;
-    const double voltage = m.resistance * current + m.back_emf_constant * config_.gearbox.ratio * rate;
-    x[z_current_ + i] = c.ki > 0 ? std::clamp(voltage, -c.voltage_limit, c.voltage_limit) / c.ki : 0.0;
+    const double back_emf = m.back_emf_constant * config_.gearbox.ratio * rate;
+    const double voltage = std::clamp(m.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
+    x[z_current_ + i] = c.ki > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / c.ki : 0.0;
   }
   // The derivatives follow from the state equations with x' = 0 substituted.
   Eigen::VectorXd r(state_count_), zero = Eigen::VectorXd::Zero(state_count_);

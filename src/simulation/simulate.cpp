@@ -139,6 +139,10 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
     for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back(t0 + static_cast<double>(k) * period);
     std::sort(stops.begin(), stops.end());
   }
+  // A breakpoint on a controller sample is one stop (IDA rejects a stop time it already reached).
+  stops.erase(std::unique(stops.begin(), stops.end(),
+                          [&](double a, double b) { return b - a <= 1e-12 * std::max(1.0, std::abs(t_end)); }),
+              stops.end());
   stops.push_back(t_end);
   std::size_t next_stop = 0;
   ida.set_stop_time(stops[0]);

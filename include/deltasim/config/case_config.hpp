@@ -117,6 +117,7 @@ struct CurrentLoopConfig {
   double ki = 1500.0;             ///< [V/(A s)]: R * 3000 rad/s
   double voltage_limit = 48.0;    ///< Umax [V]: DC bus
   double current_limit = 20.0;    ///< Imax [A]: peak current
+  bool back_emf_feedforward = true;  ///< add Ke N phi' (the measured speed) to the PI output
 };
 
 /// Position loop: torque command kp e + ki int(e) + kd (velocity_feedforward phi_ref' - phi')

@@ -21,8 +21,8 @@ class ActuatorBlock {
 
   /// All actuator states are differential.
   void set_ids(Eigen::VectorXd& id) const { id.segment(offset_, size()).setOnes(); }
-  void set_tolerances(Eigen::VectorXd& atol, double rtol) const {
-    for (int k = 0; k < size(); ++k) atol[offset_ + k] = actuator_.state_tolerance(k, rtol);
+  void set_tolerances(Eigen::VectorXd& atol, double angle_tolerance) const {
+    for (int k = 0; k < size(); ++k) atol[offset_ + k] = actuator_.state_tolerance(k, angle_tolerance);
   }
   std::string name(int k) const { return actuator_.state_name(k - offset_); }
 

@@ -51,8 +51,8 @@ class Actuator {
   // Actuator states (all differential).
   virtual int state_count() const { return 0; }
   virtual std::string state_name(int /*k*/) const { return {}; }
-  /// Absolute tolerance of state k given the case's relative tolerance.
-  virtual double state_tolerance(int /*k*/, double rtol) const { return rtol; }
+  /// Absolute tolerance of state k, as accurate as the angles are to `angle_tolerance` [rad].
+  virtual double state_tolerance(int /*k*/, double angle_tolerance) const { return angle_tolerance; }
   /// F_x = x' - f(t, q, v, x) (or a scaled form) into r (state_count() rows).
   virtual void state_residual(double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/, const double* /*x*/,
                               const double* /*xp*/, double* /*r*/) const {}

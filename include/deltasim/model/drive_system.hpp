@@ -11,6 +11,7 @@
 // With position_loop.sample_rate the position loop is digital: its current reference is
 // computed at the samples and held; z_position is then the controller's own memory.
 #include <array>
+#include <limits>
 #include <memory>
 
 #include "deltasim/config/case_config.hpp"
@@ -33,7 +34,7 @@ class DriveSystem final : public Actuator {
 
   int state_count() const override { return state_count_; }
   std::string state_name(int k) const override;
-  double state_tolerance(int k, double rtol) const override;
+  double state_tolerance(int k, double angle_tolerance) const override;
   void state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
                       double* r) const override;
   void add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj, Eigen::MatrixXd& J,
@@ -97,6 +98,9 @@ class DriveSystem final : public Actuator {
   std::array<int, 3> current_mode_{}, voltage_mode_{};
   // Sampled position loop: held current reference and the controller's integrator.
   std::array<double, 3> held_reference_{}, held_integrator_{};
+  // The last reference computed (a cache: the drive is used from one thread).
+  mutable double cached_time_ = std::numeric_limits<double>::quiet_NaN();
+  mutable Reference cached_reference_;
 };
 
 }  // namespace deltasim

@@ -1,0 +1,75 @@
+// Benchmark: the default case, pick-and-place with the drives in the loop (electrical time
+// constant 1 ms, current loop 3000 rad/s). Solver-only real-time factor with IDA's counters and
+// the switching events, continuous against sampled position control, and the accuracy reached
+// (max error in phi against a run at rtol 1e-10).
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/simulate.hpp"
+
+namespace {
+
+using namespace deltasim;
+
+const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/pick-and-place.toml";
+
+struct PhiRecorder : SampleSink {
+  std::vector<Vec3> phi;
+  void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
+};
+
+const PhiRecorder& reference() {
+  static const PhiRecorder ref = [] {
+    PhiRecorder r;
+    simulate(load_case(kCase, {"solver.rtol=1e-10"}), &r);
+    return r;
+  }();
+  return ref;
+}
+
+void pick_and_place(benchmark::State& state, std::vector<std::string> overrides) {
+  PhiRecorder run;
+  const RunSummary checked = simulate(load_case(kCase, overrides), &run);
+  double error = 0;
+  for (std::size_t k = 0; k < run.phi.size() && k < reference().phi.size(); ++k)
+    error = std::max(error, (run.phi[k] - reference().phi[k]).cwiseAbs().maxCoeff());
+  overrides.push_back("output.interval=1.2");  // two samples: time the solver only
+  const CaseConfig config = load_case(kCase, overrides);
+  RunSummary r;
+  for (auto _ : state) {
+    r = simulate(config, nullptr);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
+                                             benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
+  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
+  state.counters["root_evals"] = static_cast<double>(r.stats.root_evals);
+  state.counters["events"] = static_cast<double>(r.events.size());
+  state.counters["phi_err"] = error;
+  state.counters["track_err"] = checked.max_tracking_error;
+  if (!checked.complete) state.SkipWithError(checked.failure.c_str());
+}
+
+[[maybe_unused]] const bool registered = [] {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
+      {"default", {}},
+      {"sample_rate=1000", {"drive.position_loop.sample_rate=1000"}},
+      {"rtol=1e-5", {"solver.rtol=1e-5"}},
+      {"rtol=1e-7", {"solver.rtol=1e-7"}},
+      {"profile=quintic", {"trajectory.profile=quintic"}},
+      {"current_limit=8", {"drive.current_loop.current_limit=8"}},
+      {"dense", {"solver.linear_solver=dense"}},
+  };
+  for (const auto& [name, overrides] : variants)
+    benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),
+                                 [o = overrides](benchmark::State& s) { pick_and_place(s, o); })
+        ->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+}  // namespace
