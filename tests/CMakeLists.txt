@@ -10,6 +10,7 @@ add_executable(deltasim_tests
   simulation/test_simulate.cpp
   simulation/test_drift.cpp
   simulation/test_inverse.cpp
+  simulation/test_drives.cpp
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp

@@ -74,6 +74,22 @@ std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSumma
       r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity, r.max_energy_error, r.wall_seconds * 1e3, out);
 }
 
+/// What a controller case is run for: how well it tracked, and what it took.
+std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r) {
+  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors, {:.3g} mm at the platform; peak |tau| {:.4g} N m",
+                              r.max_tracking_error * 1e3, r.max_platform_error * 1e3, r.peak_torque);
+  if (c.drive.mode == deltasim::DriveMode::none) return s;
+  s += fmt::format(", |i| {:.4g} A, |u| {:.4g} V", r.peak_current, r.peak_voltage);
+  const bool cycle = c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place;
+  const double cycles = cycle ? r.t_end / c.trajectory.cycle_time : 0.0;
+  if (cycles >= 1.0 - 1e-9)
+    s += fmt::format("; electrical energy {:.4g} J per cycle", r.electrical_energy / cycles);
+  else
+    s += fmt::format("; electrical energy {:.4g} J", r.electrical_energy);
+  s += fmt::format("; {} limit events", r.events.size());
+  return s;
+}
+
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet) {
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
   deltasim::Hdf5Writer writer(output, config);
@@ -84,6 +100,8 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   }
   writer.finish(summary);
   std::cout << summary_line(config, summary, output) << std::endl;
+  if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
+    std::cout << tracking_line(config, summary) << std::endl;
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
   return summary.complete ? kExitOk : kExitFailed;
 }
@@ -100,9 +118,13 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
   done.t_end = s.t_end;
   writer.finish(done);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
-                           "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, wall {:.1f} ms -> {}\n",
+                           "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
+                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}, wall {:.1f} ms -> {}\n",
                            config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2],
-                           s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.wall_seconds * 1e3, output);
+                           s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.peak_current[0], s.peak_current[1],
+                           s.peak_current[2], s.peak_voltage[0], s.peak_voltage[1], s.peak_voltage[2],
+                           config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
+                           s.wall_seconds * 1e3, output);
   return kExitOk;
 }
 

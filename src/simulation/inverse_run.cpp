@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/drive.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -25,7 +26,21 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
     accel = writer->add_series("state/a", {"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"},
                                {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"});
 
+  DriveConfig drive = config.drive;
+  if (drive.mode == DriveMode::none) drive.mode = DriveMode::position;  // the default drive
+  // Motor current i = (tau + friction) / (eta N Kt) and voltage u = R i + L di/dt + Ke N phi',
+  // with di/dt by a central difference along the trajectory.
+  auto currents = [&](double t) {
+    const auto id = inverse_dynamics(model, path.at(t));
+    if (!id) throw std::invalid_argument("inverse dynamics: the trajectory leaves the workspace");
+    Vec3 i;
+    for (int k = 0; k < kNumChains; ++k) i[k] = operating_point(drive, id->tau[k], id->v[kArms + k]).current;
+    return i;
+  };
+  constexpr double kDt = 1e-6;
+
   InverseSummary summary;
+  Vec3 current_squares = Vec3::Zero();
   const double t_end = config.simulation.duration;
   const long n = std::max(1L, std::lround(t_end / config.output.interval));
   double work = 0, previous_power = 0, previous_t = 0;
@@ -47,6 +62,16 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
     s.constraint = constraint(model, id->q);
     s.constraint_velocity = constraint_jacobian(model, id->q) * id->v;
     s.energy = kinetic_energy(model, id->q, id->v) + potential_energy(model, id->q) - work;
+    s.drive = true;
+    const Vec3 di_dt = (currents(t + kDt) - currents(std::max(0.0, t - kDt))) / (t + kDt - std::max(0.0, t - kDt));
+    for (int i = 0; i < kNumChains; ++i) {
+      const MotorOperatingPoint op = operating_point(drive, id->tau[i], id->v[kArms + i], di_dt[i]);
+      s.current[i] = op.current;
+      s.voltage[i] = op.voltage;
+    }
+    summary.peak_current = summary.peak_current.cwiseMax(s.current.cwiseAbs());
+    summary.peak_voltage = summary.peak_voltage.cwiseMax(s.voltage.cwiseAbs());
+    current_squares += s.current.cwiseAbs2();
     if (writer) {
       writer->write(s);
       writer->write_series(accel, id->a.data());
@@ -57,6 +82,7 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
     ++summary.samples;
     summary.t_end = t;
   }
+  summary.rms_current = (current_squares / static_cast<double>(std::max(1L, summary.samples))).cwiseSqrt();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }

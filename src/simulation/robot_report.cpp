@@ -4,11 +4,69 @@
 #include <fmt/format.h>
 
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/drive.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
 
 namespace deltasim {
+
+namespace {
+
+/// Motor, gearbox and what the case asks of them: the peaks along the planned trajectory (from
+/// its inverse dynamics) or the holding point, against the limits, as margins (limit / need).
+std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q) {
+  const DriveConfig& d = config.drive;
+  std::string out;
+  auto line = [&out](const std::string& s) { out += s + "\n"; };
+  line(fmt::format("drives      mode {}; motor R = {:g} ohm, L = {:g} mH (L/R = {:.3g} ms), Kt = {:g} N m/A, Ke = {:g} V s/rad, "
+                   "Jm = {:g} kg m^2",
+                   to_string(d.mode), d.motor.resistance, d.motor.inductance * 1e3,
+                   d.motor.inductance / d.motor.resistance * 1e3, d.motor.torque_constant, d.motor.back_emf_constant,
+                   d.motor.rotor_inertia));
+  line(fmt::format("            gearbox N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
+                   "N^2 Jm = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m",
+                   d.gearbox.ratio, d.gearbox.efficiency, torque_per_ampere(d), reflected_inertia(d), d.gearbox.viscous,
+                   d.gearbox.coulomb));
+  line(fmt::format("            limits Umax = {:g} V, Imax = {:g} A (arm torque {:.4g} N m); rated current {:g} A; "
+                   "max motor speed {:g} rad/s",
+                   d.current_loop.voltage_limit, d.current_loop.current_limit,
+                   torque_per_ampere(d) * d.current_loop.current_limit, d.motor.rated_current, d.motor.max_speed));
+  Vec3 torque, rate = Vec3::Zero(), current, rms, voltage;
+  std::string what;
+  if (config.trajectory.kind != TrajectoryKind::none) {
+    const InverseSummary s = run_inverse(config, nullptr);
+    torque = s.peak_torque;
+    rate = s.peak_rate;
+    current = s.peak_current;
+    rms = s.rms_current;
+    voltage = s.peak_voltage;
+    what = "peaks along the trajectory (inverse dynamics)";
+  } else {
+    torque = static_equilibrium(m, q).torque.cwiseAbs();
+    for (int i = 0; i < kNumChains; ++i) {
+      const MotorOperatingPoint op = operating_point(d, torque[i], 0.0);
+      current[i] = std::abs(op.current);
+      voltage[i] = std::abs(op.voltage);
+    }
+    rms = current;
+    what = "holding the initial pose";
+  }
+  const double t_max = torque.maxCoeff(), w_max = rate.maxCoeff() * d.gearbox.ratio;
+  line(fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
+                   "|u| {:.4g} V",
+                   what, t_max, w_max, current.maxCoeff(), rms.maxCoeff(), voltage.maxCoeff()));
+  auto margin = [](double limit, double need) { return need > 0 ? fmt::format("{:.2f}", limit / need) : std::string("inf"); };
+  line(fmt::format("            margins: torque {}, speed {}, peak current {}, rms current {}, voltage {} "
+                   "(limit / need; below 1 the drive cannot follow)",
+                   margin(torque_per_ampere(d) * d.current_loop.current_limit, t_max), margin(d.motor.max_speed, w_max),
+                   margin(d.current_loop.current_limit, current.maxCoeff()), margin(d.motor.rated_current, rms.maxCoeff()),
+                   margin(d.current_loop.voltage_limit, voltage.maxCoeff())));
+  return out;
+}
+
+}  // namespace
 
 std::string robot_report(const CaseConfig& config) {
   const Model m = build_model(config);
@@ -52,6 +110,7 @@ std::string robot_report(const CaseConfig& config) {
                    sm.serial[1], sm.serial[2], config.safety.serial_margin));
   line(fmt::format("            parallel |det(d1,d2,d3)|/L2^3 = {:.4f} (stop below {:.1e})", sm.parallel,
                    config.safety.parallel_margin));
+  if (config.drive.mode != DriveMode::none) out += drive_report(config, m, q);
   return out;
 }
 

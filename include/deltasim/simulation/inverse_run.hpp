@@ -1,6 +1,7 @@
 #pragma once
 // `deltasim inverse`: the report's five steps along the case's planned trajectory, sampled on
-// the output grid: phi, phi', phi'', lambda and the motor torques.
+// the output grid: phi, phi', phi'', lambda and the motor torques, and the motor currents and
+// voltages the case's drives (or the default drive, for a case without drives) need for them.
 #include <string>
 
 #include "deltasim/config/case_config.hpp"
@@ -15,6 +16,9 @@ struct InverseSummary {
   double t_end = 0;
   Vec3 peak_torque = Vec3::Zero();  ///< max |tau_i| [N m]
   Vec3 peak_rate = Vec3::Zero();    ///< max |phi_i'| [rad/s]
+  Vec3 peak_current = Vec3::Zero(); ///< max |i_i| [A]
+  Vec3 rms_current = Vec3::Zero();  ///< root mean square of i_i over the samples [A]
+  Vec3 peak_voltage = Vec3::Zero(); ///< max |u_i| [V]
   double wall_seconds = 0;
 };
 

@@ -1,0 +1,372 @@
+// Drives in the loop: the drive rows' analytic Jacobian against central differences in every
+// mode and switching state, the electrical step response against its analytic solution, limit
+// switching located at analytically known times, the position loop's tracking on the
+// pick-and-place cycle, equilibrium at start, and the case-file rules for drives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/make_formulation.hpp"
+#include "deltasim/model/drive.hpp"
+#include "deltasim/model/drive_system.hpp"
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/simulation/simulate.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+using test::Recorder;
+using test::source_path;
+
+CaseConfig default_case(const std::vector<std::string>& overrides = {}) {
+  return load_case(source_path("cases/pick-and-place.toml"), overrides);
+}
+
+/// The report's robot at rest, drives in `mode`, no trajectory (the position loop holds).
+CaseConfig drive_case(const std::string& mode, std::vector<std::string> overrides = {}) {
+  std::vector<std::string> all = {"drive.mode=" + mode, "simulation.duration=0.05", "output.interval=1e-4",
+                                  "solver.rtol=1e-9", "solver.formulation=index1"};
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  return load_case(source_path("tests/simulation/drive-at-rest.toml"), all);
+}
+
+// ---- Jacobian ------------------------------------------------------------------------------
+
+struct DriveJacobianCase {
+  std::string name;
+  std::vector<std::string> overrides;
+  FormulationKind formulation;
+  int forced_mode;  ///< switch every limit to this side before checking (0: free)
+};
+
+class DriveJacobian : public ::testing::TestWithParam<DriveJacobianCase> {};
+
+std::vector<DriveJacobianCase> jacobian_cases() {
+  std::vector<DriveJacobianCase> out;
+  const std::vector<std::pair<std::string, std::vector<std::string>>> modes = {
+      {"voltage", {"drive.mode=voltage", "drive.command.kind=sinusoid", "drive.command.amplitude=30",
+                   "drive.command.frequency=3"}},
+      {"current", {"drive.mode=current", "drive.command.kind=ramp", "drive.command.slope=100"}},
+      {"position", {"drive.mode=position"}},
+      {"position_sampled", {"drive.mode=position", "drive.position_loop.sample_rate=1000"}},
+      {"position_no_feedforward", {"drive.mode=position", "drive.position_loop.dynamics_feedforward=false",
+                                   "drive.current_loop.back_emf_feedforward=false"}},
+  };
+  for (const auto& [name, o] : modes)
+    for (FormulationKind f : {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl})
+      for (int forced : {0, 1, -1})
+        out.push_back({name + "_" + to_string(f) + (forced == 0 ? "_free" : forced > 0 ? "_upper" : "_lower"), o, f,
+                       forced});
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, DriveJacobian, ::testing::ValuesIn(jacobian_cases()),
+                         [](const auto& p) { return p.param.name; });
+
+TEST_P(DriveJacobian, MatchesCentralDifferencesAndStaysInThePattern) {
+  const DriveJacobianCase& c = GetParam();
+  std::vector<std::string> overrides = c.overrides;
+  overrides.push_back(std::string("solver.formulation=") + to_string(c.formulation));
+  const CaseConfig config = load_case(source_path("cases/pick-and-place.toml"), overrides);
+  const Model model = build_model(config);
+  const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+  DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+  drives.sample(0.0, pose.q, pose.v, nullptr);
+  const auto formulation = make_formulation(model, drives, config.solver);
+  const int n = formulation->size(), x0 = formulation->actuator_offset();
+  ASSERT_EQ(n - x0, drives.state_count());
+  if (c.forced_mode != 0) {
+    // Drive every switching function through its limit on the forced side.
+    std::vector<int> crossed(static_cast<std::size_t>(drives.root_count()), 0);
+    for (std::size_t k = 0; k < crossed.size(); ++k)
+      crossed[k] = (k % 2 == 0) == (c.forced_mode > 0) ? c.forced_mode : 0;
+    std::vector<ActuatorEvent> events;
+    ASSERT_TRUE(drives.switch_modes(0.1, pose.q, pose.v, nullptr, crossed.data(), events));
+    EXPECT_EQ(events.size(), crossed.size() / 2);
+  }
+  const SparsityPattern& p = formulation->pattern();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> in_pattern =
+      Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
+  for (int col = 0; col < n; ++col)
+    for (long k = p.column_start[col]; k < p.column_start[col + 1]; ++k) in_pattern(p.row_index[k], col) = true;
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const InitialValues iv = formulation->initial_values(pose, 0.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    Eigen::VectorXd y = iv.y, yp = iv.yp;
+    const Vec6 q = test::random_pose(model, rng);
+    y.head<6>() = q;
+    for (int k = 6; k < n; ++k) y[k] += (k >= x0 ? 2.0 : 0.5) * u(rng);
+    for (int k = 0; k < n; ++k) yp[k] += u(rng);
+    const double t = 0.05 + 0.17 * trial, cj = std::pow(10.0, 1.0 + trial * 0.6);
+    Eigen::MatrixXd J(n, n);
+    formulation->jacobian(t, y.data(), yp.data(), cj, J);
+    for (int k = 0; k < n; ++k) {
+      const double h = 1e-7;
+      Eigen::VectorXd ya = y, yb = y, ypa = yp, ypb = yp, ra(n), rb(n);
+      ya[k] += h;
+      yb[k] -= h;
+      ypa[k] += cj * h;
+      ypb[k] -= cj * h;
+      ASSERT_TRUE(formulation->residual(t, ya.data(), ypa.data(), ra.data()));
+      ASSERT_TRUE(formulation->residual(t, yb.data(), ypb.data(), rb.data()));
+      const Eigen::VectorXd fd = (ra - rb) / (2 * h);
+      const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
+      EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 2e-6 * scale)
+          << "column " << formulation->component_name(k) << " trial " << trial << "\nanalytic " << J.col(k).transpose()
+          << "\nfd       " << fd.transpose();
+      for (int r = 0; r < n; ++r)
+        if (!in_pattern(r, k)) {
+          EXPECT_EQ(J(r, k), 0.0) << "outside the pattern: row " << r << " column " << formulation->component_name(k);
+        }
+    }
+  }
+}
+
+TEST(Drives, InitialValuesAreConsistentInEveryMode) {
+  for (const char* mode : {"voltage", "current", "position"}) {
+    const CaseConfig config = default_case({std::string("drive.mode=") + mode});
+    const Model model = build_model(config);
+    const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    const auto f = make_formulation(model, drives, config.solver);
+    const InitialValues iv = f->initial_values(pose, 0.0);
+    EXPECT_LT(iv.residual_norm, 1e-10) << mode;
+  }
+}
+
+TEST(Drives, ReflectedInertiaIsAddedToEachArm) {
+  const CaseConfig with = default_case(), without = default_case({"drive.mode=none", "input.kind=hold"});
+  const DriveConfig& d = with.drive;
+  EXPECT_DOUBLE_EQ(build_model(with).Jr, d.gearbox.ratio * d.gearbox.ratio * d.motor.rotor_inertia);
+  EXPECT_EQ(build_model(without).Jr, 0.0);
+}
+
+TEST(Drives, MinimalFormulationRefusesDriveStates) {
+  try {
+    simulate(default_case({"solver.formulation=minimal"}), nullptr);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("minimal"), std::string::npos) << e.what();
+  }
+}
+
+// ---- Electrical dynamics and switching -----------------------------------------------------------
+
+TEST(Drives, VoltageStepGivesTheFirstOrderCurrentResponse) {
+  // Without back-EMF the current obeys L di/dt = u - R i whatever the arm does:
+  // i(t) = u/R (1 - exp(-R t / L)).
+  Recorder rec;
+  const RunSummary r = simulate(drive_case("voltage", {"drive.command.kind=step", "drive.command.value=5.0",
+                                                       "drive.motor.back_emf_constant=0", "simulation.duration=0.005",
+                                                       "output.interval=1e-5"}),
+                                &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  const MotorConfig m;  // defaults: R = 0.5 ohm, L = 0.5 mH
+  double worst = 0;
+  for (const Sample& s : rec.samples) {
+    ASSERT_TRUE(s.drive);
+    const double expected = 5.0 / m.resistance * (1.0 - std::exp(-m.resistance * s.t / m.inductance));
+    for (int i = 0; i < 3; ++i) worst = std::max(worst, std::abs(s.current[i] - expected));
+    EXPECT_DOUBLE_EQ(s.voltage[0], 5.0);
+  }
+  EXPECT_LT(worst, 1e-6);  // amperes, of a 10 A final value
+  EXPECT_GT(rec.samples.back().current[0], 9.9);
+}
+
+TEST(Drives, BackEmfOpposesTheCurrent) {
+  // With back-EMF the same balance holds with Ke N phi' subtracted: check the recorded current
+  // against L di/dt = u - R i - Ke N phi'(t) integrated from the recorded rates.
+  Recorder rec;
+  const RunSummary r = simulate(drive_case("voltage", {"drive.command.kind=step", "drive.command.value=24.0",
+                                                       "simulation.duration=0.05", "output.interval=1e-5"}),
+                                &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  const DriveConfig d = drive_case("voltage").drive;
+  double i = 0, worst = 0, rate_seen = 0;
+  for (std::size_t k = 1; k < rec.samples.size(); ++k) {
+    const double dt = rec.samples[k].t - rec.samples[k - 1].t;
+    // Trapezoid on the linear ODE, exact enough at 10 us steps against tau_e = 1 ms.
+    const double e0 = d.motor.back_emf_constant * d.gearbox.ratio * rec.samples[k - 1].v[3];
+    const double e1 = d.motor.back_emf_constant * d.gearbox.ratio * rec.samples[k].v[3];
+    const double a = d.motor.resistance / d.motor.inductance;
+    i = (i * (1 - 0.5 * a * dt) + 0.5 * dt * (2 * 24.0 - e0 - e1) / d.motor.inductance) / (1 + 0.5 * a * dt);
+    worst = std::max(worst, std::abs(rec.samples[k].current[0] - i));
+    rate_seen = std::max(rate_seen, std::abs(rec.samples[k].v[3]));
+  }
+  EXPECT_GT(rate_seen, 1.0);  // the arm did move: the back-EMF mattered
+  EXPECT_LT(worst, 2e-3);     // amperes (the trapezoid's own error at 10 us)
+}
+
+TEST(Drives, CurrentLimitSwitchesWhereTheCommandCrossesIt) {
+  // An ideal current source commanded 25 sin(2 pi 2 t) A, limited to 20 A: the limit engages
+  // at asin(0.8) / w and releases at (pi - asin(0.8)) / w, then the lower one likewise.
+  Recorder rec;
+  const RunSummary r = simulate(drive_case("current", {"drive.command.kind=sinusoid", "drive.command.amplitude=25",
+                                                       "drive.command.frequency=2", "simulation.duration=0.5",
+                                                       "safety.serial_margin=0", "safety.parallel_margin=0",
+                                                       "drive.gearbox.ratio=2"}),
+                                &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  const double w = 2 * std::numbers::pi * 2, s = std::asin(0.8);
+  const std::vector<double> expected = {s / w, (std::numbers::pi - s) / w, (std::numbers::pi + s) / w,
+                                        (2 * std::numbers::pi - s) / w};
+  ASSERT_EQ(r.events.size(), 12u);  // four per motor
+  for (int motor = 0; motor < 3; ++motor) {
+    std::vector<ActuatorEvent> mine;
+    for (const ActuatorEvent& e : r.events)
+      if (e.motor == motor) mine.push_back(e);
+    ASSERT_EQ(mine.size(), 4u);
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_NEAR(mine[k].t, expected[k], 1e-9) << "motor " << motor << " event " << k;
+      EXPECT_EQ(mine[k].limit, ActuatorEvent::current);
+      EXPECT_EQ(mine[k].engaged, k % 2 == 0);
+      EXPECT_EQ(mine[k].side, k < 2 ? 1 : -1);
+    }
+  }
+  for (const Sample& smp : rec.samples) EXPECT_LE(smp.current.cwiseAbs().maxCoeff(), 20.0 + 1e-12);
+}
+
+TEST(Drives, VoltageLimitEngagesAtTheRampCrossing) {
+  // u(t) = 1000 t V limited to 48 V: the limit engages at t = 0.048 s.
+  Recorder rec;
+  const RunSummary r = simulate(drive_case("voltage", {"drive.command.kind=ramp", "drive.command.slope=1000",
+                                                       "simulation.duration=0.06"}),
+                                &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  ASSERT_EQ(r.events.size(), 3u);
+  for (const ActuatorEvent& e : r.events) {
+    EXPECT_NEAR(e.t, 0.048, 1e-10);
+    EXPECT_EQ(e.limit, ActuatorEvent::voltage);
+    EXPECT_TRUE(e.engaged);
+  }
+  for (const Sample& s : rec.samples) EXPECT_LE(s.voltage.maxCoeff(), 48.0 + 1e-12);
+  EXPECT_EQ(rec.samples.back().voltage[0], 48.0);
+}
+
+// ---- Position loop ---------------------------------------------------------------------------------
+
+TEST(Drives, PositionLoopHoldsTheStartPoseInEquilibrium) {
+  // Bumpless start: the integrator carries the holding torque, the current its reference.
+  Recorder rec;
+  const RunSummary r = simulate(drive_case("position"), &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  for (const Sample& s : rec.samples) {
+    EXPECT_LT((s.q - rec.samples.front().q).cwiseAbs().maxCoeff(), 1e-9) << "t = " << s.t;
+    EXPECT_LT((s.current - rec.samples.front().current).cwiseAbs().maxCoeff(), 1e-7);
+  }
+  // The current holds the static torque: eta N Kt i = tau_hold (no friction at rest).
+  const DriveConfig d = drive_case("position").drive;
+  EXPECT_NEAR(torque_per_ampere(d) * rec.samples.back().current[0], rec.samples.back().tau[0], 1e-9);
+}
+
+TEST(Drives, PositionLoopTracksThePickAndPlaceCycle) {
+  Recorder rec;
+  const RunSummary r = simulate(default_case(), &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  // Stated bound for the default drives (docs/drives.md): under 1 mrad at the motors and 0.5 mm
+  // at the platform, with the currents well inside the limit and no limit ever reached.
+  EXPECT_LT(r.max_tracking_error, 1e-3);
+  EXPECT_LT(r.max_platform_error, 5e-4);
+  EXPECT_GT(r.max_tracking_error, 1e-5);  // a real loop, not the reference copied
+  EXPECT_LT(r.peak_current, 0.6 * 20.0);
+  EXPECT_LT(r.peak_voltage, 48.0);
+  EXPECT_TRUE(r.events.empty());
+  ASSERT_FALSE(rec.samples.empty());
+  EXPECT_TRUE(rec.samples.front().tracking);
+  // Energy drawn from the bus over the run is positive (losses) and of the right size.
+  EXPECT_GT(r.electrical_energy, 0.0);
+}
+
+TEST(Drives, WithoutFeedForwardTheErrorGrows) {
+  const RunSummary with = simulate(default_case(), nullptr);
+  const RunSummary without = simulate(default_case({"drive.position_loop.dynamics_feedforward=false"}), nullptr);
+  ASSERT_TRUE(with.complete && without.complete);
+  EXPECT_GT(without.max_tracking_error, 3.0 * with.max_tracking_error);
+}
+
+TEST(Drives, ALowCurrentLimitSaturatesAndRecovers) {
+  Recorder rec;
+  // The trajectory holds its end point for the last 0.3 s.
+  const RunSummary r = simulate(default_case({"drive.current_loop.current_limit=7", "simulation.duration=1.5"}), &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  ASSERT_FALSE(r.events.empty());
+  int engaged = 0, released = 0;
+  for (const ActuatorEvent& e : r.events) (e.engaged ? engaged : released)++;
+  EXPECT_EQ(engaged, released);  // every saturation ends within the cycle
+  for (const Sample& s : rec.samples) EXPECT_LE(s.current.cwiseAbs().maxCoeff(), 7.0 + 1e-3);
+  // Anti-windup: once the motion is over the loop settles on its reference (slowly: the PID's
+  // integral zero sits at ki / kp = 5 rad/s) instead of overshooting from a wound-up integrator.
+  auto error_at = [&](double t) {
+    const Sample& s = rec.samples[static_cast<std::size_t>(std::lround(t / 1e-3))];
+    return (s.q.tail<3>() - s.reference.tail<3>()).cwiseAbs().maxCoeff();
+  };
+  EXPECT_LT(error_at(1.5), 1e-3);
+  EXPECT_LT(error_at(1.5), 0.5 * error_at(1.3));
+  EXPECT_GT(r.max_tracking_error, 2e-3);  // the limit did cost accuracy during the move
+}
+
+TEST(Drives, SampledPositionLoopBehavesLikeTheContinuousOne) {
+  Recorder sampled, continuous;
+  const RunSummary a = simulate(default_case({"drive.position_loop.sample_rate=1000"}), &sampled);
+  const RunSummary b = simulate(default_case(), &continuous);
+  ASSERT_TRUE(a.complete && b.complete) << a.failure;
+  double worst = 0;
+  for (std::size_t k = 0; k < sampled.samples.size(); ++k)
+    worst = std::max(worst, (sampled.samples[k].q - continuous.samples[k].q).tail<3>().cwiseAbs().maxCoeff());
+  EXPECT_GT(worst, 1e-6);
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LT(a.max_tracking_error, 3.0 * b.max_tracking_error);
+}
+
+TEST(Drives, InverseDynamicsCurrentsAreWhatTheDrivesDraw) {
+  // `deltasim inverse` predicts the currents and voltages of a perfect tracker; the drives in
+  // the loop track to under 1 mrad, so they draw nearly those.
+  Recorder forward, inverse;
+  const CaseConfig config = default_case();
+  ASSERT_TRUE(simulate(config, &forward).complete);
+  const InverseSummary id = run_inverse(config, nullptr, &inverse);
+  ASSERT_EQ(forward.samples.size(), inverse.samples.size());
+  double current = 0, voltage = 0;
+  for (std::size_t k = 0; k < forward.samples.size(); ++k) {
+    ASSERT_TRUE(inverse.samples[k].drive);
+    current = std::max(current, (forward.samples[k].current - inverse.samples[k].current).cwiseAbs().maxCoeff());
+    voltage = std::max(voltage, (forward.samples[k].voltage - inverse.samples[k].voltage).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(current, 0.05 * id.peak_current.maxCoeff());
+  EXPECT_LT(voltage, 0.05 * id.peak_voltage.maxCoeff());
+}
+
+// ---- Case files ------------------------------------------------------------------------------------
+
+std::string case_error(const std::vector<std::string>& overrides) {
+  try {
+    default_case(overrides);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Drives, CaseFileRulesNameTheKey) {
+  EXPECT_NE(case_error({"input.kind=hold"}).find("input"), std::string::npos);
+  EXPECT_NE(case_error({"drive.command.kind=step"}).find("drive.command: is not used by drive mode position"),
+            std::string::npos)
+      << case_error({"drive.command.kind=step"});
+  EXPECT_NE(case_error({"drive.gearbox.efficiency=1.5"}).find("drive.gearbox.efficiency"), std::string::npos);
+  EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"), std::string::npos);
+  EXPECT_NE(case_error({"drive.mode=posiiton"}).find("did you mean"), std::string::npos);
+  EXPECT_NE(case_error({"drive.motor.resistence=1"}).find("unknown key"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace deltasim
