@@ -1,7 +1,7 @@
 // Benchmark: the default case, pick-and-place with the drives in the loop (electrical time
 // constant 1 ms, current loop 3000 rad/s). Solver-only real-time factor with IDA's counters and
 // the switching events, continuous against sampled position control, and the accuracy reached
-// (max error in phi against a run at rtol 1e-10).
+// (max error in phi against the same variant at rtol 1e-9).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -21,21 +21,22 @@ struct PhiRecorder : SampleSink {
   void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
 };
 
-const PhiRecorder& reference() {
-  static const PhiRecorder ref = [] {
-    PhiRecorder r;
-    simulate(load_case(kCase, {"solver.rtol=1e-10"}), &r);
-    return r;
-  }();
-  return ref;
+/// The same variant at rtol 1e-9: what the accuracy is measured against.
+PhiRecorder reference(std::vector<std::string> overrides) {
+  std::erase_if(overrides, [](const std::string& o) { return o.starts_with("solver.rtol="); });
+  overrides.push_back("solver.rtol=1e-9");
+  PhiRecorder r;
+  simulate(load_case(kCase, overrides), &r);
+  return r;
 }
 
 void pick_and_place(benchmark::State& state, std::vector<std::string> overrides) {
   PhiRecorder run;
   const RunSummary checked = simulate(load_case(kCase, overrides), &run);
+  const PhiRecorder ref = reference(overrides);
   double error = 0;
-  for (std::size_t k = 0; k < run.phi.size() && k < reference().phi.size(); ++k)
-    error = std::max(error, (run.phi[k] - reference().phi[k]).cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < run.phi.size() && k < ref.phi.size(); ++k)
+    error = std::max(error, (run.phi[k] - ref.phi[k]).cwiseAbs().maxCoeff());
   overrides.push_back("output.interval=1.2");  // two samples: time the solver only
   const CaseConfig config = load_case(kCase, overrides);
   RunSummary r;
@@ -59,9 +60,10 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
   const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
       {"default", {}},
       {"sample_rate=1000", {"drive.position_loop.sample_rate=1000"}},
-      {"rtol=1e-5", {"solver.rtol=1e-5"}},
+      {"rtol=1e-6", {"solver.rtol=1e-6"}},
       {"rtol=1e-7", {"solver.rtol=1e-7"}},
-      {"profile=quintic", {"trajectory.profile=quintic"}},
+      {"profile=double_s", {"trajectory.profile=double_s"}},
+      {"formulation=index1", {"solver.formulation=index1"}},
       {"current_limit=8", {"drive.current_loop.current_limit=8"}},
       {"dense", {"solver.linear_solver=dense"}},
   };

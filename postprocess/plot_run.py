@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Plot a deltasim run: platform path, joints, torques, multipliers, drift, energy, solver steps.
+"""Plot a deltasim run: platform path, joints, torques, multipliers, drift, energy, solver steps,
+and with drives or a tracking controller the motor currents, voltages and tracking error.
 
 usage: /usr/bin/python3 postprocess/plot_run.py RUN.h5 -o DIR
 Writes PNG files into DIR (Agg backend; needs Debian's python3-h5py and python3-matplotlib).
@@ -90,6 +91,28 @@ def solver_figure(run, out):
     plt.close(fig)
 
 
+def tracking_figure(run, out):
+    """Tracking error against /reference/q, with the drives' limit events marked."""
+    q, ref = run["state/q"].values, run["reference/q"].values
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for k, c in enumerate(("phi1", "phi2", "phi3")):
+        a1.plot(run.time, 1e3 * (q[:, 3 + k] - ref[:, 3 + k]), label=f"{c} - {c}_ref [mrad]")
+    a2.plot(run.time, 1e3 * np.linalg.norm(q[:, :3] - ref[:, :3], axis=1), label="|p - p_ref| [mm]")
+    if "drive/events" in run.signals and len(run["drive/events"].values):
+        for t in np.atleast_2d(run["drive/events"].values)[:, 0]:
+            for ax in (a1, a2):
+                ax.axvline(t, color="red", alpha=0.3, lw=0.8)
+        a1.plot([], [], color="red", alpha=0.3, label="limit engaged/released")
+    for ax in (a1, a2):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small", loc="best")
+    a2.set_xlabel("t [s]")
+    a1.set_title(f"tracking error\n{run.label}")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="deltasim HDF5 result")
@@ -117,7 +140,9 @@ def main(argv=None):
     solver_figure(run, out("solver"))
     for name in ("drive/current", "drive/voltage"):
         if name in run.signals:
-            series_figure(run, name, name.split("/")[1], out(name.replace("/", "_")))
+            series_figure(run, name, "motor " + name.split("/")[1], out(name.replace("/", "_")))
+    if "reference/q" in run.signals:
+        tracking_figure(run, out("tracking"))
     print(f"plots of {args.run} written to {args.output}/")
 
 
