@@ -8,7 +8,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/formulation/make_formulation.hpp"
-#include "deltasim/model/torque_input.hpp"
+#include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim::fuzz {
 
@@ -24,11 +24,14 @@ void exercise_case_input(const std::uint8_t* data, std::size_t size) {
   try {
     // Relative table paths resolve against the fuzzer's working directory.
     const CaseConfig config = parse_case(text, "fuzz/case.toml", overrides);
-    const Model model = build_model(config.robot, config.model);
+    const Model model = build_model(config);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    const TorqueInput input_torques(model, config.input, config.trajectory, pose.q);
-    const auto formulation = make_formulation(model, input_torques, config.solver);
-    formulation->initial_values(pose, 0.0);
+    const auto actuator = make_actuator(model, config, pose.q);
+    actuator->sample(0.0, pose.q, pose.v, nullptr);
+    const auto formulation = make_formulation(model, *actuator, config.solver);
+    const InitialValues iv = formulation->initial_values(pose, 0.0);
+    std::vector<double> g(static_cast<std::size_t>(formulation->root_count()));
+    formulation->roots(0.0, iv.y.data(), g.data());
   } catch (const std::exception&) {
     // Rejected input: every rejection is an exception with a message; that is the contract.
   }

@@ -42,6 +42,8 @@ endif()
 
 # Regression: each reference run in tests/reference/manifest.txt is re-run and tube-compared.
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/reference/manifest.txt manifest_lines REGEX "^[^#].*[|]")
+# Re-configure when the manifest changes, so a new reference becomes a test.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/manifest.txt)
 foreach(line IN LISTS manifest_lines)
   string(REPLACE "|" ";" fields "${line}")
   list(GET fields 0 ref_name)

@@ -656,6 +656,8 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
                                            to_string(c.drive.mode)));
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
+  if (c.drive.mode != DriveMode::none && c.solver.formulation == FormulationKind::minimal)
+    root.sub("solver").fail("formulation", "minimal does not carry the drives' states: use index1, baumgarte, projection or ggl");
   read_trajectory(root.sub("trajectory"), c.trajectory);
   for (const MotorInputConfig& m : c.input.motors)
     if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)

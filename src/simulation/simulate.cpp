@@ -49,14 +49,13 @@ class CollapseMonitor {
   std::deque<double> times_;
 };
 
-/// Torque inputs, or the drives when the case has them.
+}  // namespace
+
 std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0) {
   if (config.drive.mode != DriveMode::none)
     return std::make_unique<DriveSystem>(model, config.drive, config.trajectory, q0);
   return std::make_unique<TorqueInput>(model, config.input, config.trajectory, q0);
 }
-
-}  // namespace
 
 RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
                     const std::atomic<bool>* stop) {

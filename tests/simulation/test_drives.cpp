@@ -152,12 +152,10 @@ TEST(Drives, ReflectedInertiaIsAddedToEachArm) {
 }
 
 TEST(Drives, MinimalFormulationRefusesDriveStates) {
-  try {
-    simulate(default_case({"solver.formulation=minimal"}), nullptr);
-    FAIL() << "expected an error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("minimal"), std::string::npos) << e.what();
-  }
+  // The case file says so, naming the key; the library refuses too.
+  CaseConfig config = default_case();
+  config.solver.formulation = FormulationKind::minimal;
+  EXPECT_THROW(simulate(config, nullptr), std::invalid_argument);
 }
 
 // ---- Electrical dynamics and switching -----------------------------------------------------------
@@ -366,6 +364,9 @@ TEST(Drives, CaseFileRulesNameTheKey) {
   EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"), std::string::npos);
   EXPECT_NE(case_error({"drive.mode=posiiton"}).find("did you mean"), std::string::npos);
   EXPECT_NE(case_error({"drive.motor.resistence=1"}).find("unknown key"), std::string::npos);
+  EXPECT_NE(case_error({"solver.formulation=minimal"}).find("--set solver.formulation=minimal: solver.formulation: minimal"),
+            std::string::npos)
+      << case_error({"solver.formulation=minimal"});
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // shapes the step sequence.
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct RunSummary {
 /// Called every few steps with (t, steps, h) so a front end can show progress.
 using ProgressFn = std::function<void(double t, long steps, double h)>;
 
+
+/// What drives the arms in this case: its torque inputs, or its drives. Throws std::invalid_argument.
+std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0);
 
 /// Integrate the case. Failures during integration (solver, singularity, step collapse) end the
 /// run with complete = false and the reason; samples up to there have been written. Setting
