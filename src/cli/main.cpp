@@ -143,7 +143,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   const auto rows = deltasim::run_drift_study(config, kinds, &file);
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
-            << deltasim::format_drift_table(rows);
+            << deltasim::format_drift_table(rows, deltasim::drift_reference(config));
   const bool all = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.complete; });
   return all ? kExitOk : kExitFailed;
 }

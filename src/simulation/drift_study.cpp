@@ -113,11 +113,15 @@ std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
   return out.empty() ? all : out;
 }
 
+FormulationKind drift_reference(const CaseConfig& config) {
+  return config.drive.mode == DriveMode::none ? FormulationKind::minimal : FormulationKind::baumgarte;
+}
+
 CaseConfig reference_config(const CaseConfig& config) {
   CaseConfig c = config;
   SolverConfig& s = c.solver;
   const double factor = std::max(kReferenceTighter, 1e-13 / s.rtol);
-  s.formulation = FormulationKind::minimal;
+  s.formulation = drift_reference(config);
   s.rtol *= factor;
   s.atol_position *= factor;
   s.atol_angle *= factor;
@@ -129,15 +133,20 @@ CaseConfig reference_config(const CaseConfig& config) {
 
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       Hdf5File* file) {
-  // The minimal formulation at the case's tolerance is always in the table, first.
+  // The minimal formulation at the case's tolerance is always in the table, first (it cannot run
+  // a case with drives).
   formulations.erase(std::remove(formulations.begin(), formulations.end(), FormulationKind::minimal), formulations.end());
-  formulations.insert(formulations.begin(), FormulationKind::minimal);
+  if (config.drive.mode == DriveMode::none) formulations.insert(formulations.begin(), FormulationKind::minimal);
+  if (formulations.empty())
+    throw std::invalid_argument("drift study: minimal does not carry the drives' states; choose other formulations");
 
   // Accuracy is judged against the drift-free formulation run much tighter: at the case's own
   // tolerance minimal is not more accurate than the stabilised DAE forms (docs/drift.md).
   DriftRecorder reference_run(nullptr);
   const RunSummary ref = simulate(reference_config(config), &reference_run);
-  if (!ref.complete) throw std::runtime_error("drift study: the minimal reference run failed: " + ref.failure);
+  if (!ref.complete)
+    throw std::runtime_error(fmt::format("drift study: the {} reference run failed: {}", to_string(drift_reference(config)),
+                                         ref.failure));
   const std::vector<Vec6>& reference = reference_run.q;
 
   std::vector<DriftRow> rows;
@@ -172,9 +181,9 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
   return rows;
 }
 
-std::string format_drift_table(const std::vector<DriftRow>& rows) {
-  std::string out = fmt::format("dphi, dp: deviation from the minimal formulation at {:g} times the case's tolerances\n",
-                                kReferenceTighter);
+std::string format_drift_table(const std::vector<DriftRow>& rows, FormulationKind reference) {
+  std::string out = fmt::format("dphi, dp: deviation from the {} formulation at {:g} times the case's tolerances\n",
+                                to_string(reference), kReferenceTighter);
   out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n",
                                 "formulation", "max|g|", "end|g|", "max|Gv|", "end|Gv|", "max|dE|", "dphi", "dp",
                                 "steps", "res", "jac", "proj", "wall");

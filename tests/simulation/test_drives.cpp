@@ -16,6 +16,7 @@
 #include "deltasim/model/drive.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
@@ -342,6 +343,21 @@ TEST(Drives, InverseDynamicsCurrentsAreWhatTheDrivesDraw) {
   }
   EXPECT_LT(current, 0.05 * id.peak_current.maxCoeff());
   EXPECT_LT(voltage, 0.05 * id.peak_voltage.maxCoeff());
+}
+
+TEST(Drives, DriftStudyJudgesAgainstBaumgarte) {
+  const CaseConfig config = default_case({"simulation.duration=0.3"});
+  EXPECT_EQ(drift_reference(config), FormulationKind::baumgarte);
+  const std::vector<DriftRow> rows =
+      run_drift_study(config, {FormulationKind::index1, FormulationKind::ggl, FormulationKind::minimal}, nullptr);
+  ASSERT_EQ(rows.size(), 2u);  // minimal cannot carry the drive states
+  for (const DriftRow& r : rows) {
+    EXPECT_TRUE(r.complete) << r.failure;
+    EXPECT_NE(r.formulation, FormulationKind::minimal);
+    EXPECT_GT(r.max_angle_deviation, 0.0);
+    EXPECT_LT(r.max_angle_deviation, 1e-4);
+  }
+  EXPECT_THROW(run_drift_study(config, {FormulationKind::minimal}, nullptr), std::invalid_argument);
 }
 
 // ---- Case files ------------------------------------------------------------------------------------
