@@ -128,6 +128,12 @@ bool Index1Formulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& y
   y.head<L::size>() << q, v, acc.lambda;
   yp.segment<6>(L::q) = v;
   yp.segment<6>(L::v) = acc.a;
+  if (actuator_.size() > 0) {
+    // The actuator rows are x' - f(t, q, v, x): re-solve them for x' at the projected (q, v).
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(size());
+    actuator_.residual(t, y.data(), yp.data(), r.data());
+    yp.tail(actuator_.size()) -= r.tail(actuator_.size());
+  }
   return true;
 }
 

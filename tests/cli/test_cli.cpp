@@ -44,6 +44,20 @@ TEST(Cli, RunSucceedsAndPrintsASummary) {
   EXPECT_NE(r.output.find("max |g|"), std::string::npos);
 }
 
+TEST(Cli, TheDefaultCaseReportsTrackingAndTheDrives) {
+  const Result r = run("run " + case_path("pick-and-place.toml") + " -o " + out_path("pp.h5"));
+  EXPECT_EQ(r.code, 0) << r.output;
+  for (const char* what : {"tracking error max", "mrad at the motors", "peak |tau|", "|i|", "|u|", "J per cycle",
+                           "0 limit events"})
+    EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
+  const Result info = run("info " + case_path("pick-and-place.toml"));
+  EXPECT_EQ(info.code, 0) << info.output;
+  EXPECT_NE(info.output.find("margins: torque 2.33, speed 1.47"), std::string::npos) << info.output;
+  const Result inverse = run("inverse " + case_path("pick-and-place.toml") + " -o " + out_path("pp-id.h5"));
+  EXPECT_EQ(inverse.code, 0) << inverse.output;
+  EXPECT_NE(inverse.output.find("peak |i|"), std::string::npos) << inverse.output;
+}
+
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").code, 0);
   EXPECT_NE(run("--version").output.find("deltasim"), std::string::npos);

@@ -53,7 +53,7 @@ class Actuator {
   virtual std::string state_name(int /*k*/) const { return {}; }
   /// Absolute tolerance of state k, as accurate as the angles are to `angle_tolerance` [rad].
   virtual double state_tolerance(int /*k*/, double angle_tolerance) const { return angle_tolerance; }
-  /// F_x = x' - f(t, q, v, x) (or a scaled form) into r (state_count() rows).
+  /// F_x = x' - f(t, q, v, x) into r (state_count() rows; dF_x/dx' is the identity).
   virtual void state_residual(double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/, const double* /*x*/,
                               const double* /*xp*/, double* /*r*/) const {}
   /// dF_x/dy + cj dF_x/dy' added into J at rows [row, row + state_count()).
