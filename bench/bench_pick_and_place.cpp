@@ -9,6 +9,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "bench_support.hpp"
 
 namespace {
 
@@ -16,10 +17,7 @@ using namespace deltasim;
 
 const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/pick-and-place.toml";
 
-struct PhiRecorder : SampleSink {
-  std::vector<Vec3> phi;
-  void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
-};
+using bench::PhiRecorder;
 
 /// The same variant at rtol 1e-9: what the accuracy is measured against.
 PhiRecorder reference(std::vector<std::string> overrides) {
@@ -44,13 +42,7 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
     r = simulate(config, nullptr);
     benchmark::DoNotOptimize(r);
   }
-  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
-                                             benchmark::Counter::kIsRate);
-  state.counters["steps"] = static_cast<double>(r.stats.steps);
-  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
-  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
-  state.counters["root_evals"] = static_cast<double>(r.stats.root_evals);
-  state.counters["events"] = static_cast<double>(r.events.size());
+  bench::solver_counters(state, config.simulation.duration, r);
   state.counters["phi_err"] = error;
   state.counters["track_err"] = checked.max_tracking_error;
   if (!checked.complete) state.SkipWithError(checked.failure.c_str());

@@ -10,6 +10,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "bench_support.hpp"
 
 namespace {
 
@@ -17,10 +18,8 @@ using namespace deltasim;
 
 const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/report-pd.toml";
 
-struct PhiRecorder : SampleSink {
-  std::vector<Vec3> phi;
-  void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
-};
+using bench::PhiRecorder;
+using bench::solver_counters;
 
 const PhiRecorder& reference() {
   static const PhiRecorder ref = [] {
@@ -39,16 +38,6 @@ double phi_error(const std::vector<std::string>& overrides) {
   return e;
 }
 
-/// Real-time factor (simulated seconds per wall second) and IDA's counters of the last run.
-void solver_counters(benchmark::State& state, const CaseConfig& config, const RunSummary& r) {
-  state.counters["rtf"] = benchmark::Counter(config.simulation.duration * static_cast<double>(state.iterations()),
-                                             benchmark::Counter::kIsRate);
-  state.counters["steps"] = static_cast<double>(r.stats.steps);
-  state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
-  state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);
-  state.counters["err_test_fails"] = static_cast<double>(r.stats.error_test_fails);
-}
-
 void report_pd(benchmark::State& state, const std::string& rtol, const std::string& solver) {
   const std::vector<std::string> overrides{"solver.rtol=" + rtol, "solver.linear_solver=" + solver};
   std::vector<std::string> solver_only = overrides;
@@ -59,7 +48,7 @@ void report_pd(benchmark::State& state, const std::string& rtol, const std::stri
     r = simulate(config, nullptr);
     benchmark::DoNotOptimize(r);
   }
-  solver_counters(state, config, r);
+  solver_counters(state, config.simulation.duration, r);
   state.counters["phi_err"] = phi_error(overrides);
 }
 
@@ -79,7 +68,7 @@ void report_pd_formulation(benchmark::State& state, const std::string& formulati
   const CaseConfig config = load_case(kCase, solver_only);
   RunSummary r;
   for (auto _ : state) r = simulate(config, nullptr);
-  solver_counters(state, config, r);
+  solver_counters(state, config.simulation.duration, r);
   state.counters["phi_err"] = phi_error(overrides);
 }
 
@@ -87,7 +76,7 @@ void report_pd_sampled(benchmark::State& state, const std::string& rate) {
   const CaseConfig config = load_case(kCase, {"input.sample_rate=" + rate, "output.interval=2"});
   RunSummary r;
   for (auto _ : state) r = simulate(config, nullptr);
-  solver_counters(state, config, r);
+  solver_counters(state, config.simulation.duration, r);
 }
 
 [[maybe_unused]] const bool registered = [] {

@@ -14,6 +14,7 @@
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/torque_input.hpp"
+#include "jacobian_check.hpp"
 #include "test_support.hpp"
 
 // Count heap allocations in this test binary (used by ResidualAndJacobianDoNotAllocate below).
@@ -104,29 +105,11 @@ INSTANTIATE_TEST_SUITE_P(
 TEST_P(EveryFormulation, JacobianMatchesCentralDifferences) {
   const Fixture f(std::get<1>(GetParam()), std::get<0>(GetParam()));
   std::mt19937 rng(11);
-  const int n = f.formulation->size();
   for (int trial = 0; trial < 12; ++trial) {
     const auto [y, yp] = f.random_state(rng);
     const double cj = std::pow(10.0, std::uniform_real_distribution<double>(0, 5)(rng));
-    const double t = 0.37 * trial;
-    Eigen::MatrixXd J(n, n);
-    f.formulation->jacobian(t, y.data(), yp.data(), cj, J);
-    for (int k = 0; k < n; ++k) {
-      // d/dy_k + cj d/dy'_k in one central difference along (e_k, cj e_k).
-      const double h = 1e-7;
-      Eigen::VectorXd ya = y, yb = y, ypa = yp, ypb = yp, ra(n), rb(n);
-      ya[k] += h;
-      yb[k] -= h;
-      ypa[k] += cj * h;
-      ypb[k] -= cj * h;
-      ASSERT_TRUE(f.formulation->residual(t, ya.data(), ypa.data(), ra.data()));
-      ASSERT_TRUE(f.formulation->residual(t, yb.data(), ypb.data(), rb.data()));
-      const Eigen::VectorXd fd = (ra - rb) / (2 * h);
-      const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
-      EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 2e-6 * scale)
-          << "column " << f.formulation->component_name(k) << " trial " << trial << "\nanalytic "
-          << J.col(k).transpose() << "\nfd       " << fd.transpose();
-    }
+    test::expect_jacobian_matches_central_differences(*f.formulation, 0.37 * trial, y, yp, cj,
+                                                      "trial " + std::to_string(trial));
   }
 }
 

@@ -19,6 +19,7 @@
 #include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "jacobian_check.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -109,27 +110,14 @@ TEST_P(DriveJacobian, MatchesCentralDifferencesAndStaysInThePattern) {
     for (int k = 6; k < n; ++k) y[k] += (k >= x0 ? 2.0 : 0.5) * u(rng);
     for (int k = 0; k < n; ++k) yp[k] += u(rng);
     const double t = 0.05 + 0.17 * trial, cj = std::pow(10.0, 1.0 + trial * 0.6);
+    test::expect_jacobian_matches_central_differences(*formulation, t, y, yp, cj, "trial " + std::to_string(trial));
     Eigen::MatrixXd J(n, n);
     formulation->jacobian(t, y.data(), yp.data(), cj, J);
-    for (int k = 0; k < n; ++k) {
-      const double h = 1e-7;
-      Eigen::VectorXd ya = y, yb = y, ypa = yp, ypb = yp, ra(n), rb(n);
-      ya[k] += h;
-      yb[k] -= h;
-      ypa[k] += cj * h;
-      ypb[k] -= cj * h;
-      ASSERT_TRUE(formulation->residual(t, ya.data(), ypa.data(), ra.data()));
-      ASSERT_TRUE(formulation->residual(t, yb.data(), ypb.data(), rb.data()));
-      const Eigen::VectorXd fd = (ra - rb) / (2 * h);
-      const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
-      EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 2e-6 * scale)
-          << "column " << formulation->component_name(k) << " trial " << trial << "\nanalytic " << J.col(k).transpose()
-          << "\nfd       " << fd.transpose();
+    for (int k = 0; k < n; ++k)
       for (int r = 0; r < n; ++r)
         if (!in_pattern(r, k)) {
           EXPECT_EQ(J(r, k), 0.0) << "outside the pattern: row " << r << " column " << formulation->component_name(k);
         }
-    }
   }
 }
 

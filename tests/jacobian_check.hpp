@@ -1,0 +1,37 @@
+#pragma once
+// The finite-difference check every analytic Jacobian goes through.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "deltasim/formulation/formulation.hpp"
+
+namespace deltasim::test {
+
+/// Every column of dF/dy + cj dF/dy' against a central difference along (e_k, cj e_k), to 2e-6
+/// relative to the column's size. `where` names the state in failure messages.
+inline void expect_jacobian_matches_central_differences(const Formulation& f, double t, const Eigen::VectorXd& y,
+                                                        const Eigen::VectorXd& yp, double cj, const std::string& where) {
+  const int n = f.size();
+  Eigen::MatrixXd J(n, n);
+  f.jacobian(t, y.data(), yp.data(), cj, J);
+  for (int k = 0; k < n; ++k) {
+    const double h = 1e-7;
+    Eigen::VectorXd ya = y, yb = y, ypa = yp, ypb = yp, ra(n), rb(n);
+    ya[k] += h;
+    yb[k] -= h;
+    ypa[k] += cj * h;
+    ypb[k] -= cj * h;
+    ASSERT_TRUE(f.residual(t, ya.data(), ypa.data(), ra.data())) << where;
+    ASSERT_TRUE(f.residual(t, yb.data(), ypb.data(), rb.data())) << where;
+    const Eigen::VectorXd fd = (ra - rb) / (2 * h);
+    const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
+    EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 2e-6 * scale)
+        << "column " << f.component_name(k) << ", " << where << "\nanalytic " << J.col(k).transpose()
+        << "\nfd       " << fd.transpose();
+  }
+}
+
+}  // namespace deltasim::test
