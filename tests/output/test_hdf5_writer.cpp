@@ -106,6 +106,44 @@ TEST(Hdf5Writer, RoundTripsEverySample) {
   H5Fclose(f);
 }
 
+TEST(Hdf5Writer, DriveRunsAddCurrentsVoltagesReferenceAndEvents) {
+  const std::string path = testing::TempDir() + "/drives.h5";
+  const CaseConfig c = load_case(test::source_path("cases/pick-and-place.toml"),
+                                 {"drive.current_loop.current_limit=7", "output.interval=0.01"});
+  Hdf5Writer writer(path, c);
+  Recorder rec(&writer);
+  const RunSummary r = simulate(c, &rec);
+  writer.finish(r);
+  ASSERT_TRUE(r.complete) << r.failure;
+  ASSERT_FALSE(r.events.empty());
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  std::vector<hsize_t> dims;
+  const std::size_t n = rec.samples.size();
+  const std::vector<double> current = read_doubles(f, "/drive/current", dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{n, 3}));
+  const std::vector<double> voltage = read_doubles(f, "/drive/voltage", dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{n, 3}));
+  const std::vector<double> reference = read_doubles(f, "/reference/q", dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{n, 6}));
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(current[3 * k + j], rec.samples[k].current[static_cast<Eigen::Index>(j)]);
+      EXPECT_EQ(voltage[3 * k + j], rec.samples[k].voltage[static_cast<Eigen::Index>(j)]);
+    }
+    EXPECT_EQ(reference[6 * k + 5], rec.samples[k].reference[5]);
+  }
+  const std::vector<double> events = read_doubles(f, "/drive/events", dims);
+  ASSERT_EQ(dims, (std::vector<hsize_t>{r.events.size(), 5}));
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    EXPECT_EQ(events[5 * k], r.events[k].t);
+    EXPECT_EQ(events[5 * k + 1], r.events[k].motor + 1.0);
+    EXPECT_EQ(events[5 * k + 2], 1.0);  // the current limit
+    EXPECT_EQ(events[5 * k + 4], r.events[k].engaged ? 1.0 : 0.0);
+  }
+  H5Fclose(f);
+}
+
 TEST(Hdf5Writer, FailedRunKeepsItsSamplesAndIsMarkedIncomplete) {
   const std::string path = testing::TempDir() + "/failed.h5";
   std::vector<Sample> samples;

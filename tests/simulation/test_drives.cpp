@@ -61,6 +61,8 @@ std::vector<DriveJacobianCase> jacobian_cases() {
       {"position_sampled", {"drive.mode=position", "drive.position_loop.sample_rate=1000"}},
       {"position_no_feedforward", {"drive.mode=position", "drive.position_loop.dynamics_feedforward=false",
                                    "drive.current_loop.back_emf_feedforward=false"}},
+      {"position_rod", {"drive.mode=position", "model.variant=rod"}},
+      {"position_seed", {"drive.mode=position", "model.variant=seed"}},
   };
   for (const auto& [name, o] : modes)
     for (FormulationKind f : {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl})
