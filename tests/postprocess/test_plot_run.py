@@ -30,6 +30,18 @@ for name in expected:
     img = mpimg.imread(path)
     if img.std() < 0.01:
         failures.append(f"{name}.png is blank")
+# The default case with drives adds currents, voltages and the tracking error (with limit events).
+drives = os.path.join(work, "drives.h5")
+subprocess.run([exe, "run", os.path.join(source, "cases", "pick-and-place.toml"), "-o", drives, "--quiet",
+                "--set", "drive.current_loop.current_limit=7"], check=True, stdout=subprocess.DEVNULL)
+drive_plots = os.path.join(work, "drive_plots")
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_run.py"), drives, "-o", drive_plots],
+               check=True, stdout=subprocess.DEVNULL)
+for name in ("drive_current", "drive_voltage", "tracking"):
+    path = os.path.join(drive_plots, name + ".png")
+    if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
+        failures.append(f"{name}.png missing or blank")
+expected += ["drive_current", "drive_voltage", "tracking"]
 drift = os.path.join(work, "drift.h5")
 subprocess.run([exe, "drift", os.path.join(source, "cases", "report-pd.toml"), "-o", drift, "--duration", "0.3"],
                check=True, stdout=subprocess.DEVNULL)
