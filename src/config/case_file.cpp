@@ -54,6 +54,9 @@ struct Origin {
       if (p.find('.') == std::string::npos) break;
     }
     if (src.begin.line > 0) return fmt::format("{}:{}", file, src.begin.line);
+    // A table that only --set created: the argument that created it.
+    for (const auto& [key, argument] : overrides)
+      if (key.starts_with(path + ".")) return argument;
     return file;
   }
 };

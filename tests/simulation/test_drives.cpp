@@ -362,7 +362,8 @@ std::string case_error(const std::vector<std::string>& overrides) {
 }
 
 TEST(Drives, CaseFileRulesNameTheKey) {
-  EXPECT_NE(case_error({"input.kind=hold"}).find("input"), std::string::npos);
+  EXPECT_NE(case_error({"input.kind=hold"}).find("--set input.kind=hold: input: the drives"), std::string::npos)
+      << case_error({"input.kind=hold"});
   EXPECT_NE(case_error({"drive.command.kind=step"}).find("drive.command: is not used by drive mode position"),
             std::string::npos)
       << case_error({"drive.command.kind=step"});
