@@ -89,7 +89,7 @@ void GglFormulation::jacobian(double t, const double* y, const double* yp, doubl
 }
 
 InitialValues GglFormulation::initial_values(const MechanicalPose& pose, double t0) const {
-  return joint_initial_values(*this, model_, input_, pose, t0, actuator_.offset());  // mu = 0 on the constraint manifold
+  return joint_initial_values(*this, model_, input_, pose, t0);  // mu = 0 on the constraint manifold
 }
 
 double GglFormulation::input_power(double t, const double* y) const {

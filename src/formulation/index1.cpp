@@ -99,7 +99,7 @@ void Index1Formulation::jacobian(double t, const double* y, const double* yp, do
 }
 
 InitialValues Index1Formulation::initial_values(const MechanicalPose& pose, double t0) const {
-  return joint_initial_values(*this, model_, input_, pose, t0, actuator_.offset());
+  return joint_initial_values(*this, model_, input_, pose, t0);
 }
 
 double Index1Formulation::input_power(double t, const double* y) const {

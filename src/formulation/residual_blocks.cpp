@@ -113,7 +113,8 @@ MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, cons
 }
 
 InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
-                                   const MechanicalPose& pose, double t0, int x_offset) {
+                                   const MechanicalPose& pose, double t0) {
+  const int x_offset = f.actuator_offset();
   InitialValues iv;
   iv.y = Eigen::VectorXd::Zero(f.size());
   iv.yp = Eigen::VectorXd::Zero(f.size());

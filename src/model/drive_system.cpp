@@ -10,7 +10,6 @@
 
 #include "deltasim/model/drive.hpp"
 #include "deltasim/model/inverse_dynamics.hpp"
-#include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
 
@@ -337,13 +336,7 @@ std::vector<double> DriveSystem::breakpoints() const {
 }
 
 int DriveSystem::root_count() const {
-  switch (config_.mode) {
-    case DriveMode::position: return z_position_ >= 0 ? 12 : 6;
-    case DriveMode::voltage:
-    case DriveMode::current: return 6;
-    case DriveMode::none: break;
-  }
-  return 0;
+  return kNumChains * 2 * ((current_limit_has_roots() ? 1 : 0) + (voltage_limit_has_roots() ? 1 : 0));
 }
 
 void DriveSystem::roots(double t, const Vec6& q, const Vec6& v, const double* x, double* g) const {
@@ -352,11 +345,11 @@ void DriveSystem::roots(double t, const Vec6& q, const Vec6& v, const double* x,
   int k = 0;
   for (int i = 0; i < kNumChains; ++i) {
     const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
-    if (config_.mode == DriveMode::current || z_position_ >= 0) {
+    if (current_limit_has_roots()) {
       g[k++] = l.current_command.value - c.current_limit;
       g[k++] = l.current_command.value + c.current_limit;
     }
-    if (config_.mode != DriveMode::current) {
+    if (voltage_limit_has_roots()) {
       g[k++] = l.voltage_command.value - c.voltage_limit;
       g[k++] = l.voltage_command.value + c.voltage_limit;
     }
@@ -380,11 +373,11 @@ bool DriveSystem::switch_modes(double t, const Vec6& /*q*/, const Vec6& /*v*/, c
   };
   int k = 0;
   for (int i = 0; i < kNumChains; ++i) {
-    if (config_.mode == DriveMode::current || z_position_ >= 0) {
+    if (current_limit_has_roots()) {
       update(i, crossed + k, current_mode_[i], ActuatorEvent::current);
       k += 2;
     }
-    if (config_.mode != DriveMode::current) {
+    if (voltage_limit_has_roots()) {
       update(i, crossed + k, voltage_mode_[i], ActuatorEvent::voltage);
       k += 2;
     }
@@ -394,9 +387,7 @@ bool DriveSystem::switch_modes(double t, const Vec6& /*q*/, const Vec6& /*v*/, c
 
 double DriveSystem::reference(int i, double t) const {
   if (config_.mode != DriveMode::position) return std::numeric_limits<double>::quiet_NaN();
-  if (!trajectory_) return hold_angle_[i];
-  const auto phi = inverse_kinematics(*model_, trajectory_->at(t).p);
-  return phi ? (*phi)[i] : std::numeric_limits<double>::quiet_NaN();
+  return reference_at(t).angle[i];
 }
 
 bool DriveSystem::electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,

@@ -45,9 +45,10 @@ MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, cons
                             const double* x);
 
 /// Consistent (y, y') of size n for formulations whose y starts with (q, v, lambda) at offsets
-/// 0, 6, 12 (index1, baumgarte, projection, ggl) and ends with the actuator states at `x_offset`:
+/// 0, 6, 12 (index1, baumgarte, projection, ggl) and ends with the actuator states at
+/// f.actuator_offset():
 /// the actuator's initial states, then the index-1 accelerations and multipliers; everything else zero.
 InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
-                                   const MechanicalPose& pose, double t0, int x_offset);
+                                   const MechanicalPose& pose, double t0);
 
 }  // namespace deltasim

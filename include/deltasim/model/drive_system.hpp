@@ -81,6 +81,10 @@ class DriveSystem final : public Actuator {
   };
   Loop loop(int i, double t, double angle, double rate, const double* x, const Reference& ref) const;
   double command(int i, double t) const;  ///< voltage or current command signal
+  /// Which limits switch by root functions: the current limit unless the position loop is
+  /// sampled (then it acts at the samples), the voltage limit unless the source is ideal.
+  bool current_limit_has_roots() const { return config_.mode == DriveMode::current || z_position_ >= 0; }
+  bool voltage_limit_has_roots() const { return config_.mode == DriveMode::voltage || config_.mode == DriveMode::position; }
   double command_rate(int i, double t) const;
 
   // Offsets of the state groups in x (-1: absent).
