@@ -24,6 +24,7 @@ add_library(deltasim_lib
   simulation/robot_report.cpp
   simulation/drift_study.cpp
   simulation/inverse_run.cpp
+  output/replacing_file.cpp
   output/hdf5_writer.cpp
   compare/tube.cpp
   compare/compare_runs.cpp)

@@ -15,6 +15,7 @@ add_executable(deltasim_tests
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp
   cli/test_cli.cpp
+  cli/test_crash_safety.cpp
   fuzz/test_fuzz_regressions.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)

@@ -18,6 +18,7 @@
 #include "deltasim/compare/compare_runs.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
@@ -26,8 +27,8 @@
 
 namespace {
 
-// SIGINT/SIGTERM ask the run to stop after the current step; the HDF5 file is then closed with
-// what was computed and marked incomplete.
+// SIGINT/SIGTERM/SIGHUP (a closed terminal or SSH session) ask the run to stop after the current
+// step; the HDF5 file is then closed with what was computed, marked incomplete.
 std::atomic<bool> g_stop{false};
 extern "C" void request_stop(int) { g_stop.store(true); }
 
@@ -37,6 +38,9 @@ void install_signal_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+  // A file-size limit (ulimit -f) then fails the write like a full disk instead of killing us.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 constexpr int kExitOk = 0;
@@ -90,13 +94,30 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   return s;
 }
 
+/// Closes the file of a run that threw (inconsistent initial values, a full disk) with the real
+/// message in its `failure` attribute, then lets the error go on to its exit code.
+void finish_after_error(deltasim::Hdf5Writer& writer, const std::exception& error) {
+  deltasim::RunSummary failed;
+  failed.failure = error.what();
+  failed.samples = writer.samples_written();
+  failed.t_end = writer.last_time();
+  try {
+    writer.finish(failed);
+  } catch (const std::exception&) {
+    // The .partial keeps its last checkpoint; the error that stopped the run is what we report.
+  }
+}
+
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet) {
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
   deltasim::Hdf5Writer writer(output, config);
   deltasim::RunSummary summary;
-  {
+  try {
     Progress progress(!quiet);
     summary = deltasim::simulate(config, &writer, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
+  } catch (const std::exception& e) {
+    finish_after_error(writer, e);
+    throw;
   }
   writer.finish(summary);
   std::cout << summary_line(config, summary, output) << std::endl;
@@ -111,7 +132,13 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
   if (config.trajectory.kind == deltasim::TrajectoryKind::none)
     throw deltasim::CaseError(config.source + ": trajectory: inverse dynamics needs a [trajectory] section");
   deltasim::Hdf5Writer writer(output, config);
-  const deltasim::InverseSummary s = deltasim::run_inverse(config, &writer);
+  deltasim::InverseSummary s;
+  try {
+    s = deltasim::run_inverse(config, &writer);
+  } catch (const std::exception& e) {
+    finish_after_error(writer, e);
+    throw;
+  }
   deltasim::RunSummary done;
   done.complete = true;
   done.samples = s.samples;
@@ -138,9 +165,10 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   } catch (const std::invalid_argument& e) {
     throw deltasim::CaseError(std::string("--formulations: ") + e.what());
   }
-  deltasim::Hdf5File file(output);
+  deltasim::Hdf5File file(output, {config.source, config.input.table_file});
   deltasim::write_case_attributes(file.id(), config);
   const auto rows = deltasim::run_drift_study(config, kinds, &file);
+  file.close();
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
             << deltasim::format_drift_table(rows, deltasim::drift_reference(config));
@@ -168,7 +196,10 @@ int compare(const std::string& run_file, const std::string& reference_file, cons
   const deltasim::CompareResult result =
       deltasim::compare_runs(deltasim::read_run(run_file), deltasim::read_run(reference_file), options);
   std::cout << deltasim::format_compare_summary(result);
-  if (!report.empty()) deltasim::write_compare_report(report, result);
+  if (!report.empty()) {
+    deltasim::refuse_output_over_inputs(report, {run_file, reference_file, tolerances});
+    deltasim::write_compare_report(report, result);
+  }
   return result.pass ? kExitOk : kExitFailed;
 }
 
@@ -192,7 +223,7 @@ int main(int argc, char** argv) {
 
   CLI::App* run_cmd = app.add_subcommand("run", "Simulate a case and write the results to HDF5");
   run_cmd->add_option("case", case_file, "Case file (TOML)")->required();
-  run_cmd->add_option("-o,--output", output, "HDF5 result file (overwritten if it exists)")->capture_default_str();
+  run_cmd->add_option("-o,--output", output, "HDF5 result file (replaced when the run ends; written as OUT.partial until then)")->capture_default_str();
   run_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   run_cmd->add_flag("-q,--quiet", quiet, "No progress display");
 

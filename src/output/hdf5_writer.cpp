@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -9,12 +10,20 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/version.hpp"
 
 namespace deltasim {
 namespace {
 
 constexpr hsize_t kMaxChunkRows = 1024;  // 48 KB for a 6-column dataset: inside HDF5's 1 MB chunk cache
+// Room kept on disk beyond the data at each checkpoint: two chunks of every dataset (what can be
+// written before the next checkpoint, and at the end) and this much for the metadata.
+constexpr unsigned long long kMetadataRoom = 128ull << 10;
+// fsync before the rename (so that a power cut cannot leave the name on unwritten data) costs
+// about a millisecond: files that took less than this to make skip it, so it stays a small
+// fraction of any run that pays it.
+constexpr double kFsyncAfterSeconds = 0.1;
 
 void check(herr_t status, const char* what) {
   if (status < 0) throw OutputError(fmt::format("HDF5: {} failed", what));
@@ -43,6 +52,7 @@ class Handle {
     id_ = -1;
   }
   hid_t get() const { return id_; }
+  void release() { id_ = -1; }  ///< after the identifier was closed by hand
 
  private:
   hid_t id_ = -1;
@@ -78,10 +88,14 @@ void set_attribute(hid_t loc, const char* name, const std::vector<std::string>& 
 
 template <typename T>
 void set_attribute(hid_t loc, const char* name, T value) {
-  if (H5Aexists(loc, name) > 0) check(H5Adelete(loc, name), "H5Adelete");
   const hid_t type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_LLONG;
-  Handle space(checked(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
-  Handle attr(checked(H5Acreate2(loc, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  Handle attr;
+  if (H5Aexists(loc, name) > 0) {
+    attr = Handle(checked(H5Aopen(loc, name, H5P_DEFAULT), name), H5Aclose);  // in place: no new metadata
+  } else {
+    Handle space(checked(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+    attr = Handle(checked(H5Acreate2(loc, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  }
   if constexpr (std::is_floating_point_v<T>) {
     const double v = value;
     check(H5Awrite(attr.get(), type, &v), name);
@@ -124,6 +138,9 @@ class Series {
     if (++pending_ == chunk_rows_) flush();
   }
 
+  hsize_t rows() const { return rows_; }
+  unsigned long long chunk_bytes() const { return chunk_rows_ * cols_ * element_size(); }
+
   void flush() {
     if (pending_ == 0) return;
     const std::array<hsize_t, 2> size{rows_ + pending_, cols_}, start{rows_, 0}, count{pending_, cols_};
@@ -161,26 +178,48 @@ const std::vector<std::string> kChains{"1", "2", "3"};
 }  // namespace
 
 struct Hdf5File::Impl {
+  Hdf5Options options;
+  long checkpoints = 0;
+  std::chrono::steady_clock::time_point created = std::chrono::steady_clock::now();
+  std::unique_ptr<ReplacingFile> place;
   Handle file;
   std::string path;
+  bool full_disk = false;  // a checkpoint found no room: later writes must not tear the file
+
+  haddr_t end_of_data() const {
+    haddr_t eoa = 0;
+    if (H5Fget_eoa(file.get(), &eoa) < 0) throw OutputError(fmt::format("HDF5: H5Fget_eoa failed on '{}'", path));
+    return eoa;
+  }
 };
 
-Hdf5File::Hdf5File(const std::string& path) : impl_(std::make_unique<Impl>()) {
+Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::path>& inputs, Hdf5Options options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
   // HDF5's exit-time cleanup crashes on a file whose close failed (a full disk): we close every
   // file ourselves, so it is not needed. Only effective before the library initialises.
   H5dont_atexit();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become exceptions with our own message
   impl_->path = path;
+  impl_->place = std::make_unique<ReplacingFile>(path, inputs);
   Handle fcpl(checked(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
   check(H5Pset_obj_track_times(fcpl.get(), false), "H5Pset_obj_track_times");
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
+  const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
   if (file < 0)
-    throw OutputError(fmt::format(
-        "cannot create the output file '{}' (check the directory, its permissions, and that no other program has the "
-        "file open)",
-        path));
+    throw OutputError(fmt::format("cannot create the output file '{}' (as '{}'): check the directory and its permissions",
+                                  path, impl_->place->temporary()));
   impl_->file = Handle(file, H5Fclose);
-  set_status(false, "the run did not finish (interrupted or still running)");
+  try {
+    if (options.crash_safe) impl_->place->reserve(0, kMetadataRoom);  // before the first write: a full disk fails here, cleanly
+    set_status(false, "the run did not finish: it is still running, or it was killed; the samples up to t_end were "
+                      "written");
+    checkpoint(kMetadataRoom);
+  } catch (const OutputError&) {
+    H5Fclose(impl_->file.get());
+    impl_->file.release();
+    impl_->place->discard();  // nothing was computed; the target stays as it was
+    throw;
+  }
 }
 
 Hdf5File::~Hdf5File() = default;
@@ -194,10 +233,39 @@ void Hdf5File::set_status(bool complete, const std::string& failure) {
 
 void Hdf5File::flush() {
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0)
-    throw OutputError(fmt::format("writing '{}' failed: the disk may be full or the file system failed", impl_->path));
+    throw OutputError(impl_->full_disk ? disk_full_message(impl_->path)
+                                       : fmt::format("writing '{}' failed: the disk may be full or the file system failed",
+                                                     impl_->path));
+}
+
+void Hdf5File::checkpoint(unsigned long long room) {
+  if (!impl_->options.crash_safe) return;
+  if (impl_->full_disk) throw OutputError(disk_full_message(impl_->path));
+  ++impl_->checkpoints;
+  flush();
+  try {
+    impl_->place->reserve(impl_->end_of_data(), room);
+  } catch (const OutputError&) {
+    impl_->full_disk = true;
+    throw;
+  }
+}
+
+void Hdf5File::close() {
+  if (impl_->file.get() < 0) return;
+  flush();
+  impl_->place->release(impl_->end_of_data());  // the file ends where its data ends
+  if (H5Fclose(impl_->file.get()) < 0) {
+    impl_->file.release();
+    throw OutputError(fmt::format("closing '{}' failed: the disk may be full or the file system failed", impl_->path));
+  }
+  impl_->file.release();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->created).count();
+  impl_->place->commit(impl_->options.crash_safe && seconds >= kFsyncAfterSeconds);
 }
 
 const std::string& Hdf5File::path() const { return impl_->path; }
+long Hdf5File::checkpoints() const { return impl_->checkpoints; }
 
 void write_case_attributes(long long location, const CaseConfig& config) {
   const hid_t root = location;
@@ -236,6 +304,11 @@ struct Hdf5Writer::Impl {
   std::vector<Handle> extra_groups;
   hsize_t chunk_rows = kMaxChunkRows;
   bool finished = false;
+  // A chunk of every series was completed by the last sample: flush before the next one, when
+  // the series written beside the samples (add_series) have their rows too.
+  bool checkpoint_due = false;
+  long written = 0;
+  double last_t = 0, last_full_t = 0;
   // Series that only some runs have, created with their first sample (indices into `extra`).
   std::optional<std::size_t> current, voltage, reference;
 
@@ -249,6 +322,22 @@ struct Hdf5Writer::Impl {
       throw OutputError(fmt::format("writing '{}' failed (the disk may be full): {}", file->path(), e.what()));
     }
     file->flush();
+  }
+
+  /// The file on disk now holds every complete chunk; t_end and samples say how far it goes.
+  void checkpoint() {
+    checkpoint_due = false;
+    const long rows = static_cast<long>(series[kTime].rows());
+    set_attribute(group.get(), "t_end", last_full_t);
+    set_attribute(group.get(), "samples", rows);
+    file->checkpoint(room());
+  }
+
+  unsigned long long room() const {
+    unsigned long long chunks = 0;
+    for (const auto& s : series) chunks += s.chunk_bytes();
+    for (const auto& s : extra) chunks += s.chunk_bytes();
+    return 2 * chunks + kMetadataRoom;
   }
 
   void open(const std::string& group_name, const CaseConfig& config) {
@@ -288,12 +377,18 @@ struct Hdf5Writer::Impl {
     series.emplace_back(solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"},
                         H5T_NATIVE_INT, true, R);
     series.emplace_back(solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true, R);
-    file->flush();
+    set_attribute(root, "t_end", 0.0);
+    set_attribute(root, "samples", 0L);
+    file->checkpoint(room());
   }
 };
 
-Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config) : impl_(std::make_unique<Impl>()) {
-  impl_->owned = std::make_unique<Hdf5File>(path);
+Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config, Hdf5Options options)
+    : impl_(std::make_unique<Impl>()) {
+  std::vector<std::filesystem::path> inputs;
+  if (!config.source.empty()) inputs.emplace_back(config.source);
+  if (!config.input.table_file.empty()) inputs.emplace_back(config.input.table_file);
+  impl_->owned = std::make_unique<Hdf5File>(path, inputs, options);
   impl_->file = impl_->owned.get();
   impl_->open("", config);
 }
@@ -316,7 +411,15 @@ Hdf5Writer::~Hdf5Writer() {
 
 void Hdf5Writer::write(const Sample& s) {
   auto& S = impl_->series;
+  if (impl_->checkpoint_due) impl_->checkpoint();
+  const hsize_t rows_before = S[Impl::kTime].rows();
   S[Impl::kTime].append(std::array<double, 1>{s.t});
+  ++impl_->written;
+  impl_->last_t = s.t;
+  if (S[Impl::kTime].rows() != rows_before) {
+    impl_->checkpoint_due = true;
+    impl_->last_full_t = s.t;
+  }
   S[Impl::kQ].append(s.q);
   S[Impl::kV].append(s.v);
   S[Impl::kLambda].append(s.lambda);
@@ -409,8 +512,16 @@ void Hdf5Writer::finish(const RunSummary& r) {
     set_attribute(group, "failure", r.failure);
     set_attribute(group, "status", std::string(r.complete ? "complete" : "incomplete"));
   }
-  m.file->flush();
   m.finished = true;
+  if (m.owned) {
+    m.owned->close();
+  } else {
+    m.file->flush();
+  }
 }
+
+long Hdf5Writer::samples_written() const { return impl_->written; }
+double Hdf5Writer::last_time() const { return impl_->last_t; }
+long Hdf5Writer::checkpoints() const { return impl_->file->checkpoints(); }
 
 }  // namespace deltasim

@@ -157,16 +157,18 @@ TEST(Cli, SigintClosesTheFileWithWhatWasComputed) {
 }
 
 TEST(Cli, AFullDiskStopsTheRunWithAMessageAndAnIncompleteFile) {
-  // A 64 KB tmpfs fills up during a 20 s run. Mounting needs privileges the test may not have.
+  // A 1 MB tmpfs fills up during a long run. Mounting needs privileges the test may not have
+  // (tests/cli/test_crash_safety.cpp does the same with a file-size limit, everywhere).
   const std::string dir = out_path("small-disk");
   std::system(("mkdir -p " + dir).c_str());
-  if (std::system(("mount -t tmpfs -o size=64k tmpfs " + dir + " 2>/dev/null").c_str()) != 0)
+  if (std::system(("mount -t tmpfs -o size=1m tmpfs " + dir + " 2>/dev/null").c_str()) != 0)
     GTEST_SKIP() << "cannot mount a tmpfs here";
-  const Result r = run("run " + case_path("report-pd.toml") + " -q -o " + dir + "/out.h5 --set simulation.duration=20");
+  const Result r = run("run " + case_path("report-coast-long.toml") + " -q -o " + dir +
+                       "/out.h5 --set simulation.duration=200 --set output.interval=1e-3");
   const Result check = run("compare " + dir + "/out.h5 " + dir + "/out.h5");
   std::system(("umount " + dir).c_str());
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("the disk may be full"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the disk is full"), std::string::npos) << r.output;
   EXPECT_NE(check.output.find("is incomplete"), std::string::npos) << check.output;
 }
 

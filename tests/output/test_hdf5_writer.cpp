@@ -3,6 +3,7 @@
 // identical runs.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <vector>
@@ -161,6 +162,7 @@ TEST(Hdf5Writer, FailedRunKeepsItsSamplesAndIsMarkedIncomplete) {
 
 TEST(Hdf5Writer, AbandonedWriterLeavesAnIncompleteFile) {
   const std::string path = testing::TempDir() + "/abandoned.h5";
+  std::filesystem::remove(path);
   {
     const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"));
     Hdf5Writer writer(path, c);
@@ -172,8 +174,9 @@ TEST(Hdf5Writer, AbandonedWriterLeavesAnIncompleteFile) {
     s.constraint.setZero();
     s.constraint_velocity.setZero();
     writer.write(s);
-  }  // no finish(): as if the run died
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  }  // no finish(): as if the run died; the target is not replaced, the .partial keeps the sample
+  EXPECT_FALSE(std::filesystem::exists(path));
+  const hid_t f = H5Fopen((path + ".partial").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   EXPECT_EQ(read_string_attribute(f, "status"), "incomplete");
   std::vector<hsize_t> dims;

@@ -102,6 +102,7 @@ TEST(Drift, TableFiguresMatchTheDatasetsTheySummarise) {
   {
     Hdf5File file(path);
     rows = run_drift_study(c, parse_formulation_list("index1,ggl,projection"), &file);
+    file.close();
   }
   ASSERT_EQ(rows.size(), 4u);  // minimal added as the reference
   EXPECT_EQ(rows[0].formulation, FormulationKind::minimal);

@@ -3,32 +3,49 @@
 // goes, compressed, without timestamps (identical runs give identical bytes), and a root
 // attribute `status` that reads "complete" only after a run finished: a run that fails or is
 // interrupted keeps its samples and says why it is incomplete.
+//
+// Crash consistency: the file is written as `PATH.partial` (ReplacingFile) and renamed over PATH
+// when closed. Each chunk is written once, when full; after each chunk the file is flushed (a
+// checkpoint), so a kill -9 leaves a `.partial` that HDF5 reads with every sample up to the last
+// full chunk. Room for the next chunks is reserved on disk at each checkpoint, so a full disk
+// stops the run at a checkpoint instead of tearing the file.
+#include <filesystem>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim {
 
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
+/// How much a result file does to survive a crash.
+struct Hdf5Options {
+  /// Checkpoints (flush and room reserved on disk after every full chunk) and, for files that
+  /// took 0.1 s or more, fsync before the rename. Off: the file is still replaced atomically, but
+  /// a kill -9 leaves nothing readable.
+  bool crash_safe = true;
 };
 
-/// An HDF5 result file: created (or truncated) with timestamps off and `status = incomplete`.
+/// An HDF5 result file with timestamps off and `status = incomplete` until set otherwise.
 class Hdf5File {
  public:
-  explicit Hdf5File(const std::string& path);  ///< throws OutputError
-  ~Hdf5File();
+  /// Writes `PATH.partial`; refuses an output that is one of `inputs`. Throws OutputError.
+  explicit Hdf5File(const std::string& path, const std::vector<std::filesystem::path>& inputs = {},
+                    Hdf5Options options = {});
+  ~Hdf5File();  ///< without close(): PATH is untouched, PATH.partial keeps what was flushed
   Hdf5File(const Hdf5File&) = delete;
   Hdf5File& operator=(const Hdf5File&) = delete;
   long long id() const;  ///< the HDF5 file identifier (hid_t)
   void set_status(bool complete, const std::string& failure);
-  void flush();  ///< throws OutputError (e.g. disk full)
+  void flush();       ///< throws OutputError (e.g. disk full)
+  /// Flush, and reserve `room` bytes on disk for what follows. Throws OutputError (disk full).
+  void checkpoint(unsigned long long room);
+  /// Flush, close and rename over PATH. Throws OutputError.
+  void close();
   const std::string& path() const;
+  long checkpoints() const;
 
  private:
   struct Impl;
@@ -41,8 +58,9 @@ void write_case_attributes(long long location, const CaseConfig& config);
 /// Writes one run: at the root of its own file, or into a group of a shared file (drift studies).
 class Hdf5Writer final : public SampleSink {
  public:
-  /// Creates (or truncates) `path` and writes the case metadata. Throws OutputError.
-  Hdf5Writer(const std::string& path, const CaseConfig& config);
+  /// Creates `path` (through `path.partial`) and writes the case metadata. The case file and the
+  /// torque table are refused as outputs. Throws OutputError.
+  Hdf5Writer(const std::string& path, const CaseConfig& config, Hdf5Options options = {});
   /// The run goes into group `group` of `file`, with its own status attributes.
   Hdf5Writer(Hdf5File& file, const std::string& group, const CaseConfig& config);
   ~Hdf5Writer() override;  // closes; a file never finished stays marked incomplete
@@ -55,8 +73,13 @@ class Hdf5Writer final : public SampleSink {
   std::size_t add_series(const std::string& path, const std::vector<std::string>& columns,
                          const std::vector<std::string>& units);
   void write_series(std::size_t series, const double* row);
-  /// Flush the remaining samples, write solver statistics and the final status.
+  /// Flush the remaining samples, write solver statistics and the final status; a writer that
+  /// made its own file closes it and puts it in place.
   void finish(const RunSummary& summary);
+  /// Samples given to write() so far, and the time of the last one (for a run that threw).
+  long samples_written() const;
+  double last_time() const;
+  long checkpoints() const;  ///< how many checkpoints the run made
 
  private:
   struct Impl;

@@ -1,0 +1,51 @@
+#pragma once
+// An output file that never destroys what it replaces: the new content goes to `TARGET.partial`
+// beside the target, locked so that a second writer is refused, and is renamed over the target
+// only when committed (at the end of a run, or when it was interrupted). A kill -9 or a crash
+// leaves the old target untouched and the `.partial` with what was flushed.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "deltasim/output/output_error.hpp"
+
+namespace deltasim {
+
+class ReplacingFile {
+ public:
+  /// Refuses (OutputError) a target that is one of `inputs` (also through `..`, symlinks or hard
+  /// links), a target that is a directory, and a target another process is writing.
+  ReplacingFile(const std::filesystem::path& target, const std::vector<std::filesystem::path>& inputs);
+  ~ReplacingFile();  ///< without commit(): the target stays as it was, the .partial is kept
+  ReplacingFile(const ReplacingFile&) = delete;
+  ReplacingFile& operator=(const ReplacingFile&) = delete;
+
+  const std::string& target() const { return target_; }
+  const std::string& temporary() const { return temporary_; }
+
+  /// Keeps room for `bytes` beyond `end` on disk, so that writes up to there cannot fail for a
+  /// full disk. Throws OutputError naming the target when the disk (or a file-size limit) has
+  /// no room. File systems that cannot preallocate are trusted as they are.
+  void reserve(unsigned long long end, unsigned long long bytes);
+  /// Gives back the room reserve() kept beyond `end` (before the file is closed).
+  void release(unsigned long long end);
+  /// Removes the temporary (a file that never held anything worth keeping).
+  void discard();
+  /// fsync (when `durable`), rename over the target, fsync the directory. Throws OutputError.
+  void commit(bool durable = true);
+  bool committed() const { return committed_; }
+
+ private:
+  std::string target_, temporary_;
+  int fd_ = -1;  // holds the lock on the temporary for the writer's lifetime
+  unsigned long long reserved_end_ = 0;
+  bool committed_ = false;
+};
+
+/// Throws OutputError when `output` is one of `inputs` (also through `..`, symlinks or hard links).
+void refuse_output_over_inputs(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs);
+
+/// The message of a write that failed for lack of room, naming the file.
+std::string disk_full_message(const std::string& target);
+
+}  // namespace deltasim
