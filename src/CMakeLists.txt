@@ -26,6 +26,8 @@ add_library(deltasim_lib
   simulation/inverse_run.cpp
   output/hdf5_writer.cpp
   compare/tube.cpp
+  compare/read_run.cpp
+  compare/compare_options.cpp
   compare/compare_runs.cpp)
 add_library(deltasim::deltasim ALIAS deltasim_lib)
 set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)

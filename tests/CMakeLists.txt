@@ -14,9 +14,11 @@ add_executable(deltasim_tests
   config/test_case_file.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp
+  compare/test_compare_files.cpp
   cli/test_cli.cpp
   fuzz/test_fuzz_regressions.cpp
-  ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp)
+  ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/run_file_edits.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
 target_compile_definitions(deltasim_tests PRIVATE

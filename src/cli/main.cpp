@@ -151,6 +151,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
 int compare(const std::string& run_file, const std::string& reference_file, const std::string& tolerances,
             const std::vector<std::string>& signals, const std::string& report, const deltasim::TubeTolerance* cli) {
   deltasim::CompareOptions options = deltasim::default_compare_options();
+  if (cli) deltasim::check_tolerance_options(*cli);
   if (cli) {
     options.defaults = *cli;
     for (auto& [name, tol] : options.per_signal) {

@@ -3,78 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 
 #include <fmt/format.h>
 #include <hdf5.h>
-#include <toml++/toml.h>
 
 namespace deltasim {
 namespace {
-
-std::vector<std::string> read_string_array(hid_t obj, const char* name) {
-  std::vector<std::string> out;
-  if (H5Aexists(obj, name) <= 0) return out;
-  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-  const hid_t space = H5Aget_space(a);
-  const hid_t type = H5Aget_type(a);
-  const hssize_t n = H5Sget_simple_extent_npoints(space);
-  if (H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) > 0 && n > 0) {
-    std::vector<char*> raw(static_cast<std::size_t>(n));
-    const hid_t mem = H5Tcopy(H5T_C_S1);
-    H5Tset_size(mem, H5T_VARIABLE);
-    H5Tset_cset(mem, H5Tget_cset(type));  // HDF5 does not convert between ASCII and UTF-8
-    if (H5Aread(a, mem, raw.data()) >= 0) {
-      for (char* s : raw) out.emplace_back(s ? s : "");
-      H5Dvlen_reclaim(mem, space, H5P_DEFAULT, raw.data());
-    }
-    H5Tclose(mem);
-  }
-  H5Tclose(type);
-  H5Sclose(space);
-  H5Aclose(a);
-  return out;
-}
-
-std::string read_string(hid_t obj, const char* name) {
-  const auto v = read_string_array(obj, name);
-  return v.empty() ? "" : v.front();
-}
-
-struct Visit {
-  RunData* run;
-  hsize_t n;
-};
-
-herr_t visit_dataset(hid_t root, const char* name, const H5O_info_t* info, void* data) {
-  if (info->type != H5O_TYPE_DATASET) return 0;
-  auto* v = static_cast<Visit*>(data);
-  const std::string path(name);
-  if (path == "time") return 0;
-  const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
-  if (d < 0) return 0;
-  const hid_t space = H5Dget_space(d);
-  const hid_t type = H5Dget_type(d);
-  const int rank = H5Sget_simple_extent_ndims(space);
-  hsize_t dims[2] = {0, 1};
-  const H5T_class_t cls = H5Tget_class(type);
-  if ((rank == 1 || rank == 2) && (cls == H5T_FLOAT || cls == H5T_INTEGER)) {
-    H5Sget_simple_extent_dims(space, dims, nullptr);
-    if (rank == 1) dims[1] = 1;
-    if (dims[0] == v->n) {
-      RunData::Series s;
-      s.cols = static_cast<int>(dims[1]);
-      s.values.resize(dims[0] * dims[1]);
-      if (dims[0] > 0) H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.values.data());
-      s.columns = read_string_array(d, "columns");
-      s.units = read_string_array(d, "units");
-      v->run->series[path] = std::move(s);
-    }
-  }
-  H5Tclose(type);
-  H5Sclose(space);
-  H5Dclose(d);
-  return 0;
-}
 
 /// Most specific tolerance: "dataset:column", then "dataset", then the defaults.
 TubeTolerance tolerance_for(const CompareOptions& o, const std::string& dataset, const std::string& column) {
@@ -93,128 +28,82 @@ std::string column_name(const RunData::Series& s, int j) {
   return j < static_cast<int>(s.columns.size()) ? s.columns[j] : std::to_string(j);
 }
 
+std::vector<double> column_values(const RunData::Series& s, int j) {
+  std::vector<double> y;
+  for (std::size_t k = static_cast<std::size_t>(j); k < s.values.size(); k += static_cast<std::size_t>(s.cols))
+    y.push_back(s.values[k]);
+  return y;
+}
+
+/// A NaN or infinity would disable the tube's comparisons: it is a failure, said where it is.
+std::string non_finite(const std::string& file, const std::string& signal, const std::vector<double>& t,
+                       const std::vector<double>& y) {
+  for (std::size_t k = 0; k < y.size(); ++k)
+    if (!std::isfinite(y[k]))
+      return fmt::format("{}: {} is {} at t = {:.6g} s (sample {})", file, signal, y[k], t[k], k);
+  return "";
+}
+
 }  // namespace
 
-RunData read_run(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw CompareError(fmt::format("{}: cannot open as HDF5", path));
-  RunData run;
-  run.path = path;
-  run.status = read_string(f, "status");
-  run.failure = read_string(f, "failure");
-  const hid_t t = H5Dopen2(f, "/time", H5P_DEFAULT);
-  if (t < 0) {
-    H5Fclose(f);
-    throw CompareError(fmt::format("{}: no /time dataset (not a deltasim run?)", path));
-  }
-  const hid_t space = H5Dget_space(t);
-  hsize_t n = 0;
-  if (H5Sget_simple_extent_ndims(space) == 1) H5Sget_simple_extent_dims(space, &n, nullptr);
-  run.time.resize(n);
-  if (n > 0) H5Dread(t, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, run.time.data());
-  H5Sclose(space);
-  H5Dclose(t);
-  Visit v{&run, n};
-  H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, visit_dataset, &v);
-  H5Fclose(f);
-  if (!std::is_sorted(run.time.begin(), run.time.end())) throw CompareError(fmt::format("{}: /time is not ascending", path));
-  return run;
-}
-
-CompareOptions default_compare_options() {
-  CompareOptions o;
-  TubeTolerance drift = o.defaults;
-  drift.absolute = 1e-7;  // m^2 and m^2/s: the level of the integration error, not of the signal
-  o.per_signal["diagnostics/constraint"] = drift;
-  o.per_signal["diagnostics/constraint_velocity"] = drift;
-  TubeTolerance energy = o.defaults;
-  energy.absolute = 1e-6;  // J
-  o.per_signal["diagnostics/energy"] = energy;
-  return o;
-}
-
-CompareOptions load_tolerance_file(const std::string& path, CompareOptions base) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw CompareError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
-  }
-  auto read = [&](const toml::table& t, const std::string& where, TubeTolerance tol) {
-    for (auto&& [k, node] : t) {
-      const std::string key(k.str());
-      double* field = key == "relative" ? &tol.relative
-                      : key == "range"  ? &tol.range
-                      : key == "absolute" ? &tol.absolute
-                      : key == "time"   ? &tol.time
-                                        : nullptr;
-      const auto value = node.value<double>();
-      if (!field)
-        throw CompareError(fmt::format("{}:{}: {}.{}: unknown key (relative, range, absolute, time)", path,
-                                       k.source().begin.line, where, key));
-      if (!value || !(*value >= 0) || !std::isfinite(*value))
-        throw CompareError(fmt::format("{}:{}: {}.{}: expected a non-negative number", path, node.source().begin.line,
-                                       where, key));
-      *field = *value;
-    }
-    return tol;
-  };
-  for (auto&& [k, node] : doc) {
-    const std::string key(k.str());
-    if (key == "default" && node.is_table()) {
-      base.defaults = read(*node.as_table(), "default", base.defaults);
-    } else if (key == "signal" && node.is_table()) {
-      for (auto&& [name, sub] : *node.as_table()) {
-        if (!sub.is_table()) throw CompareError(fmt::format("{}: signal.{}: expected a table", path, name.str()));
-        base.per_signal[std::string(name.str())] = read(*sub.as_table(), "signal." + std::string(name.str()), base.defaults);
-      }
-    } else {
-      throw CompareError(fmt::format("{}:{}: {}: unknown key (default, signal)", path, k.source().begin.line, key));
-    }
-  }
-  return base;
-}
-
 CompareResult compare_runs(const RunData& run, const RunData& reference, const CompareOptions& options) {
+  validate_run(run);
+  validate_run(reference);
   CompareResult result;
   if (run.status != "complete")
     result.problems.push_back(fmt::format("{} is incomplete: {}", run.path, run.failure.empty() ? run.status : run.failure));
   if (reference.status != "complete")
     result.problems.push_back(fmt::format("reference {} is incomplete: {}", reference.path,
                                           reference.failure.empty() ? reference.status : reference.failure));
-  for (const auto& [name, ref] : reference.series) {
-    for (int j = 0; j < ref.cols; ++j) {
-      const std::string column = column_name(ref, j);
+  // Every dataset of either file: one that only one file has must fail, not be skipped.
+  std::set<std::string> datasets;
+  for (const auto& [name, s] : reference.series) datasets.insert(name);
+  for (const auto& [name, s] : run.series) datasets.insert(name);
+  for (const std::string& name : datasets) {
+    const auto ref_it = reference.series.find(name);
+    const auto run_it = run.series.find(name);
+    const RunData::Series& named = ref_it != reference.series.end() ? ref_it->second : run_it->second;
+    for (int j = 0; j < named.cols; ++j) {
+      const std::string column = column_name(named, j);
       if (!selected(options, name, column)) continue;
       SignalVerdict v;
       v.name = name + ":" + column;
-      v.unit = j < static_cast<int>(ref.units.size()) ? ref.units[j] : "";
+      v.unit = j < static_cast<int>(named.units.size()) ? named.units[j] : "";
       v.tolerance = tolerance_for(options, name, column);
+      if (ref_it == reference.series.end()) {
+        v.problem = "missing in the reference";
+        result.signals.push_back(std::move(v));
+        continue;
+      }
+      const RunData::Series& ref = ref_it->second;
       v.time = reference.time;
-      for (std::size_t k = 0; k < reference.time.size(); ++k) v.reference.push_back(ref.values[k * ref.cols + j]);
-      const auto it = run.series.find(name);
-      if (it == run.series.end()) {
+      v.reference = column_values(ref, j);
+      if (run_it == run.series.end()) {
         v.problem = "missing in the run";
-      } else if (it->second.cols != ref.cols) {
-        v.problem = fmt::format("shape mismatch: {} columns in the run, {} in the reference", it->second.cols, ref.cols);
+      } else if (run_it->second.cols != ref.cols) {
+        v.problem = fmt::format("shape mismatch: {} columns in the run, {} in the reference", run_it->second.cols, ref.cols);
       } else {
-        std::vector<double> y;
-        for (std::size_t k = 0; k < run.time.size(); ++k) y.push_back(it->second.values[k * ref.cols + j]);
-        v.tube = compare_tube(reference.time, v.reference, run.time, y, v.tolerance);
-        if (!v.tube.covered) v.problem = "the run does not cover the reference's time span";
-        v.pass = v.tube.covered && v.tube.violations == 0;
+        const std::vector<double> y = column_values(run_it->second, j);
+        v.problem = non_finite("reference " + reference.path, v.name, reference.time, v.reference);
+        if (v.problem.empty()) v.problem = non_finite("run " + run.path, v.name, run.time, y);
+        if (v.problem.empty()) {
+          v.tube = compare_tube(reference.time, v.reference, run.time, y, v.tolerance);
+          if (!v.tube.covered) v.problem = "the run does not cover the reference's time span";
+          v.pass = v.tube.covered && v.tube.violations == 0;
+        }
       }
       result.signals.push_back(std::move(v));
     }
   }
-  // Signals asked for by name must exist in the reference.
+  // A signal asked for by name that neither file has (or a misspelt column) fails too.
   for (const std::string& s : options.signals) {
-    const std::string dataset = s.substr(0, s.find(':'));
-    if (!reference.series.count(dataset)) {
+    const bool found = std::any_of(result.signals.begin(), result.signals.end(), [&](const SignalVerdict& v) {
+      return v.name == s || v.name.rfind(s + ":", 0) == 0;
+    });
+    if (!found) {
       SignalVerdict v;
       v.name = s;
-      v.problem = "missing in the reference";
+      v.problem = "in neither the run nor the reference";
       result.signals.push_back(std::move(v));
     }
   }

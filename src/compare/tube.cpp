@@ -33,8 +33,8 @@ std::vector<double> window_extreme(const std::vector<double>& t, const std::vect
       while (!q.empty() && better(y[right], y[q.back()])) q.pop_back();
       q.push_back(right++);
     }
-    while (t[q.front()] < t[k] - X) q.pop_front();
-    out[k] = y[q.front()];
+    while (!q.empty() && t[q.front()] < t[k] - X) q.pop_front();
+    out[k] = q.empty() ? NAN : y[q.front()];  // empty only for times that are not ascending
   }
   return out;
 }
@@ -50,7 +50,8 @@ TubeResult compare_tube(const std::vector<double>& t_ref, const std::vector<doub
   const auto [lo_it, hi_it] = std::minmax_element(y_ref.begin(), y_ref.end());
   const double ymin = *lo_it, ymax = *hi_it;
   // csv-compare's rectangle: half-width X from the time tolerance, half-height Y from the slope.
-  const double X = tol.time * ((tmax - tmin) + std::abs(tmin));
+  // (0 for time = 0 even when the span overflows: 0 * inf would be NaN.)
+  const double X = tol.time > 0 ? tol.time * ((tmax - tmin) + std::abs(tmin)) : 0.0;
   const double span = tmax > tmin ? tmax - tmin : 1.0;
   const double Y = std::max(4e-4, (ymax - ymin + std::abs(ymin)) / span) * X;
   // Extremes of the reference polyline over [t - X, t + X]: its samples inside, and its values
@@ -75,11 +76,14 @@ TubeResult compare_tube(const std::vector<double>& t_ref, const std::vector<doub
     const double band = std::max({tol.relative * std::abs(y_ref[k]), range_band, tol.absolute});
     r.low[k] = std::min(lower[k] - Y, y_ref[k] - band);
     r.high[k] = std::max(upper[k] + Y, y_ref[k] + band);
-    r.actual[k] = interpolate(t_run, y_run, t_ref[k]);
+    const bool inside = !t_run.empty() && t_ref[k] >= t_run.front() && t_ref[k] <= t_run.back();
+    r.actual[k] = inside ? interpolate(t_run, y_run, t_ref[k]) : NAN;
     double v = 0;
-    if (std::isnan(r.actual[k])) {
+    if (!inside) {
       r.covered = false;
       v = INFINITY;
+    } else if (!std::isfinite(r.actual[k]) || !std::isfinite(r.low[k]) || !std::isfinite(r.high[k])) {
+      v = INFINITY;  // a NaN compares false with everything: it must not pass for being inside
     } else if (r.actual[k] > r.high[k]) {
       v = r.actual[k] - r.high[k];
     } else if (r.actual[k] < r.low[k]) {

@@ -105,7 +105,7 @@ TEST(Cli, CompareOfTwoRunsOfTheSameCasePasses) {
   ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("same.h5")).code, 0);
   const Result r = run("compare " + out_path("same.h5") + " " + reference("report-pd-lumped-index1"));
   EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("PASS: 25 signals, 0 failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("PASS: 31 signals, 0 failed"), std::string::npos) << r.output;
 }
 
 TEST(Cli, DeliberateModelChangesFailTheReferenceComparison) {

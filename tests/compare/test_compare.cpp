@@ -1,6 +1,7 @@
 // Tube comparison: the band's geometry, violations and their size, coverage, and the run-level
-// verdicts (missing signals, shape mismatches, incomplete runs). The regression references and
-// the deliberate-change tests are in tests/cli/test_cli.cpp and tests/CMakeLists.txt.
+// verdicts (missing signals, shape mismatches, values that are not finite, bad time stamps,
+// incomplete runs). The same on damaged files: test_compare_files.cpp. The regression references
+// and the deliberate-change tests are in tests/cli/test_cli.cpp and tests/CMakeLists.txt.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -132,6 +133,76 @@ TEST(CompareRuns, ChosenSignalsAndPerSignalTolerances) {
   EXPECT_TRUE(compare_runs(synthetic("run.h5", 2, 5e-3), synthetic("ref.h5", 2, 0), o).pass);
   o.signals = {"state/nothing"};
   EXPECT_FALSE(compare_runs(synthetic("run.h5", 2, 0), synthetic("ref.h5", 2, 0), o).pass);
+}
+
+TEST(Tube, ANonFiniteValueIsAViolationNotACoverageGap) {
+  const auto t = grid(0, 2, 201);
+  auto y = sine(t);
+  y[50] = NAN;
+  const TubeResult run_nan = compare_tube(t, sine(t), t, y, TubeTolerance{});
+  EXPECT_TRUE(run_nan.covered);
+  EXPECT_EQ(run_nan.violations, 1);  // same grid: that sample only
+  EXPECT_GT(compare_tube(t, y, t, sine(t), TubeTolerance{}).violations, 0);  // a NaN in the band
+}
+
+TEST(CompareRuns, BadTimeStampsAreRejectedNamingTheFileAndTheSample) {
+  const CompareOptions o = default_compare_options();
+  RunData ref = synthetic("ref.h5", 2, 0);
+  ref.time[3] = NAN;  // crashed the tube's sliding window
+  EXPECT_THROW(
+      {
+        try {
+          compare_runs(synthetic("run.h5", 2, 0), ref, o);
+        } catch (const CompareError& e) {
+          EXPECT_STREQ(e.what(), "ref.h5: /time[3] = nan: time stamps must be finite");
+          throw;
+        }
+      },
+      CompareError);
+  RunData run = synthetic("run.h5", 2, 0);
+  std::swap(run.time[10], run.time[11]);
+  EXPECT_THROW(compare_runs(run, synthetic("ref.h5", 2, 0), o), CompareError);
+  run = synthetic("run.h5", 2, 0);
+  run.time.resize(1);
+  EXPECT_THROW(validate_run(run), CompareError);  // one sample (and the series' sizes no longer match)
+  run = synthetic("run.h5", 2, 0);
+  run.time[11] = run.time[10];  // a repeated stamp marks an event
+  EXPECT_NO_THROW(validate_run(run));
+}
+
+TEST(CompareRuns, NonFiniteValuesAndSignalsMissingFromTheReferenceFail) {
+  const CompareOptions o = default_compare_options();
+  RunData nan_ref = synthetic("ref.h5", 2, 0);
+  for (double& v : nan_ref.series["state/q"].values) v = NAN;
+  const CompareResult r = compare_runs(synthetic("run.h5", 2, 0.5), nan_ref, o);
+  EXPECT_FALSE(r.pass);
+  EXPECT_EQ(r.signals[0].problem, "reference ref.h5: state/q:c0 is nan at t = 0 s (sample 0)");
+
+  RunData inf_run = synthetic("run.h5", 2, 0);
+  inf_run.series["state/q"].values[2 * 7 + 1] = -INFINITY;
+  const CompareResult i = compare_runs(inf_run, synthetic("ref.h5", 2, 0), o);
+  EXPECT_FALSE(i.pass);
+  EXPECT_EQ(i.signals[1].problem, "run run.h5: state/q:c1 is -inf at t = 0.07 s (sample 7)");
+
+  RunData no_q = synthetic("ref.h5", 2, 0);
+  no_q.series.erase("state/q");
+  const CompareResult m = compare_runs(synthetic("run.h5", 2, 0), no_q, o);
+  EXPECT_FALSE(m.pass);
+  ASSERT_EQ(m.signals.size(), 2u);
+  EXPECT_EQ(m.signals[0].problem, "missing in the reference");
+}
+
+TEST(ToleranceCheck, ValuesMustBeFiniteAndNonNegative) {
+  EXPECT_NO_THROW(check_tolerance_value("--relative", 0));
+  for (double bad : {-1.0, double(NAN), double(INFINITY)}) EXPECT_THROW(check_tolerance_value("--relative", bad), CompareError);
+  TubeTolerance t;
+  t.time = INFINITY;
+  try {
+    check_tolerance_options(t);
+    ADD_FAILURE() << "--time inf was accepted";
+  } catch (const CompareError& e) {
+    EXPECT_STREQ(e.what(), "--time: expected a non-negative finite number, got inf");
+  }
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ struct TubeResult {
 };
 
 /// Band around (t_ref, y_ref) and the run (t_run, y_run) checked against it. Times ascending.
+/// A sample whose value or band is not finite is a violation of size infinity.
 TubeResult compare_tube(const std::vector<double>& t_ref, const std::vector<double>& y_ref,
                         const std::vector<double>& t_run, const std::vector<double>& y_run, const TubeTolerance& tol);
 
