@@ -17,7 +17,9 @@ add_executable(deltasim_tests
   compare/test_compare_files.cpp
   cli/test_cli.cpp
   fuzz/test_fuzz_regressions.cpp
+  fuzz/test_fuzz_compare.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/compare_harness.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/run_file_edits.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
