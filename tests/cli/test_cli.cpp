@@ -10,28 +10,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "command_support.hpp"
 #include "test_support.hpp"
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr
-};
-
-Result run_command(const std::string& command) {
-  const std::string cmd = command + " 2>&1";
-  Result r{-1, ""};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-Result run(const std::string& args) { return run_command(std::string(DELTASIM_EXE) + " " + args); }
+using Result = deltasim::test::CommandResult;
+using deltasim::test::run_command;
+Result run(const std::string& args) { return deltasim::test::run_deltasim(args); }
 
 std::string case_path(const std::string& name) { return deltasim::test::source_path("cases/" + name); }
 std::string out_path(const std::string& name) { return testing::TempDir() + "/" + name; }

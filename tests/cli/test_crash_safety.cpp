@@ -17,29 +17,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "command_support.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result run_command(const std::string& command) {
-  Result r{-1, ""};
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-Result run(const std::string& args) { return run_command(std::string(DELTASIM_EXE) + " " + args); }
+using Result = deltasim::test::CommandResult;
+using deltasim::test::run_command;
+using deltasim::test::string_attribute;
+Result run(const std::string& args) { return deltasim::test::run_deltasim(args); }
 std::string case_path(const std::string& name) { return deltasim::test::source_path("cases/" + name); }
 
 /// A fresh directory per test: leftovers of an earlier test run cannot make a test pass.
@@ -71,19 +59,6 @@ int wait_exit(pid_t pid) {
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string string_attribute(hid_t loc, const char* name) {
-  const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-  if (a < 0) return "<missing>";
-  const hid_t t = H5Aget_type(a);
-  char* value = nullptr;
-  H5Aread(a, t, &value);
-  std::string out = value ? value : "";
-  H5free_memory(value);
-  H5Tclose(t);
-  H5Aclose(a);
-  return out;
 }
 
 template <typename T>

@@ -11,6 +11,7 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "command_support.hpp"
 #include "run_file_edits.hpp"
 #include "test_support.hpp"
 
@@ -18,22 +19,8 @@ namespace {
 
 using deltasim::fuzz::RunFileEditor;
 
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr
-};
-
-Result compare(const std::string& args) {
-  const std::string cmd = std::string(DELTASIM_EXE) + " " + args + " 2>&1";
-  Result r{-1, ""};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // -1: killed by a signal (a crash)
-  return r;
-}
+using Result = deltasim::test::CommandResult;
+Result compare(const std::string& args) { return deltasim::test::run_deltasim(args); }
 
 /// Per test: CTest runs the tests in parallel processes.
 std::string temp(const std::string& name) {

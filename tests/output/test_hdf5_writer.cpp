@@ -12,6 +12,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
+#include "command_support.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -42,18 +43,7 @@ std::vector<double> read_doubles(hid_t file, const char* name, std::vector<hsize
   return out;
 }
 
-std::string read_string_attribute(hid_t loc, const char* name) {
-  const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-  if (a < 0) return "<missing>";
-  const hid_t t = H5Aget_type(a);
-  char* value = nullptr;
-  H5Aread(a, t, &value);
-  std::string out = value ? value : "";
-  H5free_memory(value);
-  H5Tclose(t);
-  H5Aclose(a);
-  return out;
-}
+using test::string_attribute;
 
 RunSummary run_to(const std::string& path, const std::vector<std::string>& overrides, std::vector<Sample>* samples = nullptr) {
   const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"), overrides);
@@ -93,9 +83,9 @@ TEST(Hdf5Writer, RoundTripsEverySample) {
   }
   for (const char* name : {"/state/v", "/diagnostics/constraint_velocity", "/solver/order", "/solver/step_size"})
     EXPECT_GT(H5Lexists(f, name, H5P_DEFAULT), 0) << name;
-  EXPECT_EQ(read_string_attribute(f, "status"), "complete");
-  EXPECT_EQ(read_string_attribute(f, "variant"), "lumped");
-  EXPECT_NE(read_string_attribute(f, "case_text").find("report-pd"), std::string::npos);
+  EXPECT_EQ(string_attribute(f, "status"), "complete");
+  EXPECT_EQ(string_attribute(f, "variant"), "lumped");
+  EXPECT_NE(string_attribute(f, "case_text").find("report-pd"), std::string::npos);
   const hid_t q_set = H5Dopen2(f, "/state/q", H5P_DEFAULT);
   EXPECT_GT(H5Aexists(q_set, "units"), 0);
   EXPECT_GT(H5Aexists(q_set, "columns"), 0);
@@ -155,8 +145,8 @@ TEST(Hdf5Writer, FailedRunKeepsItsSamplesAndIsMarkedIncomplete) {
   read_doubles(f, "/time", dims);
   EXPECT_EQ(dims[0], samples.size());
   EXPECT_GT(samples.size(), 10u);
-  EXPECT_EQ(read_string_attribute(f, "status"), "incomplete");
-  EXPECT_NE(read_string_attribute(f, "failure").find("max_steps"), std::string::npos);
+  EXPECT_EQ(string_attribute(f, "status"), "incomplete");
+  EXPECT_NE(string_attribute(f, "failure").find("max_steps"), std::string::npos);
   H5Fclose(f);
 }
 
@@ -178,7 +168,7 @@ TEST(Hdf5Writer, AbandonedWriterLeavesAnIncompleteFile) {
   EXPECT_FALSE(std::filesystem::exists(path));
   const hid_t f = H5Fopen((path + ".partial").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
-  EXPECT_EQ(read_string_attribute(f, "status"), "incomplete");
+  EXPECT_EQ(string_attribute(f, "status"), "incomplete");
   std::vector<hsize_t> dims;
   read_doubles(f, "/time", dims);
   EXPECT_EQ(dims[0], 1u);
