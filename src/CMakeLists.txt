@@ -21,6 +21,8 @@ add_library(deltasim_lib
   formulation/initial_state.cpp
   integrator/ida_integrator.cpp
   simulation/simulate.cpp
+  simulation/sample_layout.cpp
+  simulation/run_result.cpp
   simulation/robot_report.cpp
   simulation/drift_study.cpp
   simulation/inverse_run.cpp

@@ -43,9 +43,9 @@ void install_signal_handlers() {
   std::signal(SIGXFSZ, SIG_IGN);
 }
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailed = 1;
-constexpr int kExitBadInput = 2;
+using deltasim::kExitBadInput;
+using deltasim::kExitFailed;
+using deltasim::kExitOk;
 
 /// Progress on a terminal for runs longer than a second; silent otherwise.
 class Progress {
@@ -281,15 +281,9 @@ int main(int argc, char** argv) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;
     }
-  } catch (const deltasim::CaseError& e) {
+  } catch (const deltasim::Error& e) {
     std::cerr << "deltasim: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const deltasim::CompareError& e) {
-    std::cerr << "deltasim: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const deltasim::OutputError& e) {
-    std::cerr << "deltasim: " << e.what() << "\n";
-    return kExitBadInput;
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "deltasim: " << e.what() << "\n";
     return kExitFailed;

@@ -11,6 +11,7 @@
 #include <hdf5.h>
 
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
 
 namespace deltasim {
@@ -172,8 +173,6 @@ Handle make_group(hid_t file, const char* name) {
   return Handle(checked(H5Gcreate2(file, name, H5P_DEFAULT, plist.get(), H5P_DEFAULT), name), H5Gclose);
 }
 
-const std::vector<std::string> kCoordinates{"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"};
-const std::vector<std::string> kChains{"1", "2", "3"};
 
 }  // namespace
 
@@ -360,23 +359,22 @@ struct Hdf5Writer::Impl {
     const double expected = config.simulation.duration / config.output.interval + 1.0;
     const hsize_t R = static_cast<hsize_t>(std::clamp(expected, 16.0, static_cast<double>(kMaxChunkRows)));
     chunk_rows = R;
-    series.emplace_back(root, "time", std::vector<std::string>{"t"}, std::vector<std::string>{"s"}, D, true, R);
-    series.emplace_back(state.get(), "q", kCoordinates, std::vector<std::string>{"m", "m", "m", "rad", "rad", "rad"}, D, false, R);
-    series.emplace_back(state.get(), "v", kCoordinates,
-                        std::vector<std::string>{"m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"}, D, false, R);
-    series.emplace_back(state.get(), "lambda", std::vector<std::string>{"lambda1", "lambda2", "lambda3"},
-                        std::vector<std::string>(3, "N/m"), D, false, R);
-    series.emplace_back(input.get(), "tau", std::vector<std::string>{"tau1", "tau2", "tau3"},
-                        std::vector<std::string>(3, "N m"), D, false, R);
-    series.emplace_back(diagnostics.get(), "constraint", std::vector<std::string>{"g1", "g2", "g3"},
-                        std::vector<std::string>(3, "m^2"), D, false, R);
-    series.emplace_back(diagnostics.get(), "constraint_velocity", std::vector<std::string>{"Gv1", "Gv2", "Gv3"},
-                        std::vector<std::string>(3, "m^2/s"), D, false, R);
-    series.emplace_back(diagnostics.get(), "energy", std::vector<std::string>{"T + V - W"}, std::vector<std::string>{"J"},
-                        D, true, R);
-    series.emplace_back(solver.get(), "order", std::vector<std::string>{"order"}, std::vector<std::string>{"1"},
-                        H5T_NATIVE_INT, true, R);
-    series.emplace_back(solver.get(), "step_size", std::vector<std::string>{"h"}, std::vector<std::string>{"s"}, D, true, R);
+    // Names and units from the one table of sample datasets; order as in Impl's enum.
+    auto add = [&](hid_t parent, const char* path, hid_t type) {
+      const DatasetLayout& d = sample_dataset(path);
+      const std::string name = d.path.substr(d.path.rfind('/') + 1);
+      series.emplace_back(parent, name.c_str(), d.columns, d.units, type, d.columns.size() == 1, R);
+    };
+    add(root, "time", D);
+    add(state.get(), "state/q", D);
+    add(state.get(), "state/v", D);
+    add(state.get(), "state/lambda", D);
+    add(input.get(), "input/tau", D);
+    add(diagnostics.get(), "diagnostics/constraint", D);
+    add(diagnostics.get(), "diagnostics/constraint_velocity", D);
+    add(diagnostics.get(), "diagnostics/energy", D);
+    add(solver.get(), "solver/order", H5T_NATIVE_INT);
+    add(solver.get(), "solver/step_size", D);
     set_attribute(root, "t_end", 0.0);
     set_attribute(root, "samples", 0L);
     file->checkpoint(room());
@@ -432,15 +430,15 @@ void Hdf5Writer::write(const Sample& s) {
   Impl& m = *impl_;
   if (s.drive) {
     if (!m.current) {
-      m.current = add_series("drive/current", {"i1", "i2", "i3"}, {"A", "A", "A"});
-      m.voltage = add_series("drive/voltage", {"u1", "u2", "u3"}, {"V", "V", "V"});
+      for (auto [id, path] : {std::pair{&m.current, "drive/current"}, std::pair{&m.voltage, "drive/voltage"}})
+        *id = add_series(path, sample_dataset(path).columns, sample_dataset(path).units);
     }
     write_series(*m.current, s.current.data());
     write_series(*m.voltage, s.voltage.data());
   }
   if (s.tracking) {
     if (!m.reference)
-      m.reference = add_series("reference/q", {"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"}, {"m", "m", "m", "rad", "rad", "rad"});
+      m.reference = add_series("reference/q", sample_dataset("reference/q").columns, sample_dataset("reference/q").units);
     write_series(*m.reference, s.reference.data());
   }
 }
@@ -472,10 +470,8 @@ void Hdf5Writer::write_series(std::size_t series, const double* row) {
 void Hdf5Writer::finish(const RunSummary& r) {
   Impl& m = *impl_;
   if (m.current) {
-    // Switching events: one row each (time, motor 1-3, limit 1 current / 2 voltage, side +-1,
-    // engaged 1 / released 0).
-    const std::size_t events = add_series("drive/events", {"t", "motor", "limit", "side", "engaged"},
-                                          {"s", "1", "1", "1", "1"});
+    const DatasetLayout& layout = event_layout();
+    const std::size_t events = add_series(layout.path, layout.columns, layout.units);
     for (const ActuatorEvent& e : r.events) {
       const std::array<double, 5> row = {e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side),
                                          e.engaged ? 1.0 : 0.0};

@@ -49,6 +49,10 @@ class CollapseMonitor {
   std::deque<double> times_;
 };
 
+/// The run itself; simulate() gives its set-up errors one type.
+RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
+                     const std::atomic<bool>* stop);
+
 }  // namespace
 
 std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0) {
@@ -59,6 +63,19 @@ std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& co
 
 RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
                     const std::atomic<bool>* stop) {
+  try {
+    return integrate(config, sink, progress, stop);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw SimulationError(e.what());  // the set-up's own checks (initial values, pose): one error type
+  }
+}
+
+namespace {
+
+RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
+                     const std::atomic<bool>* stop) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
@@ -236,5 +253,7 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }
+
+}  // namespace
 
 }  // namespace deltasim

@@ -146,7 +146,7 @@ TEST(Drives, MinimalFormulationRefusesDriveStates) {
   // The case file says so, naming the key; the library refuses too.
   CaseConfig config = default_case();
   config.solver.formulation = FormulationKind::minimal;
-  EXPECT_THROW(simulate(config, nullptr), std::invalid_argument);
+  EXPECT_THROW(simulate(config, nullptr), SimulationError);
 }
 
 // ---- Electrical dynamics and switching -----------------------------------------------------------

@@ -6,11 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "deltasim/error.hpp"
+
 namespace deltasim {
 
-class CompareError : public std::runtime_error {
+/// A file `compare` cannot use, or a bad tolerance (exit code 2 in the CLI).
+class CompareError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// A run's time series as read from its file: dataset path -> (N x cols) values.

@@ -7,13 +7,14 @@
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/error.hpp"
 
 namespace deltasim {
 
 /// A problem with the case: "FILE:LINE: KEY: what is wrong".
-class CaseError : public std::runtime_error {
+class CaseError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// Read, parse and validate a case file; `overrides` are "key.path=value" strings applied in order.

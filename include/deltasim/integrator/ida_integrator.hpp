@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/error.hpp"
 #include "deltasim/formulation/formulation.hpp"
 
 namespace deltasim {
@@ -29,10 +30,10 @@ struct SolverStats {
 };
 
 /// A solver failure: IDA's flag name, the time reached and a readable account.
-class SolverError : public std::runtime_error {
+class SolverError : public Error {
  public:
   SolverError(const std::string& what, std::string flag, double time)
-      : std::runtime_error(what), flag_(std::move(flag)), time_(time) {}
+      : Error(what, kExitFailed), flag_(std::move(flag)), time_(time) {}
   const std::string& flag() const { return flag_; }
   double time() const { return time_; }
 

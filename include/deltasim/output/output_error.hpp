@@ -1,12 +1,14 @@
 #pragma once
-#include <stdexcept>
+#include <string>
+
+#include "deltasim/error.hpp"
 
 namespace deltasim {
 
 /// An output file cannot be created, written or put in place (exit code 2 in the CLI).
-class OutputError : public std::runtime_error {
+class OutputError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit OutputError(const std::string& message) : Error(message, kExitBadInput) {}
 };
 
 }  // namespace deltasim
