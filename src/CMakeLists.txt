@@ -31,7 +31,8 @@ add_library(deltasim_lib
   compare/tube.cpp
   compare/read_run.cpp
   compare/compare_options.cpp
-  compare/compare_runs.cpp)
+  compare/compare_runs.cpp
+  app/commands.cpp)
 add_library(deltasim::deltasim ALIAS deltasim_lib)
 set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_lib PUBLIC

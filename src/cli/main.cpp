@@ -15,12 +15,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "deltasim/compare/compare_runs.hpp"
+#include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
-#include "deltasim/output/replacing_file.hpp"
-#include "deltasim/simulation/drift_study.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
@@ -94,32 +90,13 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   return s;
 }
 
-/// Closes the file of a run that threw (inconsistent initial values, a full disk) with the real
-/// message in its `failure` attribute, then lets the error go on to its exit code.
-void finish_after_error(deltasim::Hdf5Writer& writer, const std::exception& error) {
-  deltasim::RunSummary failed;
-  failed.failure = error.what();
-  failed.samples = writer.samples_written();
-  failed.t_end = writer.last_time();
-  try {
-    writer.finish(failed);
-  } catch (const std::exception&) {
-    // The .partial keeps its last checkpoint; the error that stopped the run is what we report.
-  }
-}
-
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet) {
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
-  deltasim::Hdf5Writer writer(output, config);
   deltasim::RunSummary summary;
-  try {
+  {
     Progress progress(!quiet);
-    summary = deltasim::simulate(config, &writer, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
-  } catch (const std::exception& e) {
-    finish_after_error(writer, e);
-    throw;
+    summary = deltasim::run_to_file(config, output, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
   }
-  writer.finish(summary);
   std::cout << summary_line(config, summary, output) << std::endl;
   if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
     std::cout << tracking_line(config, summary) << std::endl;
@@ -129,21 +106,7 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
 
 int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output) {
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
-  if (config.trajectory.kind == deltasim::TrajectoryKind::none)
-    throw deltasim::CaseError(config.source + ": trajectory: inverse dynamics needs a [trajectory] section");
-  deltasim::Hdf5Writer writer(output, config);
-  deltasim::InverseSummary s;
-  try {
-    s = deltasim::run_inverse(config, &writer);
-  } catch (const std::exception& e) {
-    finish_after_error(writer, e);
-    throw;
-  }
-  deltasim::RunSummary done;
-  done.complete = true;
-  done.samples = s.samples;
-  done.t_end = s.t_end;
-  writer.finish(done);
+  const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
                            "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}, wall {:.1f} ms -> {}\n",
@@ -159,16 +122,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
           const std::string& formulations, double duration) {
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
-  std::vector<deltasim::FormulationKind> kinds;
-  try {
-    kinds = deltasim::parse_formulation_list(formulations);
-  } catch (const std::invalid_argument& e) {
-    throw deltasim::CaseError(std::string("--formulations: ") + e.what());
-  }
-  deltasim::Hdf5File file(output, {config.source, config.input.table_file});
-  deltasim::write_case_attributes(file.id(), config);
-  const auto rows = deltasim::run_drift_study(config, kinds, &file);
-  file.close();
+  const auto rows = deltasim::drift_to_file(config, formulations, output);
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
             << deltasim::format_drift_table(rows, deltasim::drift_reference(config));
@@ -176,31 +130,9 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   return all ? kExitOk : kExitFailed;
 }
 
-int compare(const std::string& run_file, const std::string& reference_file, const std::string& tolerances,
-            const std::vector<std::string>& signals, const std::string& report, const deltasim::TubeTolerance* cli) {
-  deltasim::CompareOptions options = deltasim::default_compare_options();
-  if (cli) deltasim::check_tolerance_options(*cli);
-  if (cli) {
-    options.defaults = *cli;
-    for (auto& [name, tol] : options.per_signal) {
-      const double floor = tol.absolute;
-      tol = *cli;
-      tol.absolute = std::max(floor, cli->absolute);
-    }
-  }
-  if (!tolerances.empty()) options = deltasim::load_tolerance_file(tolerances, options);
-  for (const std::string& s : signals) {
-    std::stringstream ss(s);
-    for (std::string item; std::getline(ss, item, ',');)
-      if (!item.empty()) options.signals.push_back(item);
-  }
-  const deltasim::CompareResult result =
-      deltasim::compare_runs(deltasim::read_run(run_file), deltasim::read_run(reference_file), options);
+int compare(const deltasim::CompareRequest& request) {
+  const deltasim::CompareResult result = deltasim::compare_files(request);
   std::cout << deltasim::format_compare_summary(result);
-  if (!report.empty()) {
-    deltasim::refuse_output_over_inputs(report, {run_file, reference_file, tolerances});
-    deltasim::write_compare_report(report, result);
-  }
   return result.pass ? kExitOk : kExitFailed;
 }
 
@@ -273,7 +205,9 @@ int main(int argc, char** argv) {
     if (*compare_cmd) {
       const bool custom = compare_cmd->count("--relative") + compare_cmd->count("--range") +
                           compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;
-      return compare(run_file, reference_file, tolerance_file, signals, report, custom ? &tube : nullptr);
+      deltasim::CompareRequest request{run_file, reference_file, {}, tolerance_file, signals, report};
+      if (custom) request.tolerance = tube;
+      return compare(request);
     }
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);

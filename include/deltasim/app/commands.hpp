@@ -1,0 +1,45 @@
+#pragma once
+// What each CLI subcommand does, as library calls: the CLI and the Python module are two clients
+// of these. Each writes its HDF5 file the same way (atomically, crash-safe) and throws
+// deltasim::Error (exit code and message) for what stops it; a run that fails during
+// integration returns its summary with complete = false and its file marked incomplete.
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "deltasim/compare/compare_runs.hpp"
+#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/simulation/run_result.hpp"
+#include "deltasim/simulation/simulate.hpp"
+
+namespace deltasim {
+
+/// `deltasim run`: simulate into `output`. A failure before the first step (inconsistent initial
+/// values) is recorded in the file's `failure` and thrown.
+RunSummary run_to_file(const CaseConfig& config, const std::string& output, const ProgressFn& progress = {},
+                       const std::atomic<bool>* stop = nullptr);
+
+/// Writes a run kept in memory as `deltasim run` would have (the same bytes).
+void write_run_file(const CaseConfig& config, const RunResult& result, const std::string& output);
+
+/// `deltasim inverse`: inverse dynamics along the case's trajectory into `output`.
+InverseSummary inverse_to_file(const CaseConfig& config, const std::string& output);
+
+/// `deltasim drift`: the case under `formulations` ("index1,ggl"; empty: all) into `output`.
+std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations, const std::string& output);
+
+/// What `deltasim compare` is told: tolerance options, a tolerance file, signals, a report file.
+struct CompareRequest {
+  std::string run, reference;
+  std::optional<TubeTolerance> tolerance;  ///< --relative/--range/--absolute/--time, when any is given
+  std::string tolerance_file;
+  std::vector<std::string> signals;        ///< names, or comma-separated lists of names
+  std::string report;                      ///< .csv or .h5; empty: none
+};
+
+/// `deltasim compare`. Throws CompareError (exit 2) for unusable files or tolerances.
+CompareResult compare_files(const CompareRequest& request);
+
+}  // namespace deltasim

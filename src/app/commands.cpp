@@ -1,0 +1,115 @@
+#include "deltasim/app/commands.hpp"
+
+#include <sstream>
+
+#include "deltasim/compare/compare_options.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/replacing_file.hpp"
+
+namespace deltasim {
+namespace {
+
+/// Closes the file of a run that threw (inconsistent initial values, a full disk) with the real
+/// message in its `failure` attribute; the caller rethrows.
+void finish_after_error(Hdf5Writer& writer, const std::exception& error) {
+  RunSummary failed;
+  failed.failure = error.what();
+  failed.samples = writer.samples_written();
+  failed.t_end = writer.last_time();
+  try {
+    writer.finish(failed);
+  } catch (const std::exception&) {
+    // The .partial keeps its last checkpoint; the error that stopped the run is what is reported.
+  }
+}
+
+}  // namespace
+
+RunSummary run_to_file(const CaseConfig& config, const std::string& output, const ProgressFn& progress,
+                       const std::atomic<bool>* stop) {
+  Hdf5Writer writer(output, config);
+  RunSummary summary;
+  try {
+    summary = simulate(config, &writer, progress, stop);
+  } catch (const std::exception& e) {
+    finish_after_error(writer, e);
+    throw;
+  }
+  writer.finish(summary);
+  return summary;
+}
+
+void write_run_file(const CaseConfig& config, const RunResult& result, const std::string& output) {
+  Hdf5Writer writer(output, config);
+  for (const Sample& s : result.samples) writer.write(s);
+  writer.finish(result.summary);
+}
+
+InverseSummary inverse_to_file(const CaseConfig& config, const std::string& output) {
+  if (config.trajectory.kind == TrajectoryKind::none)
+    throw CaseError(config.source + ": trajectory: inverse dynamics needs a [trajectory] section");
+  Hdf5Writer writer(output, config);
+  InverseSummary s;
+  try {
+    s = run_inverse(config, &writer);
+  } catch (const std::exception& e) {
+    finish_after_error(writer, e);
+    throw;
+  }
+  RunSummary done;
+  done.complete = true;
+  done.samples = s.samples;
+  done.t_end = s.t_end;
+  writer.finish(done);
+  return s;
+}
+
+std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations, const std::string& output) {
+  std::vector<FormulationKind> kinds;
+  try {
+    kinds = parse_formulation_list(formulations);
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(std::string("--formulations: ") + e.what());
+  }
+  Hdf5File file(output, {config.source, config.input.table_file});
+  write_case_attributes(file.id(), config);
+  std::vector<DriftRow> rows;
+  try {
+    rows = run_drift_study(config, kinds, &file);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(config.source + ": " + e.what());
+  }
+  file.close();
+  return rows;
+}
+
+CompareResult compare_files(const CompareRequest& request) {
+  CompareOptions options = default_compare_options();
+  if (request.tolerance) {
+    const TubeTolerance& cli = *request.tolerance;
+    check_tolerance_options(cli);
+    options.defaults = cli;
+    for (auto& [name, tol] : options.per_signal) {
+      const double floor = tol.absolute;  // per-signal floors stay (angles near zero, say)
+      tol = cli;
+      tol.absolute = std::max(floor, cli.absolute);
+    }
+  }
+  if (!request.tolerance_file.empty()) options = load_tolerance_file(request.tolerance_file, options);
+  for (const std::string& s : request.signals) {
+    std::stringstream ss(s);
+    for (std::string item; std::getline(ss, item, ',');)
+      if (!item.empty()) options.signals.push_back(item);
+  }
+  const CompareResult result = compare_runs(read_run(request.run), read_run(request.reference), options);
+  if (!request.report.empty()) {
+    refuse_output_over_inputs(request.report, {request.run, request.reference, request.tolerance_file});
+    write_compare_report(request.report, result);
+  }
+  return result;
+}
+
+}  // namespace deltasim
