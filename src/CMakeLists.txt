@@ -2,6 +2,7 @@ add_library(deltasim_lib
   config/case_config.cpp
   config/case_file.cpp
   config/case_validation.cpp
+  config/toml_bounds.cpp
   model/model.cpp
   model/kinematics.cpp
   model/dynamics.cpp

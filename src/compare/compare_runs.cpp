@@ -8,6 +8,8 @@
 #include <hdf5.h>
 #include <toml++/toml.h>
 
+#include "deltasim/config/toml_bounds.hpp"
+
 namespace deltasim {
 namespace {
 
@@ -137,7 +139,7 @@ CompareOptions default_compare_options() {
 CompareOptions load_tolerance_file(const std::string& path, CompareOptions base) {
   toml::table doc;
   try {
-    doc = toml::parse_file(path);
+    doc = toml::parse(read_toml_file_as<CompareError>(path, "tolerance file"), path);
   } catch (const toml::parse_error& e) {
     throw CompareError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
   }

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "deltasim/config/case_validation.hpp"
+#include "deltasim/config/toml_bounds.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
@@ -246,33 +247,84 @@ class Section {
   std::vector<std::string> known_;
 };
 
-/// Apply "a.b.c=value" to the document: the value is read as TOML, or taken as a bare string.
-void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
-  const auto eq = arg.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw CaseError(fmt::format("--set {}: expected KEY.PATH=VALUE", arg));
-  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
-  std::vector<std::string> parts;
-  std::stringstream ss(path);
-  for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw CaseError(fmt::format("--set {}: empty key in '{}'", arg, path));
-    parts.push_back(part);
+/// An argument as shown in messages: control characters escaped, long ones shortened.
+std::string shown(const std::string& arg) {
+  constexpr std::size_t kShown = 100;
+  std::string out;
+  for (const char c : arg.substr(0, kShown)) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7f) out += fmt::format("\\x{:02x}", u);
+    else out += c;
   }
+  return arg.size() > kShown ? out + "..." : out;
+}
+
+/// "solver.rtol=1e-6" for `--set solver={rtol=1e-6}`: the table's first key spelt out, with its
+/// value as typed (`text` is what was parsed, "v = VALUE").
+std::string one_key_example(std::string path, const toml::table& table, const std::string& text) {
+  for (const toml::table* t = &table;;) {
+    if (t->empty()) return path + ".KEY=VALUE";
+    const auto first = t->begin();
+    const toml::node& node = first->second;
+    path.append(".").append(first->first.str());
+    if (const toml::table* sub = node.as_table()) {
+      t = sub;
+      continue;
+    }
+    const toml::source_region& r = node.source();
+    if (r.begin.line != 1 || r.end.line != 1 || r.end.column <= r.begin.column) return path + "=VALUE";
+    return path + "=" + text.substr(r.begin.column - 1, r.end.column - r.begin.column);
+  }
+}
+
+/// Apply "a.b.c=value" to the document: the value is read as TOML, or taken as a bare string.
+/// One argument sets one key: anything that would set more (a newline, a table) is refused.
+void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
+  const std::string where = "--set " + shown(arg);
+  // A newline would let one argument set several keys (or silently drop the rest).
+  for (const char c : arg)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      throw CaseError(fmt::format("{}: contains {}: give one KEY.PATH=VALUE per --set", where,
+                                  c == '\n' ? "a newline" : c == '\r' ? "a carriage return" : c == '\t' ? "a tab" : "a control character"));
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) throw CaseError(fmt::format("{}: expected KEY.PATH=VALUE", where));
+  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
+  // Split by hand: getline would drop a trailing empty part ("solver." would read as "solver").
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t dot = path.find('.', begin);
+    parts.push_back(path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
+    if (parts.back().empty()) throw CaseError(fmt::format("{}: empty key in '{}'", where, shown(path)));
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
+  }
+  const int depth = static_cast<int>(parts.size());
+  if (depth > kMaxTomlDepth) throw CaseError(fmt::format("{}: the key path has more than {} parts", where, kMaxTomlDepth));
+  const std::string text = "v = " + value;
+  // The value sits below the key path ("v" stands for its last part): together they get the
+  // same bound as a case file.
+  if (auto deep = find_deep_nesting(text, depth - 1))
+    throw CaseError(fmt::format("{}: {}", where, deep->description));
   toml::table* t = &doc;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = t->get(parts[i]);
     if (!n) n = &t->insert_or_assign(parts[i], toml::table{}).first->second;
     t = n->as_table();
-    if (!t) throw CaseError(fmt::format("--set {}: '{}' is not a table", arg, parts[i]));
+    if (!t) throw CaseError(fmt::format("{}: '{}' is not a table", where, parts[i]));
   }
-  origin.overrides[path] = "--set " + arg;
+  origin.overrides[path] = where;
   toml::table parsed;
   try {
-    parsed = toml::parse("v = " + value);
+    parsed = toml::parse(text);
   } catch (const toml::parse_error&) {
     t->insert_or_assign(parts.back(), value);  // a bare word: a string
     return;
   }
+  // A table would replace every key of the case's table, not just the one named.
+  if (const toml::table* table = parsed["v"].as_table())
+    throw CaseError(fmt::format("{}: --set takes one key: use --set {}", where, one_key_example(path, *table, text)));
   parsed["v"].visit([&](auto&& node) { t->insert_or_assign(parts.back(), node); });
 }
 
@@ -616,6 +668,7 @@ void read_solver(Section s, SolverConfig& c) {
 
 CaseConfig parse_case(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   Origin origin{source, {}};
+  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
     doc = toml::parse(text, source);
@@ -709,11 +762,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
 }
 
 CaseConfig load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw CaseError(fmt::format("{}: cannot read the case file", file.string()));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_case(buffer.str(), file.string(), overrides);
+  return parse_case(read_toml_file_as<CaseError>(file, "case file"), file.string(), overrides);
 }
 
 }  // namespace deltasim

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string>
 #include <csignal>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -180,6 +181,66 @@ TEST(Cli, LongRunsShowProgressOnATerminalOnly) {
   const Result piped = run(args);
   EXPECT_EQ(piped.output.find("h = "), std::string::npos) << piped.output;
   EXPECT_EQ(piped.output.find('\r'), std::string::npos);
+}
+
+// --- Bounded input (issue 10): nothing blocks, reads forever or overflows the stack ---
+
+/// `timeout` turns a hang into exit 124, so a regression fails instead of stalling the suite.
+Result run_bounded(const std::string& args) {
+  return run_command("ulimit -v 4000000; timeout 20 " + std::string(DELTASIM_EXE) + " " + args);
+}
+
+TEST(Cli, AFifoOrADeviceIsRefusedAsTheCaseFile) {
+  const std::string fifo = out_path("case-fifo.toml");
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  Result r = run_bounded("info " + fifo);  // no writer: opening it blocking would wait forever
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(fifo + ": the case file is a FIFO; it must be a regular file"), std::string::npos) << r.output;
+  std::remove(fifo.c_str());
+  for (const char* device : {"/dev/zero", "/dev/urandom"}) {
+    r = run_bounded(std::string("run ") + device + " -o " + out_path("device.h5"));
+    EXPECT_EQ(r.code, 2) << device << ": " << r.output;
+    EXPECT_NE(r.output.find(std::string(device) + ": the case file is a character device"), std::string::npos)
+        << r.output;
+  }
+}
+
+std::string write_deep_file(const std::string& name, const std::string& line) {
+  const std::string path = out_path(name);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs("# 50 000 levels: toml++ alone overflows the stack\n", f);
+  std::fputs(line.c_str(), f);
+  std::fclose(f);
+  return path;
+}
+
+std::string dotted_key(const char* open, const char* close) {
+  std::string s = open;
+  s += "a";
+  for (int i = 1; i < 50000; ++i) s += ".a";
+  return s + close;
+}
+
+TEST(Cli, DeepNestingIsABadInputNotACrash) {
+  for (const auto& [name, line] : {std::pair{"deep-key.toml", dotted_key("", " = 1\n")},
+                                   std::pair{"deep-header.toml", dotted_key("[", "]\n")}}) {
+    const std::string path = write_deep_file(name, line);
+    const Result r = run_bounded("info " + path);
+    EXPECT_EQ(r.code, 2) << name << ": " << r.output.substr(0, 300);
+    EXPECT_NE(r.output.find(path + ":2: nested deeper than 32 levels"), std::string::npos) << r.output.substr(0, 300);
+  }
+}
+
+TEST(Cli, TheCompareToleranceFileIsBoundedToo) {
+  const std::string ref = deltasim::test::source_path("tests/reference/report-pd-lumped-index1.h5");
+  const std::string path = write_deep_file("deep-tolerances.toml", dotted_key("[", "]\n"));
+  Result r = run_bounded("compare " + ref + " " + ref + " --tolerances " + path);
+  EXPECT_EQ(r.code, 2) << r.output.substr(0, 300);
+  EXPECT_NE(r.output.find(path + ":2: nested deeper than 32 levels"), std::string::npos) << r.output.substr(0, 300);
+  r = run_bounded("compare " + ref + " " + ref + " --tolerances /dev/zero");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("/dev/zero: the tolerance file is a character device"), std::string::npos) << r.output;
 }
 
 TEST(Cli, SimulationFailureExitsWithOne) {

@@ -2,6 +2,7 @@
 // mistake gives a message naming the file (or --set argument), line and key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "deltasim/config/case_file.hpp"
@@ -12,7 +13,7 @@ namespace {
 
 using test::source_path;
 
-const char* kMinimal = R"(name = "t"
+const std::string kMinimal = R"(name = "t"
 [robot.links]
 upper_arm_mass = 0.103
 forearm_mass = 0.124
@@ -159,6 +160,164 @@ TEST(CaseFile, TorqueTableIsReadRelativeToTheCase) {
     FAIL() << "a malformed table was accepted";
   } catch (const CaseError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+  }
+}
+
+// --- Bounded input (issue 10) ---
+
+std::string load_error(const std::string& file) {
+  try {
+    load_case(file);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+/// "a.a.a" with n parts.
+std::string dotted(int n) {
+  std::string s = "a";
+  return s.append(repeat(".a", n - 1));
+}
+
+const std::string kTooDeep = "nested deeper than 32 levels";
+
+TEST(CaseBounds, ADirectoryIsRefusedByName) {
+  const std::string dir = testing::TempDir() + "/a-directory.toml";
+  std::filesystem::create_directories(dir);
+  const std::string e = load_error(dir);
+  EXPECT_NE(e.find(dir + ": the case file is a directory; it must be a regular file"), std::string::npos) << e;
+}
+
+TEST(CaseBounds, AFileOverOneMebibyteIsRefused) {
+  const std::string file = testing::TempDir() + "/large.toml";
+  {
+    std::ofstream out(file);
+    out << kMinimal;
+    out << "#" << std::string(std::size_t{1} << 20, 'x') << "\n";  // a valid comment: only the size is wrong
+  }
+  const std::string e = load_error(file);
+  EXPECT_NE(e.find(file + ": the case file is larger than 1 MiB"), std::string::npos) << e;
+  std::ofstream(file) << kMinimal << "#" << std::string(1000, 'x') << "\n";
+  EXPECT_EQ(load_error(file), "");  // below the limit it loads
+}
+
+TEST(CaseBounds, DeepDottedKeysAreRejectedAtTheirLine) {
+  // Under [initial]: at the limit it is an ordinary unknown key; one above, a nesting error.
+  EXPECT_NE(error_of(kMinimal + dotted(31) + " = 1\n").find("unknown key"), std::string::npos);
+  const std::string e = error_of(kMinimal + dotted(32) + " = 1\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // Blanks around the dots and quoted parts count too.
+  const std::string spaced = error_of(kMinimal + "\n" + "a" + repeat(" . 'a'", 40) + " = 1\n");
+  EXPECT_NE(spaced.find("case.toml:8: " + kTooDeep), std::string::npos) << spaced;
+}
+
+TEST(CaseBounds, DeepTableHeadersAreRejected) {
+  std::string e = error_of(kMinimal + "[" + dotted(40) + "]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal + "[[" + dotted(40) + "]]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // The header's depth adds to the keys below it.
+  e = error_of(kMinimal + "[" + dotted(20) + "]\nx = 1\n" + dotted(20) + " = 1\n");
+  EXPECT_NE(e.find("case.toml:9: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, DeepArraysAndInlineTablesAreRejected) {
+  std::string e = error_of(kMinimal + "x = " + repeat("[", 40) + repeat("]", 40) + "\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal + "x = " + repeat("{a = ", 40) + "1" + repeat("}", 40) + "\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // Dotted keys inside inline tables inside arrays: every level counts.
+  e = error_of(kMinimal + "x = [{" + dotted(35) + " = 1}]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, TheFiftyThousandLevelCasesOfTheIssueAreRejected) {
+  for (const std::string& deep : {dotted(50000) + " = 1", std::string("[").append(dotted(50000)) + "]"}) {
+    const std::string e = error_of(kMinimal + deep + "\n");
+    EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e.substr(0, 200);
+  }
+}
+
+TEST(CaseBounds, BracketsInStringsAndCommentsDoNotCount) {
+  const std::string b = repeat("[{", 40);
+  const std::vector<std::string> names = {
+      "\"" + b + "\"",                                       // basic string
+      "\"\\\"" + b + "\"",                                   // an escaped quote does not end it
+      "'" + b + "'",                                         // literal string
+      "\"\"\"\n" + b + "\n\"\" \\\"\"\"\n" + b + "\"\"\"",  // multi-line basic with quotes inside
+      "'''\n" + b + "\n'' '\n''''",                          // multi-line literal, an extra quote at the end
+      "\"x\" # " + b,                                        // comment
+  };
+  const std::string rest = kMinimal.substr(kMinimal.find('\n') + 1);
+  for (const std::string& name : names) {
+    const std::string text = "name = " + name + "\n" + rest;
+    EXPECT_EQ(error_of(text), "") << text;
+  }
+  // A quoted key with dots is one part.
+  const std::string e = error_of(kMinimal + "\"" + dotted(40) + "\" = 1\n");
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(CaseBounds, StringsEndWhereTomlEndsThem) {
+  // Deep brackets right after a string that a careless scanner would think is still open.
+  const std::string deep = repeat("[", 40) + repeat("]", 40);
+  for (const std::string first : {"'C:\\'", "\"\\\\\"", "\"\"\"a\"\"\"\"", "'''a'''''"}) {
+    const std::string e = error_of(kMinimal + "x = [" + first + ", " + deep + "]\n");
+    EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << first << ": " << e;
+  }
+  // A multi-line string moves the line count on.
+  const std::string e = error_of(kMinimal + "s = \"\"\"\n\n\"\"\"\nx = " + deep + "\n");
+  EXPECT_NE(e.find("case.toml:10: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, SetValuesAndKeyPathsAreBoundedToo) {
+  std::string e = error_of(kMinimal, {"name=" + repeat("[", 40) + repeat("]", 40)});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal, {"name={" + dotted(50000) + " = 1}"});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e.substr(0, 200);
+  EXPECT_LT(e.size(), 400u);  // the argument is shortened in the message
+  e = error_of(kMinimal, {dotted(40) + "=1"});
+  EXPECT_NE(e.find("the key path has more than 32 parts"), std::string::npos) << e.substr(0, 200);
+  // The key path and the value nest together.
+  e = error_of(kMinimal, {dotted(20) + "=" + repeat("[", 20) + repeat("]", 20)});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseSet, AControlCharacterIsRejected) {
+  std::string e = error_of(kMinimal, {"solver.rtol=1e-6\nmax_order=1"});
+  EXPECT_NE(e.find("--set solver.rtol=1e-6\\nmax_order=1: contains a newline: give one KEY.PATH=VALUE per --set"),
+            std::string::npos) << e;
+  e = error_of(kMinimal, {"name=a\tb"});
+  EXPECT_NE(e.find("contains a tab"), std::string::npos) << e;
+  e = error_of(kMinimal, {std::string("name=a\x01") + "b"});
+  EXPECT_NE(e.find("--set name=a\\x01b: contains a control character"), std::string::npos) << e;
+}
+
+TEST(CaseSet, ATableValueIsRejectedWithTheOneKeyForm) {
+  // A whole-table replacement would drop the case's other [solver] keys.
+  const std::string text = kMinimal + "[solver]\nmax_order = 3\n";
+  std::string e = error_of(text, {"solver={rtol=1e-6}"});
+  EXPECT_NE(e.find("--set solver={rtol=1e-6}: --set takes one key: use --set solver.rtol=1e-6"), std::string::npos) << e;
+  e = error_of(text, {"drive={motor = {resistance = 1.5}}"});
+  EXPECT_NE(e.find("use --set drive.motor.resistance=1.5"), std::string::npos) << e;
+  e = error_of(text, {"robot.links={}"});
+  EXPECT_NE(e.find("use --set robot.links.KEY=VALUE"), std::string::npos) << e;
+  // Arrays and scalars still work.
+  EXPECT_EQ(error_of(text, {"solver.rtol=1e-6", "initial.phi=[0.4, 0.5, 0.5]"}), "");
+}
+
+TEST(CaseSet, EmptyKeyPartsAreRejected) {
+  for (const std::string arg : {"solver.=1", ".x=1", "a..b=1", "solver.rtol.=1"}) {
+    const std::string e = error_of(kMinimal, {arg});
+    EXPECT_NE(e.find("--set " + arg + ": empty key in '" + arg.substr(0, arg.find('=')) + "'"), std::string::npos)
+        << arg << ": " << e;
   }
 }
 
