@@ -34,6 +34,15 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 namespace {
 
+// Physical ranges of the case's keys (docs/case-format.md): generous for any Delta robot, but
+// they keep 1e308 or 5e-324 from reaching the model, where they end in misleading solver errors.
+constexpr double kMinLength = 1e-3, kMaxLength = 10;  // m
+constexpr double kMinMass = 1e-4, kMaxMass = 1e4;     // kg
+constexpr double kMaxStiffness = 1e7;                 // N m/rad
+constexpr double kMaxDamping = 1e6;                   // N m s/rad
+constexpr double kMaxCurrent = 1e4;                   // A
+constexpr double kMaxVoltage = 1e4;                   // V
+
 std::string nearest(const std::string& word, const std::vector<std::string>& choices) {
   std::string best;
   std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
@@ -203,6 +212,15 @@ class Section {
     const toml::table* t = table_->get(key)->as_table();
     if (!t) fail(key, fmt::format("expected a table [{}], got {}", join(key), describe(*table_->get(key))));
     return Section(t, join(key), origin_);
+  }
+
+  /// A value against its physical range (docs/case-format.md lists them): far outside it the
+  /// solver would fail later with a message about something else.
+  void check_range(const std::string& key, double x, double lo, double hi, const char* unit) const {
+    if (!(x >= lo && x <= hi)) fail(key, fmt::format("must be in [{:g}, {:g}]{}{}, got {}", lo, hi, *unit ? " " : "", unit, x));
+  }
+  void check_range(const std::string& key, const std::array<double, 3>& v, double lo, double hi, const char* unit) const {
+    for (const double x : v) check_range(key, x, lo, hi, unit);
   }
 
   /// Reject keys nobody asked for.
@@ -390,6 +408,14 @@ void read_robot(Section s, RobotConfig& r) {
   r.gravity = s.number("gravity", r.gravity);
   if (!(r.gravity >= 0)) s.fail("gravity", "must not be negative (it acts along -Z)");
   if (auto f = s.vec3("external_force")) r.external_force = *f;
+  s.check_range("upper_arm_length", r.upper_arm_length, kMinLength, kMaxLength, "m");
+  s.check_range("forearm_length", r.forearm_length, kMinLength, kMaxLength, "m");
+  s.check_range("base_radius", r.base_radius, kMinLength, kMaxLength, "m");
+  s.check_range("platform_radius", r.platform_radius, 0, kMaxLength, "m");
+  s.check_range("platform_mass", r.platform_mass, kMinMass, kMaxMass, "kg");
+  s.check_range("payload_mass", r.payload_mass, 0, kMaxMass, "kg");
+  s.check_range("gravity", r.gravity, 0, 100, "m/s^2");
+  s.check_range("external_force", r.external_force, -1e6, 1e6, "N");
 
   Section l = s.sub("links");
   LinkConfig& k = r.links;
@@ -404,6 +430,15 @@ void read_robot(Section s, RobotConfig& r) {
   k.thickness = optional_positive("thickness");
   k.density = optional_positive("density");
   k.upper_arm_inertia = optional_positive("upper_arm_inertia");
+  auto in_range = [&](const std::string& key, const std::optional<double>& x, double lo, double hi, const char* unit) {
+    if (x) l.check_range(key, *x, lo, hi, unit);
+  };
+  in_range("upper_arm_mass", k.upper_arm_mass, kMinMass, kMaxMass, "kg");
+  in_range("forearm_mass", k.forearm_mass, kMinMass, kMaxMass, "kg");
+  in_range("width", k.width, 1e-4, 1, "m");
+  in_range("thickness", k.thickness, 1e-4, 1, "m");
+  in_range("density", k.density, 1, 1e5, "kg/m^3");
+  in_range("upper_arm_inertia", k.upper_arm_inertia, 1e-10, 1e5, "kg m^2");
   const bool direct = k.upper_arm_mass || k.forearm_mass;
   const bool geometric = k.width || k.thickness || k.density;
   if (direct && geometric)
@@ -416,6 +451,13 @@ void read_robot(Section s, RobotConfig& r) {
     l.fail(!k.width ? "width" : (!k.thickness ? "thickness" : "density"),
            "missing required key (masses from geometry need width, thickness and density)");
   if (!direct && !geometric) l.fail("", "give upper_arm_mass and forearm_mass, or width, thickness and density");
+  if (geometric) {  // the masses of eq. 77 must be in the range given masses have
+    const double section = *k.width * *k.thickness * *k.density;
+    for (const double m : {section * r.upper_arm_length, section * r.forearm_length})
+      if (!(m >= kMinMass && m <= kMaxMass))
+        l.fail("density", fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg", m,
+                                      kMinMass, kMaxMass));
+  }
   l.finish();
   s.finish();
 }
@@ -467,6 +509,12 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
     if (m.frequency < 0) s.fail("frequency", "must not be negative");
     if ((m.kind == InputKind::pd || m.kind == InputKind::tracking) && (!(m.kp >= 0) || !(m.kd >= 0)))
       s.fail(m.kp < 0 ? "kp" : "kd", "must not be negative");
+    s.check_range("torque", m.torque, -1e6, 1e6, "N m");
+    s.check_range("offset", m.offset, -1e6, 1e6, "(N m or rad)");
+    s.check_range("amplitude", m.amplitude, -1e6, 1e6, "(N m or rad)");
+    s.check_range("frequency", m.frequency, 0, 1e5, "Hz");
+    s.check_range("kp", m.kp, 0, kMaxStiffness, "N m/rad");
+    s.check_range("kd", m.kd, 0, kMaxDamping, "N m s/rad");
   }
   in.sample_rate = s.number("sample_rate", in.sample_rate);
   if (!(in.sample_rate >= 0)) s.fail("sample_rate", "must not be negative (0: continuous-time control)");
@@ -531,13 +579,16 @@ void read_drive(Section s, DriveConfig& d) {
   if (auto m = s.choice<DriveMode>("mode", {{"none", DriveMode::none}, {"voltage", DriveMode::voltage},
                                             {"current", DriveMode::current}, {"position", DriveMode::position}}))
     d.mode = *m;
-  auto positive = [](Section& t, const std::string& key, double& field) {
+  // Each key: its sign, then its physical range (lo, hi, unit).
+  auto positive = [](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
     field = t.number(key, field);
     if (!(field > 0)) t.fail(key, fmt::format("must be positive, got {}", field));
+    t.check_range(key, field, lo, hi, unit);
   };
-  auto non_negative = [](Section& t, const std::string& key, double& field) {
+  auto non_negative = [](Section& t, const std::string& key, double& field, double hi, const char* unit) {
     field = t.number(key, field);
     if (!(field >= 0)) t.fail(key, fmt::format("must not be negative, got {}", field));
+    t.check_range(key, field, 0, hi, unit);
   };
   const char* mode_name = to_string(d.mode);
   // A sub-table the mode does not use is an error rather than silently ignored.
@@ -553,33 +604,33 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("motor");
     MotorConfig& m = d.motor;
-    positive(t, "resistance", m.resistance);
-    positive(t, "inductance", m.inductance);
-    positive(t, "torque_constant", m.torque_constant);
-    non_negative(t, "back_emf_constant", m.back_emf_constant);
-    non_negative(t, "rotor_inertia", m.rotor_inertia);
-    positive(t, "rated_current", m.rated_current);
-    positive(t, "max_speed", m.max_speed);
+    positive(t, "resistance", m.resistance, 1e-4, 1e3, "ohm");
+    positive(t, "inductance", m.inductance, 1e-7, 1, "H");
+    positive(t, "torque_constant", m.torque_constant, 1e-4, 100, "N m/A");
+    non_negative(t, "back_emf_constant", m.back_emf_constant, 100, "V s/rad");
+    non_negative(t, "rotor_inertia", m.rotor_inertia, 1, "kg m^2");
+    positive(t, "rated_current", m.rated_current, 1e-3, kMaxCurrent, "A");
+    positive(t, "max_speed", m.max_speed, 1e-2, 1e5, "rad/s");
     t.finish();
   }
   {
     Section t = s.sub("gearbox");
     GearboxConfig& g = d.gearbox;
-    positive(t, "ratio", g.ratio);
-    positive(t, "efficiency", g.efficiency);
-    if (g.efficiency > 1) t.fail("efficiency", fmt::format("must be in (0, 1], got {}", g.efficiency));
-    non_negative(t, "viscous", g.viscous);
-    non_negative(t, "coulomb", g.coulomb);
-    positive(t, "coulomb_speed", g.coulomb_speed);
+    positive(t, "ratio", g.ratio, 1e-2, 1e4, "");
+    g.efficiency = t.number("efficiency", g.efficiency);
+    if (!(g.efficiency > 0 && g.efficiency <= 1)) t.fail("efficiency", fmt::format("must be in (0, 1], got {}", g.efficiency));
+    non_negative(t, "viscous", g.viscous, 1e4, "N m s/rad");
+    non_negative(t, "coulomb", g.coulomb, 1e4, "N m");
+    positive(t, "coulomb_speed", g.coulomb_speed, 1e-6, 1e3, "rad/s");
     t.finish();
   }
   {
     Section t = s.sub("current_loop");
     CurrentLoopConfig& c = d.current_loop;
-    non_negative(t, "kp", c.kp);
-    non_negative(t, "ki", c.ki);
-    positive(t, "voltage_limit", c.voltage_limit);
-    positive(t, "current_limit", c.current_limit);
+    non_negative(t, "kp", c.kp, 1e4, "V/A");
+    non_negative(t, "ki", c.ki, 1e8, "V/(A s)");
+    positive(t, "voltage_limit", c.voltage_limit, 1e-2, kMaxVoltage, "V");
+    positive(t, "current_limit", c.current_limit, 1e-3, kMaxCurrent, "A");
     if (auto b = t.boolean("back_emf_feedforward")) c.back_emf_feedforward = *b;
     if (d.mode == DriveMode::position && !(c.kp > 0 || c.ki > 0)) t.fail("kp", "kp or ki must be positive");
     t.finish();
@@ -587,16 +638,15 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("position_loop");
     PositionLoopConfig& p = d.position_loop;
-    non_negative(t, "kp", p.kp);
-    non_negative(t, "ki", p.ki);
-    non_negative(t, "kd", p.kd);
+    non_negative(t, "kp", p.kp, kMaxStiffness, "N m/rad");
+    non_negative(t, "ki", p.ki, 1e9, "N m/(rad s)");
+    non_negative(t, "kd", p.kd, kMaxDamping, "N m s/rad");
     p.velocity_feedforward = t.number("velocity_feedforward", p.velocity_feedforward);
     if (!(p.velocity_feedforward >= 0 && p.velocity_feedforward <= 1))
       t.fail("velocity_feedforward", fmt::format("must be in [0, 1], got {}", p.velocity_feedforward));
     if (auto b = t.boolean("dynamics_feedforward")) p.dynamics_feedforward = *b;
     if (auto b = t.boolean("friction_feedforward")) p.friction_feedforward = *b;
-    non_negative(t, "sample_rate", p.sample_rate);
-    if (p.sample_rate > 1e6) t.fail("sample_rate", "must be at most 1 MHz");
+    non_negative(t, "sample_rate", p.sample_rate, 1e6, "Hz");
     t.finish();
   }
   {
@@ -608,8 +658,12 @@ void read_drive(Section s, DriveConfig& d) {
     if (auto v = t.per_motor("value")) c.value = *v;
     if (auto v = t.per_motor("slope")) c.slope = *v;
     if (auto v = t.per_motor("amplitude")) c.amplitude = *v;
+    // Volts or amperes, by mode: the larger of the two ranges.
+    t.check_range("value", c.value, -kMaxVoltage, kMaxVoltage, "(V or A)");
+    t.check_range("slope", c.slope, -1e8, 1e8, "(V/s or A/s)");
+    t.check_range("amplitude", c.amplitude, -kMaxVoltage, kMaxVoltage, "(V or A)");
     c.time = t.number("time", c.time);
-    non_negative(t, "frequency", c.frequency);
+    non_negative(t, "frequency", c.frequency, 1e5, "Hz");
     c.phase = t.number("phase", c.phase);
     t.finish();
   }
@@ -626,10 +680,15 @@ void read_solver(Section s, SolverConfig& c) {
   if (auto l = s.choice<LinearSolverKind>("linear_solver", {{"klu", LinearSolverKind::klu}, {"dense", LinearSolverKind::dense}}))
     c.linear_solver = *l;
   c.rtol = s.number("rtol", c.rtol);
-  if (!(c.rtol > 0 && c.rtol < 1)) s.fail("rtol", fmt::format("must be in (0, 1), got {}", c.rtol));
+  s.check_range("rtol", c.rtol, 1e-14, 0.1, "");
+  // An absolute tolerance not given follows rtol; only a given one is checked, since a default
+  // derived from an in-range rtol is in range (and an error there would name a key nobody set).
   auto atol = [&](const std::string& key, double& field, double rtol_multiple) {
-    field = s.number(key, rtol_multiple * c.rtol);
+    field = rtol_multiple * c.rtol;
+    if (!s.has(key)) return;
+    field = *s.number(key);
     if (!(field > 0)) s.fail(key, fmt::format("must be positive, got {}", field));
+    s.check_range(key, field, 1e-20, 1e3, "");
   };
   atol("atol_position", c.atol_position, 1.0);
   atol("atol_angle", c.atol_angle, 1.0);
@@ -643,20 +702,31 @@ void read_solver(Section s, SolverConfig& c) {
   }
   c.baumgarte_alpha = s.number("baumgarte_alpha", c.baumgarte_alpha);
   if (!(c.baumgarte_alpha >= 0)) s.fail("baumgarte_alpha", "must not be negative");
+  s.check_range("baumgarte_alpha", c.baumgarte_alpha, 0, 1e6, "1/s");
   c.baumgarte_beta = s.number("baumgarte_beta", c.baumgarte_beta);
   if (!(c.baumgarte_beta >= 0)) s.fail("baumgarte_beta", "must not be negative");
-  c.projection_threshold = s.number("projection_threshold", 10.0 * c.rtol);
-  if (!(c.projection_threshold > 0)) s.fail("projection_threshold", "must be positive");
+  s.check_range("baumgarte_beta", c.baumgarte_beta, 0, 1e6, "1/s");
+  c.projection_threshold = 10.0 * c.rtol;  // as for the atols: only a given value is checked
+  if (auto x = s.number("projection_threshold")) {
+    c.projection_threshold = *x;
+    if (!(c.projection_threshold > 0)) s.fail("projection_threshold", "must be positive");
+    s.check_range("projection_threshold", c.projection_threshold, 1e-16, 1, "");
+  }
+  // 0 switches these off; otherwise a step below 1e-9 s would only stall IDA.
   c.max_step = s.number("max_step", c.max_step);
   if (!(c.max_step >= 0)) s.fail("max_step", "must not be negative (0: no limit)");
+  if (c.max_step != 0 && !(c.max_step >= 1e-9 && c.max_step <= 1e9))
+    s.fail("max_step", fmt::format("must be 0 (no limit) or in [1e-09, 1e+09] s, got {}", c.max_step));
   c.initial_step = s.number("initial_step", c.initial_step);
   if (!(c.initial_step >= 0)) s.fail("initial_step", "must not be negative (0: IDA's choice)");
+  if (c.initial_step != 0 && !(c.initial_step >= 1e-12 && c.initial_step <= 1e9))
+    s.fail("initial_step", fmt::format("must be 0 (IDA's choice) or in [1e-12, 1e+09] s, got {}", c.initial_step));
   if (auto k = s.integer("max_steps")) {
     if (*k < 1) s.fail("max_steps", "must be positive");
     c.max_steps = *k;
   }
   if (auto k = s.integer("collapse_window")) {
-    if (*k < 10) s.fail("collapse_window", "must be at least 10");
+    if (*k < 10 || *k > 10'000'000) s.fail("collapse_window", fmt::format("must be 10 to 10000000, got {}", *k));
     c.collapse_window = static_cast<int>(*k);
   }
   c.collapse_fraction = s.number("collapse_fraction", c.collapse_fraction);
@@ -704,6 +774,13 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
     if (!c.initial.phi && !c.initial.position) s.fail("phi", "missing required key (or give initial.position)");
     if (c.initial.phi_rate && c.initial.platform_velocity)
       s.fail("platform_velocity", "give initial.phi_rate or initial.platform_velocity, not both");
+    // The robot hangs below its base (z = 0); above it, inverse kinematics finds the mirrored
+    // assembly, which forward kinematics (the lower solution) never returns to.
+    if (c.initial.position && !((*c.initial.position)[2] < 0))
+      s.fail("position", fmt::format("z = {} m: the platform must be below the base plane (z < 0)", (*c.initial.position)[2]));
+    if (c.initial.position) s.check_range("position", *c.initial.position, -kMaxLength, kMaxLength, "m");
+    if (c.initial.phi_rate) s.check_range("phi_rate", *c.initial.phi_rate, -1e4, 1e4, "rad/s");
+    if (c.initial.platform_velocity) s.check_range("platform_velocity", *c.initial.platform_velocity, -1e3, 1e3, "m/s");
     s.finish();
   }
   read_drive(root.sub("drive"), c.drive);

@@ -98,7 +98,7 @@ TEST(CaseFile, WrongTypeSaysWhatWasExpected) {
 
 TEST(CaseFile, OutOfRangeValuesAreRejected) {
   EXPECT_NE(error_of(std::string(kMinimal) + "[model]\nalpha = 1.5\n").find("model.alpha: must be in [0, 1]"), std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in (0, 1)"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in [1e-14, 0.1], got 0"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "[robot]\nforearm_length = -0.6\n").find("robot.forearm_length: must be positive"),
             std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "[simulation]\nduration = nan\n").find("must be finite"), std::string::npos);
@@ -319,6 +319,99 @@ TEST(CaseSet, EmptyKeyPartsAreRejected) {
     EXPECT_NE(e.find("--set " + arg + ": empty key in '" + arg.substr(0, arg.find('=')) + "'"), std::string::npos)
         << arg << ": " << e;
   }
+}
+
+TEST(CaseRanges, ExtremeValuesAreRejectedAtTheKeyWithTheRange) {
+  // {overrides, the key and range the message must name}; the last override is the extreme one.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"robot.gravity=1e308"}, "robot.gravity: must be in [0, 100] m/s^2, got 1e+308"},
+      {{"input.kind=\"pd\"", "input.kp=1e308"}, "input.kp: must be in [0, 1e+07] N m/rad"},
+      {{"input.kind=\"pd\"", "input.kd=[1, 1, 1e308]"}, "input.kd: must be in [0, 1e+06] N m s/rad"},
+      {{"solver.rtol=1e-300"}, "solver.rtol: must be in [1e-14, 0.1], got 1e-300"},
+      {{"solver.max_step=5e-324"}, "solver.max_step: must be 0 (no limit) or in [1e-09, 1e+09] s"},
+      {{"solver.initial_step=1e-300"}, "solver.initial_step: must be 0 (IDA's choice) or in [1e-12, 1e+09] s"},
+      {{"solver.atol_angle=1e-300"}, "solver.atol_angle: must be in [1e-20, 1000]"},
+      {{"solver.baumgarte_alpha=1e308"}, "solver.baumgarte_alpha: must be in [0, 1e+06] 1/s"},
+      {{"robot.platform_mass=1e308"}, "robot.platform_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.payload_mass=1e308"}, "robot.payload_mass: must be in [0, 10000] kg"},
+      {{"robot.links.upper_arm_mass=1e308"}, "robot.links.upper_arm_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.links.forearm_mass=1e-300"}, "robot.links.forearm_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.links.upper_arm_inertia=1e308"}, "robot.links.upper_arm_inertia: must be in [1e-10, 100000] kg m^2"},
+      {{"robot.upper_arm_length=1e308"}, "robot.upper_arm_length: must be in [0.001, 10] m"},
+      {{"robot.forearm_length=1e308"}, "robot.forearm_length: must be in [0.001, 10] m"},
+      {{"robot.base_radius=1e-300"}, "robot.base_radius: must be in [0.001, 10] m"},
+      {{"robot.platform_radius=1e308"}, "robot.platform_radius: must be in [0, 10] m"},
+      {{"robot.external_force=[0, 0, -1e308]"}, "robot.external_force: must be in [-1e+06, 1e+06] N"},
+      {{"initial.phi_rate=[1e308, 0, 0]"}, "initial.phi_rate: must be in [-10000, 10000] rad/s"},
+      {{"drive.mode=\"position\"", "drive.motor.resistance=1e308"}, "drive.motor.resistance: must be in [0.0001, 1000] ohm"},
+      {{"drive.mode=\"position\"", "drive.motor.inductance=1e-300"}, "drive.motor.inductance: must be in [1e-07, 1] H"},
+      {{"drive.mode=\"position\"", "drive.motor.rotor_inertia=1e308"}, "drive.motor.rotor_inertia: must be in [0, 1] kg m^2"},
+      {{"drive.mode=\"position\"", "drive.gearbox.ratio=1e308"}, "drive.gearbox.ratio: must be in [0.01, 10000], got"},
+      {{"drive.mode=\"position\"", "drive.gearbox.coulomb=1e308"}, "drive.gearbox.coulomb: must be in [0, 10000] N m"},
+      {{"drive.mode=\"position\"", "drive.current_loop.voltage_limit=1e308"},
+       "drive.current_loop.voltage_limit: must be in [0.01, 10000] V"},
+      {{"drive.mode=\"position\"", "drive.position_loop.kp=1e308"}, "drive.position_loop.kp: must be in [0, 1e+07] N m/rad"},
+      {{"drive.mode=\"voltage\"", "drive.command.value=1e308"}, "drive.command.value: must be in [-10000, 10000] (V or A)"},
+  };
+  for (const auto& [overrides, expected] : cases) {
+    const std::string e = error_of(kMinimal, overrides);
+    EXPECT_NE(e.find("--set " + overrides.back() + ": " + expected), std::string::npos) << e;
+  }
+  // In a case file the message names the file, line and key.
+  const std::string e = error_of(kMinimal + "[robot]\nplatform_mass = 0.5\ngravity = 1e308\n");
+  EXPECT_NE(e.find("case.toml:9: robot.gravity: must be in [0, 100] m/s^2, got 1e+308"), std::string::npos) << e;
+}
+
+TEST(CaseRanges, TheEdgesOfTheRangesAreAccepted) {
+  // Any value inside is fine (the check is not off by one scale); the pose still has to assemble.
+  for (const char* edge : {"robot.gravity=100", "robot.gravity=0", "solver.rtol=1e-14", "solver.rtol=0.1",
+                           "solver.max_step=1e-9", "solver.max_step=0", "robot.payload_mass=10000",
+                           "robot.links.forearm_mass=1e-4", "input.torque=-1e6"})
+    EXPECT_EQ(error_of(kMinimal, {edge, std::string(edge).starts_with("input") ? "input.kind=\"constant\"" : "name=\"t\""}), "")
+        << edge;
+}
+
+TEST(CaseRanges, MassesFromTheSectionAreInTheMassRange) {
+  const std::string text = "[robot.links]\nwidth = 1\nthickness = 1\ndensity = 100000\n[initial]\nphi = [0.5, 0.5, 0.5]\n";
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("case.toml:4: robot.links.density: gives a link mass of 50000 kg"), std::string::npos) << e;
+}
+
+TEST(CaseRanges, ATinyRtolIsReportedAtRtolNotAtADerivedTolerance) {
+  // 0.1 rtol underflowed to 0 and was reported at solver.atol_multiplier, a key nobody set.
+  for (const char* rtol : {"5e-324", "1e-320"}) {
+    const std::string e = error_of(kMinimal, {std::string("solver.rtol=") + rtol});
+    EXPECT_NE(e.find(std::string("--set solver.rtol=") + rtol + ": solver.rtol: must be in [1e-14, 0.1]"), std::string::npos)
+        << e;
+    EXPECT_EQ(e.find("atol"), std::string::npos) << e;
+  }
+  // The derived tolerances still follow rtol, and a given one still wins.
+  const CaseConfig c = parse_case(kMinimal, "case.toml", {"solver.rtol=1e-6", "solver.atol_position=1e-9"});
+  EXPECT_EQ(c.solver.atol_multiplier, 0.1 * 1e-6);
+  EXPECT_EQ(c.solver.atol_index2_multiplier, 1e4 * 1e-6);
+  EXPECT_EQ(c.solver.projection_threshold, 10 * 1e-6);
+  EXPECT_EQ(c.solver.atol_position, 1e-9);
+  EXPECT_EQ(c.solver.atol_angle, 1e-6);
+}
+
+TEST(CaseInitial, AStartAboveTheBasePlaneIsRejected) {
+  // The robot hangs below its base (z = 0): the bundled cases start at z = -0.75 m.
+  const std::string text = "[robot.links]\nupper_arm_mass = 0.103\nforearm_mass = 0.124\n[initial]\nposition = [0, 0, %]\n";
+  for (const std::string z : {"0.5", "0.0"}) {
+    std::string t = text;
+    t.replace(t.find('%'), 1, z);
+    const std::string e = error_of(t);
+    EXPECT_NE(e.find("case.toml:5: initial.position: z = " + (z == "0.5" ? z : std::string("0")) +
+                     " m: the platform must be below the base plane (z < 0)"),
+              std::string::npos)
+        << e;
+  }
+  std::string t = text;
+  t.replace(t.find('%'), 1, "-0.75");
+  EXPECT_EQ(error_of(t), "");
+  EXPECT_NE(error_of(kMinimal, {"initial.phi=[0, 0, 0]", "initial.position=[0, 0, 0.5]"}).find("not both"), std::string::npos);
+  EXPECT_NE(error_of(std::string(t), {"initial.position=[0, 0, 0.5]"}).find("--set initial.position=[0, 0, 0.5]: initial.position: z = 0.5 m"),
+            std::string::npos);
 }
 
 TEST(CaseFile, EditDistance) {
