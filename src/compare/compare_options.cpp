@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "deltasim/compare/run_data.hpp"
+#include "deltasim/config/toml_bounds.hpp"
 
 namespace deltasim {
 
@@ -38,7 +39,7 @@ void check_tolerance_options(const TubeTolerance& t) {
 CompareOptions load_tolerance_file(const std::string& path, CompareOptions base) {
   toml::table doc;
   try {
-    doc = toml::parse_file(path);
+    doc = toml::parse(read_toml_file_as<CompareError>(path, "tolerance file"), path);
   } catch (const toml::parse_error& e) {
     throw CompareError(fmt::format("{}:{}: {}", path, e.source().begin.line, e.description()));
   }

@@ -2,6 +2,7 @@
 // mistake gives a message naming the file (or --set argument), line and key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "deltasim/config/case_file.hpp"
@@ -12,7 +13,7 @@ namespace {
 
 using test::source_path;
 
-const char* kMinimal = R"(name = "t"
+const std::string kMinimal = R"(name = "t"
 [robot.links]
 upper_arm_mass = 0.103
 forearm_mass = 0.124
@@ -97,7 +98,7 @@ TEST(CaseFile, WrongTypeSaysWhatWasExpected) {
 
 TEST(CaseFile, OutOfRangeValuesAreRejected) {
   EXPECT_NE(error_of(std::string(kMinimal) + "[model]\nalpha = 1.5\n").find("model.alpha: must be in [0, 1]"), std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in (0, 1)"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in [1e-14, 0.1], got 0"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "[robot]\nforearm_length = -0.6\n").find("robot.forearm_length: must be positive"),
             std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "[simulation]\nduration = nan\n").find("must be finite"), std::string::npos);
@@ -160,6 +161,257 @@ TEST(CaseFile, TorqueTableIsReadRelativeToTheCase) {
   } catch (const CaseError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
   }
+}
+
+// --- Bounded input (issue 10) ---
+
+std::string load_error(const std::string& file) {
+  try {
+    load_case(file);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+/// "a.a.a" with n parts.
+std::string dotted(int n) {
+  std::string s = "a";
+  return s.append(repeat(".a", n - 1));
+}
+
+const std::string kTooDeep = "nested deeper than 32 levels";
+
+TEST(CaseBounds, ADirectoryIsRefusedByName) {
+  const std::string dir = testing::TempDir() + "/a-directory.toml";
+  std::filesystem::create_directories(dir);
+  const std::string e = load_error(dir);
+  EXPECT_NE(e.find(dir + ": the case file is a directory; it must be a regular file"), std::string::npos) << e;
+}
+
+TEST(CaseBounds, AFileOverOneMebibyteIsRefused) {
+  const std::string file = testing::TempDir() + "/large.toml";
+  {
+    std::ofstream out(file);
+    out << kMinimal;
+    out << "#" << std::string(std::size_t{1} << 20, 'x') << "\n";  // a valid comment: only the size is wrong
+  }
+  const std::string e = load_error(file);
+  EXPECT_NE(e.find(file + ": the case file is larger than 1 MiB"), std::string::npos) << e;
+  std::ofstream(file) << kMinimal << "#" << std::string(1000, 'x') << "\n";
+  EXPECT_EQ(load_error(file), "");  // below the limit it loads
+}
+
+TEST(CaseBounds, DeepDottedKeysAreRejectedAtTheirLine) {
+  // Under [initial]: at the limit it is an ordinary unknown key; one above, a nesting error.
+  EXPECT_NE(error_of(kMinimal + dotted(31) + " = 1\n").find("unknown key"), std::string::npos);
+  const std::string e = error_of(kMinimal + dotted(32) + " = 1\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // Blanks around the dots and quoted parts count too.
+  const std::string spaced = error_of(kMinimal + "\n" + "a" + repeat(" . 'a'", 40) + " = 1\n");
+  EXPECT_NE(spaced.find("case.toml:8: " + kTooDeep), std::string::npos) << spaced;
+}
+
+TEST(CaseBounds, DeepTableHeadersAreRejected) {
+  std::string e = error_of(kMinimal + "[" + dotted(40) + "]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal + "[[" + dotted(40) + "]]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // The header's depth adds to the keys below it.
+  e = error_of(kMinimal + "[" + dotted(20) + "]\nx = 1\n" + dotted(20) + " = 1\n");
+  EXPECT_NE(e.find("case.toml:9: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, DeepArraysAndInlineTablesAreRejected) {
+  std::string e = error_of(kMinimal + "x = " + repeat("[", 40) + repeat("]", 40) + "\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal + "x = " + repeat("{a = ", 40) + "1" + repeat("}", 40) + "\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+  // Dotted keys inside inline tables inside arrays: every level counts.
+  e = error_of(kMinimal + "x = [{" + dotted(35) + " = 1}]\n");
+  EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, TheFiftyThousandLevelCasesOfTheIssueAreRejected) {
+  for (const std::string& deep : {dotted(50000) + " = 1", std::string("[").append(dotted(50000)) + "]"}) {
+    const std::string e = error_of(kMinimal + deep + "\n");
+    EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << e.substr(0, 200);
+  }
+}
+
+TEST(CaseBounds, BracketsInStringsAndCommentsDoNotCount) {
+  const std::string b = repeat("[{", 40);
+  const std::vector<std::string> names = {
+      "\"" + b + "\"",                                       // basic string
+      "\"\\\"" + b + "\"",                                   // an escaped quote does not end it
+      "'" + b + "'",                                         // literal string
+      "\"\"\"\n" + b + "\n\"\" \\\"\"\"\n" + b + "\"\"\"",  // multi-line basic with quotes inside
+      "'''\n" + b + "\n'' '\n''''",                          // multi-line literal, an extra quote at the end
+      "\"x\" # " + b,                                        // comment
+  };
+  const std::string rest = kMinimal.substr(kMinimal.find('\n') + 1);
+  for (const std::string& name : names) {
+    const std::string text = "name = " + name + "\n" + rest;
+    EXPECT_EQ(error_of(text), "") << text;
+  }
+  // A quoted key with dots is one part.
+  const std::string e = error_of(kMinimal + "\"" + dotted(40) + "\" = 1\n");
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(CaseBounds, StringsEndWhereTomlEndsThem) {
+  // Deep brackets right after a string that a careless scanner would think is still open.
+  const std::string deep = repeat("[", 40) + repeat("]", 40);
+  for (const std::string first : {"'C:\\'", "\"\\\\\"", "\"\"\"a\"\"\"\"", "'''a'''''"}) {
+    const std::string e = error_of(kMinimal + "x = [" + first + ", " + deep + "]\n");
+    EXPECT_NE(e.find("case.toml:7: " + kTooDeep), std::string::npos) << first << ": " << e;
+  }
+  // A multi-line string moves the line count on.
+  const std::string e = error_of(kMinimal + "s = \"\"\"\n\n\"\"\"\nx = " + deep + "\n");
+  EXPECT_NE(e.find("case.toml:10: " + kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseBounds, SetValuesAndKeyPathsAreBoundedToo) {
+  std::string e = error_of(kMinimal, {"name=" + repeat("[", 40) + repeat("]", 40)});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e;
+  e = error_of(kMinimal, {"name={" + dotted(50000) + " = 1}"});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e.substr(0, 200);
+  EXPECT_LT(e.size(), 400u);  // the argument is shortened in the message
+  e = error_of(kMinimal, {dotted(40) + "=1"});
+  EXPECT_NE(e.find("the key path has more than 32 parts"), std::string::npos) << e.substr(0, 200);
+  // The key path and the value nest together.
+  e = error_of(kMinimal, {dotted(20) + "=" + repeat("[", 20) + repeat("]", 20)});
+  EXPECT_NE(e.find(kTooDeep), std::string::npos) << e;
+}
+
+TEST(CaseSet, AControlCharacterIsRejected) {
+  std::string e = error_of(kMinimal, {"solver.rtol=1e-6\nmax_order=1"});
+  EXPECT_NE(e.find("--set solver.rtol=1e-6\\nmax_order=1: contains a newline: give one KEY.PATH=VALUE per --set"),
+            std::string::npos) << e;
+  e = error_of(kMinimal, {"name=a\tb"});
+  EXPECT_NE(e.find("contains a tab"), std::string::npos) << e;
+  e = error_of(kMinimal, {std::string("name=a\x01") + "b"});
+  EXPECT_NE(e.find("--set name=a\\x01b: contains a control character"), std::string::npos) << e;
+}
+
+TEST(CaseSet, ATableValueIsRejectedWithTheOneKeyForm) {
+  // A whole-table replacement would drop the case's other [solver] keys.
+  const std::string text = kMinimal + "[solver]\nmax_order = 3\n";
+  std::string e = error_of(text, {"solver={rtol=1e-6}"});
+  EXPECT_NE(e.find("--set solver={rtol=1e-6}: --set takes one key: use --set solver.rtol=1e-6"), std::string::npos) << e;
+  e = error_of(text, {"drive={motor = {resistance = 1.5}}"});
+  EXPECT_NE(e.find("use --set drive.motor.resistance=1.5"), std::string::npos) << e;
+  e = error_of(text, {"robot.links={}"});
+  EXPECT_NE(e.find("use --set robot.links.KEY=VALUE"), std::string::npos) << e;
+  // Arrays and scalars still work.
+  EXPECT_EQ(error_of(text, {"solver.rtol=1e-6", "initial.phi=[0.4, 0.5, 0.5]"}), "");
+}
+
+TEST(CaseSet, EmptyKeyPartsAreRejected) {
+  for (const std::string arg : {"solver.=1", ".x=1", "a..b=1", "solver.rtol.=1"}) {
+    const std::string e = error_of(kMinimal, {arg});
+    EXPECT_NE(e.find("--set " + arg + ": empty key in '" + arg.substr(0, arg.find('=')) + "'"), std::string::npos)
+        << arg << ": " << e;
+  }
+}
+
+TEST(CaseRanges, ExtremeValuesAreRejectedAtTheKeyWithTheRange) {
+  // {overrides, the key and range the message must name}; the last override is the extreme one.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"robot.gravity=1e308"}, "robot.gravity: must be in [0, 100] m/s^2, got 1e+308"},
+      {{"input.kind=\"pd\"", "input.kp=1e308"}, "input.kp: must be in [0, 1e+07] N m/rad"},
+      {{"input.kind=\"pd\"", "input.kd=[1, 1, 1e308]"}, "input.kd: must be in [0, 1e+06] N m s/rad"},
+      {{"solver.rtol=1e-300"}, "solver.rtol: must be in [1e-14, 0.1], got 1e-300"},
+      {{"solver.max_step=5e-324"}, "solver.max_step: must be 0 (no limit) or in [1e-09, 1e+09] s"},
+      {{"solver.initial_step=1e-300"}, "solver.initial_step: must be 0 (IDA's choice) or in [1e-12, 1e+09] s"},
+      {{"solver.atol_angle=1e-300"}, "solver.atol_angle: must be in [1e-20, 1000]"},
+      {{"solver.baumgarte_alpha=1e308"}, "solver.baumgarte_alpha: must be in [0, 1e+06] 1/s"},
+      {{"robot.platform_mass=1e308"}, "robot.platform_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.payload_mass=1e308"}, "robot.payload_mass: must be in [0, 10000] kg"},
+      {{"robot.links.upper_arm_mass=1e308"}, "robot.links.upper_arm_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.links.forearm_mass=1e-300"}, "robot.links.forearm_mass: must be in [0.0001, 10000] kg"},
+      {{"robot.links.upper_arm_inertia=1e308"}, "robot.links.upper_arm_inertia: must be in [1e-10, 100000] kg m^2"},
+      {{"robot.upper_arm_length=1e308"}, "robot.upper_arm_length: must be in [0.001, 10] m"},
+      {{"robot.forearm_length=1e308"}, "robot.forearm_length: must be in [0.001, 10] m"},
+      {{"robot.base_radius=1e-300"}, "robot.base_radius: must be in [0.001, 10] m"},
+      {{"robot.platform_radius=1e308"}, "robot.platform_radius: must be in [0, 10] m"},
+      {{"robot.external_force=[0, 0, -1e308]"}, "robot.external_force: must be in [-1e+06, 1e+06] N"},
+      {{"initial.phi_rate=[1e308, 0, 0]"}, "initial.phi_rate: must be in [-10000, 10000] rad/s"},
+      {{"drive.mode=\"position\"", "drive.motor.resistance=1e308"}, "drive.motor.resistance: must be in [0.0001, 1000] ohm"},
+      {{"drive.mode=\"position\"", "drive.motor.inductance=1e-300"}, "drive.motor.inductance: must be in [1e-07, 1] H"},
+      {{"drive.mode=\"position\"", "drive.motor.rotor_inertia=1e308"}, "drive.motor.rotor_inertia: must be in [0, 1] kg m^2"},
+      {{"drive.mode=\"position\"", "drive.gearbox.ratio=1e308"}, "drive.gearbox.ratio: must be in [0.01, 10000], got"},
+      {{"drive.mode=\"position\"", "drive.gearbox.coulomb=1e308"}, "drive.gearbox.coulomb: must be in [0, 10000] N m"},
+      {{"drive.mode=\"position\"", "drive.current_loop.voltage_limit=1e308"},
+       "drive.current_loop.voltage_limit: must be in [0.01, 10000] V"},
+      {{"drive.mode=\"position\"", "drive.position_loop.kp=1e308"}, "drive.position_loop.kp: must be in [0, 1e+07] N m/rad"},
+      {{"drive.mode=\"voltage\"", "drive.command.value=1e308"}, "drive.command.value: must be in [-10000, 10000] (V or A)"},
+  };
+  for (const auto& [overrides, expected] : cases) {
+    const std::string e = error_of(kMinimal, overrides);
+    EXPECT_NE(e.find("--set " + overrides.back() + ": " + expected), std::string::npos) << e;
+  }
+  // In a case file the message names the file, line and key.
+  const std::string e = error_of(kMinimal + "[robot]\nplatform_mass = 0.5\ngravity = 1e308\n");
+  EXPECT_NE(e.find("case.toml:9: robot.gravity: must be in [0, 100] m/s^2, got 1e+308"), std::string::npos) << e;
+}
+
+TEST(CaseRanges, TheEdgesOfTheRangesAreAccepted) {
+  // Any value inside is fine (the check is not off by one scale); the pose still has to assemble.
+  for (const char* edge : {"robot.gravity=100", "robot.gravity=0", "solver.rtol=1e-14", "solver.rtol=0.1",
+                           "solver.max_step=1e-9", "solver.max_step=0", "robot.payload_mass=10000",
+                           "robot.links.forearm_mass=1e-4", "input.torque=-1e6"})
+    EXPECT_EQ(error_of(kMinimal, {edge, std::string(edge).starts_with("input") ? "input.kind=\"constant\"" : "name=\"t\""}), "")
+        << edge;
+}
+
+TEST(CaseRanges, MassesFromTheSectionAreInTheMassRange) {
+  const std::string text = "[robot.links]\nwidth = 1\nthickness = 1\ndensity = 100000\n[initial]\nphi = [0.5, 0.5, 0.5]\n";
+  const std::string e = error_of(text);
+  EXPECT_NE(e.find("case.toml:4: robot.links.density: gives a link mass of 50000 kg"), std::string::npos) << e;
+}
+
+TEST(CaseRanges, ATinyRtolIsReportedAtRtolNotAtADerivedTolerance) {
+  // 0.1 rtol underflowed to 0 and was reported at solver.atol_multiplier, a key nobody set.
+  for (const char* rtol : {"5e-324", "1e-320"}) {
+    const std::string e = error_of(kMinimal, {std::string("solver.rtol=") + rtol});
+    EXPECT_NE(e.find(std::string("--set solver.rtol=") + rtol + ": solver.rtol: must be in [1e-14, 0.1]"), std::string::npos)
+        << e;
+    EXPECT_EQ(e.find("atol"), std::string::npos) << e;
+  }
+  // The derived tolerances still follow rtol, and a given one still wins.
+  const CaseConfig c = parse_case(kMinimal, "case.toml", {"solver.rtol=1e-6", "solver.atol_position=1e-9"});
+  EXPECT_EQ(c.solver.atol_multiplier, 0.1 * 1e-6);
+  EXPECT_EQ(c.solver.atol_index2_multiplier, 1e4 * 1e-6);
+  EXPECT_EQ(c.solver.projection_threshold, 10 * 1e-6);
+  EXPECT_EQ(c.solver.atol_position, 1e-9);
+  EXPECT_EQ(c.solver.atol_angle, 1e-6);
+}
+
+TEST(CaseInitial, AStartAboveTheBasePlaneIsRejected) {
+  // The robot hangs below its base (z = 0): the bundled cases start at z = -0.75 m.
+  const std::string text = "[robot.links]\nupper_arm_mass = 0.103\nforearm_mass = 0.124\n[initial]\nposition = [0, 0, %]\n";
+  for (const std::string z : {"0.5", "0.0"}) {
+    std::string t = text;
+    t.replace(t.find('%'), 1, z);
+    const std::string e = error_of(t);
+    EXPECT_NE(e.find("case.toml:5: initial.position: z = " + (z == "0.5" ? z : std::string("0")) +
+                     " m: the platform must be below the base plane (z < 0)"),
+              std::string::npos)
+        << e;
+  }
+  std::string t = text;
+  t.replace(t.find('%'), 1, "-0.75");
+  EXPECT_EQ(error_of(t), "");
+  EXPECT_NE(error_of(kMinimal, {"initial.phi=[0, 0, 0]", "initial.position=[0, 0, 0.5]"}).find("not both"), std::string::npos);
+  EXPECT_NE(error_of(std::string(t), {"initial.position=[0, 0, 0.5]"}).find("--set initial.position=[0, 0, 0.5]: initial.position: z = 0.5 m"),
+            std::string::npos);
 }
 
 TEST(CaseFile, EditDistance) {
