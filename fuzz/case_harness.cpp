@@ -18,8 +18,12 @@ void exercise_case_input(const std::uint8_t* data, std::size_t size) {
   std::vector<std::string> overrides;
   if (const auto marker = input.find("#%SET\n"); marker != std::string::npos) {
     text = input.substr(0, marker);
-    std::stringstream rest(input.substr(marker + 6));
-    for (std::string line; std::getline(rest, line) && overrides.size() < 16;) overrides.push_back(line);
+    // One --set argument per line; with a record separator (0x1e) anywhere, one per record, so
+    // that arguments holding newlines and other control characters are fuzzed too.
+    const std::string rest_text = input.substr(marker + 6);
+    const char separator = rest_text.find('\x1e') != std::string::npos ? '\x1e' : '\n';
+    std::stringstream rest(rest_text);
+    for (std::string arg; std::getline(rest, arg, separator) && overrides.size() < 16;) overrides.push_back(arg);
   }
   try {
     // Relative table paths resolve against the fuzzer's working directory.

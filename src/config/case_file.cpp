@@ -683,18 +683,18 @@ void read_solver(Section s, SolverConfig& c) {
   s.check_range("rtol", c.rtol, 1e-14, 0.1, "");
   // An absolute tolerance not given follows rtol; only a given one is checked, since a default
   // derived from an in-range rtol is in range (and an error there would name a key nobody set).
-  auto atol = [&](const std::string& key, double& field, double rtol_multiple) {
-    field = rtol_multiple * c.rtol;
+  // (The defaults that follow rtol are the library's: SolverConfig's accessors.)
+  auto atol = [&](const std::string& key, std::optional<double>& field) {
     if (!s.has(key)) return;
     field = *s.number(key);
-    if (!(field > 0)) s.fail(key, fmt::format("must be positive, got {}", field));
-    s.check_range(key, field, 1e-20, 1e3, "");
+    if (!(*field > 0)) s.fail(key, fmt::format("must be positive, got {}", *field));
+    s.check_range(key, *field, 1e-20, 1e3, "");
   };
-  atol("atol_position", c.atol_position, 1.0);
-  atol("atol_angle", c.atol_angle, 1.0);
-  atol("atol_velocity", c.atol_velocity, 1.0);
-  atol("atol_multiplier", c.atol_multiplier, 0.1);
-  atol("atol_index2_multiplier", c.atol_index2_multiplier, 1e4);
+  atol("atol_position", c.atol_position);
+  atol("atol_angle", c.atol_angle);
+  atol("atol_velocity", c.atol_velocity);
+  atol("atol_multiplier", c.atol_multiplier);
+  atol("atol_index2_multiplier", c.atol_index2_multiplier);
   if (auto b = s.boolean("multipliers_in_error_test")) c.multipliers_in_error_test = *b;
   if (auto k = s.integer("max_order")) {
     if (*k < 1 || *k > 5) s.fail("max_order", fmt::format("must be 1 to 5, got {}", *k));
@@ -706,11 +706,10 @@ void read_solver(Section s, SolverConfig& c) {
   c.baumgarte_beta = s.number("baumgarte_beta", c.baumgarte_beta);
   if (!(c.baumgarte_beta >= 0)) s.fail("baumgarte_beta", "must not be negative");
   s.check_range("baumgarte_beta", c.baumgarte_beta, 0, 1e6, "1/s");
-  c.projection_threshold = 10.0 * c.rtol;  // as for the atols: only a given value is checked
-  if (auto x = s.number("projection_threshold")) {
+  if (auto x = s.number("projection_threshold")) {  // as for the atols: only a given value is checked
     c.projection_threshold = *x;
-    if (!(c.projection_threshold > 0)) s.fail("projection_threshold", "must be positive");
-    s.check_range("projection_threshold", c.projection_threshold, 1e-16, 1, "");
+    if (!(*x > 0)) s.fail("projection_threshold", "must be positive");
+    s.check_range("projection_threshold", *x, 1e-16, 1, "");
   }
   // 0 switches these off; otherwise a step below 1e-9 s would only stall IDA.
   c.max_step = s.number("max_step", c.max_step);

@@ -38,11 +38,11 @@ Eigen::VectorXd GglFormulation::differential_ids() const {
 
 Eigen::VectorXd GglFormulation::absolute_tolerances() const {
   Eigen::VectorXd a(size());
-  a.segment<3>(L::q + kPlatform).setConstant(solver_.atol_position);
-  a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
-  a.segment<6>(L::v).setConstant(solver_.atol_velocity);
-  a.segment<6>(L::lambda).setConstant(solver_.atol_index2_multiplier);
-  actuator_.set_tolerances(a, solver_.atol_angle);
+  a.segment<3>(L::q + kPlatform).setConstant(solver_.position_atol());
+  a.segment<3>(L::q + kArms).setConstant(solver_.angle_atol());
+  a.segment<6>(L::v).setConstant(solver_.velocity_atol());
+  a.segment<6>(L::lambda).setConstant(solver_.index2_multiplier_atol());
+  actuator_.set_tolerances(a, solver_.angle_atol());
   return a;
 }
 

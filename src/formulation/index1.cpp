@@ -58,11 +58,11 @@ Eigen::VectorXd Index1Formulation::differential_ids() const {
 
 Eigen::VectorXd Index1Formulation::absolute_tolerances() const {
   Eigen::VectorXd a(size());
-  a.segment<3>(L::q + kPlatform).setConstant(solver_.atol_position);
-  a.segment<3>(L::q + kArms).setConstant(solver_.atol_angle);
-  a.segment<6>(L::v).setConstant(solver_.atol_velocity);
-  a.segment<3>(L::lambda).setConstant(solver_.atol_multiplier);
-  actuator_.set_tolerances(a, solver_.atol_angle);
+  a.segment<3>(L::q + kPlatform).setConstant(solver_.position_atol());
+  a.segment<3>(L::q + kArms).setConstant(solver_.angle_atol());
+  a.segment<6>(L::v).setConstant(solver_.velocity_atol());
+  a.segment<3>(L::lambda).setConstant(solver_.multiplier_atol());
+  actuator_.set_tolerances(a, solver_.angle_atol());
   return a;
 }
 
@@ -115,7 +115,7 @@ MechanicalState Index1Formulation::mechanical_state(double t, const double* y, c
 bool Index1Formulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
   if (!projecting_) return false;
   Vec6 q = y.segment<6>(L::q), v = y.segment<6>(L::v);
-  const double threshold = solver_.projection_threshold;
+  const double threshold = solver_.projection_limit();
   if (constraint(model_, q).lpNorm<Eigen::Infinity>() <= threshold &&
       (constraint_jacobian(model_, q) * v).lpNorm<Eigen::Infinity>() <= threshold)
     return false;

@@ -73,8 +73,8 @@ MinimalFormulation::MinimalFormulation(const Model& model, const Actuator& input
 
 Eigen::VectorXd MinimalFormulation::absolute_tolerances() const {
   Eigen::VectorXd a(L::size);
-  a.head<3>().setConstant(solver_.atol_position);
-  a.tail<3>().setConstant(solver_.atol_velocity);
+  a.head<3>().setConstant(solver_.position_atol());
+  a.tail<3>().setConstant(solver_.velocity_atol());
   return a;
 }
 

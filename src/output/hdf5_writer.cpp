@@ -279,10 +279,10 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "formulation", std::string(to_string(config.solver.formulation)));
   set_attribute(root, "linear_solver", std::string(to_string(config.solver.linear_solver)));
   set_attribute(root, "rtol", config.solver.rtol);
-  set_attribute(root, "atol_position", config.solver.atol_position);
-  set_attribute(root, "atol_angle", config.solver.atol_angle);
-  set_attribute(root, "atol_velocity", config.solver.atol_velocity);
-  set_attribute(root, "atol_multiplier", config.solver.atol_multiplier);
+  set_attribute(root, "atol_position", config.solver.position_atol());
+  set_attribute(root, "atol_angle", config.solver.angle_atol());
+  set_attribute(root, "atol_velocity", config.solver.velocity_atol());
+  set_attribute(root, "atol_multiplier", config.solver.multiplier_atol());
   set_attribute(root, "multipliers_in_error_test", static_cast<long long>(config.solver.multipliers_in_error_test));
   set_attribute(root, "upper_arm_length", config.robot.upper_arm_length);  // geometry, for animations
   set_attribute(root, "forearm_length", config.robot.forearm_length);

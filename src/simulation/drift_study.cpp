@@ -123,11 +123,11 @@ CaseConfig reference_config(const CaseConfig& config) {
   const double factor = std::max(kReferenceTighter, 1e-13 / s.rtol);
   s.formulation = drift_reference(config);
   s.rtol *= factor;
-  s.atol_position *= factor;
-  s.atol_angle *= factor;
-  s.atol_velocity *= factor;
-  s.atol_multiplier *= factor;
-  s.atol_index2_multiplier *= factor;
+  s.atol_position = s.position_atol() * factor;
+  s.atol_angle = s.angle_atol() * factor;
+  s.atol_velocity = s.velocity_atol() * factor;
+  s.atol_multiplier = s.multiplier_atol() * factor;
+  s.atol_index2_multiplier = s.index2_multiplier_atol() * factor;
   return c;
 }
 

@@ -18,6 +18,8 @@
 #include <unistd.h>
 
 #include "command_support.hpp"
+#include "deltasim/app/commands.hpp"
+#include "deltasim/config/case_file.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -237,14 +239,21 @@ TEST(CrashSafety, AnOutputThatIsAnInputIsRefused) {
 }
 
 TEST(CrashSafety, ARunThatFailsAtTheStartRecordsItsRealMessage) {
+  // The case parser rejects such rates; the library takes them from code, and fails at the start.
   const std::string dir = fresh_dir("start"), out = dir + "/run.h5";
-  const Result r = run("run " + case_path("report-pd.toml") + " -q -o " + out + " --set 'initial.phi_rate=[1e9, 0, 0]'");
-  EXPECT_NE(r.code, 0) << r.output;
+  deltasim::CaseConfig config = deltasim::load_case(case_path("report-pd.toml"));
+  config.initial.phi_rate = deltasim::Vec3Config{1e9, 0, 0};
+  std::string message;
+  try {
+    deltasim::run_to_file(config, out);
+  } catch (const deltasim::SimulationError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("inconsistent initial values"), std::string::npos) << message;
   const FileView v = read_file(out);
   ASSERT_TRUE(v.opened);
   EXPECT_EQ(v.status, "incomplete");
-  EXPECT_NE(v.failure.find("inconsistent initial values"), std::string::npos) << v.failure;
-  EXPECT_NE(r.output.find(v.failure), std::string::npos) << r.output;
+  EXPECT_EQ(v.failure, message);
   EXPECT_EQ(v.samples, 0);
 }
 

@@ -54,7 +54,7 @@ TEST(CaseFile, DefaultsApplyToOmittedKeys) {
   const CaseConfig c = parse_case(kMinimal, "case.toml");
   EXPECT_EQ(c.robot.upper_arm_length, 0.5);
   EXPECT_EQ(c.solver.linear_solver, LinearSolverKind::klu);
-  EXPECT_EQ(c.solver.atol_angle, c.solver.rtol);
+  EXPECT_EQ(c.solver.angle_atol(), c.solver.rtol);
   EXPECT_FALSE(c.solver.multipliers_in_error_test);
   EXPECT_EQ(c.input.motors[0].kind, InputKind::hold);
 }
@@ -387,11 +387,11 @@ TEST(CaseRanges, ATinyRtolIsReportedAtRtolNotAtADerivedTolerance) {
   }
   // The derived tolerances still follow rtol, and a given one still wins.
   const CaseConfig c = parse_case(kMinimal, "case.toml", {"solver.rtol=1e-6", "solver.atol_position=1e-9"});
-  EXPECT_EQ(c.solver.atol_multiplier, 0.1 * 1e-6);
-  EXPECT_EQ(c.solver.atol_index2_multiplier, 1e4 * 1e-6);
-  EXPECT_EQ(c.solver.projection_threshold, 10 * 1e-6);
-  EXPECT_EQ(c.solver.atol_position, 1e-9);
-  EXPECT_EQ(c.solver.atol_angle, 1e-6);
+  EXPECT_EQ(c.solver.multiplier_atol(), 0.1 * 1e-6);
+  EXPECT_EQ(c.solver.index2_multiplier_atol(), 1e4 * 1e-6);
+  EXPECT_EQ(c.solver.projection_limit(), 10 * 1e-6);
+  EXPECT_EQ(c.solver.position_atol(), 1e-9);
+  EXPECT_EQ(c.solver.angle_atol(), 1e-6);
 }
 
 TEST(CaseInitial, AStartAboveTheBasePlaneIsRejected) {
