@@ -64,6 +64,11 @@ target_compile_options(deltasim_warnings INTERFACE
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/deltasim/version.hpp @ONLY)
 
 add_subdirectory(src)
+option(DELTASIM_PYTHON "Build the Python module when pybind11 and the Python headers are found" ON)
+set(DELTASIM_PYTHON_BUILT OFF)
+if(DELTASIM_PYTHON AND NOT DELTASIM_SANITIZE AND NOT DELTASIM_FUZZ)
+  add_subdirectory(python)
+endif()
 if(DELTASIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

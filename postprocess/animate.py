@@ -14,8 +14,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import deltasim_results  # noqa: E402
+# deltasim.read needs only h5py and numpy: the package from the source tree (or an installed one).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import deltasim  # noqa: E402
 
 
 def robot_points(q, L1, rA, rB):
@@ -37,10 +38,10 @@ def main(argv=None):
     parser.add_argument("--fps", type=float, default=25.0)
     parser.add_argument("--speed", type=float, default=1.0, help="simulated seconds per real second")
     args = parser.parse_args(argv)
-    run = deltasim_results.load(args.run)
+    run = deltasim.read(args.run)
     L1 = float(run.attrs["upper_arm_length"])
     rA, rB = float(run.attrs["base_radius"]), float(run.attrs["platform_radius"])
-    q, t = run["state/q"].values, run.time
+    q, t = run["state/q"], run.time
     frames = np.searchsorted(t, np.arange(t[0], t[-1] + 1e-12, args.speed / args.fps))
     frames = np.clip(frames, 0, len(t) - 1)
 

@@ -20,8 +20,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import deltasim_results  # noqa: E402
+# deltasim.read needs only h5py and numpy: the package from the source tree (or an installed one).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import deltasim  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -44,7 +45,7 @@ def main(argv=None):
     args, extra = parser.parse_known_args(argv)  # the rest goes to deltasim compare
     extra = [a for a in extra if a != "--"]
     os.makedirs(args.output, exist_ok=True)
-    run = deltasim_results.load(args.run)
+    run = deltasim.read(args.run)
 
     with tempfile.TemporaryDirectory() as tmp:
         report = os.path.join(tmp, "report.h5")
@@ -62,7 +63,7 @@ def main(argv=None):
         if not columns:
             continue
         fig, axes = plt.subplots(len(columns), 1, figsize=(9, 2.4 * len(columns)), sharex=True, squeeze=False)
-        units = run[dataset].units if dataset in run.signals else []
+        units = run.units(dataset) if dataset in run else []
         for ax, name, unit in zip(axes[:, 0], columns, units + [""] * len(columns)):
             g = groups[name]
             t = g["time"]

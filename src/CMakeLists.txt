@@ -1,4 +1,8 @@
-add_library(deltasim_lib
+# The library's code is compiled once, position-independent, and linked twice: into the static
+# libdeltasim (with HDF5 and SUNDIALS linked statically, for the CLI's start-up time) and into
+# the Python module (Debian's static HDF5 is not position-independent, so the module takes the
+# shared one).
+add_library(deltasim_objects OBJECT
   config/case_config.cpp
   config/case_file.cpp
   config/case_validation.cpp
@@ -34,6 +38,22 @@ add_library(deltasim_lib
   compare/compare_options.cpp
   compare/compare_runs.cpp
   app/commands.cpp)
+set_target_properties(deltasim_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(deltasim_objects PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(deltasim_objects SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(deltasim_objects PRIVATE ${HDF5_C_DEFINITIONS})
+target_link_libraries(deltasim_objects
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::idas_${DELTASIM_SUNDIALS_LINK} SUNDIALS::nvecserial_${DELTASIM_SUNDIALS_LINK}
+          SUNDIALS::sunmatrixsparse_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunmatrixdense_${DELTASIM_SUNDIALS_LINK}
+          SUNDIALS::sunlinsolklu_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunlinsoldense_${DELTASIM_SUNDIALS_LINK}
+          tomlplusplus::tomlplusplus fmt::fmt $<BUILD_INTERFACE:deltasim_warnings>)
+target_compile_features(deltasim_objects PUBLIC cxx_std_20)
+
+add_library(deltasim_lib STATIC $<TARGET_OBJECTS:deltasim_objects>)
 add_library(deltasim::deltasim ALIAS deltasim_lib)
 set_target_properties(deltasim_lib PROPERTIES OUTPUT_NAME deltasim EXPORT_NAME deltasim POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_lib PUBLIC
@@ -45,8 +65,7 @@ target_link_libraries(deltasim_lib
   PRIVATE SUNDIALS::idas_${DELTASIM_SUNDIALS_LINK} SUNDIALS::nvecserial_${DELTASIM_SUNDIALS_LINK}
           SUNDIALS::sunmatrixsparse_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunmatrixdense_${DELTASIM_SUNDIALS_LINK}
           SUNDIALS::sunlinsolklu_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunlinsoldense_${DELTASIM_SUNDIALS_LINK}
-          ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt
-          $<BUILD_INTERFACE:deltasim_warnings>)
+          ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 
 add_executable(deltasim cli/main.cpp)

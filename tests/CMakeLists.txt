@@ -37,6 +37,15 @@ add_test(NAME postprocess_plot_run
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
                  $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
 
+# The Python module against the CLI (pytest, Debian's python3-pytest), where the module is built.
+if(DELTASIM_PYTHON_BUILT)
+  add_test(NAME python_module
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                   DELTASIM_EXE=$<TARGET_FILE:deltasim> DELTASIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   ${DELTASIM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 300)
+endif()
+
 # The exported CMake package works for a downstream project (not in sanitizer builds: the
 # consumer is built without the sanitizer runtime).
 if(NOT DELTASIM_SANITIZE)

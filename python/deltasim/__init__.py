@@ -1,0 +1,333 @@
+"""deltasim from Python: load a case, change its keys, run it in this process, read any file
+the CLI writes.
+
+    import deltasim
+    case = deltasim.load_case("cases/report-pd.toml", set={"robot.forearm_length": 0.7})
+    r = deltasim.run(case)              # in memory; the GIL is released while it integrates
+    r.time, r["state/q"], r.summary     # numpy arrays by HDF5 path, summary figures
+    r.to_hdf5("out.h5")                 # the file `deltasim run` writes, to the bit
+    deltasim.read("out.h5")             # any run, inverse, drift or compare-report file
+
+`read` needs only h5py and numpy (Debian's python3-h5py); everything else needs the compiled
+module `deltasim._core` (built into build/python/ by CMake). Use /usr/bin/python3 on Debian.
+See docs/python.md.
+"""
+import math
+import os
+import tempfile
+import tomllib
+
+import numpy as np
+
+__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "compare", "read",
+           "Error", "InputError", "CaseError", "CompareError", "OutputError", "SimulationError"]
+
+
+def _lib():
+    from . import _core as core  # only here: reading files works without the compiled module
+    return core
+
+
+class _Missing(Exception):
+    pass
+
+
+try:
+    from ._core import Error, InputError, CaseError, CompareError, OutputError, SimulationError  # noqa: F401
+except ImportError:  # reading only; the library's errors cannot occur without it
+    class Error(Exception):
+        pass
+
+    class InputError(Error):
+        pass
+
+    class CaseError(InputError):
+        pass
+
+    class CompareError(InputError):
+        pass
+
+    class OutputError(Error):
+        pass
+
+    class SimulationError(Error):
+        pass
+
+
+def _toml_value(value):
+    """A Python value as the TOML text a --set argument takes."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return repr(value)  # the case parser rejects it with the key's name
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(v.item() if isinstance(v, np.generic) else v) for v in value) + "]"
+    if isinstance(value, np.generic):
+        return _toml_value(value.item())
+    raise TypeError(f"cannot write {type(value).__name__} as a case value")
+
+
+class Case:
+    """A validated case file with overrides. Keys read as the file and the overrides give them;
+    setting a key re-validates the whole case (deltasim.CaseError names the key)."""
+
+    def __init__(self, path, overrides=None):
+        self.path = os.fspath(path)
+        self._overrides = dict(overrides or {})
+        self._handle = _lib().load_case(self.path, self._arguments())
+
+    def _arguments(self):
+        return [f"{k}={_toml_value(v)}" for k, v in self._overrides.items()]
+
+    @property
+    def name(self):
+        return self._handle.name
+
+    @property
+    def text(self):
+        return self._handle.text
+
+    @property
+    def overrides(self):
+        return dict(self._overrides)
+
+    def _file_value(self, key):
+        node = tomllib.loads(self._handle.text)
+        for part in key.split("."):
+            if not isinstance(node, dict) or part not in node:
+                raise _Missing(key)
+            node = node[part]
+        return node
+
+    def __getitem__(self, key):
+        if key in self._overrides:
+            return self._overrides[key]
+        try:
+            return self._file_value(key)
+        except _Missing:
+            raise KeyError(f"{key}: not set in {self.path} (its default applies: docs/case-format.md)") from None
+
+    def __setitem__(self, key, value):
+        overrides = dict(self._overrides)
+        overrides[key] = value
+        handle = _lib().load_case(self.path, [f"{k}={_toml_value(v)}" for k, v in overrides.items()])
+        self._overrides, self._handle = overrides, handle
+
+    def __contains__(self, key):
+        try:
+            self[key]
+            return True
+        except KeyError:
+            return False
+
+    def with_values(self, values):
+        """A new case: this one with more keys changed."""
+        merged = dict(self._overrides)
+        merged.update(values)
+        return Case(self.path, merged)
+
+    def __repr__(self):
+        return f"deltasim.Case({self.path!r}, {self._overrides!r})"
+
+
+def load_case(path, set=None):  # noqa: A002 (the CLI's name for it)
+    """Read and validate a case file; `set` maps dotted keys to values, like --set."""
+    return Case(path, set)
+
+
+class Result:
+    """A run, inverse-dynamics, drift or compare-report result: datasets by HDF5 path as numpy
+    arrays (1-D where the file has one column), their column names and units, the attributes, and
+    the summary figures. Drift files hold one Result per formulation: r.group("index1")."""
+
+    def __init__(self, datasets, columns, units, attrs, groups=None, summary=None, run_handle=None, path=None,
+                 group_attrs=None):
+        self._datasets = datasets
+        self._columns = columns
+        self._units = units
+        self.attrs = attrs
+        self.group_attrs = group_attrs or {}  # "solver" -> its attributes, ...
+        self._groups = groups or {}
+        self._summary = summary
+        self._run = run_handle
+        self.path = path
+
+    @property
+    def datasets(self):
+        return list(self._datasets)
+
+    def __getitem__(self, path):
+        return self._datasets[path.lstrip("/")]
+
+    def __contains__(self, path):
+        return path.lstrip("/") in self._datasets
+
+    @property
+    def time(self):
+        return self["time"]
+
+    def columns(self, path):
+        return list(self._columns.get(path.lstrip("/"), []))
+
+    def units(self, path):
+        return list(self._units.get(path.lstrip("/"), []))
+
+    def column(self, path, name):
+        """One column of a dataset by its name: r.column("state/q", "phi1")."""
+        values = self[path]
+        names = self.columns(path)
+        if values.ndim == 1:
+            if names and name not in names:
+                raise KeyError(f"{path} has the column {names[0]!r}, not {name!r}")
+            return values
+        return values[:, names.index(name)]
+
+    @property
+    def summary(self):
+        """Summary figures: from the run for an in-memory result, from the attributes for a file."""
+        if self._summary is not None:
+            return dict(self._summary)
+        out = dict(self.attrs)
+        for group in ("solver", "diagnostics"):
+            out.update(self.group_attrs.get(group, {}))
+        return out
+
+    @property
+    def complete(self):
+        if self._summary is not None:
+            return bool(self._summary["complete"])
+        return self.attrs.get("status") == "complete"
+
+    @property
+    def label(self):
+        """A title for plots: case name, variant and formulation."""
+        a = self.attrs
+        return f"{a.get('case_name', '?')} ({a.get('variant', '?')}, {a.get('formulation', '?')})"
+
+    @property
+    def groups(self):
+        return list(self._groups)
+
+    def group(self, name):
+        return self._groups[name]
+
+    def to_hdf5(self, path):
+        """Write the run as `deltasim run` would: byte for byte the same file."""
+        if self._run is None:
+            raise Error("only a run made in this process can be written (a read file is already a file)")
+        self._run.write_hdf5(os.fspath(path))
+
+
+def _from_handle(handle):
+    datasets, columns, units = {}, {}, {}
+    for p in handle.dataset_paths():
+        datasets[p] = handle.dataset(p)
+        columns[p] = handle.columns(p)
+        units[p] = handle.units(p)
+    return Result(datasets, columns, units, {}, summary=handle.summary(), run_handle=handle)
+
+
+def run(case):
+    """Simulate the case in this process; returns a Result (also when the run failed part-way:
+    r.complete is False and r.summary["failure"] says why)."""
+    return _from_handle(_lib().run(case._handle))
+
+
+def _through_file(write, path):
+    if path is not None:
+        write(os.fspath(path))
+        return read(path)
+    with tempfile.TemporaryDirectory(prefix="deltasim-") as tmp:
+        target = os.path.join(tmp, "result.h5")
+        write(target)
+        return read(target)
+
+
+def inverse(case, path=None):
+    """Inverse dynamics along the case's trajectory (deltasim inverse); written to `path` if given."""
+    return _through_file(lambda p: _lib().inverse_to_file(case._handle, p), path)
+
+
+def drift(case, formulations=None, path=None):
+    """The drift study (deltasim drift): r.group(name) per formulation, r["drift_table"]."""
+    names = ",".join(formulations) if formulations else ""
+    return _through_file(lambda p: _lib().drift_to_file(case._handle, names, p), path)
+
+
+class CompareOutcome:
+    def __init__(self, passed, text, failed, count):
+        self.passed, self.text, self.failed, self.count = passed, text, list(failed), count
+
+    def __bool__(self):
+        return bool(self.passed)
+
+    def __repr__(self):
+        return f"CompareOutcome(passed={self.passed}, signals={self.count}, failed={self.failed})"
+
+
+def compare(run_file, reference_file, signals=None, tolerances=None, relative=None, range=None,  # noqa: A002
+            absolute=None, time=None, report=None):
+    """Tube comparison of two files (deltasim compare). Tolerance arguments as the CLI's options
+    (all four at once, with the CLI's defaults for those not given); `tolerances` a TOML file."""
+    tube = None
+    if any(v is not None for v in (relative, range, absolute, time)):
+        tube = [1e-5 if relative is None else relative, 1e-5 if range is None else range,
+                0.0 if absolute is None else absolute, 1e-6 if time is None else time]
+    passed, text, failed, count = _lib().compare_files(os.fspath(run_file), os.fspath(reference_file),
+                                                        list(signals or []), os.fspath(tolerances or ""), tube,
+                                                        os.fspath(report or ""))
+    return CompareOutcome(passed, text, failed, count)
+
+
+# ----------------------------------------------------------------------------- reading files
+
+def _text(value):
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "SOU":
+            return [_text(v) for v in value]
+        return value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _read_group(h5, group):
+    import h5py
+    datasets, columns, units, attrs = {}, {}, {}, {k: _text(v) for k, v in group.attrs.items()}
+    group_attrs, nested = {}, {}
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            value = obj[()]
+            if value.dtype.names is None and value.dtype.kind in "SO":
+                value = np.array([_text(v) for v in value.ravel()]).reshape(value.shape)
+            datasets[name] = value
+            columns[name] = [str(c) for c in _text(obj.attrs.get("columns", np.array([])))]
+            units[name] = [str(u) for u in _text(obj.attrs.get("units", np.array([])))]
+        elif isinstance(obj, h5py.Group) and obj.attrs:
+            group_attrs[name] = {k: _text(v) for k, v in obj.attrs.items()}
+
+    group.visititems(visit)
+    # A drift file: one run per group with its own /time.
+    for name, obj in group.items():
+        if isinstance(obj, h5py.Group) and "time" in obj and "time" not in group:
+            nested[name] = _read_group(h5, obj)
+    return Result(datasets, columns, units, attrs, groups=nested, group_attrs=group_attrs)
+
+
+def read(path):
+    """Load any file the CLI writes (run, inverse, drift, compare --report .h5) into a Result."""
+    import h5py
+    path = os.fspath(path)
+    with h5py.File(path, "r") as f:
+        result = _read_group(f, f)
+    result.path = path
+    return result

@@ -1,0 +1,216 @@
+// deltasim._core: the C++ library for Python. The Python package (python/deltasim/__init__.py)
+// builds the user-facing API on these few calls. Long calls release the GIL, so Python threads
+// run cases in parallel; errors become deltasim.Error and its subclasses, with the same message.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "deltasim/app/commands.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/error.hpp"
+#include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/output/output_error.hpp"
+#include "deltasim/simulation/sample_layout.hpp"
+#include "deltasim/version.hpp"
+
+namespace py = pybind11;
+using namespace deltasim;
+
+namespace {
+
+/// A parsed and validated case: immutable; a changed key makes a new one (Python's Case does).
+struct PyCase {
+  CaseConfig config;
+};
+
+/// A run kept in memory, with the case it ran.
+struct PyRun {
+  std::shared_ptr<const PyCase> source;
+  RunResult result;
+};
+
+py::dict summary_dict(const RunSummary& r) {
+  py::dict d;
+  d["complete"] = r.complete;
+  d["failure"] = r.failure;
+  d["t_end"] = r.t_end;
+  d["samples"] = r.samples;
+  d["steps"] = r.stats.steps;
+  d["residual_evals"] = r.stats.residual_evals;
+  d["jacobian_evals"] = r.stats.jacobian_evals;
+  d["linear_setups"] = r.stats.linear_setups;
+  d["nonlinear_iters"] = r.stats.nonlinear_iters;
+  d["nonlinear_conv_fails"] = r.stats.nonlinear_conv_fails;
+  d["error_test_fails"] = r.stats.error_test_fails;
+  d["max_abs_constraint"] = r.max_constraint;
+  d["max_abs_constraint_velocity"] = r.max_constraint_velocity;
+  d["max_abs_energy_error"] = r.max_energy_error;
+  d["projections"] = r.projections;
+  d["max_tracking_error"] = r.max_tracking_error;
+  d["max_platform_error"] = r.max_platform_error;
+  d["peak_torque"] = r.peak_torque;
+  d["peak_current"] = r.peak_current;
+  d["peak_voltage"] = r.peak_voltage;
+  d["electrical_energy"] = r.electrical_energy;
+  d["switching_events"] = r.events.size();
+  d["restarts"] = r.restarts;
+  d["wall_seconds"] = r.wall_seconds;
+  return d;
+}
+
+py::dict inverse_dict(const InverseSummary& s) {
+  py::dict d;
+  d["samples"] = s.samples;
+  d["t_end"] = s.t_end;
+  d["peak_torque"] = s.peak_torque;
+  d["peak_rate"] = s.peak_rate;
+  d["peak_current"] = s.peak_current;
+  d["rms_current"] = s.rms_current;
+  d["peak_voltage"] = s.peak_voltage;
+  d["wall_seconds"] = s.wall_seconds;
+  return d;
+}
+
+/// A one-column dataset is 1-D, as in the HDF5 file.
+py::object dataset_array(const RunResult& r, const std::string& path) {
+  Eigen::MatrixXd m = r.dataset(path);
+  if (m.cols() == 1) return py::cast(Eigen::VectorXd(m.col(0)));
+  return py::cast(std::move(m));
+}
+
+const DatasetLayout& layout_of(const std::string& path) {
+  return path == event_layout().path ? event_layout() : sample_dataset(path);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "deltasim's C++ library; use the deltasim package, not this module";
+  m.attr("version") = kVersion;
+
+  // deltasim.Error is the base of every deliberate error (translators: most derived last).
+  static py::exception<Error> error(m, "Error");
+  static py::exception<InputError> input_error(m, "InputError", error.ptr());
+  static py::exception<CaseError> case_error(m, "CaseError", input_error.ptr());
+  static py::exception<CompareError> compare_error(m, "CompareError", input_error.ptr());
+  static py::exception<OutputError> output_error(m, "OutputError", error.ptr());
+  static py::exception<SimulationError> simulation_error(m, "SimulationError", error.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const CaseError& e) {
+      case_error(e.what());
+    } catch (const CompareError& e) {
+      compare_error(e.what());
+    } catch (const InputError& e) {
+      input_error(e.what());
+    } catch (const OutputError& e) {
+      output_error(e.what());
+    } catch (const SimulationError& e) {
+      simulation_error(e.what());
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+
+  py::class_<PyCase, std::shared_ptr<PyCase>>(m, "CaseHandle")
+      .def_property_readonly("name", [](const PyCase& c) { return c.config.name; })
+      .def_property_readonly("source", [](const PyCase& c) { return c.config.source; })
+      .def_property_readonly("text", [](const PyCase& c) { return c.config.text; })
+      .def_property_readonly("overrides", [](const PyCase& c) { return c.config.overrides; })
+      .def_property_readonly("duration", [](const PyCase& c) { return c.config.simulation.duration; });
+
+  m.def(
+      "load_case",
+      [](const std::string& path, const std::vector<std::string>& overrides) {
+        return std::make_shared<PyCase>(PyCase{load_case(path, overrides)});
+      },
+      py::arg("path"), py::arg("overrides"));
+
+  py::class_<PyRun, std::shared_ptr<PyRun>>(m, "RunHandle")
+      .def("dataset_paths", [](const PyRun& r) { return r.result.dataset_paths(); })
+      .def("dataset", [](const PyRun& r, const std::string& path) { return dataset_array(r.result, path); })
+      .def("columns", [](const PyRun&, const std::string& path) { return layout_of(path).columns; })
+      .def("units", [](const PyRun&, const std::string& path) { return layout_of(path).units; })
+      .def("summary", [](const PyRun& r) { return summary_dict(r.result.summary); })
+      .def(
+          "write_hdf5",
+          [](const PyRun& r, const std::string& path) { write_run_file(r.source->config, r.result, path); },
+          py::arg("path"), py::call_guard<py::gil_scoped_release>());
+
+  m.def(
+      "run",
+      [](const std::shared_ptr<const PyCase>& c) {
+        auto run = std::make_shared<PyRun>();
+        run->source = c;
+        {
+          py::gil_scoped_release release;
+          run->result = run_in_memory(c->config);
+        }
+        return run;
+      },
+      py::arg("case"));
+
+  m.def(
+      "run_to_file",
+      [](const std::shared_ptr<const PyCase>& c, const std::string& path) {
+        RunSummary s;
+        {
+          py::gil_scoped_release release;
+          s = run_to_file(c->config, path);
+        }
+        return summary_dict(s);
+      },
+      py::arg("case"), py::arg("path"));
+
+  m.def(
+      "inverse_to_file",
+      [](const std::shared_ptr<const PyCase>& c, const std::string& path) {
+        InverseSummary s;
+        {
+          py::gil_scoped_release release;
+          s = inverse_to_file(c->config, path);
+        }
+        return inverse_dict(s);
+      },
+      py::arg("case"), py::arg("path"));
+
+  m.def(
+      "drift_to_file",
+      [](const std::shared_ptr<const PyCase>& c, const std::string& formulations, const std::string& path) {
+        std::vector<DriftRow> rows;
+        {
+          py::gil_scoped_release release;
+          rows = drift_to_file(c->config, formulations, path);
+        }
+        return format_drift_table(rows, drift_reference(c->config));
+      },
+      py::arg("case"), py::arg("formulations"), py::arg("path"));
+
+  m.def(
+      "compare_files",
+      [](const std::string& run, const std::string& reference, const std::vector<std::string>& signals,
+         const std::string& tolerance_file, std::optional<std::vector<double>> tolerance, const std::string& report) {
+        CompareRequest request{run, reference, {}, tolerance_file, signals, report};
+        if (tolerance) {
+          if (tolerance->size() != 4) throw CompareError("tolerance: expected (relative, range, absolute, time)");
+          request.tolerance = TubeTolerance{(*tolerance)[0], (*tolerance)[1], (*tolerance)[2], (*tolerance)[3]};
+        }
+        CompareResult result;
+        {
+          py::gil_scoped_release release;
+          result = compare_files(request);
+        }
+        py::list failed;
+        for (const SignalVerdict& v : result.signals)
+          if (!v.pass) failed.append(v.name);
+        return py::make_tuple(result.pass, format_compare_summary(result), failed, result.signals.size());
+      },
+      py::arg("run"), py::arg("reference"), py::arg("signals"), py::arg("tolerance_file"), py::arg("tolerance"),
+      py::arg("report"));
+}

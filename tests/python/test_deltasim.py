@@ -1,0 +1,131 @@
+"""The Python module against the CLI: same numbers to the bit, same files byte for byte, same
+errors; and reading every kind of file the CLI writes. Run by CTest with
+PYTHONPATH=build/python and /usr/bin/python3 -m pytest; DELTASIM_EXE and DELTASIM_SOURCE_DIR
+name the executable and the repository."""
+import os
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import deltasim
+
+SOURCE = os.environ["DELTASIM_SOURCE_DIR"]
+EXE = os.environ["DELTASIM_EXE"]
+REPORT_PD = os.path.join(SOURCE, "cases", "report-pd.toml")
+
+
+def cli(*args):
+    return subprocess.run([EXE, *args], capture_output=True, text=True)
+
+
+def test_a_forearm_loop_in_one_process_equals_the_cli_to_the_bit(tmp_path):
+    base = deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.5})
+    for k, length in enumerate(np.linspace(0.55, 0.75, 10)):
+        case = base.with_values({"robot.forearm_length": float(length)})
+        r = deltasim.run(case)
+        assert r.complete, r.summary["failure"]
+        out = tmp_path / f"cli-{k}.h5"
+        p = cli("run", REPORT_PD, "-q", "-o", str(out), "--set", "simulation.duration=0.5",
+                "--set", f"robot.forearm_length={float(length)!r}")
+        assert p.returncode == 0, p.stderr
+        f = deltasim.read(out)
+        assert set(r.datasets) == set(f.datasets) - {"drive/events"}
+        for name in r.datasets:
+            assert np.array_equal(r[name], f[name]), name
+        assert r.summary["steps"] == f.summary["steps"]
+        mine = tmp_path / f"py-{k}.h5"
+        r.to_hdf5(mine)
+        assert mine.read_bytes() == out.read_bytes(), "to_hdf5 is not the CLI's file"
+
+
+def test_case_keys_read_and_change_and_bad_values_raise_case_error():
+    case = deltasim.load_case(REPORT_PD, set={"solver.rtol": 1e-6})
+    assert case["robot.forearm_length"] == 0.6
+    assert case["solver.rtol"] == 1e-6
+    assert case["initial.phi"] == [0.5, 0.5, 0.5]
+    with pytest.raises(KeyError, match="not set"):
+        case["solver.max_order"]
+    case["robot.forearm_length"] = 0.65
+    assert case["robot.forearm_length"] == 0.65
+    with pytest.raises(deltasim.CaseError, match=r"robot\.gravity: must be in \[0, 100\]"):
+        case["robot.gravity"] = 1e308
+    assert case["robot.forearm_length"] == 0.65  # a rejected change leaves the case as it was
+    with pytest.raises(deltasim.CaseError, match="did you mean"):
+        deltasim.load_case(REPORT_PD, set={"solver.rtoll": 1e-6})
+    with pytest.raises(deltasim.Error):
+        deltasim.load_case(os.path.join(SOURCE, "cases"))
+
+
+def test_threads_run_cases_at_once_with_the_results_of_one_at_a_time():
+    case = deltasim.load_case(os.path.join(SOURCE, "cases", "pick-and-place.toml"), set={"simulation.duration": 0.3})
+    alone = deltasim.run(case)
+    results = [None, None]
+
+    def work(i):
+        results[i] = deltasim.run(case)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        for name in alone.datasets:
+            assert np.array_equal(r[name], alone[name]), name
+
+
+def test_a_failed_run_is_a_result_that_says_why():
+    r = deltasim.run(deltasim.load_case(REPORT_PD, set={"solver.max_steps": 50}))
+    assert not r.complete
+    assert "max_steps" in r.summary["failure"]
+    assert len(r.time) > 0
+
+
+def test_output_errors_are_output_errors(tmp_path):
+    r = deltasim.run(deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.05}))
+    with pytest.raises(deltasim.OutputError, match="cannot create the output file"):
+        r.to_hdf5("/nonexistent-dir/x.h5")
+    with pytest.raises(deltasim.OutputError, match="is the input"):
+        deltasim.inverse(deltasim.load_case(os.path.join(SOURCE, "cases", "report-quintic.toml")),
+                         path=os.path.join(SOURCE, "cases", "report-quintic.toml"))
+
+
+def test_inverse_drift_and_compare_as_in_the_cli(tmp_path):
+    inv = deltasim.inverse(deltasim.load_case(os.path.join(SOURCE, "cases", "report-quintic.toml")))
+    assert inv["state/a"].shape[1] == 6
+    assert inv.columns("state/a")[3] == "phi1"
+    assert inv.complete
+
+    d = deltasim.drift(deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.2}), ["index1", "ggl"])
+    assert set(d.groups) == {"minimal", "index1", "ggl"}
+    assert d.group("ggl").time.shape == (201,)
+    assert d.group("index1").column("diagnostics/energy", "T + V - W").shape == (201,)
+    assert len(d["drift_table"]) == 3
+
+    ref = tmp_path / "ref.h5"
+    assert cli("run", REPORT_PD, "-q", "-o", str(ref), "--set", "simulation.duration=0.2").returncode == 0
+    same = deltasim.run(deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.2}))
+    same.to_hdf5(tmp_path / "same.h5")
+    assert deltasim.compare(tmp_path / "same.h5", ref)
+    other = deltasim.run(deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.2, "model.alpha": 0.3}))
+    other.to_hdf5(tmp_path / "other.h5")
+    report = tmp_path / "report.h5"
+    outcome = deltasim.compare(tmp_path / "other.h5", ref, report=report)
+    assert not outcome and outcome.failed
+    assert deltasim.read(report).groups or deltasim.read(report).datasets
+    with pytest.raises(deltasim.CompareError, match="--time"):
+        deltasim.compare(tmp_path / "same.h5", ref, time=float("inf"))
+
+
+def test_read_gives_one_dimensional_datasets_and_their_columns(tmp_path):
+    out = tmp_path / "pp.h5"
+    assert cli("run", os.path.join(SOURCE, "cases", "pick-and-place.toml"), "-q", "-o", str(out),
+               "--set", "simulation.duration=0.2").returncode == 0
+    r = deltasim.read(out)
+    assert r["diagnostics/energy"].ndim == 1
+    assert r.column("diagnostics/energy", "T + V - W") is r["diagnostics/energy"]
+    assert r.column("drive/current", "i2").shape == r.time.shape
+    assert r.units("drive/voltage") == ["V", "V", "V"]
+    assert r.summary["steps"] > 0 and r.complete
