@@ -47,8 +47,9 @@ find_package(ZLIB REQUIRED)
 set(DELTASIM_HDF5_LIBRARIES hdf5::hdf5)
 if(DELTASIM_STATIC_DEPS)
   # The static archive needs its filters' libraries (see libhdf5.settings); curl is not needed.
+  # By name, not path: the exported package must not carry this machine's paths.
   find_library(DELTASIM_SZIP_LIBRARY NAMES sz REQUIRED)
-  list(APPEND DELTASIM_HDF5_LIBRARIES ZLIB::ZLIB ${DELTASIM_SZIP_LIBRARY} ${CMAKE_DL_LIBS} m)
+  list(APPEND DELTASIM_HDF5_LIBRARIES ZLIB::ZLIB sz ${CMAKE_DL_LIBS} m)
 endif()
 find_package(tomlplusplus 3 REQUIRED)
 find_package(fmt REQUIRED)
@@ -91,6 +92,11 @@ configure_package_config_file(cmake/deltasimConfig.cmake.in
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
+# The bundled cases and the plotting scripts (with the pure-Python reader they import).
+install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/cases)
+install(PROGRAMS postprocess/plot_run.py postprocess/plot_compare.py postprocess/plot_drift.py postprocess/animate.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/postprocess)
+install(FILES python/deltasim/__init__.py DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/python/deltasim)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)
