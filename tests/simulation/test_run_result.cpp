@@ -3,10 +3,13 @@
 // type carrying its exit code.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include <hdf5.h>
 
+#include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
@@ -70,6 +73,28 @@ TEST(RunResult, TwoThreadsRunningTheSameCaseGetBitIdenticalResults) {
     EXPECT_TRUE((b.dataset(p).array() == alone.dataset(p).array()).all()) << p;
   }
   EXPECT_EQ(a.summary.stats.steps, alone.summary.stats.steps);
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(RunResult, TwoThreadsWritingFilesAtOnceWriteTheFilesOfOneAtATime) {
+  hbool_t threadsafe = false;
+  H5is_library_threadsafe(&threadsafe);
+  ASSERT_TRUE(threadsafe) << "this HDF5 is not thread-safe: HDF5 calls would need a lock of our own";
+  const CaseConfig c = load_case(test::source_path("cases/pick-and-place.toml"), {"simulation.duration=0.3"});
+  const std::string dir = testing::TempDir();
+  std::thread ta([&] { run_to_file(c, dir + "/thread-a.h5"); });
+  std::thread tb([&] { run_to_file(c, dir + "/thread-b.h5"); });
+  ta.join();
+  tb.join();
+  run_to_file(c, dir + "/alone.h5");
+  const std::string alone = file_bytes(dir + "/alone.h5");
+  EXPECT_GT(alone.size(), 1000u);
+  EXPECT_TRUE(file_bytes(dir + "/thread-a.h5") == alone);
+  EXPECT_TRUE(file_bytes(dir + "/thread-b.h5") == alone);
 }
 
 TEST(Errors, EveryDeliberateErrorIsADeltasimErrorWithItsExitCode) {
