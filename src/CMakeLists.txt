@@ -33,6 +33,7 @@ add_library(deltasim_objects OBJECT
   simulation/inverse_run.cpp
   output/replacing_file.cpp
   output/hdf5_writer.cpp
+  output/drift_table.cpp
   compare/tube.cpp
   compare/read_run.cpp
   compare/compare_options.cpp

@@ -1,9 +1,11 @@
 #include "deltasim/app/commands.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "deltasim/compare/compare_options.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/output/drift_table.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/replacing_file.hpp"
 
@@ -52,7 +54,7 @@ InverseSummary inverse_to_file(const CaseConfig& config, const std::string& outp
   Hdf5Writer writer(output, config);
   InverseSummary s;
   try {
-    s = run_inverse(config, &writer);
+    s = run_inverse(config, &writer);  // the writer is the sink
   } catch (const std::exception& e) {
     finish_after_error(writer, e);
     throw;
@@ -76,12 +78,17 @@ std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string&
   write_case_attributes(file.id(), config);
   std::vector<DriftRow> rows;
   try {
-    rows = run_drift_study(config, kinds, &file);
+    rows = run_drift_study(config, kinds, [&](FormulationKind kind, const CaseConfig& c) {
+      return std::make_unique<Hdf5Writer>(file, to_string(kind), c);  // one group per formulation
+    });
   } catch (const Error&) {
     throw;
   } catch (const std::invalid_argument& e) {
     throw CaseError(config.source + ": " + e.what());
   }
+  write_drift_table(file, rows);
+  const bool all = std::all_of(rows.begin(), rows.end(), [](const DriftRow& r) { return r.complete; });
+  file.set_status(all, all ? "" : "some formulations did not finish; see each group's failure attribute");
   file.close();
   return rows;
 }

@@ -309,7 +309,7 @@ struct Hdf5Writer::Impl {
   long written = 0;
   double last_t = 0, last_full_t = 0;
   // Series that only some runs have, created with their first sample (indices into `extra`).
-  std::optional<std::size_t> current, voltage, reference;
+  std::optional<std::size_t> current, voltage, reference, acceleration;
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
 
@@ -440,6 +440,11 @@ void Hdf5Writer::write(const Sample& s) {
     if (!m.reference)
       m.reference = add_series("reference/q", sample_dataset("reference/q").columns, sample_dataset("reference/q").units);
     write_series(*m.reference, s.reference.data());
+  }
+  if (s.inverse) {
+    if (!m.acceleration)
+      m.acceleration = add_series("state/a", sample_dataset("state/a").columns, sample_dataset("state/a").units);
+    write_series(*m.acceleration, s.acceleration.data());
   }
 }
 

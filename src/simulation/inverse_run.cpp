@@ -10,21 +10,16 @@
 #include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
 
 namespace deltasim {
 
-InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleSink* sink) {
+InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
   const auto wall_start = std::chrono::steady_clock::now();
   if (config.trajectory.kind == TrajectoryKind::none)
     throw std::invalid_argument("inverse dynamics needs a planned trajectory: the case has no [trajectory] section");
   const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
   const Trajectory path(model, config.trajectory, pose.q.head<3>());
-  std::size_t accel = 0;
-  if (writer)
-    accel = writer->add_series("state/a", {"Xp", "Yp", "Zp", "phi1", "phi2", "phi3"},
-                               {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"});
 
   DriveConfig drive = config.drive;
   if (drive.mode == DriveMode::none) drive.mode = DriveMode::position;  // the default drive
@@ -63,6 +58,8 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
     s.constraint_velocity = constraint_jacobian(model, id->q) * id->v;
     s.energy = kinetic_energy(model, id->q, id->v) + potential_energy(model, id->q) - work;
     s.drive = true;
+    s.inverse = true;
+    s.acceleration = id->a;
     const Vec3 di_dt = (currents(t + kDt) - currents(std::max(0.0, t - kDt))) / (t + kDt - std::max(0.0, t - kDt));
     for (int i = 0; i < kNumChains; ++i) {
       const MotorOperatingPoint op = operating_point(drive, id->tau[i], id->v[kArms + i], di_dt[i]);
@@ -72,10 +69,6 @@ InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleS
     summary.peak_current = summary.peak_current.cwiseMax(s.current.cwiseAbs());
     summary.peak_voltage = summary.peak_voltage.cwiseMax(s.voltage.cwiseAbs());
     current_squares += s.current.cwiseAbs2();
-    if (writer) {
-      writer->write(s);
-      writer->write_series(accel, id->a.data());
-    }
     if (sink) sink->write(s);
     summary.peak_torque = summary.peak_torque.cwiseMax(id->tau.cwiseAbs());
     summary.peak_rate = summary.peak_rate.cwiseMax(id->v.tail<3>().cwiseAbs());

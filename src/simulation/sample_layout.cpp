@@ -31,6 +31,7 @@ const std::vector<DatasetLayout>& sample_layout() {
       {"drive/current", {"i1", "i2", "i3"}, {"A", "A", "A"}, W::drive},
       {"drive/voltage", {"u1", "u2", "u3"}, {"V", "V", "V"}, W::drive},
       {"reference/q", kCoordinates, {"m", "m", "m", "rad", "rad", "rad"}, W::tracking},
+      {"state/a", kCoordinates, {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"}, W::inverse},
   };
   return layout;
 }
@@ -46,6 +47,7 @@ bool sample_has(const Sample& s, const DatasetLayout& d) {
     case DatasetLayout::When::always: return true;
     case DatasetLayout::When::drive: return s.drive;
     case DatasetLayout::When::tracking: return s.tracking;
+    case DatasetLayout::When::inverse: return s.inverse;
   }
   return false;
 }
@@ -65,6 +67,7 @@ void sample_row(const Sample& s, const DatasetLayout& d, double* row) {
   else if (p == "drive/current") copy(s.current, row);
   else if (p == "drive/voltage") copy(s.voltage, row);
   else if (p == "reference/q") copy(s.reference, row);
+  else if (p == "state/a") copy(s.acceleration, row);
   else throw std::out_of_range("no sample dataset '" + p + "'");
 }
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/app/commands.hpp"
 #include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
@@ -67,7 +67,7 @@ TEST(Drift, EveryFormulationAgreesWithMinimalInProportionToTheTolerance) {
   std::vector<std::vector<DriftRow>> studies;
   for (double rtol : {1e-8, 1e-10}) {
     const CaseConfig c = load_case(source_path("cases/report-pd.toml"), {fmt::format("solver.rtol={}", rtol)});
-    studies.push_back(run_drift_study(c, parse_formulation_list(""), nullptr));
+    studies.push_back(run_drift_study(c, parse_formulation_list("")));
     for (const DriftRow& r : studies.back()) {
       ASSERT_TRUE(r.complete) << to_string(r.formulation) << ": " << r.failure;
       EXPECT_LT(r.max_angle_deviation, 10 * rtol) << to_string(r.formulation) << " at rtol " << rtol;
@@ -99,11 +99,7 @@ TEST(Drift, TableFiguresMatchTheDatasetsTheySummarise) {
   const std::string path = testing::TempDir() + "/drift.h5";
   const CaseConfig c = load_case(source_path("cases/report-pd.toml"), {"simulation.duration=0.5"});
   std::vector<DriftRow> rows;
-  {
-    Hdf5File file(path);
-    rows = run_drift_study(c, parse_formulation_list("index1,ggl,projection"), &file);
-    file.close();
-  }
+  rows = drift_to_file(c, "index1,ggl,projection", path);
   ASSERT_EQ(rows.size(), 4u);  // minimal added as the reference
   EXPECT_EQ(rows[0].formulation, FormulationKind::minimal);
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

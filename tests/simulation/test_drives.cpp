@@ -323,7 +323,7 @@ TEST(Drives, InverseDynamicsCurrentsAreWhatTheDrivesDraw) {
   Recorder forward, inverse;
   const CaseConfig config = default_case();
   ASSERT_TRUE(simulate(config, &forward).complete);
-  const InverseSummary id = run_inverse(config, nullptr, &inverse);
+  const InverseSummary id = run_inverse(config, &inverse);
   ASSERT_EQ(forward.samples.size(), inverse.samples.size());
   double current = 0, voltage = 0;
   for (std::size_t k = 0; k < forward.samples.size(); ++k) {
@@ -339,7 +339,7 @@ TEST(Drives, DriftStudyJudgesAgainstBaumgarte) {
   const CaseConfig config = default_case({"simulation.duration=0.3"});
   EXPECT_EQ(drift_reference(config), FormulationKind::baumgarte);
   const std::vector<DriftRow> rows =
-      run_drift_study(config, {FormulationKind::index1, FormulationKind::ggl, FormulationKind::minimal}, nullptr);
+      run_drift_study(config, {FormulationKind::index1, FormulationKind::ggl, FormulationKind::minimal});
   ASSERT_EQ(rows.size(), 2u);  // minimal cannot carry the drive states
   for (const DriftRow& r : rows) {
     EXPECT_TRUE(r.complete) << r.failure;
@@ -347,7 +347,7 @@ TEST(Drives, DriftStudyJudgesAgainstBaumgarte) {
     EXPECT_GT(r.max_angle_deviation, 0.0);
     EXPECT_LT(r.max_angle_deviation, 1e-4);
   }
-  EXPECT_THROW(run_drift_study(config, {FormulationKind::minimal}, nullptr), std::invalid_argument);
+  EXPECT_THROW(run_drift_study(config, {FormulationKind::minimal}), std::invalid_argument);
 }
 
 // ---- Case files ------------------------------------------------------------------------------------

@@ -71,7 +71,7 @@ TEST(InverseDynamics, FeedingTheTorquesBackReproducesTheTrajectory) {
   // Inverse dynamics on a 0.1 ms grid, played back by linear interpolation in torque mode.
   const CaseConfig id_case = load_case(source_path("cases/report-quintic.toml"), {"output.interval=1e-4"});
   Recorder planned;
-  run_inverse(id_case, nullptr, &planned);
+  run_inverse(id_case, &planned);
   const std::string table = testing::TempDir() + "/id_torques.csv";
   {
     std::ofstream out(table);
@@ -150,7 +150,7 @@ double tracking_error(const std::vector<std::string>& overrides) {
   Recorder run, plan;
   const RunSummary r = simulate(c, &run);
   EXPECT_TRUE(r.complete) << r.failure;
-  run_inverse(c, nullptr, &plan);
+  run_inverse(c, &plan);
   double e = 0;
   for (std::size_t k = 0; k < std::min(run.samples.size(), plan.samples.size()); ++k)
     e = std::max(e, (run.samples[k].q - plan.samples[k].q).tail<3>().cwiseAbs().maxCoeff());

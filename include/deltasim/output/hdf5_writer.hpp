@@ -56,7 +56,7 @@ class Hdf5File {
 void write_case_attributes(long long location, const CaseConfig& config);
 
 /// Writes one run: at the root of its own file, or into a group of a shared file (drift studies).
-class Hdf5Writer final : public SampleSink {
+class Hdf5Writer final : public RunSink {
  public:
   /// Creates `path` (through `path.partial`) and writes the case metadata. The case file and the
   /// torque table are refused as outputs. Throws OutputError.
@@ -75,7 +75,7 @@ class Hdf5Writer final : public SampleSink {
   void write_series(std::size_t series, const double* row);
   /// Flush the remaining samples, write solver statistics and the final status; a writer that
   /// made its own file closes it and puts it in place.
-  void finish(const RunSummary& summary);
+  void finish(const RunSummary& summary) override;
   /// Samples given to write() so far, and the time of the last one (for a run that threw).
   long samples_written() const;
   double last_time() const;

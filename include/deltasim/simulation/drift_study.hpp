@@ -2,6 +2,8 @@
 // The `drift` study: one case under several formulations, each judged against a much tighter
 // reference run (the drift-free `minimal`; `baumgarte` with drives, whose states minimal does
 // not carry): how far g and G v wander, what that does to accuracy, and what it costs.
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,7 +12,6 @@
 
 namespace deltasim {
 
-class Hdf5File;
 
 /// One formulation's run summary plus what the study adds to it.
 struct DriftRow : RunSummary {
@@ -22,11 +23,15 @@ struct DriftRow : RunSummary {
 };
 
 /// Run `config` under each formulation (`minimal` is always included, first, except with drives),
+/// Where each formulation's run goes (its case has that formulation); may return nullptr.
+using RunSinkFactory = std::function<std::unique_ptr<RunSink>(FormulationKind, const CaseConfig&)>;
+
 /// and judge each against the reference formulation with tolerances 1e-3 times the case's (at
-/// most down to 1e-13). With a file, each run goes into group /<formulation> and the table into
-/// /drift_table. Throws std::invalid_argument if no formulation can run the case.
+/// most down to 1e-13). Each run goes to the sink `sinks` makes for it (the drift file: one group
+/// per formulation, output/drift_table.hpp). Throws std::invalid_argument if no formulation can
+/// run the case.
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
-                                      Hdf5File* file);
+                                      const RunSinkFactory& sinks = {});
 
 /// The formulation the study judges accuracy against: minimal, or baumgarte with drives.
 FormulationKind drift_reference(const CaseConfig& config);

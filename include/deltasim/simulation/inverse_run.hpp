@@ -9,8 +9,6 @@
 
 namespace deltasim {
 
-class Hdf5Writer;
-
 struct InverseSummary {
   long samples = 0;
   double t_end = 0;
@@ -22,8 +20,8 @@ struct InverseSummary {
   double wall_seconds = 0;
 };
 
-/// Throws std::invalid_argument if the case has no trajectory or leaves the workspace. With a
-/// writer, the samples go to its file with /state/a beside the run datasets.
-InverseSummary run_inverse(const CaseConfig& config, Hdf5Writer* writer, SampleSink* sink = nullptr);
+/// Throws std::invalid_argument if the case has no trajectory or leaves the workspace. The
+/// samples (with their accelerations, `state/a`) go to `sink` if given.
+InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink = nullptr);
 
 }  // namespace deltasim

@@ -29,6 +29,8 @@ struct Sample {
   Vec3 current, voltage;     ///< motor currents [A] and terminal voltages [V]
   bool tracking = false;     ///< a controller follows a reference: reference is set
   Vec6 reference;            ///< reference pose (platform from FK of the reference angles)
+  bool inverse = false;      ///< inverse dynamics: acceleration is set
+  Vec6 acceleration;         ///< q'' [m/s^2, rad/s^2]
 };
 
 /// Receives samples in time order.
@@ -36,6 +38,14 @@ class SampleSink {
  public:
   virtual ~SampleSink() = default;
   virtual void write(const Sample& sample) = 0;
+};
+
+struct RunSummary;
+
+/// A sink that also takes the run's summary when it ends (the HDF5 writer, say).
+class RunSink : public SampleSink {
+ public:
+  virtual void finish(const RunSummary& summary) = 0;
 };
 
 struct RunSummary {

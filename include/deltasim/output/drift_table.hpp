@@ -1,0 +1,14 @@
+#pragma once
+// The drift study's table in its file: /drift_table, one compound row per formulation
+// (docs/drift.md), beside the runs' groups the study's sinks wrote.
+#include <vector>
+
+#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/simulation/drift_study.hpp"
+
+namespace deltasim {
+
+/// Throws OutputError.
+void write_drift_table(Hdf5File& file, const std::vector<DriftRow>& rows);
+
+}  // namespace deltasim
