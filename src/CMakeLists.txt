@@ -3,10 +3,11 @@
 # the Python module (Debian's static HDF5 is not position-independent, so the module takes the
 # shared one).
 add_library(deltasim_objects OBJECT
-  config/case_config.cpp
   config/case_file.cpp
   config/case_validation.cpp
   config/toml_bounds.cpp
+  model/robot_config.cpp
+  model/actuation_config.cpp
   model/model.cpp
   model/kinematics.cpp
   model/dynamics.cpp
@@ -17,6 +18,7 @@ add_library(deltasim_objects OBJECT
   model/safety.cpp
   model/trajectory.cpp
   model/inverse_dynamics.cpp
+  formulation/solver_config.cpp
   formulation/sparsity.cpp
   formulation/residual_blocks.cpp
   formulation/index1.cpp
@@ -25,6 +27,7 @@ add_library(deltasim_objects OBJECT
   formulation/make_formulation.cpp
   formulation/initial_state.cpp
   integrator/ida_integrator.cpp
+  simulation/case.cpp
   simulation/simulate.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp

@@ -37,6 +37,9 @@ add_test(NAME postprocess_plot_run
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
                  $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
 
+# Includes point down the layers (model -> formulation -> integrator -> simulation -> output).
+add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.sh ${PROJECT_SOURCE_DIR})
+
 # The Python module against the CLI (pytest, Debian's python3-pytest), where the module is built.
 if(DELTASIM_PYTHON_BUILT)
   add_test(NAME python_module

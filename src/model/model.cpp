@@ -47,10 +47,4 @@ Model build_model(const RobotConfig& robot, const ModelConfig& model) {
   return m;
 }
 
-Model build_model(const CaseConfig& config) {
-  Model m = build_model(config.robot, config.model);
-  m.Jr = reflected_inertia(config.drive);
-  return m;
-}
-
 }  // namespace deltasim

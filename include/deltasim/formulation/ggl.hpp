@@ -6,7 +6,8 @@
 //                                  velocity   G v = 0                          (3)
 //                                  position   g(q) = 0                         (3)
 // lambda and mu are algebraic (index 2); by default they stay out of IDA's error test.
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/formulation/actuator_block.hpp"
 #include "deltasim/model/actuator.hpp"

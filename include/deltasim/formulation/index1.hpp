@@ -8,7 +8,8 @@
 //                                 dynamics   M v' - Q - S tau - G^T lambda = 0       (6)
 //                                 constraint G v' + (dG/dt) v + 2 alpha G v + beta^2 g = 0  (3)
 //                                 actuator   x' - f(t, q, v, x) = 0 (drives only)
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/formulation/actuator_block.hpp"
 #include "deltasim/model/actuator.hpp"

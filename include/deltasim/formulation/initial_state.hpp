@@ -6,7 +6,8 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 
 namespace deltasim {

@@ -2,7 +2,8 @@
 // The formulation a case asks for (solver.formulation).
 #include <memory>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/actuator.hpp"
 

@@ -7,7 +7,8 @@
 //                       T^T (M q'' - Q - S tau) = 0                    (3)
 // g = 0 and G v = 0 hold to roundoff by construction. Its Jacobian comes from Eigen's AutoDiff
 // through the same model expressions (model/model_terms.hpp).
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/actuator.hpp"
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/formulation/formulation.hpp"
 

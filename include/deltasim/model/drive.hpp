@@ -2,7 +2,7 @@
 // Motor and gearbox of one arm as plain functions of the configuration: the joint torque from the
 // motor current and the arm rate (efficiency, viscous and smoothed Coulomb friction), the motor's
 // electrical equation L di/dt = u - R i - Ke N phi', and the reflected inertia N^2 Jm.
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 
 namespace deltasim {
 

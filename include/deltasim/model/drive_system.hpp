@@ -14,7 +14,7 @@
 #include <limits>
 #include <memory>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/robot_config.hpp"
 
 namespace deltasim {
 
@@ -50,7 +50,6 @@ struct Model {
 /// std::invalid_argument if the configuration is physically meaningless.
 Model build_model(const RobotConfig& robot, const ModelConfig& model);
 /// The case's model, with the drives' reflected inertia N^2 Jm on each arm.
-Model build_model(const CaseConfig& config);
 
 }  // namespace deltasim
 

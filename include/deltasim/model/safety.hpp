@@ -4,7 +4,7 @@
 #include <optional>
 #include <string>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/robot_config.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {

@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
 

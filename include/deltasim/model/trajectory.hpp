@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/simulate.hpp"
 

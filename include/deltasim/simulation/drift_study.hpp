@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim {

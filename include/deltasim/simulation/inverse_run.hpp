@@ -4,7 +4,7 @@
 // voltages the case's drives (or the default drive, for a case without drives) need for them.
 #include <string>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim {

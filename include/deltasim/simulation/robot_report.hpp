@@ -3,7 +3,7 @@
 // home pose is from the singularities.
 #include <string>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/case.hpp"
 
 namespace deltasim {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/case_config.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"

@@ -1,0 +1,134 @@
+#pragma once
+// What moves the arms, owned by the model layer: torque inputs, drives (motor, gearbox, loops)
+// and the planned trajectory, with their defaults and units.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "deltasim/model/robot_config.hpp"
+
+namespace deltasim {
+
+enum class InputKind { constant, hold, sinusoid, table, pd, tracking };
+
+/// One motor's torque input. Fields not used by `kind` stay at their defaults.
+struct MotorInputConfig {
+  InputKind kind = InputKind::hold;
+  double torque = 0.0;      ///< constant: torque [N m]
+  double offset = 0.0;      ///< sinusoid: offset [N m]; pd: reference offset [rad]
+  double amplitude = 0.0;   ///< sinusoid [N m]; pd [rad]
+  double frequency = 0.0;   ///< [Hz]
+  double phase = 0.0;       ///< [rad]
+  double kp = 0.0;          ///< pd, tracking: stiffness [N m/rad]
+  double kd = 0.0;          ///< pd, tracking: damping [N m s/rad]
+  bool feedforward = true;  ///< pd: static holding torque at the reference offset; tracking: inverse dynamics
+  bool offset_given = false;  ///< pd: false means "reference offset = initial angle"
+  std::vector<double> table_time;    ///< table: sample times [s], strictly increasing
+  std::vector<double> table_torque;  ///< table: torques [N m]
+};
+
+struct InputConfig {
+  std::array<MotorInputConfig, 3> motors;
+  /// Sampled control of the feedback kinds (pd, tracking): the torque is computed at this rate
+  /// and held between samples (zero-order hold) [Hz]; 0 is continuous-time control.
+  double sample_rate = 0.0;
+  std::string table_file;  ///< resolved path of the CSV table, if any
+};
+
+/// Drives in the loop (docs/drives.md). `none`: the arms take the [input] torques directly.
+enum class DriveMode { none, voltage, current, position };
+enum class SignalKind { constant, step, ramp, sinusoid };
+
+/// A command signal per motor for the voltage and current modes: constant `value`; a step from 0
+/// to `value` at `time`; a ramp `value` + `slope` (t - `time`) after `time` (`value` before);
+/// or `value` + `amplitude` sin(2 pi `frequency` t + `phase`).
+struct SignalConfig {
+  SignalKind kind = SignalKind::constant;
+  Vec3Config value{0.0, 0.0, 0.0};
+  Vec3Config slope{0.0, 0.0, 0.0};
+  Vec3Config amplitude{0.0, 0.0, 0.0};
+  double time = 0.0;
+  double frequency = 0.0;
+  double phase = 0.0;
+};
+
+/// Permanent-magnet servo motor, motor side. Defaults: a 400 W class, 48 V servo sized for the
+/// report's robot on the pick-and-place cycle (docs/drives.md has the sizing).
+struct MotorConfig {
+  double resistance = 0.5;        ///< R, phase-to-phase equivalent [ohm]
+  double inductance = 0.5e-3;     ///< L [H]: electrical time constant L/R = 1 ms
+  double torque_constant = 0.1;   ///< Kt [N m/A]
+  double back_emf_constant = 0.1; ///< Ke [V s/rad] (= Kt in SI units)
+  double rotor_inertia = 2.0e-5;  ///< Jm [kg m^2]
+  double rated_current = 6.0;     ///< continuous current [A], for margins
+  double max_speed = 420.0;       ///< mechanical limit [rad/s] (4000 rpm), for margins
+};
+
+/// Gearbox between motor and arm; friction on the arm side.
+struct GearboxConfig {
+  double ratio = 50.0;            ///< N = motor speed / arm speed
+  double efficiency = 0.9;        ///< eta, applied to the motor torque
+  double viscous = 0.05;          ///< b [N m s/rad]
+  double coulomb = 0.5;           ///< Tc [N m], smoothed: Tc tanh(phi' / coulomb_speed)
+  double coulomb_speed = 0.02;    ///< [rad/s]
+};
+
+/// Current loop (PI on the current error, output voltage limited, back-calculation anti-windup).
+struct CurrentLoopConfig {
+  double kp = 1.5;                ///< [V/A]: L * 3000 rad/s (pole-zero cancellation)
+  double ki = 1500.0;             ///< [V/(A s)]: R * 3000 rad/s
+  double voltage_limit = 48.0;    ///< Umax [V]: DC bus
+  double current_limit = 20.0;    ///< Imax [A]: peak current
+  bool back_emf_feedforward = true;  ///< add Ke N phi' (the measured speed) to the PI output
+};
+
+/// Position loop: torque command kp e + ki int(e) + kd (velocity_feedforward phi_ref' - phi')
+/// (+ inverse-dynamics and friction feed-forward), limited to +-Imax through the current reference.
+struct PositionLoopConfig {
+  double kp = 800.0;              ///< [N m/rad]
+  double ki = 4000.0;             ///< [N m/(rad s)]
+  double kd = 12.0;               ///< [N m s/rad]
+  double velocity_feedforward = 1.0;  ///< share of phi_ref' in the damping term, in [0, 1]
+  bool dynamics_feedforward = true;   ///< the report's inverse-dynamics torques along the trajectory
+  bool friction_feedforward = true;   ///< the gearbox friction at the reference rate
+  double sample_rate = 0.0;       ///< [Hz]; 0: continuous. Sampled: zero-order hold of the current reference
+};
+
+struct DriveConfig {
+  DriveMode mode = DriveMode::none;
+  MotorConfig motor;
+  GearboxConfig gearbox;
+  CurrentLoopConfig current_loop;
+  PositionLoopConfig position_loop;
+  SignalConfig command;  ///< voltage [V] or current [A] per motor (modes voltage, current)
+};
+
+
+enum class ProfileKind { quintic, double_s };
+enum class TrajectoryKind { none, waypoints, pick_and_place };
+
+/// A planned platform trajectory (docs/case-format.md, [trajectory]).
+struct TrajectoryConfig {
+  TrajectoryKind kind = TrajectoryKind::none;
+  ProfileKind profile = ProfileKind::quintic;
+  double accel_fraction = 1.0 / 3.0;  ///< double_s: acceleration phase / segment time, in (0, 0.5]
+  double jerk_fraction = 0.25;        ///< double_s: jerk phase / acceleration phase, in (0, 0.5]
+  bool relative = true;               ///< waypoints relative to the initial platform position
+  std::vector<Vec3Config> waypoints;      ///< Cartesian targets [m]
+  std::vector<Vec3Config> waypoints_phi;  ///< or joint-space targets [rad] (converted by FK)
+  std::vector<double> durations;          ///< motion time of each segment [s]
+  std::vector<double> dwell;              ///< rest after each waypoint [s] (default 0)
+  // pick_and_place: up `lift`, across `across` along `direction`, down, and back.
+  double cycle_time = 0.6;
+  double lift = 0.025;
+  double across = 0.305;
+  Vec3Config direction{1.0, 0.0, 0.0};
+  double vertical_fraction = 0.25;  ///< share of each half cycle spent on each vertical move
+  int cycles = 1;
+};
+
+
+const char* to_string(InputKind k);
+const char* to_string(DriveMode m);
+
+}  // namespace deltasim

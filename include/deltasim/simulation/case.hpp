@@ -1,0 +1,43 @@
+#pragma once
+// One simulation case: every layer's settings together, as the case-file compiler (config/)
+// produces them or as code builds them (docs/api.md), plus how long to run and how often to sample.
+#include <string>
+#include <vector>
+
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/model/actuation_config.hpp"
+#include "deltasim/model/model.hpp"
+#include "deltasim/model/robot_config.hpp"
+
+namespace deltasim {
+
+struct SimulationConfig {
+  double duration = 1.0;  ///< [s]
+};
+
+struct OutputConfig {
+  double interval = 1e-3;  ///< sample spacing [s]
+};
+
+struct CaseConfig {
+  std::string name;       ///< case name (file stem unless given)
+  std::string source;     ///< path of the case file
+  std::string text;       ///< full case text, stored in the output
+  std::vector<std::string> overrides;  ///< --set arguments applied, in order
+  RobotConfig robot;
+  ModelConfig model;
+  InitialConfig initial;
+  InputConfig input;
+  DriveConfig drive;
+  SolverConfig solver;
+  SafetyConfig safety;
+  TrajectoryConfig trajectory;
+  SimulationConfig simulation;
+  OutputConfig output;
+};
+
+
+/// The case's robot (its robot and model settings).
+Model build_model(const CaseConfig& config);
+
+}  // namespace deltasim
