@@ -316,6 +316,14 @@ def _read_group(h5, group):
             group_attrs[name] = {k: _text(v) for k, v in obj.attrs.items()}
 
     group.visititems(visit)
+    # A killed run's file: `samples` says how many rows its last checkpoint made consistent; rows
+    # past it may be half-written (docs/output-format.md).
+    if attrs.get("status") == "incomplete" and "samples" in attrs and "time" in datasets:
+        n, rows = int(attrs["samples"]), len(datasets["time"])
+        if n < rows:
+            for name, value in datasets.items():
+                if name != "drive/events" and value.ndim >= 1 and len(value) == rows:
+                    datasets[name] = value[:n]
     # A drift file: one run per group with its own /time.
     for name, obj in group.items():
         if isinstance(obj, h5py.Group) and "time" in obj and "time" not in group:

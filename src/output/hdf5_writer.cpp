@@ -324,12 +324,16 @@ struct Hdf5Writer::Impl {
   }
 
   /// The file on disk now holds every complete chunk; t_end and samples say how far it goes.
+  /// Two flushes, data first and then the attributes: a kill during the first leaves the old
+  /// `samples` (every dataset has at least that many rows), during the second the new one (every
+  /// dataset has all of them), so `samples` never promises rows that are not there.
   void checkpoint() {
     checkpoint_due = false;
     const long rows = static_cast<long>(series[kTime].rows());
+    file->checkpoint(room());
     set_attribute(group.get(), "t_end", last_full_t);
     set_attribute(group.get(), "samples", rows);
-    file->checkpoint(room());
+    file->flush();
   }
 
   unsigned long long room() const {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -82,6 +83,12 @@ struct FileView {
   std::vector<double> time;
   hsize_t q_rows = 0;
   bool q_finite = true;
+  std::vector<double> q;  ///< row-major, q_rows x 6
+  bool q_finite_up_to(std::size_t rows) const {
+    for (std::size_t k = 0; k < rows * 6 && k < q.size(); ++k)
+      if (!std::isfinite(q[k])) return false;
+    return q.size() >= rows * 6;
+  }
 };
 
 FileView read_file(const std::string& path) {
@@ -113,6 +120,7 @@ FileView read_file(const std::string& path) {
     std::vector<double> data(dims[0] * dims[1]);
     if (!data.empty() && H5Dread(q, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) v.q_finite = false;
     for (double x : data) v.q_finite = v.q_finite && std::isfinite(x);
+    v.q = data;
     H5Sclose(s);
     H5Dclose(q);
   }
@@ -135,11 +143,15 @@ TEST(CrashSafety, KillNineKeepsTheOldFileAndTheSamplesUpToTheLastCheckpoint) {
   EXPECT_EQ(v.status, "incomplete");
   EXPECT_NE(v.failure.find("killed"), std::string::npos) << v.failure;
   ASSERT_GE(v.samples, 1024) << "no checkpoint in 2 s";
-  ASSERT_EQ(static_cast<long long>(v.time.size()), v.samples);
-  EXPECT_EQ(v.q_rows, v.time.size());
-  EXPECT_TRUE(v.q_finite);
-  EXPECT_DOUBLE_EQ(v.time.back(), v.t_end);
-  for (std::size_t i = 1; i < v.time.size(); ++i) ASSERT_NEAR(v.time[i] - v.time[i - 1], 1e-3, 1e-9) << i;
+  // The kill may land inside a checkpoint: datasets then hold up to one chunk more than
+  // `samples` promises, never less, and the promised rows are the run's.
+  const auto n = static_cast<std::size_t>(v.samples);
+  ASSERT_GE(v.time.size(), n);
+  ASSERT_GE(v.q_rows, n);
+  EXPECT_LE(v.time.size(), n + 1024);
+  EXPECT_DOUBLE_EQ(v.time[n - 1], v.t_end);
+  for (std::size_t i = 1; i < n; ++i) ASSERT_NEAR(v.time[i] - v.time[i - 1], 1e-3, 1e-9) << i;
+  EXPECT_TRUE(v.q_finite_up_to(n));
 }
 
 TEST(CrashSafety, ASecondWriterIsRefusedAndSighupStopsTheFirstLikeSigterm) {
