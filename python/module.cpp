@@ -83,6 +83,13 @@ py::object dataset_array(const RunResult& r, const std::string& path) {
   return py::cast(std::move(m));
 }
 
+/// `f()` with the GIL released: long C++ work lets other Python threads run.
+template <typename F>
+auto without_gil(F&& f) {
+  py::gil_scoped_release release;
+  return f();
+}
+
 const DatasetLayout& layout_of(const std::string& path) {
   return path == event_layout().path ? event_layout() : sample_dataset(path);
 }
@@ -148,10 +155,7 @@ PYBIND11_MODULE(_core, m) {
       [](const std::shared_ptr<const PyCase>& c) {
         auto run = std::make_shared<PyRun>();
         run->source = c;
-        {
-          py::gil_scoped_release release;
-          run->result = run_in_memory(c->config);
-        }
+        run->result = without_gil([&] { return run_in_memory(c->config); });
         return run;
       },
       py::arg("case"));
@@ -159,35 +163,21 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "run_to_file",
       [](const std::shared_ptr<const PyCase>& c, const std::string& path) {
-        RunSummary s;
-        {
-          py::gil_scoped_release release;
-          s = run_to_file(c->config, path);
-        }
-        return summary_dict(s);
+        return summary_dict(without_gil([&] { return run_to_file(c->config, path); }));
       },
       py::arg("case"), py::arg("path"));
 
   m.def(
       "inverse_to_file",
       [](const std::shared_ptr<const PyCase>& c, const std::string& path) {
-        InverseSummary s;
-        {
-          py::gil_scoped_release release;
-          s = inverse_to_file(c->config, path);
-        }
-        return inverse_dict(s);
+        return inverse_dict(without_gil([&] { return inverse_to_file(c->config, path); }));
       },
       py::arg("case"), py::arg("path"));
 
   m.def(
       "drift_to_file",
       [](const std::shared_ptr<const PyCase>& c, const std::string& formulations, const std::string& path) {
-        std::vector<DriftRow> rows;
-        {
-          py::gil_scoped_release release;
-          rows = drift_to_file(c->config, formulations, path);
-        }
+        const auto rows = without_gil([&] { return drift_to_file(c->config, formulations, path); });
         return format_drift_table(rows, drift_reference(c->config));
       },
       py::arg("case"), py::arg("formulations"), py::arg("path"));
@@ -201,11 +191,7 @@ PYBIND11_MODULE(_core, m) {
           if (tolerance->size() != 4) throw CompareError("tolerance: expected (relative, range, absolute, time)");
           request.tolerance = TubeTolerance{(*tolerance)[0], (*tolerance)[1], (*tolerance)[2], (*tolerance)[3]};
         }
-        CompareResult result;
-        {
-          py::gil_scoped_release release;
-          result = compare_files(request);
-        }
+        const CompareResult result = without_gil([&] { return compare_files(request); });
         py::list failed;
         for (const SignalVerdict& v : result.signals)
           if (!v.pass) failed.append(v.name);
