@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "deltasim/app/commands.hpp"
+#include "deltasim/app/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
@@ -105,6 +106,7 @@ PYBIND11_MODULE(_core, m) {
   static py::exception<InputError> input_error(m, "InputError", error.ptr());
   static py::exception<CaseError> case_error(m, "CaseError", input_error.ptr());
   static py::exception<CompareError> compare_error(m, "CompareError", input_error.ptr());
+  static py::exception<StudyError> study_error(m, "StudyError", input_error.ptr());
   static py::exception<OutputError> output_error(m, "OutputError", error.ptr());
   static py::exception<SimulationError> simulation_error(m, "SimulationError", error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
@@ -114,6 +116,8 @@ PYBIND11_MODULE(_core, m) {
       case_error(e.what());
     } catch (const CompareError& e) {
       compare_error(e.what());
+    } catch (const StudyError& e) {
+      study_error(e.what());
     } catch (const InputError& e) {
       input_error(e.what());
     } catch (const OutputError& e) {
@@ -181,6 +185,28 @@ PYBIND11_MODULE(_core, m) {
         return format_drift_table(rows, drift_reference(c->config));
       },
       py::arg("case"), py::arg("formulations"), py::arg("path"));
+
+  m.def(
+      "sweep",
+      [](const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
+         const std::string& output, int threads, bool resume, const std::string& csv) {
+        const StudyDefinition study = study_file.empty() ? study_from_arguments(case_file, vary) : load_study(study_file);
+        SweepOptions options;
+        options.threads = threads;
+        options.resume = resume;
+        options.csv = csv;
+        const SweepSummary s = without_gil([&] { return sweep_to_file(study, output, options); });
+        py::dict d;
+        d["runs"] = s.runs;
+        d["done"] = s.done;
+        d["failed"] = s.failed;
+        d["resumed"] = s.resumed;
+        d["complete"] = s.complete;
+        d["wall_seconds"] = s.wall_seconds;
+        return d;
+      },
+      py::arg("study_file"), py::arg("case_file"), py::arg("vary"), py::arg("output"), py::arg("threads"),
+      py::arg("resume"), py::arg("csv"));
 
   m.def(
       "compare_files",

@@ -4,6 +4,7 @@
 # shared one).
 add_library(deltasim_objects OBJECT
   config/case_file.cpp
+  config/study_file.cpp
   config/case_validation.cpp
   config/toml_bounds.cpp
   model/robot_config.cpp
@@ -31,17 +32,20 @@ add_library(deltasim_objects OBJECT
   simulation/simulate.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp
+  simulation/run_metrics.cpp
   simulation/robot_report.cpp
   simulation/drift_study.cpp
   simulation/inverse_run.cpp
   output/replacing_file.cpp
   output/hdf5_writer.cpp
   output/drift_table.cpp
+  output/study_table.cpp
   compare/tube.cpp
   compare/read_run.cpp
   compare/compare_options.cpp
   compare/compare_runs.cpp
-  app/commands.cpp)
+  app/commands.cpp
+  app/sweep.cpp)
 set_target_properties(deltasim_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_objects PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

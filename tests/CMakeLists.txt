@@ -13,6 +13,7 @@ add_executable(deltasim_tests
   simulation/test_drives.cpp
   simulation/test_run_result.cpp
   config/test_case_file.cpp
+  study/test_sweep.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp
   compare/test_compare_files.cpp

@@ -19,8 +19,8 @@ import tomllib
 
 import numpy as np
 
-__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "compare", "read",
-           "Error", "InputError", "CaseError", "CompareError", "OutputError", "SimulationError"]
+__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "compare", "sweep", "read",
+           "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
 
 def _lib():
@@ -33,7 +33,7 @@ class _Missing(Exception):
 
 
 try:
-    from ._core import Error, InputError, CaseError, CompareError, OutputError, SimulationError  # noqa: F401
+    from ._core import Error, InputError, CaseError, CompareError, StudyError, OutputError, SimulationError  # noqa: F401
 except ImportError:  # reading only; the library's errors cannot occur without it
     class Error(Exception):
         pass
@@ -45,6 +45,9 @@ except ImportError:  # reading only; the library's errors cannot occur without i
         pass
 
     class CompareError(InputError):
+        pass
+
+    class StudyError(InputError):
         pass
 
     class OutputError(Error):
@@ -283,6 +286,15 @@ def compare(run_file, reference_file, signals=None, tolerances=None, relative=No
                                                         list(signals or []), os.fspath(tolerances or ""), tube,
                                                         os.fspath(report or ""))
     return CompareOutcome(passed, text, failed, count)
+
+
+def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=False, csv=None):
+    """A design study (deltasim sweep): a study file, or `case` with `vary` = {key: [values]} for a
+    full grid. Runs on `jobs` threads (0: every core); returns the summary; read(output) gives the
+    table (r["runs/max_abs_tau"], r["runs/parameters/<key>"])."""
+    arguments = [f"{k}={','.join(_toml_value(v) for v in values)}" for k, values in (vary or {}).items()]
+    return _lib().sweep(os.fspath(study or ""), os.fspath(case or ""), arguments, os.fspath(output), int(jobs),
+                        bool(resume), os.fspath(csv or ""))
 
 
 # ----------------------------------------------------------------------------- reading files

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/app/commands.hpp"
+#include "deltasim/app/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -130,6 +131,49 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   return all ? kExitOk : kExitFailed;
 }
 
+/// Study progress on a terminal: runs done/total, failures, elapsed, ETA.
+class SweepProgress {
+ public:
+  explicit SweepProgress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  void operator()(long done, long total, long failed) {
+    if (!enabled_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = done > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0;
+    std::fprintf(stderr, "\r  runs %ld/%ld   failed %ld   elapsed %.0f s   ETA %.0f s   ", done, total, failed, elapsed, eta);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  ~SweepProgress() {
+    if (shown_) std::fprintf(stderr, "\r%70s\r", "");
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
+          const std::string& output, int threads, bool resume, const std::string& csv, bool quiet) {
+  if (!study_file.empty() && (!case_file.empty() || !vary.empty()))
+    throw deltasim::StudyError("sweep: give a study file or --case with --vary, not both");
+  const deltasim::StudyDefinition study =
+      study_file.empty() ? deltasim::study_from_arguments(case_file, vary) : deltasim::load_study(study_file);
+  if (study_file.empty() && case_file.empty()) throw deltasim::StudyError("sweep: --vary needs --case CASE.toml");
+  deltasim::SweepOptions options;
+  options.threads = threads;
+  options.resume = resume;
+  options.csv = csv;
+  options.stop = &g_stop;
+  SweepProgress progress(!quiet);
+  options.progress = [&](long d, long t, long f) { progress(d, t, f); };
+  const deltasim::SweepSummary s = deltasim::sweep_to_file(study, output, options);
+  std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
+                           s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+  if (!s.complete) return kExitFailed;
+  return s.failed == 0 ? kExitOk : kExitFailed;
+}
+
 int compare(const deltasim::CompareRequest& request) {
   const deltasim::CompareResult result = deltasim::compare_files(request);
   std::cout << deltasim::format_compare_summary(result);
@@ -193,6 +237,20 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--tolerances", tolerance_file, "TOML file with [default] and [signal.\"NAME\"] tolerances");
   compare_cmd->add_option("--report", report, "Write time, reference, actual, low, high, violation (.csv or .h5)");
 
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "Run a design study (grid, zipped, random or Latin-hypercube points) into one study file");
+  std::string study_file, sweep_case, sweep_output = "study.h5", sweep_csv;
+  std::vector<std::string> vary;
+  int threads = 0;
+  bool resume = false;
+  sweep_cmd->add_option("study", study_file, "Study file (TOML, docs/studies.md)");
+  sweep_cmd->add_option("--case", sweep_case, "Base case for a quick grid with --vary");
+  sweep_cmd->add_option("--vary", vary, "KEY=V1,V2,...: a grid axis (repeatable: the full grid)");
+  sweep_cmd->add_option("-o,--output", sweep_output, "HDF5 study file")->capture_default_str();
+  sweep_cmd->add_option("-j,--jobs", threads, "Threads (default: every core)");
+  sweep_cmd->add_flag("--resume", resume, "Keep the finished runs of an interrupted study file and run the rest");
+  sweep_cmd->add_option("--csv", sweep_csv, "Also write the table as CSV");
+  sweep_cmd->add_flag("-q,--quiet", quiet, "No progress display");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -211,6 +269,7 @@ int main(int argc, char** argv) {
     }
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
+    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, quiet);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;

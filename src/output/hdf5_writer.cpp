@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -264,6 +265,74 @@ void Hdf5File::close() {
 }
 
 const std::string& Hdf5File::path() const { return impl_->path; }
+
+namespace {
+
+/// The group that holds `path`'s last component, made as needed (every level without timestamps).
+Handle parent_group(hid_t file, const std::string& path, std::string& name) {
+  Handle group(checked(H5Gopen2(file, "/", H5P_DEFAULT), "H5Gopen2"), H5Gclose);
+  std::size_t start = 0;
+  for (std::size_t slash; (slash = path.find('/', start)) != std::string::npos; start = slash + 1) {
+    const std::string part = path.substr(start, slash - start);
+    group = H5Lexists(group.get(), part.c_str(), H5P_DEFAULT) > 0
+                ? Handle(checked(H5Gopen2(group.get(), part.c_str(), H5P_DEFAULT), "H5Gopen2"), H5Gclose)
+                : make_group(group.get(), part.c_str());
+  }
+  name = path.substr(start);
+  return group;
+}
+
+Handle untimed_dataset_plist() {
+  Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+  check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
+  return plist;
+}
+
+}  // namespace
+
+void Hdf5File::write_table(const std::string& path, const std::vector<double>& data, std::size_t rows, std::size_t cols,
+                           const std::vector<std::string>& columns, const std::vector<std::string>& units, bool integer) {
+  std::string name;
+  Handle parent = parent_group(impl_->file.get(), path, name);
+  const std::array<hsize_t, 2> dims{rows, cols};
+  Handle space(checked(H5Screate_simple(cols == 1 ? 1 : 2, dims.data(), nullptr), "H5Screate_simple"), H5Sclose);
+  Handle plist = untimed_dataset_plist();
+  Handle set(checked(H5Dcreate2(parent.get(), name.c_str(), integer ? H5T_STD_I64LE : H5T_IEEE_F64LE, space.get(),
+                                H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+                     path.c_str()),
+             H5Dclose);
+  if (integer) {
+    std::vector<long long> ints(data.size());
+    for (std::size_t k = 0; k < data.size(); ++k) ints[k] = std::llround(data[k]);
+    if (!ints.empty()) check(H5Dwrite(set.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data()), path.c_str());
+  } else if (!data.empty()) {
+    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), path.c_str());
+  }
+  if (!columns.empty()) set_attribute(set.get(), "columns", columns);
+  if (!units.empty()) set_attribute(set.get(), "units", units);
+}
+
+void Hdf5File::write_strings(const std::string& path, const std::vector<std::string>& values) {
+  std::string name;
+  Handle parent = parent_group(impl_->file.get(), path, name);
+  const hsize_t n = values.size();
+  Handle type = string_type();
+  Handle space(checked(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose);
+  Handle plist = untimed_dataset_plist();
+  Handle set(checked(H5Dcreate2(parent.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+                     path.c_str()),
+             H5Dclose);
+  std::vector<const char*> data;
+  for (const auto& v : values) data.push_back(v.c_str());
+  if (!data.empty()) check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), path.c_str());
+}
+
+void Hdf5File::set_root_attribute(const std::string& name, const std::string& value) {
+  set_attribute(impl_->file.get(), name.c_str(), value);
+}
+void Hdf5File::set_root_attribute(const std::string& name, long long value) {
+  set_attribute(impl_->file.get(), name.c_str(), value);
+}
 long Hdf5File::checkpoints() const { return impl_->checkpoints; }
 
 void write_case_attributes(long long location, const CaseConfig& config) {

@@ -175,7 +175,13 @@ TEST(Cli, LongRunsShowProgressOnATerminalOnly) {
 
 /// `timeout` turns a hang into exit 124, so a regression fails instead of stalling the suite.
 Result run_bounded(const std::string& args) {
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer reserves terabytes of address space: a memory limit would stop it at once.
+  // The timeout still catches a read that never ends.
+  return run_command("timeout 20 " + std::string(DELTASIM_EXE) + " " + args);
+#else
   return run_command("ulimit -v 4000000; timeout 20 " + std::string(DELTASIM_EXE) + " " + args);
+#endif
 }
 
 TEST(Cli, AFifoOrADeviceIsRefusedAsTheCaseFile) {

@@ -129,3 +129,16 @@ def test_read_gives_one_dimensional_datasets_and_their_columns(tmp_path):
     assert r.column("drive/current", "i2").shape == r.time.shape
     assert r.units("drive/voltage") == ["V", "V", "V"]
     assert r.summary["steps"] > 0 and r.complete
+
+
+def test_a_sweep_from_python_gives_the_study_file(tmp_path):
+    out = tmp_path / "study.h5"
+    s = deltasim.sweep(case=REPORT_PD, vary={"model.alpha": [0.3, 0.5], "simulation.duration": [0.1]}, output=out, jobs=2)
+    assert s["done"] == 2 and s["complete"] and s["failed"] == 0
+    r = deltasim.read(out)
+    assert r["runs/max_abs_tau"].shape == (2, 3)
+    assert list(r["runs/parameters/model.alpha"]) == [0.3, 0.5]
+    alone = deltasim.run(deltasim.load_case(REPORT_PD, set={"model.alpha": 0.5, "simulation.duration": 0.1}))
+    assert np.array_equal(r["runs/max_abs_tau"][1], np.abs(alone["input/tau"]).max(axis=0))
+    with pytest.raises(deltasim.StudyError):
+        deltasim.sweep(case=REPORT_PD, vary={}, output=out)

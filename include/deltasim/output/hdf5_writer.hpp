@@ -47,6 +47,16 @@ class Hdf5File {
   const std::string& path() const;
   long checkpoints() const;
 
+  /// A whole (rows x cols) table at `path` (groups made as needed; cols == 1 gives a 1-D dataset),
+  /// stored as float64 or, with `integer`, int64; with `columns` and `units` attributes.
+  void write_table(const std::string& path, const std::vector<double>& row_major, std::size_t rows, std::size_t cols,
+                   const std::vector<std::string>& columns, const std::vector<std::string>& units, bool integer = false);
+  /// A 1-D dataset of UTF-8 strings at `path`.
+  void write_strings(const std::string& path, const std::vector<std::string>& values);
+  /// A root attribute.
+  void set_root_attribute(const std::string& name, const std::string& value);
+  void set_root_attribute(const std::string& name, long long value);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

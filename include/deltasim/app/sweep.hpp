@@ -1,0 +1,31 @@
+#pragma once
+// `deltasim sweep`: a design study run in threads of this process, each run with its own
+// workspace, into one study file (docs/studies.md). The file's contents do not depend on the
+// number of threads (only `wall_s` does: it is the machine's time).
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "deltasim/config/study_file.hpp"
+
+namespace deltasim {
+
+struct SweepOptions {
+  int threads = 0;                ///< 0: every core
+  bool resume = false;            ///< keep the finished runs of an earlier, interrupted study file
+  std::string csv;                ///< also write the table as CSV
+  const std::atomic<bool>* stop = nullptr;  ///< set (by a signal): no new runs start
+  /// Called after each run with (done, total, failed), from the thread that finished it.
+  std::function<void(long, long, long)> progress;
+};
+
+struct SweepSummary {
+  long runs = 0, done = 0, failed = 0, resumed = 0;
+  bool complete = false;  ///< every run finished (ok or failed)
+  double wall_seconds = 0;
+};
+
+/// Throws StudyError (bad study), OutputError (the study file).
+SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options = {});
+
+}  // namespace deltasim

@@ -1,0 +1,63 @@
+#pragma once
+// Design studies (docs/studies.md): a base case and what varies (grid axes, zipped axes, random
+// or Latin-hypercube samples over any case key), read from a study file or from --vary
+// arguments, expanded into the study's points in a fixed order. Errors name the file, line and
+// key (StudyError, exit 2).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "deltasim/error.hpp"
+
+namespace deltasim {
+
+class StudyError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+/// One varied key's values, as TOML literals (what --set takes): "0.6", "\"ggl\"".
+struct StudyAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+/// A random parameter: uniform on [low, high] or normal (mean, std).
+struct RandomParameter {
+  std::string key;
+  enum class Distribution { uniform, normal } distribution = Distribution::uniform;
+  double low = 0, high = 0, mean = 0, std = 0;
+};
+
+struct StudyDefinition {
+  std::string source;                 ///< the study file ("" for --vary)
+  std::string text;                   ///< its text, stored in the study file
+  std::filesystem::path base_case;    ///< resolved against the study file's folder
+  std::vector<std::string> fixed;     ///< "key=value" applied to every run
+  std::vector<StudyAxis> grid;        ///< full grid over these (the first varies slowest)
+  std::vector<std::vector<StudyAxis>> zipped;  ///< each group: axes of equal length, varied together
+  std::vector<RandomParameter> random;
+  long samples = 0;                   ///< random points per grid point
+  bool latin_hypercube = false;       ///< stratified samples instead of independent ones
+  std::uint64_t seed = 1;
+  bool keep_runs = false;             ///< also store each run's full result under /runs/<k>
+};
+
+/// One run of the study: its --set arguments (fixed ones first) and the varied values by key.
+struct StudyPoint {
+  std::vector<std::string> overrides;
+  std::vector<std::pair<std::string, std::string>> values;  ///< key -> TOML literal
+};
+
+StudyDefinition load_study(const std::filesystem::path& file);
+/// `deltasim sweep --case CASE --vary KEY=V1,V2,...`: a full grid over the --vary keys.
+StudyDefinition study_from_arguments(const std::filesystem::path& base_case, const std::vector<std::string>& vary);
+
+/// Every point, in study order: the grid (first axis slowest), then the zipped groups, then the
+/// random samples, nested in that order. The same definition always gives the same points.
+std::vector<StudyPoint> expand_study(const StudyDefinition& study);
+/// The varied keys, in the order the points list them.
+std::vector<std::string> varied_keys(const StudyDefinition& study);
+
+}  // namespace deltasim

@@ -1,0 +1,46 @@
+#pragma once
+// The figures a design study keeps of each run (docs/studies.md), gathered by a sink as the run
+// goes, so a study needs no sample stored: peak and RMS torque per motor, drift, energy error,
+// tracking error after the settling time, and with drives currents, voltages and energy.
+#include <string>
+
+#include "deltasim/simulation/simulate.hpp"
+
+namespace deltasim {
+
+/// Tracking-error figures leave out the first this many seconds: the reference's initial step
+/// (report-pd: 174 mrad at t = 3 ms) is not a tracking error.
+inline constexpr double kTrackingSettlingTime = 0.05;  // [s]
+
+struct RunMetrics {
+  int status = 0;            ///< 0 ok, 1 the simulation failed, 2 bad input for this point
+  std::string message;       ///< why it failed; empty when ok
+  double t_end = 0;          ///< [s]
+  long steps = 0;
+  double wall_s = 0;
+  Vec3 max_abs_tau = Vec3::Zero(), rms_tau = Vec3::Zero();  ///< [N m]
+  double max_constraint = 0;                                ///< max |g| [m^2]
+  double max_energy_error = 0;                              ///< [J]
+  bool tracking = false;
+  double max_tracking_error = 0, rms_tracking_error = 0;    ///< |phi - phi_ref| after settling [rad]
+  bool drive = false;
+  Vec3 max_abs_current = Vec3::Zero(), rms_current = Vec3::Zero();  ///< [A]
+  Vec3 max_abs_voltage = Vec3::Zero();                              ///< [V]
+  double electrical_energy = 0;                                     ///< [J]
+  long limit_events = 0;
+};
+
+class MetricsSink final : public SampleSink {
+ public:
+  void write(const Sample& s) override;
+  /// The figures of the finished run.
+  RunMetrics finish(const RunSummary& summary) const;
+
+ private:
+  long n_ = 0, tracked_ = 0;
+  RunMetrics m_;
+  Vec3 tau2_ = Vec3::Zero(), i2_ = Vec3::Zero();
+  double e2_ = 0;
+};
+
+}  // namespace deltasim

@@ -1,0 +1,364 @@
+#include "deltasim/config/study_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "deltasim/config/toml_bounds.hpp"
+
+namespace deltasim {
+namespace {
+
+/// A table of the study file: typed getters and a check that nothing unknown is left.
+class StudyTable {
+ public:
+  StudyTable(const toml::table& t, std::string path, const std::string& file) : t_(t), path_(std::move(path)), file_(file) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    const toml::node* n = key.empty() ? nullptr : t_.get(key);
+    const auto line = n ? n->source().begin.line : t_.source().begin.line;
+    const std::string full = path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
+    throw StudyError(fmt::format("{}:{}: {}: {}", file_, line, full, what));
+  }
+  const toml::node* get(const std::string& key) const { return t_.get(key); }
+  std::string string(const std::string& key, bool required) {
+    const toml::node* n = get(key);
+    if (!n) {
+      if (required) fail(key, "missing required key");
+      return {};
+    }
+    if (!n->is_string()) fail(key, "expected a string");
+    return std::string(*n->value<std::string>());
+  }
+  std::optional<double> number(const std::string& key) {
+    const toml::node* n = get(key);
+    if (!n) return std::nullopt;
+    const auto v = n->value<double>();
+    if (!v || !std::isfinite(*v)) fail(key, "expected a finite number");
+    return *v;
+  }
+  double required_number(const std::string& key) {
+    auto v = number(key);
+    if (!v) fail(key, "missing required key");
+    return *v;
+  }
+  std::optional<long> integer(const std::string& key) {
+    const toml::node* n = get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) fail(key, "expected an integer");
+    return static_cast<long>(*n->value<std::int64_t>());
+  }
+  const toml::array* array(const std::string& key, bool required) {
+    const toml::node* n = get(key);
+    if (!n) {
+      if (required) fail(key, "missing required key");
+      return nullptr;
+    }
+    if (!n->is_array()) fail(key, "expected an array");
+    return n->as_array();
+  }
+  /// Checked first, so that a misspelt key is reported as such, not as a missing one.
+  void only(const std::vector<std::string>& known) const {
+    for (auto&& [k, node] : t_) {
+      const std::string key(k.str());
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        std::string list;
+        for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
+        throw StudyError(fmt::format("{}:{}: {}: unknown key (valid: {})", file_, node.source().begin.line,
+                                     path_.empty() ? key : path_ + "." + key, list));
+      }
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string path_;
+  const std::string& file_;
+};
+
+/// A value as the TOML text --set takes (numbers in their shortest exact form: 0.2, not 0.20000000000000001).
+std::string literal(const toml::node& n) {
+  if (const auto* x = n.as_floating_point()) return fmt::format("{}", x->get());
+  if (const auto* a = n.as_array()) {
+    std::string out = "[";
+    for (const toml::node& v : *a) out += (out.size() > 1 ? ", " : "") + literal(v);
+    return out + "]";
+  }
+  std::ostringstream out;
+  n.visit([&](auto&& v) { out << v; });
+  return out.str();
+}
+
+/// [set]: dotted keys (nested tables) flattened to "key=value".
+void flatten(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
+  for (auto&& [k, node] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = node.as_table())
+      flatten(*sub, key, out);
+    else
+      out.push_back(key + "=" + literal(node));
+  }
+}
+
+constexpr long kMaxPoints = 10'000'000;
+
+StudyAxis read_grid_axis(StudyTable t) {
+  t.only({"key", "values", "start", "stop", "num"});
+  StudyAxis axis;
+  axis.key = t.string("key", true);
+  if (const toml::array* values = t.array("values", false)) {
+    if (t.get("start") || t.get("stop") || t.get("num")) t.fail("values", "give values or start/stop/num, not both");
+    for (const toml::node& v : *values) axis.values.push_back(literal(v));
+  } else {
+    const double start = t.required_number("start"), stop = t.required_number("stop");
+    const long num = t.integer("num").value_or(0);
+    if (num < 1 || num > kMaxPoints) t.fail("num", fmt::format("must be 1 to {}", kMaxPoints));
+    for (long k = 0; k < num; ++k) {
+      const double x = num == 1 ? start : start + (stop - start) * static_cast<double>(k) / static_cast<double>(num - 1);
+      axis.values.push_back(fmt::format("{}", x));  // shortest text that reads back as x
+    }
+  }
+  if (axis.values.empty()) t.fail("values", "needs at least one value");
+  return axis;
+}
+
+std::vector<StudyAxis> read_zip(StudyTable t) {
+  t.only({"keys", "values"});
+  const toml::array* keys = t.array("keys", true);
+  const toml::array* rows = t.array("values", true);
+  std::vector<StudyAxis> axes;
+  for (const toml::node& k : *keys) {
+    if (!k.is_string()) t.fail("keys", "expected an array of key names");
+    axes.push_back({std::string(*k.value<std::string>()), {}});
+  }
+  if (axes.empty()) t.fail("keys", "needs at least one key");
+  for (const toml::node& row : *rows) {
+    const toml::array* r = row.as_array();
+    if (!r || r->size() != axes.size())
+      t.fail("values", fmt::format("each row needs {} values, one per key", axes.size()));
+    for (std::size_t i = 0; i < axes.size(); ++i) axes[i].values.push_back(literal(*r->get(i)));
+  }
+  if (rows->empty()) t.fail("values", "needs at least one row");
+  return axes;
+}
+
+RandomParameter read_random_parameter(StudyTable t) {
+  t.only({"key", "distribution", "low", "high", "mean", "std"});
+  RandomParameter p;
+  p.key = t.string("key", true);
+  const std::string d = t.string("distribution", false);
+  if (d.empty() || d == "uniform") {
+    p.distribution = RandomParameter::Distribution::uniform;
+    p.low = t.required_number("low");
+    p.high = t.required_number("high");
+    if (!(p.high >= p.low)) t.fail("high", "must not be below low");
+  } else if (d == "normal") {
+    p.distribution = RandomParameter::Distribution::normal;
+    p.mean = t.required_number("mean");
+    p.std = t.required_number("std");
+    if (!(p.std >= 0)) t.fail("std", "must not be negative");
+  } else {
+    t.fail("distribution", fmt::format("unknown value \"{}\" (valid: uniform, normal)", d));
+  }
+  return p;
+}
+
+/// The standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
+double normal_quantile(double p) {
+  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                                 1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                 6.680131188771972e+01,  -1.328068155288572e+01};
+  static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                 -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                 3.754408661907416e+00};
+  constexpr double low = 0.02425;
+  if (p < low) {
+    const double q = std::sqrt(-2 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  if (p > 1 - low) return -normal_quantile(1 - p);
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+/// Uniform on (0, 1) from the generator's bits: the same numbers on every platform (the
+/// standard distributions are implementation-defined).
+double open_unit(std::mt19937_64& rng) { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
+
+/// samples x parameters values of the unit cube: independent, or one per stratum in each column.
+std::vector<std::vector<double>> unit_samples(const StudyDefinition& s) {
+  std::mt19937_64 rng(s.seed);
+  const auto n = static_cast<std::size_t>(s.samples), d = s.random.size();
+  std::vector<std::vector<double>> u(n, std::vector<double>(d));
+  if (!s.latin_hypercube) {
+    for (auto& row : u)
+      for (double& x : row) x = open_unit(rng);
+    return u;
+  }
+  for (std::size_t j = 0; j < d; ++j) {
+    std::vector<std::size_t> strata(n);
+    std::iota(strata.begin(), strata.end(), 0);
+    for (std::size_t i = n; i > 1; --i) std::swap(strata[i - 1], strata[rng() % i]);  // Fisher-Yates
+    for (std::size_t i = 0; i < n; ++i) u[i][j] = (static_cast<double>(strata[i]) + open_unit(rng)) / static_cast<double>(n);
+  }
+  return u;
+}
+
+void check_size(const StudyDefinition& s, const std::string& where) {
+  double points = 1;
+  for (const auto& a : s.grid) points *= static_cast<double>(a.values.size());
+  for (const auto& z : s.zipped) points *= static_cast<double>(z.front().values.size());
+  if (s.samples > 0) points *= static_cast<double>(s.samples);
+  if (points > kMaxPoints) throw StudyError(fmt::format("{}: the study has {:.3g} points, more than {}", where, points, kMaxPoints));
+}
+
+}  // namespace
+
+StudyDefinition load_study(const std::filesystem::path& file) {
+  StudyDefinition s;
+  s.source = file.string();
+  s.text = read_toml_file_as<StudyError>(file, "study file");
+  toml::table doc;
+  try {
+    doc = toml::parse(s.text, s.source);
+  } catch (const toml::parse_error& e) {
+    throw StudyError(fmt::format("{}:{}:{}: syntax error: {}", s.source, e.source().begin.line, e.source().begin.column,
+                                 e.description()));
+  }
+  StudyTable root(doc, "", s.source);
+  root.only({"case", "keep_runs", "set", "grid", "zip", "random"});
+  const std::string base = root.string("case", true);
+  s.base_case = file.parent_path() / base;
+  if (const toml::node* k = root.get("keep_runs")) {
+    if (!k->is_boolean()) root.fail("keep_runs", "expected true or false");
+    s.keep_runs = *k->value<bool>();
+  }
+  if (const toml::node* set = root.get("set")) {
+    if (!set->is_table()) root.fail("set", "expected a table of case keys");
+    flatten(*set->as_table(), "", s.fixed);
+  }
+  auto tables = [&](const std::string& key) {
+    std::vector<const toml::table*> out;
+    if (const toml::node* n = root.get(key)) {
+      const toml::array* a = n->as_array();
+      if (!a) root.fail(key, fmt::format("expected [[{}]] tables", key));
+      for (const toml::node& t : *a) {
+        if (!t.is_table()) root.fail(key, fmt::format("expected [[{}]] tables", key));
+        out.push_back(t.as_table());
+      }
+    }
+    return out;
+  };
+  for (const toml::table* t : tables("grid")) s.grid.push_back(read_grid_axis(StudyTable(*t, "grid", s.source)));
+  for (const toml::table* t : tables("zip")) s.zipped.push_back(read_zip(StudyTable(*t, "zip", s.source)));
+  if (const toml::node* r = root.get("random")) {
+    if (!r->is_table()) root.fail("random", "expected a [random] table");
+    StudyTable t(*r->as_table(), "random", s.source);
+    t.only({"method", "samples", "seed", "parameter"});
+    const std::string method = t.string("method", false);
+    if (method == "latin_hypercube") s.latin_hypercube = true;
+    else if (!method.empty() && method != "monte_carlo")
+      t.fail("method", fmt::format("unknown value \"{}\" (valid: monte_carlo, latin_hypercube)", method));
+    s.samples = t.integer("samples").value_or(0);
+    if (s.samples < 1 || s.samples > kMaxPoints) t.fail("samples", fmt::format("must be 1 to {}", kMaxPoints));
+    if (auto seed = t.integer("seed")) s.seed = static_cast<std::uint64_t>(*seed);
+    const toml::array* params = t.array("parameter", true);
+    for (const toml::node& p : *params) {
+      if (!p.is_table()) t.fail("parameter", "expected [[random.parameter]] tables");
+      s.random.push_back(read_random_parameter(StudyTable(*p.as_table(), "random.parameter", s.source)));
+    }
+    if (s.random.empty()) t.fail("parameter", "needs at least one [[random.parameter]]");
+  }
+  std::set<std::string> keys;
+  for (const std::string& k : varied_keys(s))
+    if (!keys.insert(k).second) throw StudyError(fmt::format("{}: {} is varied twice", s.source, k));
+  if (keys.empty()) throw StudyError(fmt::format("{}: nothing varies: add [[grid]], [[zip]] or [random]", s.source));
+  check_size(s, s.source);
+  return s;
+}
+
+StudyDefinition study_from_arguments(const std::filesystem::path& base_case, const std::vector<std::string>& vary) {
+  StudyDefinition s;
+  s.base_case = base_case;
+  for (const std::string& arg : vary) {
+    const auto eq = arg.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == arg.size())
+      throw StudyError(fmt::format("--vary {}: expected KEY=V1,V2,...", arg));
+    StudyAxis axis{arg.substr(0, eq), {}};
+    std::stringstream values(arg.substr(eq + 1));
+    for (std::string v; std::getline(values, v, ',');) {
+      if (v.empty()) throw StudyError(fmt::format("--vary {}: empty value", arg));
+      axis.values.push_back(v);
+    }
+    s.grid.push_back(axis);
+    s.text += "--vary " + arg + "\n";
+  }
+  if (s.grid.empty()) throw StudyError("sweep: give a study file, or --case with at least one --vary");
+  std::set<std::string> keys;
+  for (const auto& a : s.grid)
+    if (!keys.insert(a.key).second) throw StudyError(fmt::format("--vary {}: the key is varied twice", a.key));
+  check_size(s, "--vary");
+  return s;
+}
+
+std::vector<std::string> varied_keys(const StudyDefinition& s) {
+  std::vector<std::string> keys;
+  for (const auto& a : s.grid) keys.push_back(a.key);
+  for (const auto& z : s.zipped)
+    for (const auto& a : z) keys.push_back(a.key);
+  for (const auto& p : s.random) keys.push_back(p.key);
+  return keys;
+}
+
+std::vector<StudyPoint> expand_study(const StudyDefinition& s) {
+  // Mixed-radix counter over the grid axes, the zip groups and the samples (last fastest).
+  std::vector<std::size_t> radix;
+  for (const auto& a : s.grid) radix.push_back(a.values.size());
+  for (const auto& z : s.zipped) radix.push_back(z.front().values.size());
+  if (s.samples > 0) radix.push_back(static_cast<std::size_t>(s.samples));
+  const auto u = unit_samples(s);
+  std::vector<StudyPoint> points;
+  std::vector<std::size_t> index(radix.size(), 0);
+  for (bool more = true; more;) {
+    StudyPoint p;
+    p.overrides = s.fixed;
+    std::size_t r = 0;
+    for (const auto& a : s.grid) p.values.emplace_back(a.key, a.values[index[r++]]);
+    for (const auto& z : s.zipped) {
+      for (const auto& a : z) p.values.emplace_back(a.key, a.values[index[r]]);
+      ++r;
+    }
+    if (s.samples > 0) {
+      const auto& row = u[index[r]];
+      for (std::size_t j = 0; j < s.random.size(); ++j) {
+        const RandomParameter& q = s.random[j];
+        const double x = q.distribution == RandomParameter::Distribution::uniform ? q.low + (q.high - q.low) * row[j]
+                                                                                   : q.mean + q.std * normal_quantile(row[j]);
+        p.values.emplace_back(q.key, fmt::format("{}", x));
+      }
+    }
+    for (const auto& [key, value] : p.values) p.overrides.push_back(key + "=" + value);
+    points.push_back(std::move(p));
+    more = false;
+    for (std::size_t k = radix.size(); k-- > 0;) {
+      if (++index[k] < radix[k]) {
+        more = true;
+        break;
+      }
+      index[k] = 0;
+    }
+  }
+  return points;
+}
+
+}  // namespace deltasim

@@ -1,0 +1,195 @@
+// Design studies: the study file's errors name file, line and key; points come in a fixed,
+// documented order (grid, zip, seeded random and Latin-hypercube samples); a study's table does
+// not depend on the number of threads; its figures are the runs' own; failing points are recorded
+// and the study goes on; an interrupted study resumes without redoing finished runs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "command_support.hpp"
+#include "deltasim/app/sweep.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/config/study_file.hpp"
+#include "deltasim/output/study_table.hpp"
+#include "deltasim/simulation/run_result.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string write_study(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string base_case() { return test::source_path("cases/report-pd.toml"); }
+
+std::string study_header(double duration = 0.2) {
+  return "case = \"" + base_case() + "\"\n[set]\nsimulation.duration = " + std::to_string(duration) + "\n";
+}
+
+const StudyColumn& column(const std::vector<StudyColumn>& t, const std::string& name) {
+  for (const StudyColumn& c : t)
+    if (c.path == "runs/" + name) return c;
+  throw std::out_of_range(name);
+}
+
+TEST(StudyFile, ErrorsNameTheFileLineAndKey) {
+  const std::string unknown = write_study("bad1.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvaluez = [0.3]\n");
+  try {
+    load_study(unknown);
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad1.toml:6: grid.valuez: unknown key"), std::string::npos) << e.what();
+  }
+  const std::string dist = write_study(
+      "bad2.toml", study_header() + "[random]\nsamples = 3\n[[random.parameter]]\nkey = \"model.alpha\"\ndistribution = \"gauss\"\n");
+  EXPECT_THROW(load_study(dist), StudyError);
+  const std::string nothing = write_study("bad3.toml", study_header());
+  EXPECT_THROW(load_study(nothing), StudyError);
+  const std::string twice = write_study(
+      "bad4.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvalues = [0.3]\n[[grid]]\nkey = \"model.alpha\"\nvalues = [0.4]\n");
+  EXPECT_THROW(load_study(twice), StudyError);
+  EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha"}), StudyError);
+  EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha=0.3,,0.4"}), StudyError);
+}
+
+TEST(StudyFile, PointsComeGridFirstAxisSlowestThenZipThenSamples) {
+  const std::string path = write_study("order.toml", study_header() +
+                                                         "[[grid]]\nkey = \"a\"\nstart = 0.0\nstop = 1.0\nnum = 3\n"
+                                                         "[[grid]]\nkey = \"b\"\nvalues = [\"x\", \"y\"]\n"
+                                                         "[[zip]]\nkeys = [\"c\", \"d\"]\nvalues = [[1, 10], [2, 20]]\n");
+  const StudyDefinition s = load_study(path);
+  const auto points = expand_study(s);
+  ASSERT_EQ(points.size(), 3u * 2u * 2u);
+  EXPECT_EQ(points[0].values[0].second, "0");
+  EXPECT_EQ(points[0].values[1].second, "'x'");  // a TOML literal string
+  EXPECT_EQ(points[1].values[2].second, "2");  // the zip group varies fastest
+  EXPECT_EQ(points[1].values[3].second, "20");
+  EXPECT_EQ(points[2].values[1].second, "'y'");
+  EXPECT_EQ(points[4].values[0].second, "0.5");
+  EXPECT_EQ(points[11].values[0].second, "1");
+  EXPECT_EQ(points[0].overrides.front(), "simulation.duration=0.2");
+  EXPECT_EQ(points[0].overrides.back(), "d=10");
+}
+
+TEST(StudyFile, LatinHypercubeSamplesOnePointPerStratumAndSeedsRepeat) {
+  const std::string text = study_header() +
+                           "[random]\nmethod = \"latin_hypercube\"\nsamples = 50\nseed = 7\n"
+                           "[[random.parameter]]\nkey = \"u\"\nlow = 2.0\nhigh = 4.0\n"
+                           "[[random.parameter]]\nkey = \"n\"\ndistribution = \"normal\"\nmean = 1.0\nstd = 0.1\n";
+  const auto points = expand_study(load_study(write_study("lhs.toml", text)));
+  ASSERT_EQ(points.size(), 50u);
+  std::set<int> strata;
+  double mean = 0;
+  for (const StudyPoint& p : points) {
+    const double u = std::stod(p.values[0].second);
+    strata.insert(static_cast<int>((u - 2.0) / 2.0 * 50));
+    mean += std::stod(p.values[1].second) / 50;
+  }
+  EXPECT_EQ(strata.size(), 50u) << "some stratum of [2, 4] has two samples";
+  EXPECT_NEAR(mean, 1.0, 0.01);  // stratified: the mean is close
+  const auto again = expand_study(load_study(write_study("lhs2.toml", text)));
+  EXPECT_EQ(again[17].overrides, points[17].overrides);
+  const auto other_seed = expand_study(load_study(write_study("lhs3.toml", std::string(text).replace(text.find("seed = 7"), 8, "seed = 8"))));
+  EXPECT_NE(other_seed[17].overrides, points[17].overrides);
+}
+
+TEST(Sweep, TheTableDoesNotDependOnThreadsAndHoldsTheRunsOwnFigures) {
+  const StudyDefinition s =
+      study_from_arguments(base_case(), {"robot.forearm_length=0.55,0.6,0.65", "model.alpha=0.3,0.5"});
+  const std::string a = testing::TempDir() + "/sweep-j1.h5", b = testing::TempDir() + "/sweep-j2.h5";
+  SweepOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  EXPECT_EQ(sweep_to_file(s, a, one).done, 6);
+  EXPECT_EQ(sweep_to_file(s, b, two).done, 6);
+  std::string text;
+  const auto ta = read_study_columns(a, text), tb = read_study_columns(b, text);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (std::size_t k = 0; k < ta.size(); ++k) {
+    if (ta[k].path == "runs/wall_s") continue;  // the machine's time
+    EXPECT_EQ(ta[k].values, tb[k].values) << ta[k].path;
+    EXPECT_EQ(ta[k].strings, tb[k].strings) << ta[k].path;
+  }
+  // Run 3 is forearm 0.6 (second value of the slow axis), alpha 0.5.
+  const RunResult direct = run_in_memory(load_case(base_case(), {"robot.forearm_length=0.6", "model.alpha=0.5"}));
+  const Eigen::MatrixXd tau = direct.dataset("input/tau");
+  const StudyColumn& peak = column(ta, "max_abs_tau");
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(peak.values[3 * 3 + j], tau.col(j).cwiseAbs().maxCoeff());
+  EXPECT_EQ(column(ta, "steps").values[3], static_cast<double>(direct.summary.stats.steps));
+  EXPECT_EQ(column(ta, "parameters/robot.forearm_length").values[3], 0.6);
+}
+
+TEST(Sweep, FailingPointsAreRecordedAndTheStudyGoesOn) {
+  const std::string path = write_study("failing.toml", study_header() +
+                                                           "[[grid]]\nkey = \"solver.max_steps\"\nvalues = [20, 100000]\n"
+                                                           "[[grid]]\nkey = \"robot.gravity\"\nvalues = [9.81, 1e308]\n");
+  const SweepSummary r = sweep_to_file(load_study(path), testing::TempDir() + "/failing.h5");
+  EXPECT_TRUE(r.complete);
+  EXPECT_EQ(r.failed, 3);
+  std::string text;
+  const auto t = read_study_columns(testing::TempDir() + "/failing.h5", text);
+  EXPECT_EQ(column(t, "status").values, (std::vector<double>{1, 2, 0, 2}));
+  EXPECT_NE(column(t, "message").strings[0].find("max_steps"), std::string::npos);
+  EXPECT_NE(column(t, "message").strings[1].find("robot.gravity"), std::string::npos);
+  EXPECT_EQ(column(t, "message").strings[2], "");
+}
+
+TEST(Sweep, AnInterruptedStudyResumesWithoutRedoingFinishedRuns) {
+  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5,0.6"});
+  const std::string path = testing::TempDir() + "/resume.h5";
+  std::atomic<bool> stop{false};
+  SweepOptions first;
+  first.threads = 1;
+  first.stop = &stop;
+  first.progress = [&](long done, long, long) {
+    if (done == 2) stop = true;  // as SIGINT would
+  };
+  const SweepSummary a = sweep_to_file(s, path, first);
+  EXPECT_FALSE(a.complete);
+  EXPECT_EQ(a.done, 2);
+  std::string text;
+  EXPECT_EQ(column(read_study_columns(path, text), "done").values, (std::vector<double>{1, 1, 0, 0, 0, 0}));
+  SweepOptions again;
+  again.resume = true;
+  const SweepSummary b = sweep_to_file(s, path, again);
+  EXPECT_TRUE(b.complete);
+  EXPECT_EQ(b.resumed, 2);
+  EXPECT_EQ(b.done, 6);
+  const auto resumed = read_study_columns(path, text);
+  const std::string fresh = testing::TempDir() + "/fresh.h5";
+  sweep_to_file(s, fresh);
+  const auto all = read_study_columns(fresh, text);
+  for (const char* name : {"status", "steps", "max_abs_tau", "rms_tau", "max_constraint", "max_tracking_error"})
+    EXPECT_EQ(column(resumed, name).values, column(all, name).values) << name;
+  const StudyDefinition other = study_from_arguments(base_case(), {"model.alpha=0.1,0.2"});
+  EXPECT_THROW(sweep_to_file(other, path, again), StudyError);
+}
+
+TEST(Sweep, TheCommandLineExitCodes) {
+  const std::string out = testing::TempDir() + "/cli-sweep.h5", csv = testing::TempDir() + "/cli-sweep.csv";
+  const auto ok = test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 --set-nothing -o " + out);
+  EXPECT_EQ(ok.code, 2) << ok.output;  // an unknown option is a usage error
+  const auto good = test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 -o " + out + " --csv " + csv);
+  EXPECT_EQ(good.code, 0) << good.output;
+  EXPECT_NE(good.output.find("2 of 2 runs done"), std::string::npos) << good.output;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find("max_abs_tau_1"), std::string::npos) << header;
+  const auto failing = test::run_deltasim("sweep --case " + base_case() + " --vary solver.max_steps=20 -o " + out);
+  EXPECT_EQ(failing.code, 1) << failing.output;
+  const auto bad = test::run_deltasim("sweep " + test::source_path("cases/report-pd.toml") + " -o " + out);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+}
+
+}  // namespace
+}  // namespace deltasim
