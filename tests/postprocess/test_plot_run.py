@@ -67,6 +67,29 @@ expected.append("compare_state_q")
 for path in (os.path.join(plots, "compare_state_q.png"), gif):
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{os.path.basename(path)} missing or blank")
+# A 2-D grid study with a failing point: heat maps and 1-D plots; a random study: a scatter matrix.
+grid = os.path.join(work, "grid.h5")
+subprocess.run([exe, "sweep", "--case", os.path.join(source, "cases", "report-pd.toml"), "-o", grid, "-q",
+                "--vary", "model.alpha=0.3,0.5", "--vary", "solver.max_steps=30,100000",
+                "--vary", "simulation.duration=0.3"], stdout=subprocess.DEVNULL)  # exit 1: a point fails
+sweep_plots = os.path.join(work, "sweep-plots")
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), grid, "-o", sweep_plots],
+               check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+random_study = os.path.join(work, "random.toml")
+with open(random_study, "w") as f:
+    f.write(f'case = "{os.path.join(source, "cases", "report-pd.toml")}"\n[set]\nsimulation.duration = 0.3\n'
+            '[random]\nmethod = "latin_hypercube"\nsamples = 8\nseed = 3\n'
+            '[[random.parameter]]\nkey = "robot.platform_mass"\nlow = 0.45\nhigh = 0.55\n'
+            '[[random.parameter]]\nkey = "model.alpha"\nlow = 0.3\nhigh = 0.6\n')
+random_h5 = os.path.join(work, "random.h5")
+subprocess.run([exe, "sweep", random_study, "-o", random_h5, "-q"], check=True, stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), random_h5, "-o", sweep_plots],
+               check=True, stdout=subprocess.DEVNULL)
+for name in ("map_max_abs_tau", "vs_model_alpha", "vs_solver_max_steps", "scatter_matrix", "vs_robot_platform_mass"):
+    expected.append(name)
+    path = os.path.join(sweep_plots, name + ".png")
+    if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
+        failures.append(f"{name}.png (plot_sweep.py) missing or blank")
 if failures:
     sys.exit("; ".join(failures))
 print(f"{len(expected)} plots present and not blank")

@@ -1,0 +1,135 @@
+#!/usr/bin/python3
+"""Plot a deltasim design study: each metric against each varied parameter (1-D), heat maps for
+2-D grids, a scatter matrix for random studies; failed points marked with red crosses.
+
+usage: /usr/bin/python3 postprocess/plot_sweep.py STUDY.h5 -o DIR [--metrics max_abs_tau ...]
+Writes PNG files into DIR (Agg backend; needs Debian's python3-h5py and python3-matplotlib).
+"""
+import argparse
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import deltasim  # noqa: E402
+
+DEFAULT_METRICS = ["max_abs_tau", "rms_tau", "max_tracking_error", "rms_tracking_error", "max_abs_current",
+                   "rms_current", "max_abs_voltage", "electrical_energy", "max_constraint", "steps"]
+
+
+def scalar(values):
+    """A per-run figure: per-motor figures reduce to the largest motor."""
+    return values.max(axis=1) if values.ndim == 2 else values.astype(float)
+
+
+def label(study, name):
+    units = study.units(name)
+    unit = units[0] if units else ""
+    suffix = " (largest motor)" if study[name].ndim == 2 else ""
+    return f"{name.split('/')[-1]}{suffix} [{unit}]"
+
+
+def save(fig, out):
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def one_d(study, metrics, params, ok, out_dir):
+    for p in params:
+        x = study[p]
+        fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 2.2 * len(metrics)), sharex=True, squeeze=False)
+        for ax, m in zip(axes[:, 0], metrics):
+            y = scalar(study[m])
+            ax.plot(x[ok], y[ok], "o", ms=4)
+            ax.plot(x[~ok], np.zeros(np.count_nonzero(~ok)), "x", color="red", ms=7, label="failed")
+            ax.set_ylabel(label(study, m), fontsize="small")
+            ax.grid(True, alpha=0.3)
+        axes[-1, 0].set_xlabel(p.split("/")[-1])
+        if np.any(~ok):
+            axes[0, 0].legend(fontsize="small")
+        fig.suptitle(f"{study.attrs.get('study_source') or 'sweep'}: against {p.split('/')[-1]}")
+        save(fig, os.path.join(out_dir, "vs_" + p.split("/")[-1].replace(".", "_") + ".png"))
+
+
+def heat_maps(study, metrics, px, py, ok, out_dir):
+    xs, ys = np.unique(study[px]), np.unique(study[py])
+    for m in metrics:
+        grid = np.full((len(ys), len(xs)), np.nan)
+        y_all = scalar(study[m])
+        for k in range(len(y_all)):
+            i, j = np.searchsorted(ys, study[py][k]), np.searchsorted(xs, study[px][k])
+            grid[i, j] = y_all[k] if ok[k] else np.nan
+        fig, ax = plt.subplots(figsize=(7, 5))
+        image = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
+        fig.colorbar(image, ax=ax, label=label(study, m))
+        bad = ~ok
+        ax.plot(study[px][bad], study[py][bad], "x", color="red", ms=9, label="failed")
+        ax.set_xlabel(px.split("/")[-1])
+        ax.set_ylabel(py.split("/")[-1])
+        if np.any(bad):
+            ax.legend(fontsize="small")
+        ax.set_title(label(study, m))
+        save(fig, os.path.join(out_dir, "map_" + m.split("/")[-1] + ".png"))
+
+
+def scatter_matrix(study, metrics, params, ok, out_dir):
+    names = params + metrics
+    n = len(names)
+    fig, axes = plt.subplots(n, n, figsize=(1.8 * n + 1, 1.8 * n + 1), squeeze=False)
+    data = [scalar(study[v]) if v in metrics else study[v].astype(float) for v in names]
+    for i in range(n):
+        for j in range(n):
+            ax = axes[i, j]
+            if i == j:
+                ax.hist(data[i][ok], bins=15, color="tab:blue", alpha=0.7)
+            else:
+                ax.plot(data[j][ok], data[i][ok], ".", ms=3)
+                ax.plot(data[j][~ok], data[i][~ok], "x", color="red", ms=5)
+            ax.tick_params(labelsize=5)
+            if i == n - 1:
+                ax.set_xlabel(names[j].split("/")[-1], fontsize=6)
+            if j == 0:
+                ax.set_ylabel(names[i].split("/")[-1], fontsize=6)
+    fig.suptitle(f"{study.attrs.get('study_source') or 'sweep'}: {np.count_nonzero(ok)} runs ok, "
+                 f"{np.count_nonzero(~ok)} failed")
+    save(fig, os.path.join(out_dir, "scatter_matrix.png"))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("study", help="deltasim sweep HDF5 file")
+    parser.add_argument("-o", "--output", default="plots", help="directory for the PNG files")
+    parser.add_argument("--metrics", nargs="*", help="metrics to plot (default: those the study has)")
+    args = parser.parse_args(argv)
+    study = deltasim.read(args.study)
+    os.makedirs(args.output, exist_ok=True)
+    wanted = args.metrics or DEFAULT_METRICS
+    metrics = [f"runs/{m}" for m in wanted if f"runs/{m}" in study]
+    # The numeric parameters that take more than one value (a one-value axis only fixes a key).
+    params = sorted(d for d in study.datasets if d.startswith("runs/parameters/") and study[d].dtype.kind == "f"
+                    and len(np.unique(study[d])) > 1)
+    if not metrics or not params:
+        sys.exit(f"{args.study}: no numeric parameters or metrics to plot")
+    ok = (study["runs/status"] == 0) & (study["runs/done"] == 1)
+    if study.attrs.get("status") != "complete":
+        print(f"warning: {args.study} is incomplete: {study.attrs.get('failure')}", file=sys.stderr)
+    random = "[random]" in (study.attrs.get("study_text") or "")
+    if random and len(params) > 1:
+        # What a tolerance study is for: the spread of tracking error and of the drives' peaks.
+        first = [m for m in ("runs/max_tracking_error", "runs/max_abs_current", "runs/max_abs_voltage",
+                             "runs/max_abs_tau") if m in metrics]
+        scatter_matrix(study, (first or metrics)[:4], params, ok, args.output)
+    elif len(params) == 2 and len(np.unique(study[params[0]])) * len(np.unique(study[params[1]])) == len(ok):
+        heat_maps(study, metrics, params[0], params[1], ok, args.output)
+    one_d(study, metrics, params, ok, args.output)
+    print(f"plots of {args.study} written to {args.output}/")
+
+
+if __name__ == "__main__":
+    main()
