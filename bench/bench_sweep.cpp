@@ -1,0 +1,58 @@
+// Benchmark: design studies. Runs per second of a 16-point study of report-pd (metrics only, no
+// run kept) on one and two threads, against the same 16 runs' solver work alone (pre-parsed cases
+// into the metrics sink): what the study adds per run (parsing, scheduling, the study file).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "deltasim/app/sweep.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/run_metrics.hpp"
+
+namespace {
+
+using namespace deltasim;
+
+const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/report-pd.toml";
+constexpr int kPoints = 16;
+
+StudyDefinition study() {
+  std::vector<double> alpha;
+  for (int k = 0; k < kPoints; ++k) alpha.push_back(0.2 + 0.03 * k);
+  return study_from_arguments(kCase, {fmt::format("model.alpha={}", fmt::join(alpha, ","))});
+}
+
+void sweep_threads(benchmark::State& state) {
+  const StudyDefinition s = study();
+  const std::string path = (std::filesystem::temp_directory_path() / "deltasim-bench-sweep.h5").string();
+  SweepOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(sweep_to_file(s, path, options));
+  state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  std::filesystem::remove(path);
+}
+
+void solver_only(benchmark::State& state) {
+  const StudyDefinition s = study();
+  std::vector<CaseConfig> configs;
+  for (const StudyPoint& p : expand_study(s)) configs.push_back(load_case(kCase, p.overrides));
+  for (auto _ : state)
+    for (const CaseConfig& c : configs) {
+      MetricsSink metrics;
+      benchmark::DoNotOptimize(metrics.finish(simulate(c, &metrics)));
+    }
+  state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+[[maybe_unused]] const bool registered = [] {
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/threads", sweep_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+  return true;
+}();
+
+}  // namespace
