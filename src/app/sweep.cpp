@@ -163,12 +163,12 @@ void write_csv(const std::string& path, const std::vector<StudyColumn>& t, std::
   if (!out) throw OutputError(fmt::format("writing the CSV file '{}' failed", path));
 }
 
-/// The metrics of the runs an earlier file finished (done = 1), for --resume.
+/// The metrics of the runs an earlier file finished (done = 1), for --resume and merge.
 void resume_from(const std::string& path, const StudyDefinition& study, std::vector<std::optional<Outcome>>& outcomes) {
   std::string text;
   const std::vector<StudyColumn> old = read_study_columns(path, text);
   if (text != study.text)
-    throw StudyError(fmt::format("--resume: '{}' was made by another study definition; remove it or choose another output", path));
+    throw StudyError(fmt::format("'{}' was made by another study definition (--resume: remove it or choose another output)", path));
   auto find = [&](const std::string& name) -> const StudyColumn* {
     for (const StudyColumn& c : old)
       if (c.path == "runs/" + name) return &c;
@@ -176,7 +176,7 @@ void resume_from(const std::string& path, const StudyDefinition& study, std::vec
   };
   const StudyColumn* done = find("done");
   if (!done || done->values.size() != outcomes.size())
-    throw StudyError(fmt::format("--resume: '{}' does not hold this study's runs", path));
+    throw StudyError(fmt::format("'{}' does not hold this study's runs", path));
   auto num = [&](const char* name, std::size_t k, double fallback = 0) {
     const StudyColumn* c = find(name);
     return c && c->values.size() > k ? c->values[k] : fallback;
@@ -214,16 +214,17 @@ void resume_from(const std::string& path, const StudyDefinition& study, std::vec
   }
 }
 
+void write_study(Hdf5File& file, const StudyDefinition& study, const std::vector<StudyPoint>& points,
+                 const std::vector<std::optional<Outcome>>& outcomes, const SweepSummary& summary, const StudyShard& shard,
+                 const std::string& csv);
+
 }  // namespace
 
 SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<StudyPoint> points = expand_study(study);
-  std::string base_text;
-  {
-    const CaseConfig base = load_case(study.base_case, study.fixed);  // a bad base case stops the study
-    base_text = base.text;
-  }
+  load_case(study.base_case, study.fixed);  // a bad base case stops the study before any run
+  const StudyShard shard = options.shard;
   std::vector<std::optional<Outcome>> outcomes(points.size());
   SweepSummary summary;
   summary.runs = static_cast<long>(points.size());
@@ -246,7 +247,7 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
   std::mutex progress_mutex;
   auto worker = [&] {
     for (std::size_t k; (k = next++) < points.size();) {
-      if (outcomes[k]) continue;
+      if (outcomes[k] || static_cast<long>(k) % shard.count != shard.index) continue;
       if (options.stop && options.stop->load()) return;
       Outcome o = run_point(study, points[k]);
       if (o.metrics.status != 0) ++failed;
@@ -268,7 +269,45 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
 
   summary.done = done.load();
   summary.failed = failed.load();
+  const long mine = shard.count == 1 ? summary.runs
+                                     : static_cast<long>((points.size() + static_cast<std::size_t>(shard.count - 1 - shard.index)) /
+                                                         static_cast<std::size_t>(shard.count));
+  summary.complete = summary.done == mine;
+  write_study(file, study, points, outcomes, summary, shard, options.csv);
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {
+  const auto start = std::chrono::steady_clock::now();
+  if (shards.empty()) throw StudyError("sweep merge: name the shard files");
+  const std::string text = read_study_attribute(shards.front(), "study_text");
+  const StudyDefinition study = study_from_text(text, read_study_attribute(shards.front(), "study_source"),
+                                                read_study_attribute(shards.front(), "base_case"));
+  const std::vector<StudyPoint> points = expand_study(study);
+  std::vector<std::optional<Outcome>> outcomes(points.size());
+  for (const std::string& shard : shards) resume_from(shard, study, outcomes);
+  SweepSummary summary;
+  summary.runs = static_cast<long>(points.size());
+  for (const auto& o : outcomes) {
+    summary.done += o ? 1 : 0;
+    summary.failed += o && o->metrics.status != 0 ? 1 : 0;
+  }
+  summary.resumed = summary.done;
   summary.complete = summary.done == summary.runs;
+  std::vector<std::filesystem::path> inputs(shards.begin(), shards.end());
+  Hdf5File file(output, inputs);
+  write_study(file, study, points, outcomes, summary, StudyShard{}, csv);
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+namespace {
+
+void write_study(Hdf5File& file, const StudyDefinition& study, const std::vector<StudyPoint>& points,
+                 const std::vector<std::optional<Outcome>>& outcomes, const SweepSummary& summary, const StudyShard& shard,
+                 const std::string& csv) {
+  const std::string base_text = load_case(study.base_case, study.fixed).text;
   const std::vector<StudyColumn> t = table(study, points, outcomes);
   write_study_columns(file, t);
   if (study.keep_runs)
@@ -285,12 +324,18 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
   file.set_root_attribute("base_case_text", base_text);
   file.set_root_attribute("runs", summary.runs);
   file.set_root_attribute("failed", summary.failed);
-  file.set_status(summary.complete, summary.complete ? "" : fmt::format("interrupted: {} of {} runs done; --resume completes it",
-                                                                          summary.done, summary.runs));
+  if (shard.count > 1) {
+    file.set_root_attribute("shard", fmt::format("{}/{}", shard.index, shard.count));
+    file.set_status(false, fmt::format("shard {}/{} of the study: `deltasim sweep merge` combines the shards", shard.index,
+                                       shard.count));
+  } else {
+    file.set_status(summary.complete, summary.complete ? "" : fmt::format("interrupted: {} of {} runs done; --resume completes it",
+                                                                            summary.done, summary.runs));
+  }
   file.close();
-  if (!options.csv.empty()) write_csv(options.csv, t, points.size());
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return summary;
+  if (!csv.empty()) write_csv(csv, t, points.size());
 }
+
+}  // namespace
 
 }  // namespace deltasim

@@ -154,7 +154,7 @@ class SweepProgress {
 };
 
 int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
-          const std::string& output, int threads, bool resume, const std::string& csv, bool quiet) {
+          const std::string& output, int threads, bool resume, const std::string& csv, const std::string& shard, bool quiet) {
   if (!study_file.empty() && (!case_file.empty() || !vary.empty()))
     throw deltasim::StudyError("sweep: give a study file or --case with --vary, not both");
   const deltasim::StudyDefinition study =
@@ -164,12 +164,21 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   options.threads = threads;
   options.resume = resume;
   options.csv = csv;
+  if (!shard.empty()) options.shard = deltasim::parse_shard(shard);
   options.stop = &g_stop;
   SweepProgress progress(!quiet);
   options.progress = [&](long d, long t, long f) { progress(d, t, f); };
   const deltasim::SweepSummary s = deltasim::sweep_to_file(study, output, options);
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
                            s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+  if (!s.complete) return kExitFailed;
+  return s.failed == 0 ? kExitOk : kExitFailed;
+}
+
+int sweep_merge(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {
+  const deltasim::SweepSummary s = deltasim::merge_study_files(shards, output, csv);
+  std::cout << fmt::format("sweep merge: {} of {} runs from {} shard files, {} failed -> {}{}\n", s.done, s.runs,
+                           shards.size(), s.failed, output, s.complete ? "" : " (INCOMPLETE: some runs are in no shard)");
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
 }
@@ -250,6 +259,14 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--resume", resume, "Keep the finished runs of an interrupted study file and run the rest");
   sweep_cmd->add_option("--csv", sweep_csv, "Also write the table as CSV");
   sweep_cmd->add_flag("-q,--quiet", quiet, "No progress display");
+  std::string shard;
+  sweep_cmd->add_option("--shard", shard, "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
+  CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "Combine the shard files of one study into its study file");
+  std::vector<std::string> shard_files;
+  std::string merge_output = "study.h5", merge_csv;
+  merge_cmd->add_option("shards", shard_files, "Shard files (from --shard I/N)")->required();
+  merge_cmd->add_option("-o,--output", merge_output, "HDF5 study file")->capture_default_str();
+  merge_cmd->add_option("--csv", merge_csv, "Also write the table as CSV");
 
   try {
     app.parse(argc, argv);
@@ -269,7 +286,8 @@ int main(int argc, char** argv) {
     }
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
-    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, quiet);
+    if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
+    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;

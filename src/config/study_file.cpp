@@ -225,9 +225,16 @@ void check_size(const StudyDefinition& s, const std::string& where) {
 }  // namespace
 
 StudyDefinition load_study(const std::filesystem::path& file) {
+  return parse_study(read_toml_file_as<StudyError>(file, "study file"), file.string());
+}
+
+StudyDefinition parse_study(const std::string& text, const std::string& source) {
+  const std::filesystem::path file(source);
   StudyDefinition s;
-  s.source = file.string();
-  s.text = read_toml_file_as<StudyError>(file, "study file");
+  s.source = source;
+  s.text = text;
+  if (auto deep = find_deep_nesting(text))
+    throw StudyError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
     doc = toml::parse(s.text, s.source);
@@ -301,7 +308,7 @@ StudyDefinition study_from_arguments(const std::filesystem::path& base_case, con
       axis.values.push_back(v);
     }
     s.grid.push_back(axis);
-    s.text += "--vary " + arg + "\n";
+    s.text += kVaryPrefix + arg + "\n";
   }
   if (s.grid.empty()) throw StudyError("sweep: give a study file, or --case with at least one --vary");
   std::set<std::string> keys;
@@ -309,6 +316,37 @@ StudyDefinition study_from_arguments(const std::filesystem::path& base_case, con
     if (!keys.insert(a.key).second) throw StudyError(fmt::format("--vary {}: the key is varied twice", a.key));
   check_size(s, "--vary");
   return s;
+}
+
+StudyDefinition study_from_text(const std::string& text, const std::string& source, const std::filesystem::path& base_case) {
+  if (!text.starts_with(kVaryPrefix)) {
+    StudyDefinition s = parse_study(text, source);
+    s.base_case = base_case;  // as the study resolved it where it ran
+    return s;
+  }
+  std::vector<std::string> vary;
+  std::stringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    if (line.starts_with(kVaryPrefix)) vary.push_back(line.substr(kVaryPrefix.size()));
+  return study_from_arguments(base_case, vary);
+}
+
+StudyShard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  StudyShard shard;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    std::size_t used = 0;
+    shard.index = std::stol(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("");
+    shard.count = std::stol(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw StudyError(fmt::format("--shard {}: expected I/N, e.g. 0/4", text));
+  }
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
+    throw StudyError(fmt::format("--shard {}: needs 0 <= I < N", text));
+  return shard;
 }
 
 std::vector<std::string> varied_keys(const StudyDefinition& s) {

@@ -74,6 +74,15 @@ herr_t visit(hid_t group, const char* name, const H5L_info_t*, void* data) {
 
 }  // namespace
 
+std::string read_study_attribute(const std::string& path, const char* name) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw OutputError(fmt::format("cannot open the study file '{}'", path));
+  std::string value = read_string_attribute(f, name);
+  H5Fclose(f);
+  return value;
+}
+
 std::vector<StudyColumn> read_study_columns(const std::string& path, std::string& study_text) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

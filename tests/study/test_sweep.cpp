@@ -10,6 +10,8 @@
 #include <fstream>
 #include <set>
 
+#include <fmt/format.h>
+
 #include "command_support.hpp"
 #include "deltasim/app/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
@@ -172,6 +174,39 @@ TEST(Sweep, AnInterruptedStudyResumesWithoutRedoingFinishedRuns) {
     EXPECT_EQ(column(resumed, name).values, column(all, name).values) << name;
   const StudyDefinition other = study_from_arguments(base_case(), {"model.alpha=0.1,0.2"});
   EXPECT_THROW(sweep_to_file(other, path, again), StudyError);
+}
+
+TEST(Sweep, ShardsMergeIntoTheFileOneProcessWrites) {
+  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "simulation.duration=0.2"});
+  const std::string dir = testing::TempDir();
+  std::vector<std::string> shards;
+  for (long i = 0; i < 3; ++i) {
+    SweepOptions o;
+    o.shard = parse_shard(fmt::format("{}/3", i));
+    shards.push_back(dir + fmt::format("/shard-{}.h5", i));
+    const SweepSummary r = sweep_to_file(s, shards.back(), o);
+    EXPECT_TRUE(r.complete);
+    EXPECT_EQ(r.done, i < 2 ? 2 : 1);
+  }
+  const SweepSummary m = merge_study_files({shards[2], shards[0], shards[1]}, dir + "/merged.h5");  // any order
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(m.done, 5);
+  sweep_to_file(s, dir + "/single.h5");
+  std::string text;
+  const auto merged = read_study_columns(dir + "/merged.h5", text), single = read_study_columns(dir + "/single.h5", text);
+  ASSERT_EQ(merged.size(), single.size());
+  for (std::size_t k = 0; k < merged.size(); ++k) {
+    EXPECT_EQ(merged[k].path, single[k].path);
+    if (merged[k].path == "runs/wall_s") continue;
+    EXPECT_EQ(merged[k].values, single[k].values) << merged[k].path;
+    EXPECT_EQ(merged[k].strings, single[k].strings) << merged[k].path;
+  }
+  EXPECT_FALSE(merge_study_files({shards[0]}, dir + "/part.h5").complete);
+  const StudyDefinition other = study_from_arguments(base_case(), {"model.alpha=0.1,0.2"});
+  sweep_to_file(other, dir + "/other.h5");
+  EXPECT_THROW(merge_study_files({shards[0], dir + "/other.h5"}, dir + "/bad.h5"), StudyError);
+  EXPECT_THROW(parse_shard("3/3"), StudyError);
+  EXPECT_THROW(parse_shard("1of3"), StudyError);
 }
 
 TEST(Sweep, TheCommandLineExitCodes) {

@@ -14,6 +14,7 @@ struct SweepOptions {
   int threads = 0;                ///< 0: every core
   bool resume = false;            ///< keep the finished runs of an earlier, interrupted study file
   std::string csv;                ///< also write the table as CSV
+  StudyShard shard;               ///< run only this share of the points (batch job arrays)
   const std::atomic<bool>* stop = nullptr;  ///< set (by a signal): no new runs start
   /// Called after each run with (done, total, failed), from the thread that finished it.
   std::function<void(long, long, long)> progress;
@@ -27,5 +28,10 @@ struct SweepSummary {
 
 /// Throws StudyError (bad study), OutputError (the study file).
 SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options = {});
+
+/// `deltasim sweep merge`: the shard files of one study into the study file one process would
+/// have written (the same table; only `wall_s` is the machine's).
+SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output,
+                               const std::string& csv = {});
 
 }  // namespace deltasim

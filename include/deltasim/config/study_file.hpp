@@ -44,6 +44,13 @@ struct StudyDefinition {
   bool keep_runs = false;             ///< also store each run's full result under /runs/<k>
 };
 
+/// A batch job's share of a study: the points k with k % count == index.
+struct StudyShard {
+  long index = 0, count = 1;
+};
+/// "I/N" (0 <= I < N). Throws StudyError.
+StudyShard parse_shard(const std::string& text);
+
 /// One run of the study: its --set arguments (fixed ones first) and the varied values by key.
 struct StudyPoint {
   std::vector<std::string> overrides;
@@ -51,6 +58,14 @@ struct StudyPoint {
 };
 
 StudyDefinition load_study(const std::filesystem::path& file);
+/// The same from the file's text; `source` names it and resolves the base case.
+StudyDefinition parse_study(const std::string& text, const std::string& source);
+/// A study again from what its study file stores (`study_text`, `study_source`, `base_case`):
+/// for `sweep merge` and `--resume`.
+StudyDefinition study_from_text(const std::string& text, const std::string& source, const std::filesystem::path& base_case);
+
+/// How --vary studies record themselves in `study_text`: one "--vary KEY=V1,V2" line per axis.
+inline const std::string kVaryPrefix = "--vary ";
 /// `deltasim sweep --case CASE --vary KEY=V1,V2,...`: a full grid over the --vary keys.
 StudyDefinition study_from_arguments(const std::filesystem::path& base_case, const std::vector<std::string>& vary);
 

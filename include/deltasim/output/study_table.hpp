@@ -22,5 +22,7 @@ void write_study_columns(Hdf5File& file, const std::vector<StudyColumn>& columns
 /// The columns of an earlier study file (numbers and text under /runs) and its `study_text`
 /// attribute. Throws OutputError.
 std::vector<StudyColumn> read_study_columns(const std::string& path, std::string& study_text);
+/// A root string attribute of a study file ("" when absent). Throws OutputError.
+std::string read_study_attribute(const std::string& path, const char* name);
 
 }  // namespace deltasim
