@@ -76,7 +76,24 @@ target_link_libraries(deltasim_lib
           ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 
-add_executable(deltasim cli/main.cpp)
+add_executable(deltasim cli/main.cpp cli/mpi_sweep.cpp)
+target_link_libraries(deltasim PRIVATE ${CMAKE_DL_LIBS})
+# MPI for `mpirun -n R deltasim sweep` (Debian's OpenMPI), when found: a plugin the executable
+# loads only under mpirun, so that no other command pays for MPI's libraries at start-up.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  message(STATUS "deltasim: MPI sweeps (plugin libdeltasim_mpi)")
+  add_library(deltasim_mpi MODULE cli/mpi_plugin.cpp)
+  set_target_properties(deltasim_mpi PROPERTIES PREFIX "lib" OUTPUT_NAME deltasim_mpi
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  target_link_libraries(deltasim_mpi PRIVATE MPI::MPI_CXX deltasim_warnings)
+  add_dependencies(deltasim deltasim_mpi)
+  install(TARGETS deltasim_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/deltasim)
+  set(DELTASIM_MPI_BUILT ON PARENT_SCOPE)
+else()
+  message(STATUS "deltasim: MPI not found (libopenmpi-dev): sweeps run in threads only")
+  set(DELTASIM_MPI_BUILT OFF PARENT_SCOPE)
+endif()
 set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
 target_link_options(deltasim PRIVATE -Wl,--as-needed)  # drop HDF5's unused extra libraries

@@ -41,6 +41,15 @@ add_test(NAME postprocess_plot_run
 # Includes point down the layers (model -> formulation -> integrator -> simulation -> output).
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.sh ${PROJECT_SOURCE_DIR})
 
+# A study under mpirun (rank 0 hands out the points), where MPI is built; not under the sanitizers
+# (OpenMPI's own allocations at exit are reported as leaks).
+find_program(DELTASIM_MPIRUN mpirun)
+if(DELTASIM_MPI_BUILT AND DELTASIM_MPIRUN AND NOT DELTASIM_SANITIZE)
+  add_test(NAME mpi_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/study/mpi_sweep.sh $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR}
+                                  ${CMAKE_CURRENT_BINARY_DIR}/mpi_sweep)
+  set_tests_properties(mpi_sweep PROPERTIES TIMEOUT 600)
+endif()
+
 # The Python module against the CLI (pytest, Debian's python3-pytest), where the module is built.
 if(DELTASIM_PYTHON_BUILT)
   add_test(NAME python_module

@@ -259,13 +259,26 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
       }
     }
   };
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t threads =
-      std::min<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, points.size());
-  std::vector<std::thread> pool;
-  for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  if (options.distributor) {
+    if (study.keep_runs) throw StudyError("a study that keeps every run's result runs in one process (no MPI)");
+    std::vector<std::size_t> todo;
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (!outcomes[k] && static_cast<long>(k) % shard.count == shard.index) todo.push_back(k);
+    options.distributor(todo, [&](std::size_t k, RunMetrics m) {
+      if (m.status != 0) ++failed;
+      outcomes.at(k) = Outcome{std::move(m), std::nullopt, std::nullopt};
+      const long d = ++done;
+      if (options.progress) options.progress(d, summary.runs, failed.load());
+    });
+  } else {
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t threads =
+        std::min<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, points.size());
+    std::vector<std::thread> pool;
+    for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+  }
 
   summary.done = done.load();
   summary.failed = failed.load();
@@ -276,6 +289,12 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
   write_study(file, study, points, outcomes, summary, shard, options.csv);
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
+}
+
+RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point) {
+  StudyDefinition metrics_only = study;
+  metrics_only.keep_runs = false;
+  return run_point(metrics_only, point).metrics;
 }
 
 SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {

@@ -21,6 +21,7 @@
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
+#include "mpi_sweep.hpp"
 
 namespace {
 
@@ -166,9 +167,19 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   options.csv = csv;
   if (!shard.empty()) options.shard = deltasim::parse_shard(shard);
   options.stop = &g_stop;
+  if (deltasim::cli::mpi_ranks() > 1) {
+    // Under mpirun: rank 0 hands out the points and writes the file; the others run them.
+    if (deltasim::cli::mpi_rank() != 0) {
+      deltasim::cli::mpi_work(study);
+      deltasim::cli::mpi_finish();
+      return kExitOk;
+    }
+    options.distributor = deltasim::cli::mpi_distributor();
+  }
   SweepProgress progress(!quiet);
   options.progress = [&](long d, long t, long f) { progress(d, t, f); };
   const deltasim::SweepSummary s = deltasim::sweep_to_file(study, output, options);
+  deltasim::cli::mpi_finish();
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
                            s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
   if (!s.complete) return kExitFailed;

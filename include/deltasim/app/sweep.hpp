@@ -7,14 +7,22 @@
 #include <string>
 
 #include "deltasim/config/study_file.hpp"
+#include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {
+
+/// Where a study's points run when not in this process's threads (MPI ranks, say): given the
+/// indices still to run, it has each run somewhere (run_study_point) and reports every result
+/// through `done`, in any order, from the calling thread.
+using PointDistributor = std::function<void(const std::vector<std::size_t>& todo,
+                                            const std::function<void(std::size_t, RunMetrics)>& done)>;
 
 struct SweepOptions {
   int threads = 0;                ///< 0: every core
   bool resume = false;            ///< keep the finished runs of an earlier, interrupted study file
   std::string csv;                ///< also write the table as CSV
   StudyShard shard;               ///< run only this share of the points (batch job arrays)
+  PointDistributor distributor;   ///< empty: threads of this process
   const std::atomic<bool>* stop = nullptr;  ///< set (by a signal): no new runs start
   /// Called after each run with (done, total, failed), from the thread that finished it.
   std::function<void(long, long, long)> progress;
@@ -28,6 +36,9 @@ struct SweepSummary {
 
 /// Throws StudyError (bad study), OutputError (the study file).
 SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options = {});
+
+/// One point's figures (what a worker elsewhere runs): never throws; a bad point has status 2.
+RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point);
 
 /// `deltasim sweep merge`: the shard files of one study into the study file one process would
 /// have written (the same table; only `wall_s` is the machine's).
