@@ -59,6 +59,8 @@ except ImportError:  # reading only; the library's errors cannot occur without i
 
 def _toml_value(value):
     """A Python value as the TOML text a --set argument takes."""
+    if isinstance(value, np.generic):
+        value = value.item()  # before float: np.float64 is a float whose repr is not TOML
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):

@@ -12,6 +12,7 @@
 
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/config/toml_bounds.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
@@ -29,7 +30,7 @@ struct Outcome {
 Outcome run_point(const StudyDefinition& study, const StudyPoint& point) {
   Outcome out;
   try {
-    const CaseConfig config = load_case(study.base_case, point.overrides);
+    const CaseConfig config = parse_case(study.base_case_text, study.base_case.string(), point.overrides);
     MetricsSink metrics;
     RunSummary summary;
     if (study.keep_runs) {
@@ -153,6 +154,7 @@ void write_csv(const std::string& path, const std::vector<StudyColumn>& t, std::
       if (c.text) {
         std::string s = c.strings[k];
         std::replace(s.begin(), s.end(), '"', '\'');
+        std::replace(s.begin(), s.end(), '\n', ' ');  // one row per run
         out << ",\"" << s << "\"";
       } else {
         for (std::size_t j = 0; j < c.cols; ++j) out << fmt::format(",{:.17g}", c.values[k * c.cols + j]);
@@ -167,7 +169,7 @@ void write_csv(const std::string& path, const std::vector<StudyColumn>& t, std::
 void resume_from(const std::string& path, const StudyDefinition& study, std::vector<std::optional<Outcome>>& outcomes) {
   std::string text;
   const std::vector<StudyColumn> old = read_study_columns(path, text);
-  if (text != study.text)
+  if (text != study.text || read_study_attribute(path, "base_case_text") != study.base_case_text)
     throw StudyError(fmt::format("'{}' was made by another study definition (--resume: remove it or choose another output)", path));
   auto find = [&](const std::string& name) -> const StudyColumn* {
     for (const StudyColumn& c : old)
@@ -220,10 +222,18 @@ void write_study(Hdf5File& file, const StudyDefinition& study, const std::vector
 
 }  // namespace
 
-SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options) {
+StudyDefinition with_base_case_text(StudyDefinition study) {
+  if (study.base_case_text.empty()) study.base_case_text = read_toml_file_as<CaseError>(study.base_case, "case file");
+  return study;
+}
+
+SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string& output, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  const StudyDefinition study = with_base_case_text(definition);
+  if (options.distributor && study.keep_runs)
+    throw StudyError("a study that keeps every run's result runs in one process (no MPI)");
   const std::vector<StudyPoint> points = expand_study(study);
-  load_case(study.base_case, study.fixed);  // a bad base case stops the study before any run
+  parse_case(study.base_case_text, study.base_case.string(), study.fixed);  // a bad base case stops the study here
   const StudyShard shard = options.shard;
   std::vector<std::optional<Outcome>> outcomes(points.size());
   SweepSummary summary;
@@ -260,7 +270,6 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
     }
   };
   if (options.distributor) {
-    if (study.keep_runs) throw StudyError("a study that keeps every run's result runs in one process (no MPI)");
     std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < points.size(); ++k)
       if (!outcomes[k] && static_cast<long>(k) % shard.count == shard.index) todo.push_back(k);
@@ -292,7 +301,7 @@ SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& outp
 }
 
 RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point) {
-  StudyDefinition metrics_only = study;
+  StudyDefinition metrics_only = with_base_case_text(study);
   metrics_only.keep_runs = false;
   return run_point(metrics_only, point).metrics;
 }
@@ -301,8 +310,9 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
   const auto start = std::chrono::steady_clock::now();
   if (shards.empty()) throw StudyError("sweep merge: name the shard files");
   const std::string text = read_study_attribute(shards.front(), "study_text");
-  const StudyDefinition study = study_from_text(text, read_study_attribute(shards.front(), "study_source"),
-                                                read_study_attribute(shards.front(), "base_case"));
+  StudyDefinition study = study_from_text(text, read_study_attribute(shards.front(), "study_source"),
+                                          read_study_attribute(shards.front(), "base_case"));
+  study.base_case_text = read_study_attribute(shards.front(), "base_case_text");  // as the runs saw it
   const std::vector<StudyPoint> points = expand_study(study);
   std::vector<std::optional<Outcome>> outcomes(points.size());
   for (const std::string& shard : shards) resume_from(shard, study, outcomes);
@@ -326,7 +336,6 @@ namespace {
 void write_study(Hdf5File& file, const StudyDefinition& study, const std::vector<StudyPoint>& points,
                  const std::vector<std::optional<Outcome>>& outcomes, const SweepSummary& summary, const StudyShard& shard,
                  const std::string& csv) {
-  const std::string base_text = load_case(study.base_case, study.fixed).text;
   const std::vector<StudyColumn> t = table(study, points, outcomes);
   write_study_columns(file, t);
   if (study.keep_runs)
@@ -340,7 +349,7 @@ void write_study(Hdf5File& file, const StudyDefinition& study, const std::vector
   file.set_root_attribute("study_source", study.source);
   file.set_root_attribute("study_text", study.text);
   file.set_root_attribute("base_case", study.base_case.string());
-  file.set_root_attribute("base_case_text", base_text);
+  file.set_root_attribute("base_case_text", study.base_case_text);
   file.set_root_attribute("runs", summary.runs);
   file.set_root_attribute("failed", summary.failed);
   if (shard.count > 1) {

@@ -178,7 +178,14 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   }
   SweepProgress progress(!quiet);
   options.progress = [&](long d, long t, long f) { progress(d, t, f); };
-  const deltasim::SweepSummary s = deltasim::sweep_to_file(study, output, options);
+  deltasim::SweepSummary s;
+  try {
+    s = deltasim::sweep_to_file(study, output, options);
+  } catch (const deltasim::Error& e) {
+    if (!options.distributor) throw;
+    std::cerr << "deltasim: " << e.what() << "\n";
+    deltasim::cli::mpi_abort(e.exit_code());  // the worker ranks would wait for work forever
+  }
   deltasim::cli::mpi_finish();
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
                            s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");

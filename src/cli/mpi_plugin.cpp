@@ -27,6 +27,10 @@ int deltasim_mpi_rank() {
   return rank;
 }
 
+/// Rank 0 cannot go on (a bad study, an output it cannot write): end every rank, which would
+/// otherwise wait for work forever.
+void deltasim_mpi_abort(int code) { MPI_Abort(MPI_COMM_WORLD, code); }
+
 void deltasim_mpi_finish() {
   int finalised = 0;
   MPI_Finalized(&finalised);

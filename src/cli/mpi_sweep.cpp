@@ -24,6 +24,7 @@ struct Plugin {
   int (*init)() = nullptr;
   int (*rank)() = nullptr;
   void (*finish)() = nullptr;
+  void (*abort)(int) = nullptr;
   void (*distribute)(const long*, long, int, void (*)(void*, const double*, const char*, int), void*) = nullptr;
   void (*work)(int, void (*)(void*, long, double*, std::string*), void*) = nullptr;
   bool loaded = false, initialised = false;
@@ -49,9 +50,10 @@ Plugin& plugin() {
   load(p.init, "deltasim_mpi_init");
   load(p.rank, "deltasim_mpi_rank");
   load(p.finish, "deltasim_mpi_finish");
+  load(p.abort, "deltasim_mpi_abort");
   load(p.distribute, "deltasim_mpi_distribute");
   load(p.work, "deltasim_mpi_work");
-  if (!p.init || !p.rank || !p.finish || !p.distribute || !p.work) throw StudyError("libdeltasim_mpi.so is incomplete");
+  if (!p.init || !p.rank || !p.finish || !p.abort || !p.distribute || !p.work) throw StudyError("libdeltasim_mpi.so is incomplete");
   return p;
 }
 
@@ -109,6 +111,11 @@ void mpi_finish() {
   if (launched_by_mpirun() && plugin().initialised) plugin().finish();
 }
 
+void mpi_abort(int code) {
+  plugin().abort(code);
+  std::exit(code);  // MPI_Abort does not return; this keeps the promise if it did
+}
+
 PointDistributor mpi_distributor() {
   return [](const std::vector<std::size_t>& todo, const std::function<void(std::size_t, RunMetrics)>& done) {
     const std::vector<long> indices(todo.begin(), todo.end());
@@ -131,7 +138,9 @@ void mpi_work(const StudyDefinition& study) {
   struct Context {
     const StudyDefinition* study;
     std::vector<StudyPoint> points;
-  } context{&study, expand_study(study)};
+  } context{nullptr, expand_study(study)};
+  const StudyDefinition prepared = with_base_case_text(study);  // read once, as rank 0 does
+  context.study = &prepared;
   plugin().work(
       kPacked,
       [](void* c, long index, double* packed, std::string* message) {

@@ -11,6 +11,8 @@ namespace deltasim::cli {
 int mpi_ranks();
 int mpi_rank();
 void mpi_finish();
+/// Ends every rank with `code` (rank 0 failed before or while handing out the points).
+[[noreturn]] void mpi_abort(int code);
 
 /// Rank 0's distributor: every point to a worker rank, results back.
 PointDistributor mpi_distributor();

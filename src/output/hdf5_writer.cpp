@@ -204,10 +204,17 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
   impl_->place = std::make_unique<ReplacingFile>(path, inputs);
   Handle fcpl(checked(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
   check(H5Pset_obj_track_times(fcpl.get(), false), "H5Pset_obj_track_times");
-  const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
-  if (file < 0)
+  Handle fapl(checked(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  // Our own lock guards the file; HDF5's flock would conflict with it where the kernel emulates
+  // flock with fcntl locks (NFS). And a close must really close (not wait for open objects).
+  check(H5Pset_file_locking(fapl.get(), false, true), "H5Pset_file_locking");
+  check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "H5Pset_fclose_degree");
+  const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  if (file < 0) {
+    impl_->place->discard();
     throw OutputError(fmt::format("cannot create the output file '{}' (as '{}'): check the directory and its permissions",
                                   path, impl_->place->temporary()));
+  }
   impl_->file = Handle(file, H5Fclose);
   try {
     if (options.crash_safe) impl_->place->reserve(0, kMetadataRoom);  // before the first write: a full disk fails here, cleanly
@@ -588,6 +595,12 @@ void Hdf5Writer::finish(const RunSummary& r) {
   }
   m.finished = true;
   if (m.owned) {
+    // Every object of the file closed first: the file's close is then its real end (flush and
+    // all), before the rename.
+    m.series.clear();
+    m.extra.clear();
+    m.extra_groups.clear();
+    for (Handle* h : {&m.state, &m.input, &m.diagnostics, &m.solver, &m.group}) h->reset();
     m.owned->close();
   } else {
     m.file->flush();

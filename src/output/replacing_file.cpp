@@ -53,32 +53,46 @@ ReplacingFile::ReplacingFile(const fs::path& target, const std::vector<fs::path>
   std::error_code ec;
   if (fs::is_directory(target, ec))
     throw OutputError(fmt::format("the output file '{}' is a directory", target_));
-  fd_ = ::open(temporary_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0)
-    throw OutputError(fmt::format("cannot create the output file '{}' ({}: {}); check the directory and its permissions",
-                                  target_, temporary_, std::strerror(errno)));
-  // An open-file-description lock: independent of HDF5's own flock on the same file, and not
-  // dropped when HDF5 closes its descriptor.
-  struct flock lock {};
-  lock.l_type = F_WRLCK;
-  lock.l_whence = SEEK_SET;
-  if (::fcntl(fd_, F_OFD_SETLK, &lock) < 0) {
-    const int error = errno;
-    ::close(fd_);
-    fd_ = -1;
-    if (error == EAGAIN || error == EACCES)
-      throw OutputError(fmt::format("another deltasim is writing '{}' (its temporary '{}' is locked): wait for it or "
-                                    "choose another output name",
-                                    target_, temporary_));
-    throw OutputError(fmt::format("cannot lock '{}': {}", temporary_, std::strerror(error)));
+  // Open and lock the temporary; if another writer renamed or removed it between our open and
+  // our lock, the file we hold is no longer the one at that name: try again.
+  for (int attempt = 0;; ++attempt) {
+    fd_ = ::open(temporary_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd_ < 0)
+      throw OutputError(fmt::format("cannot create the output file '{}' ({}: {}); check the directory and its permissions",
+                                    target_, temporary_, std::strerror(errno)));
+    // An open-file-description lock: not dropped when HDF5 closes its own descriptor.
+    struct flock lock {};
+    lock.l_type = F_WRLCK;
+    lock.l_whence = SEEK_SET;
+    if (::fcntl(fd_, F_OFD_SETLK, &lock) < 0) {
+      const int error = errno;
+      close_descriptor();
+      if (error == EAGAIN || error == EACCES)
+        throw OutputError(fmt::format("another deltasim is writing '{}' (its temporary '{}' is locked): wait for it or "
+                                      "choose another output name",
+                                      target_, temporary_));
+      throw OutputError(fmt::format("cannot lock '{}': {}", temporary_, std::strerror(error)));
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd_, &held) == 0 && ::stat(temporary_.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
+        held.st_ino == named.st_ino && S_ISREG(held.st_mode))
+      break;
+    close_descriptor();
+    if (attempt == 10) throw OutputError(fmt::format("'{}' keeps changing under us: is another program writing it?", temporary_));
   }
-  if (::ftruncate(fd_, 0) < 0)  // the leftover of a killed run (its lock died with it)
-    throw OutputError(fmt::format("cannot truncate '{}': {}", temporary_, std::strerror(errno)));
+  if (::ftruncate(fd_, 0) < 0) {  // the leftover of a killed run (its lock died with it)
+    const int error = errno;
+    close_descriptor();
+    throw OutputError(fmt::format("cannot truncate '{}': {}", temporary_, std::strerror(error)));
+  }
 }
 
-ReplacingFile::~ReplacingFile() {
+void ReplacingFile::close_descriptor() {
   if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
 }
+
+ReplacingFile::~ReplacingFile() { close_descriptor(); }
 
 void ReplacingFile::reserve(unsigned long long end, unsigned long long bytes) {
   const unsigned long long want = end + bytes;
@@ -103,7 +117,11 @@ void ReplacingFile::discard() {
 void ReplacingFile::commit(bool durable) {
   if (committed_) return;
   // Without the fsync a power cut after the rename could leave the new name on empty data.
-  if (durable && ::fsync(fd_) < 0 && is_full_disk(errno)) throw OutputError(disk_full_message(target_));
+  if (durable && ::fsync(fd_) < 0) {
+    if (is_full_disk(errno)) throw OutputError(disk_full_message(target_));
+    throw OutputError(fmt::format("writing '{}' failed: {} (the previous '{}' is kept; the new data is in '{}')", target_,
+                                  std::strerror(errno), target_, temporary_));
+  }
   if (::rename(temporary_.c_str(), target_.c_str()) < 0)
     throw OutputError(fmt::format("cannot rename '{}' to '{}': {}", temporary_, target_, std::strerror(errno)));
   if (durable) fsync_directory(target_);

@@ -46,6 +46,15 @@ herr_t visit(hid_t group, const char* name, const H5L_info_t*, void* data) {
   c.path = std::string("runs/") + name;
   hsize_t dims[2] = {0, 1};
   const int rank = H5Sget_simple_extent_ndims(space);
+  const std::string path(name);
+  const bool nested = path.find('/') != std::string::npos && path.rfind("parameters/", 0) != 0;
+  if (rank < 1 || rank > 2 || nested) {
+    // Not a table column (a kept run's time series under runs/<k>/): skip it.
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Dclose(set);
+    return 0;
+  }
   H5Sget_simple_extent_dims(space, dims, nullptr);
   c.cols = rank == 2 ? dims[1] : 1;
   herr_t status = 0;

@@ -37,7 +37,12 @@ struct SweepSummary {
 /// Throws StudyError (bad study), OutputError (the study file).
 SweepSummary sweep_to_file(const StudyDefinition& study, const std::string& output, const SweepOptions& options = {});
 
-/// One point's figures (what a worker elsewhere runs): never throws; a bad point has status 2.
+/// The study with its base case's text read (once: every point of a study runs the same case,
+/// even if the file changes while the study runs). Throws CaseError.
+StudyDefinition with_base_case_text(StudyDefinition study);
+
+/// One point's figures (what a worker elsewhere runs), on the study's base case text (read here
+/// if the study has none): never throws; a bad point has status 2.
 RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point);
 
 /// `deltasim sweep merge`: the shard files of one study into the study file one process would

@@ -36,6 +36,7 @@ class ReplacingFile {
   bool committed() const { return committed_; }
 
  private:
+  void close_descriptor();
   std::string target_, temporary_;
   int fd_ = -1;  // holds the lock on the temporary for the writer's lifetime
   unsigned long long reserved_end_ = 0;
