@@ -1,5 +1,5 @@
-// Benchmark: design studies. Runs per second of a 16-point study of report-pd (metrics only, no
-// run kept) on one and two threads, against the same 16 runs' solver work alone (pre-parsed cases
+// Benchmark: design studies. Runs per second of a 64-point study of report-pd (metrics only, no
+// run kept) on one and two threads, against the same 64 runs' solver work alone (pre-parsed cases
 // into the metrics sink): what the study adds per run (parsing, scheduling, the study file).
 #include <benchmark/benchmark.h>
 
@@ -19,11 +19,11 @@ namespace {
 using namespace deltasim;
 
 const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/report-pd.toml";
-constexpr int kPoints = 16;
+constexpr int kPoints = 64;  // a study of some size: its fixed cost (the file) is shared out
 
 StudyDefinition study() {
   std::vector<double> alpha;
-  for (int k = 0; k < kPoints; ++k) alpha.push_back(0.2 + 0.03 * k);
+  for (int k = 0; k < kPoints; ++k) alpha.push_back(0.2 + 0.009 * k);
   return study_from_arguments(kCase, {fmt::format("model.alpha={}", fmt::join(alpha, ","))});
 }
 
