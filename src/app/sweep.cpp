@@ -15,6 +15,7 @@
 #include "deltasim/config/toml_bounds.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/study_table.hpp"
+#include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {
@@ -51,6 +52,15 @@ Outcome run_point(const StudyDefinition& study, const StudyPoint& point) {
       summary = simulate(config, &metrics);
     }
     out.metrics = metrics.finish(summary);
+    if (config.drive.mode != DriveMode::none) {
+      const DriveMargins dm = drive_margins(config);
+      RunMetrics& m = out.metrics;
+      m.torque_margin = dm.torque_margin;
+      m.speed_margin = dm.speed_margin;
+      m.current_margin = dm.current_margin;
+      m.rms_current_margin = dm.rms_current_margin;
+      m.voltage_margin = dm.voltage_margin;
+    }
   } catch (const InputError& e) {
     out.metrics.status = 2;
     out.metrics.message = e.what();
@@ -110,6 +120,11 @@ std::vector<StudyColumn> table(const StudyDefinition& study, const std::vector<S
     t.push_back(column("electrical_energy", 1, "J", false, [](const RunMetrics& m, double* r) { *r = m.electrical_energy; }));
     t.push_back(column("limit_events", 1, "1", true,
                        [](const RunMetrics& m, double* r) { *r = static_cast<double>(m.limit_events); }));
+    t.push_back(column("torque_margin", 1, "1", false, [](const RunMetrics& m, double* r) { *r = m.torque_margin; }));
+    t.push_back(column("speed_margin", 1, "1", false, [](const RunMetrics& m, double* r) { *r = m.speed_margin; }));
+    t.push_back(column("current_margin", 1, "1", false, [](const RunMetrics& m, double* r) { *r = m.current_margin; }));
+    t.push_back(column("rms_current_margin", 1, "1", false, [](const RunMetrics& m, double* r) { *r = m.rms_current_margin; }));
+    t.push_back(column("voltage_margin", 1, "1", false, [](const RunMetrics& m, double* r) { *r = m.voltage_margin; }));
   }
   // Parameters: numbers where every value is one, else the TOML text.
   for (std::size_t j = 0; j < varied_keys(study).size(); ++j) {
@@ -212,6 +227,11 @@ void resume_from(const std::string& path, const StudyDefinition& study, std::vec
     m.max_abs_voltage = vec("max_abs_voltage", k);
     m.electrical_energy = num("electrical_energy", k);
     m.limit_events = static_cast<long>(num("limit_events", k));
+    m.torque_margin = num("torque_margin", k);
+    m.speed_margin = num("speed_margin", k);
+    m.current_margin = num("current_margin", k);
+    m.rms_current_margin = num("rms_current_margin", k);
+    m.voltage_margin = num("voltage_margin", k);
     outcomes[k] = std::move(o);
   }
 }

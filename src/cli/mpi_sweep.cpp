@@ -58,7 +58,7 @@ Plugin& plugin() {
 }
 
 /// RunMetrics as numbers (the message goes separately): the point's index first.
-constexpr int kPacked = 13 + 15;
+constexpr int kPacked = 13 + 15 + 5;
 
 void pack(long index, const RunMetrics& m, double* v) {
   const double head[13] = {static_cast<double>(index), static_cast<double>(m.status), m.t_end, static_cast<double>(m.steps),
@@ -71,6 +71,7 @@ void pack(long index, const RunMetrics& m, double* v) {
     std::copy(x->data(), x->data() + 3, v + k);
     k += 3;
   }
+  for (double x : {m.torque_margin, m.speed_margin, m.current_margin, m.rms_current_margin, m.voltage_margin}) v[k++] = x;
 }
 
 RunMetrics unpack(const double* v, long& index) {
@@ -93,6 +94,7 @@ RunMetrics unpack(const double* v, long& index) {
     *x = Vec3(v[k], v[k + 1], v[k + 2]);
     k += 3;
   }
+  for (double* x : {&m.torque_margin, &m.speed_margin, &m.current_margin, &m.rms_current_margin, &m.voltage_margin}) *x = v[k++];
   return m;
 }
 

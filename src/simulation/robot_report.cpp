@@ -1,5 +1,7 @@
 #include "deltasim/simulation/robot_report.hpp"
 
+#include <cmath>
+
 #include <Eigen/SVD>
 #include <fmt/format.h>
 
@@ -13,6 +15,41 @@
 namespace deltasim {
 
 namespace {
+
+DriveMargins drive_margins_at(const CaseConfig& config, const Model& m, const Vec6& q) {
+  const DriveConfig& d = config.drive;
+  Vec3 torque, rate = Vec3::Zero(), current, rms, voltage;
+  DriveMargins dm;
+  if (config.trajectory.kind != TrajectoryKind::none) {
+    const InverseSummary s = run_inverse(config, nullptr);
+    torque = s.peak_torque;
+    rate = s.peak_rate;
+    current = s.peak_current;
+    rms = s.rms_current;
+    voltage = s.peak_voltage;
+    dm.along_trajectory = true;
+  } else {
+    torque = static_equilibrium(m, q).torque.cwiseAbs();
+    for (int i = 0; i < kNumChains; ++i) {
+      const MotorOperatingPoint op = operating_point(d, torque[i], 0.0);
+      current[i] = std::abs(op.current);
+      voltage[i] = std::abs(op.voltage);
+    }
+    rms = current;
+  }
+  dm.torque = torque.maxCoeff();
+  dm.speed = rate.maxCoeff() * d.gearbox.ratio;
+  dm.current = current.maxCoeff();
+  dm.rms_current = rms.maxCoeff();
+  dm.voltage = voltage.maxCoeff();
+  auto margin = [](double limit, double need) { return need > 0 ? limit / need : INFINITY; };
+  dm.torque_margin = margin(torque_per_ampere(d) * d.current_loop.current_limit, dm.torque);
+  dm.speed_margin = margin(d.motor.max_speed, dm.speed);
+  dm.current_margin = margin(d.current_loop.current_limit, dm.current);
+  dm.rms_current_margin = margin(d.motor.rated_current, dm.rms_current);
+  dm.voltage_margin = margin(d.current_loop.voltage_limit, dm.voltage);
+  return dm;
+}
 
 /// Motor, gearbox and what the case asks of them: the peaks along the planned trajectory (from
 /// its inverse dynamics) or the holding point, against the limits, as margins (limit / need).
@@ -33,40 +70,25 @@ std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q
                    "max motor speed {:g} rad/s",
                    d.current_loop.voltage_limit, d.current_loop.current_limit,
                    torque_per_ampere(d) * d.current_loop.current_limit, d.motor.rated_current, d.motor.max_speed));
-  Vec3 torque, rate = Vec3::Zero(), current, rms, voltage;
-  std::string what;
-  if (config.trajectory.kind != TrajectoryKind::none) {
-    const InverseSummary s = run_inverse(config, nullptr);
-    torque = s.peak_torque;
-    rate = s.peak_rate;
-    current = s.peak_current;
-    rms = s.rms_current;
-    voltage = s.peak_voltage;
-    what = "peaks along the trajectory (inverse dynamics)";
-  } else {
-    torque = static_equilibrium(m, q).torque.cwiseAbs();
-    for (int i = 0; i < kNumChains; ++i) {
-      const MotorOperatingPoint op = operating_point(d, torque[i], 0.0);
-      current[i] = std::abs(op.current);
-      voltage[i] = std::abs(op.voltage);
-    }
-    rms = current;
-    what = "holding the initial pose";
-  }
-  const double t_max = torque.maxCoeff(), w_max = rate.maxCoeff() * d.gearbox.ratio;
+  const DriveMargins dm = drive_margins_at(config, m, q);
   line(fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
                    "|u| {:.4g} V",
-                   what, t_max, w_max, current.maxCoeff(), rms.maxCoeff(), voltage.maxCoeff()));
-  auto margin = [](double limit, double need) { return need > 0 ? fmt::format("{:.2f}", limit / need) : std::string("inf"); };
+                   dm.along_trajectory ? "peaks along the trajectory (inverse dynamics)" : "holding the initial pose",
+                   dm.torque, dm.speed, dm.current, dm.rms_current, dm.voltage));
+  auto margin = [](double x) { return std::isfinite(x) ? fmt::format("{:.2f}", x) : std::string("inf"); };
   line(fmt::format("            margins: torque {}, speed {}, peak current {}, rms current {}, voltage {} "
                    "(limit / need; below 1 the drive cannot follow)",
-                   margin(torque_per_ampere(d) * d.current_loop.current_limit, t_max), margin(d.motor.max_speed, w_max),
-                   margin(d.current_loop.current_limit, current.maxCoeff()), margin(d.motor.rated_current, rms.maxCoeff()),
-                   margin(d.current_loop.voltage_limit, voltage.maxCoeff())));
+                   margin(dm.torque_margin), margin(dm.speed_margin), margin(dm.current_margin),
+                   margin(dm.rms_current_margin), margin(dm.voltage_margin)));
   return out;
 }
 
 }  // namespace
+
+DriveMargins drive_margins(const CaseConfig& config) {
+  const Model m = build_model(config);
+  return drive_margins_at(config, m, resolve_initial_pose(m, config.initial).q);
+}
 
 std::string robot_report(const CaseConfig& config) {
   const Model m = build_model(config);

@@ -17,6 +17,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/study_file.hpp"
 #include "deltasim/output/study_table.hpp"
+#include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
 
@@ -207,6 +208,22 @@ TEST(Sweep, ShardsMergeIntoTheFileOneProcessWrites) {
   EXPECT_THROW(merge_study_files({shards[0], dir + "/other.h5"}, dir + "/bad.h5"), StudyError);
   EXPECT_THROW(parse_shard("3/3"), StudyError);
   EXPECT_THROW(parse_shard("1of3"), StudyError);
+}
+
+TEST(Sweep, DriveStudiesKeepTheMarginsInfoPrints) {
+  const std::string pp = test::source_path("cases/pick-and-place.toml");
+  const StudyDefinition s = study_from_arguments(pp, {"drive.gearbox.ratio=40,50", "simulation.duration=0.3"});
+  const std::string path = testing::TempDir() + "/margins.h5";
+  EXPECT_EQ(sweep_to_file(s, path).failed, 0);
+  std::string text;
+  const auto t = read_study_columns(path, text);
+  const DriveMargins fifty = drive_margins(load_case(pp, {"drive.gearbox.ratio=50", "simulation.duration=0.3"}));
+  EXPECT_EQ(column(t, "torque_margin").values[1], fifty.torque_margin);
+  EXPECT_EQ(column(t, "voltage_margin").values[1], fifty.voltage_margin);
+  EXPECT_NEAR(fifty.torque_margin, 2.33, 0.005);  // what `deltasim info` prints for the default case
+  // A lower ratio needs more current for the same torque: less current margin.
+  EXPECT_LT(column(t, "current_margin").values[0], column(t, "current_margin").values[1]);
+  EXPECT_GT(column(t, "max_abs_current").values[0], column(t, "max_abs_current").values[3]);
 }
 
 TEST(Sweep, TheCommandLineExitCodes) {

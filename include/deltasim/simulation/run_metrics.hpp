@@ -28,6 +28,8 @@ struct RunMetrics {
   Vec3 max_abs_voltage = Vec3::Zero();                              ///< [V]
   double electrical_energy = 0;                                     ///< [J]
   long limit_events = 0;
+  /// What `info` prints: limit / need along the planned trajectory (DriveMargins).
+  double torque_margin = 0, speed_margin = 0, current_margin = 0, rms_current_margin = 0, voltage_margin = 0;
 };
 
 class MetricsSink final : public SampleSink {
