@@ -189,12 +189,13 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "sweep",
       [](const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
-         const std::string& output, int threads, bool resume, const std::string& csv) {
+         const std::string& output, int threads, bool resume, const std::string& csv, bool wall_time) {
         const StudyDefinition study = study_file.empty() ? study_from_arguments(case_file, vary) : load_study(study_file);
         SweepOptions options;
         options.threads = threads;
         options.resume = resume;
         options.csv = csv;
+        options.wall_time = wall_time;
         const SweepSummary s = without_gil([&] { return sweep_to_file(study, output, options); });
         py::dict d;
         d["runs"] = s.runs;
@@ -206,7 +207,7 @@ PYBIND11_MODULE(_core, m) {
         return d;
       },
       py::arg("study_file"), py::arg("case_file"), py::arg("vary"), py::arg("output"), py::arg("threads"),
-      py::arg("resume"), py::arg("csv"));
+      py::arg("resume"), py::arg("csv"), py::arg("wall_time"));
 
   m.def(
       "compare_files",

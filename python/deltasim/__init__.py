@@ -290,13 +290,14 @@ def compare(run_file, reference_file, signals=None, tolerances=None, relative=No
     return CompareOutcome(passed, text, failed, count)
 
 
-def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=False, csv=None):
+def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=False, csv=None, wall_time=True):
     """A design study (deltasim sweep): a study file, or `case` with `vary` = {key: [values]} for a
     full grid. Runs on `jobs` threads (0: every core); returns the summary; read(output) gives the
-    table (r["runs/max_abs_tau"], r["runs/parameters/<key>"])."""
+    table (r["runs/max_abs_tau"], r["runs/parameters/<key>"]). wall_time=False leaves out
+    runs/wall_s, so that the file is the same to the byte on any machine."""
     arguments = [f"{k}={','.join(_toml_value(v) for v in values)}" for k, values in (vary or {}).items()]
     return _lib().sweep(os.fspath(study or ""), os.fspath(case or ""), arguments, os.fspath(output), int(jobs),
-                        bool(resume), os.fspath(csv or ""))
+                        bool(resume), os.fspath(csv or ""), bool(wall_time))
 
 
 # ----------------------------------------------------------------------------- reading files

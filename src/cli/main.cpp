@@ -155,7 +155,8 @@ class SweepProgress {
 };
 
 int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
-          const std::string& output, int threads, bool resume, const std::string& csv, const std::string& shard, bool quiet) {
+          const std::string& output, int threads, bool resume, const std::string& csv, const std::string& shard, bool quiet,
+          bool no_wall_time) {
   if (!study_file.empty() && (!case_file.empty() || !vary.empty()))
     throw deltasim::StudyError("sweep: give a study file or --case with --vary, not both");
   const deltasim::StudyDefinition study =
@@ -165,6 +166,7 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   options.threads = threads;
   options.resume = resume;
   options.csv = csv;
+  options.wall_time = !no_wall_time;
   if (!shard.empty()) options.shard = deltasim::parse_shard(shard);
   options.stop = &g_stop;
   if (deltasim::cli::mpi_ranks() > 1) {
@@ -268,7 +270,7 @@ int main(int argc, char** argv) {
   std::string study_file, sweep_case, sweep_output = "study.h5", sweep_csv;
   std::vector<std::string> vary;
   int threads = 0;
-  bool resume = false;
+  bool resume = false, no_wall_time = false;
   sweep_cmd->add_option("study", study_file, "Study file (TOML, docs/studies.md)");
   sweep_cmd->add_option("--case", sweep_case, "Base case for a quick grid with --vary");
   sweep_cmd->add_option("--vary", vary, "KEY=V1,V2,...: a grid axis (repeatable: the full grid)");
@@ -277,6 +279,7 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--resume", resume, "Keep the finished runs of an interrupted study file and run the rest");
   sweep_cmd->add_option("--csv", sweep_csv, "Also write the table as CSV");
   sweep_cmd->add_flag("-q,--quiet", quiet, "No progress display");
+  sweep_cmd->add_flag("--no-wall-time", no_wall_time, "Leave out /runs/wall_s: the file is then the same to the byte on any machine");
   std::string shard;
   sweep_cmd->add_option("--shard", shard, "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
   CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "Combine the shard files of one study into its study file");
@@ -305,7 +308,7 @@ int main(int argc, char** argv) {
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
     if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
-    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet);
+    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);
     if (*info_cmd) {
       std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
       return kExitOk;

@@ -58,44 +58,16 @@ Plugin& plugin() {
 }
 
 /// RunMetrics as numbers (the message goes separately): the point's index first.
-constexpr int kPacked = 13 + 15 + 5;
+int packed_size() { return static_cast<int>(1 + packed_metrics_size()); }
 
 void pack(long index, const RunMetrics& m, double* v) {
-  const double head[13] = {static_cast<double>(index), static_cast<double>(m.status), m.t_end, static_cast<double>(m.steps),
-                           m.wall_s, m.max_constraint, m.max_energy_error, m.tracking ? 1.0 : 0.0, m.max_tracking_error,
-                           m.rms_tracking_error, m.drive ? 1.0 : 0.0, m.electrical_energy,
-                           static_cast<double>(m.limit_events)};
-  std::copy(head, head + 13, v);
-  std::size_t k = 13;
-  for (const Vec3* x : {&m.max_abs_tau, &m.rms_tau, &m.max_abs_current, &m.rms_current, &m.max_abs_voltage}) {
-    std::copy(x->data(), x->data() + 3, v + k);
-    k += 3;
-  }
-  for (double x : {m.torque_margin, m.speed_margin, m.current_margin, m.rms_current_margin, m.voltage_margin}) v[k++] = x;
+  v[0] = static_cast<double>(index);
+  pack_metrics(m, v + 1);
 }
 
 RunMetrics unpack(const double* v, long& index) {
-  RunMetrics m;
   index = static_cast<long>(v[0]);
-  m.status = static_cast<int>(v[1]);
-  m.t_end = v[2];
-  m.steps = static_cast<long>(v[3]);
-  m.wall_s = v[4];
-  m.max_constraint = v[5];
-  m.max_energy_error = v[6];
-  m.tracking = v[7] != 0;
-  m.max_tracking_error = v[8];
-  m.rms_tracking_error = v[9];
-  m.drive = v[10] != 0;
-  m.electrical_energy = v[11];
-  m.limit_events = static_cast<long>(v[12]);
-  std::size_t k = 13;
-  for (Vec3* x : {&m.max_abs_tau, &m.rms_tau, &m.max_abs_current, &m.rms_current, &m.max_abs_voltage}) {
-    *x = Vec3(v[k], v[k + 1], v[k + 2]);
-    k += 3;
-  }
-  for (double* x : {&m.torque_margin, &m.speed_margin, &m.current_margin, &m.rms_current_margin, &m.voltage_margin}) *x = v[k++];
-  return m;
+  return unpack_metrics(v + 1);
 }
 
 }  // namespace
@@ -125,7 +97,7 @@ PointDistributor mpi_distributor() {
       const std::function<void(std::size_t, RunMetrics)>* done;
     } context{&done};
     plugin().distribute(
-        indices.data(), static_cast<long>(indices.size()), kPacked,
+        indices.data(), static_cast<long>(indices.size()), packed_size(),
         [](void* c, const double* packed, const char* message, int length) {
           long index = 0;
           RunMetrics m = unpack(packed, index);
@@ -144,7 +116,7 @@ void mpi_work(const StudyDefinition& study) {
   const StudyDefinition prepared = with_base_case_text(study);  // read once, as rank 0 does
   context.study = &prepared;
   plugin().work(
-      kPacked,
+      packed_size(),
       [](void* c, long index, double* packed, std::string* message) {
         auto& ctx = *static_cast<Context*>(c);
         RunMetrics m;

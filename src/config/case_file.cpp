@@ -231,7 +231,7 @@ class Section {
       if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
       const std::string near = nearest(key, known_);
       const std::string where = origin_.where(join(key), k.source());
-      throw CaseError(fmt::format("{}: {}: unknown key{}", where, join(key),
+      throw UnknownCaseKey(fmt::format("{}: {}: unknown key{}", where, join(key),
                                   near.empty() ? "" : fmt::format("; did you mean '{}'?", join(near))));
     }
   }

@@ -319,6 +319,23 @@ void Hdf5File::write_table(const std::string& path, const std::vector<double>& d
   if (!units.empty()) set_attribute(set.get(), "units", units);
 }
 
+void Hdf5File::rewrite_table(const std::string& path, const std::vector<double>& data) {
+  Handle set(checked(H5Dopen2(impl_->file.get(), path.c_str(), H5P_DEFAULT), path.c_str()), H5Dclose);
+  Handle space(checked(H5Dget_space(set.get()), "H5Dget_space"), H5Sclose);
+  const hssize_t points = H5Sget_simple_extent_npoints(space.get());
+  if (points < 0 || static_cast<std::size_t>(points) != data.size())
+    throw OutputError(fmt::format("HDF5: rewriting '{}' with {} values (it holds {})", path, data.size(), points));
+  if (data.empty()) return;
+  Handle type(checked(H5Dget_type(set.get()), "H5Dget_type"), H5Tclose);
+  if (H5Tget_class(type.get()) == H5T_INTEGER) {
+    std::vector<long long> ints(data.size());
+    for (std::size_t k = 0; k < data.size(); ++k) ints[k] = std::llround(data[k]);
+    check(H5Dwrite(set.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data()), path.c_str());
+  } else {
+    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), path.c_str());
+  }
+}
+
 void Hdf5File::write_strings(const std::string& path, const std::vector<std::string>& values) {
   std::string name;
   Handle parent = parent_group(impl_->file.get(), path, name);

@@ -1,17 +1,148 @@
 #include "deltasim/output/study_table.hpp"
 
+#include <cmath>
+#include <cstdlib>
+#include <string_view>
+
 #include <fmt/format.h>
 #include <hdf5.h>
 
 namespace deltasim {
 
-void write_study_columns(Hdf5File& file, const std::vector<StudyColumn>& columns) {
-  for (const StudyColumn& c : columns) {
-    if (c.text)
-      file.write_strings(c.path, c.strings);
-    else
-      file.write_table(c.path, c.values, c.values.size() / c.cols, c.cols, c.columns, c.units, c.integer);
+namespace {
+
+// Room kept on disk beyond the table at each checkpoint (docs/output-format.md): the messages
+// and attributes written at the end, and HDF5's metadata.
+constexpr unsigned long long kTableRoom = 256ull << 10;
+constexpr unsigned long long kRoomPerRun = 512;
+
+bool has_group(const StudyTableLayout& layout, MetricGroup g) {
+  switch (g) {
+    case MetricGroup::common: return true;
+    case MetricGroup::timing: return layout.wall_time;
+    case MetricGroup::tracking: return layout.tracking;
+    case MetricGroup::drive: return layout.drive;
   }
+  return false;
+}
+
+bool run_has(const RunMetrics& m, MetricGroup g) {
+  return (g != MetricGroup::tracking || m.tracking) && (g != MetricGroup::drive || m.drive);
+}
+
+StudyColumn parameter_column(const std::string& key, const std::vector<std::string>& values) {
+  // Numbers where every value is one, else the TOML text.
+  StudyColumn c;
+  c.path = "runs/parameters/" + key;
+  bool numeric = !values.empty();
+  for (const std::string& v : values) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    numeric = numeric && end && *end == '\0' && !v.empty();
+    c.values.push_back(x);
+  }
+  if (!numeric) {
+    c.values.clear();
+    c.text = true;
+    c.strings = values;
+  }
+  return c;
+}
+
+}  // namespace
+
+std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const StudyRows& rows, bool final) {
+  const std::size_t n = rows.size();
+  std::vector<StudyColumn> t;
+  StudyColumn done;
+  done.path = "runs/done";
+  done.integer = true;
+  done.units = {"1"};
+  for (const auto& r : rows) done.values.push_back(r && (final || r->status == 0) ? 1.0 : 0.0);
+  t.push_back(std::move(done));
+  std::vector<double> row;
+  for (const MetricField& f : metric_fields()) {
+    if (!has_group(layout, f.group)) continue;
+    StudyColumn c;
+    c.path = "runs/" + std::string(f.name);
+    c.cols = f.cols;
+    c.integer = f.integer;
+    c.values.assign(n * f.cols, f.integer ? 0.0 : std::nan(""));
+    row.resize(f.cols);
+    for (std::size_t k = 0; k < n; ++k)
+      if (rows[k] && run_has(*rows[k], f.group)) f.get(*rows[k], &c.values[k * f.cols]);
+    if (f.cols == 3) c.columns = {"1", "2", "3"};
+    c.units.assign(f.cols, std::string(f.unit));
+    t.push_back(std::move(c));
+  }
+  if (final) {
+    StudyColumn message;
+    message.path = "runs/message";
+    message.text = true;
+    for (const auto& r : rows) message.strings.push_back(r ? r->message : "not run");
+    t.push_back(std::move(message));
+  }
+  for (std::size_t j = 0; j < layout.parameter_keys.size(); ++j)
+    t.push_back(parameter_column(layout.parameter_keys[j], layout.parameter_values[j]));
+  return t;
+}
+
+StudyTableWriter::StudyTableWriter(Hdf5File& file, StudyTableLayout layout, const StudyRows& rows)
+    : file_(file), layout_(std::move(layout)) {
+  for (const StudyColumn& c : study_columns(layout_, rows, false)) {
+    if (c.text)
+      file_.write_strings(c.path, c.strings);
+    else
+      file_.write_table(c.path, c.values, c.values.size() / c.cols, c.cols, c.columns, c.units, c.integer);
+  }
+  file_.checkpoint(kTableRoom + kRoomPerRun * rows.size());
+}
+
+void StudyTableWriter::checkpoint(const StudyRows& rows) {
+  const std::vector<StudyColumn> t = study_columns(layout_, rows, false);
+  for (std::size_t k = 1; k < t.size(); ++k)
+    if (!t[k].text && t[k].path.rfind("runs/parameters/", 0) != 0) file_.rewrite_table(t[k].path, t[k].values);
+  file_.flush();  // the figures are on disk before `done` says so
+  file_.rewrite_table(t.front().path, t.front().values);
+  file_.checkpoint(kTableRoom + kRoomPerRun * rows.size());
+}
+
+void StudyTableWriter::finish(const StudyRows& rows) {
+  for (const StudyColumn& c : study_columns(layout_, rows, true)) {
+    if (c.path.rfind("runs/parameters/", 0) == 0) continue;
+    if (c.text)
+      file_.write_strings(c.path, c.strings);
+    else
+      file_.rewrite_table(c.path, c.values);
+  }
+}
+
+StudyRows study_rows_from_columns(const std::vector<StudyColumn>& columns, std::size_t runs, const std::string& path) {
+  auto find = [&](std::string_view name) -> const StudyColumn* {
+    for (const StudyColumn& c : columns)
+      if (c.path.size() == name.size() + 5 && c.path.compare(5, std::string::npos, name) == 0 && c.path.rfind("runs/", 0) == 0)
+        return &c;
+    return nullptr;
+  };
+  const StudyColumn* done = find("done");
+  if (!done || done->text || done->values.size() != runs)
+    throw OutputError(fmt::format("'{}' does not hold this study's runs", path));
+  const StudyColumn* message = find("message");
+  StudyRows rows(runs);
+  for (std::size_t k = 0; k < runs; ++k) {
+    if (done->values[k] != 1) continue;
+    RunMetrics m;
+    for (const MetricField& f : metric_fields())
+      if (const StudyColumn* c = find(f.name); c && !c->text && c->cols == f.cols && c->values.size() == runs * f.cols)
+        f.put(m, &c->values[k * f.cols]);
+    const StudyColumn* tracking = find("max_tracking_error");
+    m.tracking = tracking && tracking->values.size() == runs && !std::isnan(tracking->values[k]);
+    const StudyColumn* current = find("max_abs_current");
+    m.drive = current && current->values.size() == 3 * runs && !std::isnan(current->values[3 * k]);
+    if (message && message->text && message->strings.size() == runs) m.message = message->strings[k];
+    rows[k] = std::move(m);
+  }
+  return rows;
 }
 
 namespace {

@@ -8,7 +8,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
+
+#include <csignal>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -30,6 +35,11 @@ std::string write_study(const std::string& name, const std::string& text) {
   const std::string path = testing::TempDir() + "/" + name;
   std::ofstream(path) << text;
   return path;
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 std::string base_case() { return test::source_path("cases/report-pd.toml"); }
@@ -129,6 +139,99 @@ TEST(Sweep, TheTableDoesNotDependOnThreadsAndHoldsTheRunsOwnFigures) {
   for (int j = 0; j < 3; ++j) EXPECT_EQ(peak.values[3 * 3 + j], tau.col(j).cwiseAbs().maxCoeff());
   EXPECT_EQ(column(ta, "steps").values[3], static_cast<double>(direct.summary.stats.steps));
   EXPECT_EQ(column(ta, "parameters/robot.forearm_length").values[3], 0.6);
+}
+
+TEST(Sweep, WithoutWallTimeTheFileIsTheSameToTheByteWhateverThreadsCheckpointsOrShards) {
+  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "solver.max_steps=30,100000"});
+  const std::string dir = testing::TempDir();
+  SweepOptions one, two;
+  one.wall_time = two.wall_time = false;
+  one.threads = 1;
+  one.checkpoint_interval = 1e9;  // no checkpoint but the first
+  two.threads = 2;
+  two.checkpoint_interval = 0;  // one after every run
+  sweep_to_file(s, dir + "/bytes-j1.h5", one);
+  sweep_to_file(s, dir + "/bytes-j2.h5", two);
+  const std::string a = bytes_of(dir + "/bytes-j1.h5");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == bytes_of(dir + "/bytes-j2.h5")) << "threads or checkpoints changed the file";
+  std::vector<std::string> shards;
+  for (long i = 0; i < 2; ++i) {
+    SweepOptions o = two;
+    o.shard = parse_shard(fmt::format("{}/2", i));
+    shards.push_back(dir + fmt::format("/bytes-shard-{}.h5", i));
+    sweep_to_file(s, shards.back(), o);
+  }
+  merge_study_files(shards, dir + "/bytes-merged.h5");
+  EXPECT_TRUE(a == bytes_of(dir + "/bytes-merged.h5")) << "the merged shards differ from the single-process file";
+  std::string text;
+  for (const StudyColumn& c : read_study_columns(dir + "/bytes-j1.h5", text)) EXPECT_NE(c.path, "runs/wall_s");
+}
+
+TEST(Sweep, AMisspeltVariedKeyStopsTheStudyBeforeAnyRun) {
+  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpah=0.3,0.5"});
+  try {
+    sweep_to_file(s, testing::TempDir() + "/misspelt.h5");
+    FAIL() << "a study of an unknown key ran";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(testing::TempDir() + "/misspelt.h5"));
+}
+
+TEST(Sweep, AKilledStudyKeepsItsFinishedRunsAndResumesFromThem) {
+  // Ten runs of about 0.3 s each: the study is killed once its file shows a finished run.
+  const std::string dir = testing::TempDir() + "/sweep-kill9";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string out = dir + "/study.h5", partial = out + ".partial";
+  const std::string coast = test::source_path("cases/report-coast-long.toml");
+  const std::string study = write_study("kill9.toml", "case = \"" + coast + "\"\n[set]\nsimulation.duration = 1200.0\n"
+                                                      "output.interval = 1.0\n[[grid]]\nkey = \"robot.platform_mass\"\n"
+                                                      "values = [0.5, 0.53, 0.56, 0.59, 0.62, 0.65, 0.68, 0.71, 0.74, 0.77]\n");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(DELTASIM_EXE, DELTASIM_EXE, "sweep", study.c_str(), "-o", out.c_str(), "-j", "1", "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_GT(pid, 0);
+  std::vector<double> done;
+  for (int i = 0; i < 1200; ++i) {  // at most 60 s (a sanitizer build is slow)
+    usleep(50000);
+    std::string text;
+    try {
+      if (fs::exists(partial)) done = column(read_study_columns(partial, text), "done").values;
+    } catch (const std::exception&) {
+      continue;  // caught between two writes of a checkpoint's metadata: read again
+    }
+    if (std::count(done.begin(), done.end(), 1.0) >= 1) break;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const long finished = std::count(done.begin(), done.end(), 1.0);
+  ASSERT_GE(finished, 1) << "no checkpoint showed a finished run";
+  if (finished == 10) GTEST_SKIP() << "the study finished before the kill";
+  std::string text;
+  const auto killed = read_study_columns(partial, text);  // what a reader finds after the kill
+  const auto& steps = column(killed, "steps").values;
+  const auto& wall = column(killed, "wall_s").values;
+  for (std::size_t k = 0; k < 10; ++k) {
+    if (done[k] != 1) continue;
+    EXPECT_GT(steps[k], 0) << "run " << k << " is marked done without its figures";
+  }
+  SweepOptions again;
+  again.resume = true;
+  const SweepSummary r = sweep_to_file(load_study(study), out, again);
+  EXPECT_TRUE(r.complete);
+  EXPECT_GE(r.resumed, finished);
+  const auto resumed = read_study_columns(out, text);
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(column(resumed, "status").values[k], 0) << k;
+    if (done[k] != 1) continue;
+    EXPECT_EQ(column(resumed, "steps").values[k], steps[k]) << k;
+    EXPECT_EQ(column(resumed, "wall_s").values[k], wall[k]) << "run " << k << " was run again";
+  }
 }
 
 TEST(Sweep, FailingPointsAreRecordedAndTheStudyGoesOn) {

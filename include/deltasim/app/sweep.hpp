@@ -1,7 +1,8 @@
 #pragma once
 // `deltasim sweep`: a design study run in threads of this process, each run with its own
-// workspace, into one study file (docs/studies.md). The file's contents do not depend on the
-// number of threads (only `wall_s` does: it is the machine's time).
+// workspace, into one study file (docs/studies.md). The file does not depend on the number of
+// threads, ranks or shards: without `wall_s` (the machine's time) it is the same to the byte.
+// The table is checkpointed as runs finish, so a kill -9 keeps the finished runs.
 #include <atomic>
 #include <functional>
 #include <string>
@@ -21,6 +22,8 @@ struct SweepOptions {
   int threads = 0;                ///< 0: every core
   bool resume = false;            ///< keep the finished runs of an earlier, interrupted study file
   std::string csv;                ///< also write the table as CSV
+  bool wall_time = true;          ///< keep `wall_s` per run (off: the file is the same to the byte on any machine)
+  double checkpoint_interval = 1.0;  ///< [s] between checkpoints of the table (0: after every run)
   StudyShard shard;               ///< run only this share of the points (batch job arrays)
   PointDistributor distributor;   ///< empty: threads of this process
   const std::atomic<bool>* stop = nullptr;  ///< set (by a signal): no new runs start
@@ -46,7 +49,7 @@ StudyDefinition with_base_case_text(StudyDefinition study);
 RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point);
 
 /// `deltasim sweep merge`: the shard files of one study into the study file one process would
-/// have written (the same table; only `wall_s` is the machine's).
+/// have written (to the byte, but for the machines' `wall_s`).
 SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output,
                                const std::string& csv = {});
 

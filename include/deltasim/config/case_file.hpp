@@ -17,6 +17,12 @@ class CaseError : public InputError {
   using InputError::InputError;
 };
 
+/// A key the case format does not have (a study refuses it up front, before any run).
+class UnknownCaseKey : public CaseError {
+ public:
+  using CaseError::CaseError;
+};
+
 /// Read, parse and validate a case file; `overrides` are "key.path=value" strings applied in order.
 CaseConfig load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 

@@ -51,6 +51,9 @@ class Hdf5File {
   /// stored as float64 or, with `integer`, int64; with `columns` and `units` attributes.
   void write_table(const std::string& path, const std::vector<double>& row_major, std::size_t rows, std::size_t cols,
                    const std::vector<std::string>& columns, const std::vector<std::string>& units, bool integer = false);
+  /// Overwrites the numbers of a table write_table made, in place (same size; stored as it was
+  /// made): no metadata changes, so a crash between two rewrites leaves the earlier numbers.
+  void rewrite_table(const std::string& path, const std::vector<double>& row_major);
   /// A 1-D dataset of UTF-8 strings at `path`.
   void write_strings(const std::string& path, const std::vector<std::string>& values);
   /// A root attribute.

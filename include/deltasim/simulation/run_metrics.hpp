@@ -2,7 +2,9 @@
 // The figures a design study keeps of each run (docs/studies.md), gathered by a sink as the run
 // goes, so a study needs no sample stored: peak and RMS torque per motor, drift, energy error,
 // tracking error after the settling time, and with drives currents, voltages and energy.
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "deltasim/simulation/simulate.hpp"
 
@@ -31,6 +33,35 @@ struct RunMetrics {
   /// What `info` prints: limit / need along the planned trajectory (DriveMargins).
   double torque_margin = 0, speed_margin = 0, current_margin = 0, rms_current_margin = 0, voltage_margin = 0;
 };
+
+/// Which figures a run has beyond the common ones.
+enum class MetricGroup { common, timing, tracking, drive };
+
+/// One figure of RunMetrics as a study stores it: its name in the file, columns, unit, and how
+/// to read it out of RunMetrics and back. The one list the study table, --resume and the MPI
+/// messages all use, so a new figure is added in one place (run_metrics.cpp).
+struct MetricField {
+  std::string_view name;
+  std::size_t cols;  ///< 3 for per-motor figures
+  std::string_view unit;
+  bool integer;
+  MetricGroup group;
+  void (*get)(const RunMetrics&, double* row);
+  void (*put)(RunMetrics&, const double* row);
+};
+
+std::span<const MetricField> metric_fields();
+
+/// The groups a case's runs have: tracking where it has a reference to follow, drive where
+/// drives are in the loop (known before the run, so a study's table is laid out up front).
+bool case_tracks_reference(const CaseConfig& config);
+bool case_has_drives(const CaseConfig& config);
+
+/// RunMetrics as numbers (the message apart): every field in order, then the tracking and drive
+/// flags. For sending figures between processes.
+std::size_t packed_metrics_size();
+void pack_metrics(const RunMetrics& m, double* out);
+RunMetrics unpack_metrics(const double* in);
 
 class MetricsSink final : public SampleSink {
  public:
