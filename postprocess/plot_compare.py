@@ -4,7 +4,8 @@
 usage: /usr/bin/python3 postprocess/plot_compare.py RUN.h5 REF.h5 [-o DIR] [--signals state/q ...]
        [--deltasim build/deltasim] [deltasim compare options, e.g. --relative 1e-4]
 The tube comes from `deltasim compare --report` (one implementation of the tube, in C++).
-Writes DIR/compare_<dataset>.png, one figure per dataset with a panel per column.
+Writes DIR/compare_<dataset>.png, one figure per dataset with a row per column: the run over the
+reference and its tube, and the difference run - reference with the tube drawn around zero.
 """
 import argparse
 import os
@@ -62,25 +63,42 @@ def main(argv=None):
         columns = sorted(n for n in groups if n.startswith(dataset.replace("/", ".") + ":"))
         if not columns:
             continue
-        fig, axes = plt.subplots(len(columns), 1, figsize=(9, 2.4 * len(columns)), sharex=True, squeeze=False)
+        # Left: the run over the reference and its tube. Right: the difference run - reference with
+        # the tube as a band around zero, which stays visible however large the signal is.
+        fig, axes = plt.subplots(len(columns), 2, figsize=(14, 2.4 * len(columns)), sharex=True, squeeze=False)
         units = run.units(dataset) if dataset in run else []
-        for ax, name, unit in zip(axes[:, 0], columns, units + [""] * len(columns)):
+        for (ax, dax), name, unit in zip(axes, columns, units + [""] * len(columns)):
             g = groups[name]
-            t = g["time"]
-            ax.fill_between(t, g["low"], g["high"], color="tab:green", alpha=0.25, label="tube")
-            ax.plot(t, g["reference"], color="tab:green", lw=1, label="reference")
-            ax.plot(t, g["actual"], color="tab:blue", lw=1, ls="--", label="run")
+            t, ref, actual = g["time"], g["reference"], g["actual"]
+            column = name.split(":")[1]
             bad = g["violation"] > 0
+            ax.fill_between(t, g["low"], g["high"], color="tab:green", alpha=0.25, label="tube")
+            ax.plot(t, ref, color="tab:green", lw=1.6, label="reference")
+            ax.plot(t, actual, color="tab:blue", lw=1, ls="--", label="run")
+            dax.fill_between(t, g["low"] - ref, g["high"] - ref, color="tab:green", alpha=0.25, label="tube - reference")
+            dax.axhline(0.0, color="tab:green", lw=1)
+            dax.plot(t, actual - ref, color="tab:blue", lw=1, label="run - reference")
             if np.any(bad):
-                ax.plot(t[bad], g["actual"][bad], "x", color="tab:red", ms=4, label="violation")
-            ax.set_ylabel(f"{name.split(':')[1]} [{unit}]")
-            ax.set_title(f"{name.replace('.', '/')}: {'pass' if g['pass'] else 'FAIL'}", fontsize="small")
-            ax.grid(True, alpha=0.3)
-        axes[0, 0].legend(fontsize="x-small", ncol=4)
-        axes[-1, 0].set_xlabel("t [s]")
-        fig.suptitle(f"{run.label} against {os.path.basename(args.reference)}")
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.output, f"compare_{dataset.replace('/', '_')}.png"), dpi=110)
+                ax.plot(t[bad], actual[bad], "x", color="tab:red", ms=4, label="violation")
+                dax.plot(t[bad], (actual - ref)[bad], "x", color="tab:red", ms=4, label="violation")
+            ax.set_ylabel(f"{column} [{unit}]")
+            dax.set_ylabel(f"{column} - ref [{unit}]")
+            verdict_text = "pass" if g["pass"] else "FAIL"
+            ax.set_title(f"{name.replace('.', '/')}: {verdict_text}", fontsize="small")
+            dax.set_title(f"{name.replace('.', '/')} - reference, tube around zero", fontsize="small")
+            for a in (ax, dax):
+                a.grid(True, alpha=0.3)
+                a.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
+        # legends in a strip above the panels (below the title), off the curves
+        height = fig.get_figheight()
+        for a, x in zip(axes[0], (0.27, 0.77)):
+            fig.legend(*a.get_legend_handles_labels(), loc="center", bbox_to_anchor=(x, 1 - 0.45 / height),
+                       ncol=4, fontsize="small", frameon=False)
+        for a in axes[-1]:
+            a.set_xlabel("t [s]")
+        fig.suptitle(f"{run.label} against {os.path.basename(args.reference)}", y=1 - 0.15 / height)
+        fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / height))
+        fig.savefig(os.path.join(args.output, f"compare_{dataset.replace('/', '_')}.png"), dpi=110, bbox_inches="tight")
         plt.close(fig)
     print(f"comparison plots written to {args.output}/")
     return verdict.returncode

@@ -2,7 +2,8 @@
 """Plot a `deltasim drift` study: drift curves per formulation and accuracy against cost.
 
 usage: /usr/bin/python3 postprocess/plot_drift.py DRIFT.h5 -o DIR
-Writes DIR/drift_curves.png and DIR/accuracy_cost.png (Agg backend, Debian's h5py/matplotlib).
+Writes DIR/drift_curves.png (|g| also as the equivalent forearm length error in mm) and
+DIR/accuracy_cost.png (Agg backend, Debian's h5py/matplotlib).
 """
 import argparse
 import os
@@ -13,6 +14,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+
+LINE_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)))
+MARKERS = ("o", "s", "^", "v", "D", "x")
 
 
 def _text(v):
@@ -29,6 +34,7 @@ def main(argv=None):
     with h5py.File(args.drift, "r") as f:
         table = f["drift_table"][()]
         case = _text(f.attrs.get("case_name", "?"))
+        L2 = float(f.attrs["forearm_length"])
         names = [_text(n) for n in table["formulation"]]
         curves = {}
         for name in names:
@@ -36,21 +42,30 @@ def main(argv=None):
             curves[name] = (g["time"][()], np.abs(g["diagnostics/constraint"][()]).max(axis=1),
                             np.abs(g["diagnostics/constraint_velocity"][()]).max(axis=1))
 
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True)
     floor = 1e-18  # minimal sits at roundoff; keep it visible on a log axis
-    for name in names:
+    for k, name in enumerate(names):
         t, g, gv = curves[name]
-        ax1.semilogy(t, np.maximum(g, floor), label=name)
-        ax2.semilogy(t, np.maximum(gv, floor), label=name)
+        # formulations can lie on top of each other: own dash pattern and staggered sparse markers
+        step = max(1, len(t) // 12)
+        style = dict(color=f"C{k}", ls=LINE_STYLES[k % len(LINE_STYLES)], lw=1.4, marker=MARKERS[k % len(MARKERS)],
+                     ms=4, mfc="none", markevery=(k * step // len(names), step))
+        ax1.semilogy(t, np.maximum(g, floor), label=name, **style)
+        ax2.semilogy(t, np.maximum(gv, floor), label=name, **style)
     ax1.set_ylabel("max_i |g_i| [m^2]")
+    # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): to first order forearm i is |g_i| / (2 L2) too long or short
+    to_mm = 1e3 / (2 * L2)
+    length = ax1.secondary_yaxis("right", functions=(lambda g: g * to_mm, lambda e: e / to_mm))
+    length.set_ylabel(f"forearm length error\n|g| / (2 L2) [mm], L2 = {1e3 * L2:g} mm")
     ax2.set_ylabel("max_i |(G v)_i| [m^2/s]")
     ax2.set_xlabel("t [s]")
-    ax1.set_title(f"constraint drift by formulation\n{case}")
+    fig.suptitle(f"constraint drift by formulation\n{case}")
     for ax in (ax1, ax2):
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small", ncol=3)
+    # one legend for both panels, in a row above them: never over a curve
+    ax1.legend(loc="lower center", bbox_to_anchor=(0.5, 1.02), ncol=len(names), fontsize="small", frameon=False)
     fig.tight_layout()
-    fig.savefig(os.path.join(args.output, "drift_curves.png"), dpi=110)
+    fig.savefig(os.path.join(args.output, "drift_curves.png"), dpi=110, bbox_inches="tight")
     plt.close(fig)
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))

@@ -11,6 +11,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
+import numpy as np  # noqa: E402
+from PIL import Image  # matplotlib's own dependency: it reads the GIF  # noqa: E402
 
 exe, source, work = sys.argv[1:4]
 os.makedirs(work, exist_ok=True)
@@ -42,6 +44,18 @@ for name in ("drive_current", "drive_voltage", "tracking"):
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{name}.png missing or blank")
 expected += ["drive_current", "drive_voltage", "tracking"]
+# The 3D path of the planar pick-and-place (Yp is round-off): the same scale on every axis (box
+# aspect proportional to the axis spans) and the flat Y axis not shrunk to the round-off.
+sys.path.insert(0, os.path.join(source, "postprocess"))
+import plot_run  # noqa: E402
+
+ax3 = plot_run.path_figure(plot_run.deltasim.read(drives), os.path.join(work, "path_check.png"))
+spans = np.array([np.ptp(ax3.get_xlim3d()), np.ptp(ax3.get_ylim3d()), np.ptp(ax3.get_zlim3d())])
+aspect = np.asarray(ax3.get_box_aspect())
+if not np.allclose(aspect / aspect[0], spans / spans[0], rtol=1e-6):
+    failures.append(f"platform path: box aspect {aspect} is not proportional to the axis spans {spans}")
+if spans[1] < 0.1 * spans[0]:
+    failures.append(f"platform path: the flat Y axis spans only {spans[1]:.3g} mm of {spans[0]:.3g} mm")
 drift = os.path.join(work, "drift.h5")
 subprocess.run([exe, "drift", os.path.join(source, "cases", "report-pd.toml"), "-o", drift, "--duration", "0.3"],
                check=True, stdout=subprocess.DEVNULL)
@@ -61,8 +75,12 @@ compare = subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess"
 if compare.returncode != 1:
     failures.append(f"plot_compare.py should report the changed alpha as a failure, got exit {compare.returncode}")
 gif = os.path.join(work, "robot.gif")
-subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "animate.py"), run, "-o", gif, "--fps", "8"],
-               check=True, stdout=subprocess.DEVNULL)
+# few frames to stay fast: --min-frames lifts the 0.5 s at 8 fps (5 frames) to 12
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "animate.py"), run, "-o", gif, "--fps", "8",
+                "--min-frames", "12", "--dpi", "50"], check=True, stdout=subprocess.DEVNULL)
+with Image.open(gif) as image:
+    if image.n_frames != 12:
+        failures.append(f"robot.gif has {image.n_frames} frames, not the 12 asked for")
 expected.append("compare_state_q")
 for path in (os.path.join(plots, "compare_state_q.png"), gif):
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
