@@ -58,6 +58,13 @@ py::dict summary_dict(const RunSummary& r) {
   d["peak_current"] = r.peak_current;
   d["peak_voltage"] = r.peak_voltage;
   d["electrical_energy"] = r.electrical_energy;
+  d["regenerated_energy"] = r.regenerated_energy;
+  d["peak_regenerative_power"] = r.peak_regenerative_power;
+  d["supply_energy"] = r.supply_energy;
+  d["copper_loss"] = r.copper_loss;
+  d["gear_loss"] = r.gear_loss;
+  d["friction_loss"] = r.friction_loss;
+  d["arm_work"] = r.arm_work;
   d["switching_events"] = r.events.size();
   d["restarts"] = r.restarts;
   d["wall_seconds"] = r.wall_seconds;

@@ -2,6 +2,7 @@
 // The finite-difference check every analytic Jacobian goes through.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -28,7 +29,10 @@ inline void expect_jacobian_matches_central_differences(const Formulation& f, do
     ASSERT_TRUE(f.residual(t, yb.data(), ypb.data(), rb.data())) << where;
     const Eigen::VectorXd fd = (ra - rb) / (2 * h);
     const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
-    EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 2e-6 * scale)
+    // Each row's difference also carries the round-off of its residual, eps |r| / h (residuals of
+    // 1e6 and more arise in the drives' states at random test points).
+    const Eigen::ArrayXd roundoff = 16 * std::numeric_limits<double>::epsilon() * ra.cwiseAbs().cwiseMax(rb.cwiseAbs()).array() / h;
+    EXPECT_LT(((J.col(k) - fd).cwiseAbs().array() - roundoff).maxCoeff(), 2e-6 * scale)
         << "column " << f.component_name(k) << ", " << where << "\nanalytic " << J.col(k).transpose()
         << "\nfd       " << fd.transpose();
   }

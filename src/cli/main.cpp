@@ -84,11 +84,16 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   s += fmt::format(", |i| {:.4g} A, |u| {:.4g} V", r.peak_current, r.peak_voltage);
   const bool cycle = c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place;
   const double cycles = cycle ? r.t_end / c.trajectory.cycle_time : 0.0;
-  if (cycles >= 1.0 - 1e-9)
-    s += fmt::format("; electrical energy {:.4g} J per cycle", r.electrical_energy / cycles);
-  else
-    s += fmt::format("; electrical energy {:.4g} J", r.electrical_energy);
+  const bool per_cycle = cycles >= 1.0 - 1e-9;
+  const double n = per_cycle ? cycles : 1.0;
+  const char* unit = per_cycle ? "J per cycle" : "J";
   s += fmt::format("; {} limit events", r.events.size());
+  // Where the energy went, and what the bus must take back (a braking resistor or capacitance).
+  s += fmt::format("\n  energy: supply {:.4g} {} ({}), copper {:.4g}, gear {:.4g}, friction {:.4g}, to the arms {:.4g}; "
+                   "returned {:.4g} {}, peak regenerative power {:.4g} W{}",
+                   r.supply_energy / n, unit, c.drive.regenerative_supply ? "net, regenerative bus" : "drawn, no regeneration",
+                   r.copper_loss / n, r.gear_loss / n, r.friction_loss / n, r.arm_work / n, r.regenerated_energy / n, unit,
+                   r.peak_regenerative_power, c.drive.regenerative_supply ? "" : " (burnt in the braking resistor)");
   return s;
 }
 

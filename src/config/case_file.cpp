@@ -618,7 +618,11 @@ void read_drive(Section s, DriveConfig& d) {
     GearboxConfig& g = d.gearbox;
     positive(t, "ratio", g.ratio, 1e-2, 1e4, "");
     g.efficiency = t.number("efficiency", g.efficiency);
-    if (!(g.efficiency > 0 && g.efficiency <= 1)) t.fail("efficiency", fmt::format("must be in (0, 1], got {}", g.efficiency));
+    if (!(g.efficiency >= 0.5 && g.efficiency <= 1))
+      t.fail("efficiency", fmt::format("must be in [0.5, 1], got {} (below 0.5 a gear self-locks when back-driven, which "
+                                       "this model does not describe)",
+                                       g.efficiency));
+    positive(t, "power_smoothing", g.power_smoothing, 1e-6, 1e4, "W");
     non_negative(t, "viscous", g.viscous, 1e4, "N m s/rad");
     non_negative(t, "coulomb", g.coulomb, 1e4, "N m");
     positive(t, "coulomb_speed", g.coulomb_speed, 1e-6, 1e3, "rad/s");
@@ -667,6 +671,8 @@ void read_drive(Section s, DriveConfig& d) {
     c.phase = t.number("phase", c.phase);
     t.finish();
   }
+  unused("regenerative_supply", driven);
+  if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;
   s.finish();
 }
 
@@ -694,6 +700,7 @@ void read_solver(Section s, SolverConfig& c) {
   atol("atol_angle", c.atol_angle);
   atol("atol_velocity", c.atol_velocity);
   atol("atol_multiplier", c.atol_multiplier);
+  atol("atol_work", c.atol_work);
   atol("atol_index2_multiplier", c.atol_index2_multiplier);
   if (auto b = s.boolean("multipliers_in_error_test")) c.multipliers_in_error_test = *b;
   if (auto k = s.integer("max_order")) {

@@ -220,7 +220,8 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
     m.roots_found.assign(static_cast<std::size_t>(roots), 0);
   }
   m.check(IDAQuadInit(mem, &Impl::power, m.quad.get()), "IDAQuadInit");
-  m.check(IDASetQuadErrCon(mem, SUNFALSE), "IDASetQuadErrCon");
+  m.check(IDASetQuadErrCon(mem, SUNTRUE), "IDASetQuadErrCon");
+  m.check(IDAQuadSStolerances(mem, config.rtol, config.work_atol()), "IDAQuadSStolerances");
 }
 
 IdaIntegrator::~IdaIntegrator() = default;

@@ -89,7 +89,7 @@ double DriveSystem::command_rate(int i, double t) const {
 DriveSystem::Reference DriveSystem::reference_at(double t) const {
   // IDA evaluates the residual, the Jacobian and the root functions several times at one t.
   if (t == cached_time_) return cached_reference_;
-  Reference r{hold_angle_, Vec3::Zero(), Vec3::Zero()};
+  Reference r{hold_angle_, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   const PositionLoopConfig& p = config_.position_loop;
   Vec3 dynamics = hold_torque_;
   if (trajectory_) {
@@ -102,6 +102,9 @@ DriveSystem::Reference DriveSystem::reference_at(double t) const {
   for (int i = 0; i < kNumChains; ++i) {
     r.feedforward[i] = (p.dynamics_feedforward ? dynamics[i] : 0.0) +
                        (p.friction_feedforward ? friction_torque(config_, r.rate[i]).value : 0.0);
+    // The gear's efficiency depends on the power direction: the current that gives this torque
+    // at the planned rate, not the torque over the motoring eta N Kt.
+    r.feedforward_current[i] = current_for_gear_torque(config_, r.feedforward[i], r.rate[i]);
   }
   cached_time_ = t;
   cached_reference_ = r;
@@ -118,9 +121,8 @@ DriveSystem::Loop DriveSystem::loop(int i, double t, double angle, double rate, 
     l.position_error.d[kAngle] = -1.0;
     if (z_position_ >= 0) {
       const double z = x[z_position_ + i];
-      const double torque = p.kp * l.position_error.value + p.ki * z +
-                            p.kd * (p.velocity_feedforward * ref.rate[i] - rate) + ref.feedforward[i];
-      l.current_command.value = torque / k_torque_;
+      const double feedback = p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
+      l.current_command.value = feedback / k_torque_ + ref.feedforward_current[i];
       l.current_command.d[kAngle] = -p.kp / k_torque_;
       l.current_command.d[kRate] = -p.kd / k_torque_;
       l.current_command.d[kZPosition] = p.ki / k_torque_;
@@ -286,13 +288,12 @@ void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double
   const Reference ref = reference_at(t0);
   for (int i = 0; i < kNumChains; ++i) {
     const double angle = q[kArms + i], rate = v[kArms + i];
-    const double needed = hold_torque_[i] + friction_torque(config_, rate).value;
+    const double needed = current_for_gear_torque(config_, hold_torque_[i] + friction_torque(config_, rate).value, rate);
     const double pd = p.kp * (ref.angle[i] - angle) + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
-    const double integral = p.ki > 0 ? (needed - pd - ref.feedforward[i]) / p.ki : 0.0;
+    const double integral = p.ki > 0 ? (k_torque_ * (needed - ref.feedforward_current[i]) - pd) / p.ki : 0.0;
     if (z_position_ >= 0) x[z_position_ + i] = integral;
-    const double torque = pd + ref.feedforward[i] + (p.ki > 0 ? p.ki * integral : 0.0);
-    const double current = std::clamp(z_position_ >= 0 ? torque / k_torque_ : held_reference_[i], -c.current_limit,
-                                      c.current_limit);
+    const double command = (pd + (p.ki > 0 ? p.ki * integral : 0.0)) / k_torque_ + ref.feedforward_current[i];
+    const double current = std::clamp(z_position_ >= 0 ? command : held_reference_[i], -c.current_limit, c.current_limit);
     x[current_ + i] = current;
     const double back_emf = m.back_emf_constant * config_.gearbox.ratio * rate;
     const double voltage = std::clamp(m.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
@@ -317,10 +318,10 @@ void DriveSystem::sample(double t, const Vec6& q, const Vec6& v, const double* /
     const double error = ref.angle[i] - angle;
     const double pd = p.kp * error + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
     if (first && p.ki > 0) {  // bumpless start, as in the continuous loop
-      const double needed = hold_torque_[i] + friction_torque(config_, rate).value;
-      held_integrator_[i] = (needed - pd - ref.feedforward[i]) / p.ki;
+      const double needed = current_for_gear_torque(config_, hold_torque_[i] + friction_torque(config_, rate).value, rate);
+      held_integrator_[i] = (k_torque_ * (needed - ref.feedforward_current[i]) - pd) / p.ki;
     }
-    const double command = (pd + p.ki * held_integrator_[i] + ref.feedforward[i]) / k_torque_;
+    const double command = (pd + p.ki * held_integrator_[i]) / k_torque_ + ref.feedforward_current[i];
     held_reference_[i] = std::clamp(command, -limit, limit);
     const bool pushing = (command > limit && error > 0) || (command < -limit && error < 0);
     if (!pushing) held_integrator_[i] += error * sample_period_;

@@ -385,6 +385,37 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "output_interval", config.output.interval);
 }
 
+namespace {
+
+/// The resolved drive data on /drive, named by their case keys (drive.motor.resistance is
+/// `motor.resistance`).
+void write_drive_attributes(hid_t run, const DriveConfig& d) {
+  Handle drive(checked(H5Gopen2(run, "drive", H5P_DEFAULT), "H5Gopen2 drive"), H5Gclose);
+  const hid_t g = drive.get();
+  set_attribute(g, "mode", std::string(to_string(d.mode)));
+  const MotorConfig& m = d.motor;
+  const GearboxConfig& b = d.gearbox;
+  const CurrentLoopConfig& c = d.current_loop;
+  const PositionLoopConfig& p = d.position_loop;
+  for (auto [name, value] :
+       {std::pair{"motor.resistance", m.resistance}, {"motor.inductance", m.inductance},
+        {"motor.torque_constant", m.torque_constant}, {"motor.back_emf_constant", m.back_emf_constant},
+        {"motor.rotor_inertia", m.rotor_inertia}, {"motor.rated_current", m.rated_current}, {"motor.max_speed", m.max_speed},
+        {"gearbox.ratio", b.ratio}, {"gearbox.efficiency", b.efficiency}, {"gearbox.power_smoothing", b.power_smoothing},
+        {"gearbox.viscous", b.viscous}, {"gearbox.coulomb", b.coulomb}, {"gearbox.coulomb_speed", b.coulomb_speed},
+        {"current_loop.kp", c.kp}, {"current_loop.ki", c.ki}, {"current_loop.voltage_limit", c.voltage_limit},
+        {"current_loop.current_limit", c.current_limit}})
+    set_attribute(g, name, value);
+  if (d.mode == DriveMode::position)
+    for (auto [name, value] : {std::pair{"position_loop.kp", p.kp}, {"position_loop.ki", p.ki}, {"position_loop.kd", p.kd},
+                               {"position_loop.velocity_feedforward", p.velocity_feedforward},
+                               {"position_loop.sample_rate", p.sample_rate}})
+      set_attribute(g, name, value);
+  set_attribute(g, "regenerative_supply", static_cast<long long>(d.regenerative_supply));
+}
+
+}  // namespace
+
 struct Hdf5Writer::Impl {
   std::unique_ptr<Hdf5File> owned;  // when the writer made the file itself
   Hdf5File* file = nullptr;
@@ -403,6 +434,7 @@ struct Hdf5Writer::Impl {
   double last_t = 0, last_full_t = 0;
   // Series that only some runs have, created with their first sample (indices into `extra`).
   std::optional<std::size_t> current, voltage, reference, acceleration;
+  DriveConfig drive;  // written as /drive's attributes, so the energy balance can be redone from the file
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
 
@@ -442,6 +474,7 @@ struct Hdf5Writer::Impl {
     group = at_root ? Handle(checked(H5Gopen2(file_id, "/", H5P_DEFAULT), "H5Gopen2"), H5Gclose)
                     : make_group(file_id, group_name.c_str());
     const hid_t root = group.get();
+    drive = config.drive;
     write_case_attributes(root, config);
     if (!at_root) {
       set_attribute(root, "status", std::string("incomplete"));
@@ -582,6 +615,13 @@ void Hdf5Writer::finish(const RunSummary& r) {
     set_attribute(m.diagnostics.get(), "peak_current", r.peak_current);
     set_attribute(m.diagnostics.get(), "peak_voltage", r.peak_voltage);
     set_attribute(m.diagnostics.get(), "electrical_energy", r.electrical_energy);
+    for (auto [name, value] : {std::pair{"regenerated_energy", r.regenerated_energy},
+                               std::pair{"peak_regenerative_power", r.peak_regenerative_power},
+                               std::pair{"supply_energy", r.supply_energy}, std::pair{"copper_loss", r.copper_loss},
+                               std::pair{"gear_loss", r.gear_loss}, std::pair{"friction_loss", r.friction_loss},
+                               std::pair{"arm_work", r.arm_work}})
+      set_attribute(m.diagnostics.get(), name, value);
+    write_drive_attributes(m.group.get(), m.drive);
     set_attribute(m.solver.get(), "switching_events", static_cast<long>(r.events.size()));
     set_attribute(m.solver.get(), "restarts", r.restarts);
   }

@@ -9,6 +9,7 @@
 
 #include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/drive.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -91,7 +92,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   RunSummary summary;
   Eigen::VectorXd y = iv.y, yp = iv.yp;
   double energy0 = 0;
-  double last_power = 0, last_time = t0;
+  DrivePower last_power;
+  double last_time = t0;
   auto actuator_states = [&](const double* state) {
     return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
   };
@@ -123,8 +125,27 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     }
     summary.peak_torque = std::max(summary.peak_torque, s.tau.lpNorm<Eigen::Infinity>());
     if (out.drive) {
-      const double power = out.voltage.dot(out.current);
-      if (summary.samples > 0) summary.electrical_energy += 0.5 * (power + last_power) * (t - last_time);
+      DrivePower power;
+      for (int i = 0; i < kNumChains; ++i) {
+        const DrivePower m = drive_power(config.drive, out.current[i], out.voltage[i], s.v[kArms + i]);
+        power.electrical += m.electrical;
+        power.copper += m.copper;
+        power.gear += m.gear;
+        power.friction += m.friction;
+        power.arm += m.arm;
+      }
+      if (summary.samples > 0) {
+        const double half_dt = 0.5 * (t - last_time);
+        summary.electrical_energy += half_dt * (power.electrical + last_power.electrical);
+        summary.regenerated_energy += half_dt * (std::max(0.0, -power.electrical) + std::max(0.0, -last_power.electrical));
+        summary.copper_loss += half_dt * (power.copper + last_power.copper);
+        summary.gear_loss += half_dt * (power.gear + last_power.gear);
+        summary.friction_loss += half_dt * (power.friction + last_power.friction);
+        summary.arm_work += half_dt * (power.arm + last_power.arm);
+      }
+      summary.peak_regenerative_power = std::max(summary.peak_regenerative_power, -power.electrical);
+      summary.supply_energy = config.drive.regenerative_supply ? summary.electrical_energy
+                                                               : summary.electrical_energy + summary.regenerated_energy;
       last_power = power;
       last_time = t;
       summary.peak_current = std::max(summary.peak_current, out.current.lpNorm<Eigen::Infinity>());

@@ -242,6 +242,69 @@ TEST(Drives, VoltageLimitEngagesAtTheRampCrossing) {
   EXPECT_EQ(rec.samples.back().voltage[0], 48.0);
 }
 
+// ---- Gearbox efficiency by power direction ------------------------------------------------------
+
+TEST(Gearbox, EfficiencyFollowsThePowerDirectionAndTheTorqueIsSmooth) {
+  const DriveConfig d = default_case().drive;
+  const double nk = d.gearbox.ratio * d.motor.torque_constant, eta = d.gearbox.efficiency;
+  // Far from zero power: eta motoring, 1/eta back-driven.
+  EXPECT_NEAR(gear_torque(d, 5.0, 2.0).value, eta * nk * 5.0, 1e-9);
+  EXPECT_NEAR(gear_torque(d, 5.0, -2.0).value, nk * 5.0 / eta, 1e-9);
+  EXPECT_NEAR(gear_torque(d, -5.0, 2.0).value, -nk * 5.0 / eta, 1e-9);
+  EXPECT_DOUBLE_EQ(gear_torque(d, 5.0, 0.0).value, nk * 5.0);  // no power, no direction
+  // The loss is never negative, anywhere in the (current, rate) plane, and its partials are the
+  // central differences' (also through zero power, where the efficiency changes over).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> current(-10, 10), rate(-0.02, 0.02);
+  for (int k = 0; k < 2000; ++k) {
+    const double i = current(rng), w = k % 2 ? rate(rng) : 100 * rate(rng);
+    EXPECT_GE(gear_loss(d, i, w), 0.0) << i << " A, " << w << " rad/s";
+    const DriveTorque g = gear_torque(d, i, w);
+    const double h = 1e-6;
+    EXPECT_NEAR(g.d_current, (gear_torque(d, i + h, w).value - gear_torque(d, i - h, w).value) / (2 * h), 1e-5 * (1 + std::abs(g.d_current)));
+    EXPECT_NEAR(g.d_rate, (gear_torque(d, i, w + h).value - gear_torque(d, i, w - h).value) / (2 * h), 1e-4 * (1 + std::abs(g.d_rate)));
+    // The current for a gear torque is its inverse.
+    EXPECT_NEAR(current_for_gear_torque(d, g.value, w), i, 1e-10 * (1 + std::abs(i)));
+  }
+}
+
+TEST(Gearbox, TheEnergyBalanceClosesAndNoSampleCreatesEnergy) {
+  // Fine samples: the trapezoid rule on them is the only error of the balance.
+  Recorder rec;
+  const CaseConfig config = default_case({"output.interval=1e-4"});
+  const RunSummary r = simulate(config, &rec);
+  ASSERT_TRUE(r.complete) << r.failure;
+  const DriveConfig& d = config.drive;
+  long back_driven = 0;
+  for (const Sample& s : rec.samples)
+    for (int i = 0; i < 3; ++i) {
+      const double rate = s.v[kArms + i], current = s.current[i];
+      const double shaft = d.motor.torque_constant * d.gearbox.ratio * current * rate;
+      back_driven += shaft < -10.0 ? 1 : 0;
+      ASSERT_GE(gear_loss(d, current, rate), 0.0) << "t = " << s.t;
+    }
+  EXPECT_GT(back_driven, 1000) << "the cycle should back-drive the motors while braking";
+  EXPECT_GT(r.regenerated_energy, 1.0);
+  EXPECT_GT(r.peak_regenerative_power, 10.0);
+  EXPECT_GT(r.gear_loss, 0.0);
+  // u i = R i^2 + d/dt(L i^2 / 2) + gear + friction + tau phi', summed and integrated.
+  const Vec3 i0 = rec.samples.front().current, i1 = rec.samples.back().current;
+  const double magnetic = 0.5 * d.motor.inductance * (i1.squaredNorm() - i0.squaredNorm());
+  const double balance = r.copper_loss + magnetic + r.gear_loss + r.friction_loss + r.arm_work;
+  EXPECT_NEAR(r.electrical_energy, balance, 2e-3 * r.electrical_energy);
+  // The arm work is the recorded tau . phi' (the drive's torque is what the arms get).
+  double work = 0;
+  for (std::size_t k = 1; k < rec.samples.size(); ++k) {
+    const Sample &a = rec.samples[k - 1], &b = rec.samples[k];
+    work += 0.5 * (a.tau.dot(a.v.tail<3>()) + b.tau.dot(b.v.tail<3>())) * (b.t - a.t);
+  }
+  EXPECT_NEAR(r.arm_work, work, 1e-6);
+  // A bus that cannot take energy back: the supply delivers the drawn part only.
+  const RunSummary rectifier = simulate(default_case({"output.interval=1e-4", "drive.regenerative_supply=false"}), nullptr);
+  EXPECT_NEAR(rectifier.supply_energy, rectifier.electrical_energy + rectifier.regenerated_energy, 1e-12);
+  EXPECT_DOUBLE_EQ(r.supply_energy, r.electrical_energy);
+}
+
 // ---- Position loop ---------------------------------------------------------------------------------
 
 TEST(Drives, PositionLoopHoldsTheStartPoseInEquilibrium) {
@@ -253,9 +316,10 @@ TEST(Drives, PositionLoopHoldsTheStartPoseInEquilibrium) {
     EXPECT_LT((s.q - rec.samples.front().q).cwiseAbs().maxCoeff(), 1e-9) << "t = " << s.t;
     EXPECT_LT((s.current - rec.samples.front().current).cwiseAbs().maxCoeff(), 1e-7);
   }
-  // The current holds the static torque: eta N Kt i = tau_hold (no friction at rest).
+  // The current holds the static torque: at rest no power flows, so the gear passes N Kt i
+  // whole (no efficiency either way, no friction): N Kt i = tau_hold.
   const DriveConfig d = drive_case("position").drive;
-  EXPECT_NEAR(torque_per_ampere(d) * rec.samples.back().current[0], rec.samples.back().tau[0], 1e-9);
+  EXPECT_NEAR(d.gearbox.ratio * d.motor.torque_constant * rec.samples.back().current[0], rec.samples.back().tau[0], 1e-9);
 }
 
 TEST(Drives, PositionLoopTracksThePickAndPlaceCycle) {

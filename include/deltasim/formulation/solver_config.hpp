@@ -29,6 +29,11 @@ struct SolverConfig {
   double velocity_atol() const { return atol_velocity.value_or(rtol); }
   double multiplier_atol() const { return atol_multiplier.value_or(0.1 * rtol); }
   double index2_multiplier_atol() const { return atol_index2_multiplier.value_or(1e4 * rtol); }
+  /// The input work W = integral of tau phi' (the energy diagnostic's reference) is in the error
+  /// test with this tolerance [J], so the diagnostic measures the solution, not an unchecked
+  /// quadrature (with drives it overstated the energy error about 3x); default 10 rtol.
+  std::optional<double> atol_work;
+  double work_atol() const { return atol_work.value_or(10.0 * rtol); }
   bool multipliers_in_error_test = false;
   int max_order = 5;
   /// Baumgarte stabilisation g'' + 2 alpha g' + beta^2 g = 0 [1/s] (docs/drift.md).

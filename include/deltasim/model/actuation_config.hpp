@@ -67,7 +67,8 @@ struct MotorConfig {
 /// Gearbox between motor and arm; friction on the arm side.
 struct GearboxConfig {
   double ratio = 50.0;            ///< N = motor speed / arm speed
-  double efficiency = 0.9;        ///< eta, applied to the motor torque
+  double efficiency = 0.9;        ///< eta: the gear passes eta of the power motoring, loses (1/eta - 1)|P| back-driven
+  double power_smoothing = 1.0;   ///< [W]: the efficiency blends between the two directions over |P| of about this
   double viscous = 0.05;          ///< b [N m s/rad]
   double coulomb = 0.5;           ///< Tc [N m], smoothed: Tc tanh(phi' / coulomb_speed)
   double coulomb_speed = 0.02;    ///< [rad/s]
@@ -101,6 +102,9 @@ struct DriveConfig {
   CurrentLoopConfig current_loop;
   PositionLoopConfig position_loop;
   SignalConfig command;  ///< voltage [V] or current [A] per motor (modes voltage, current)
+  /// The DC bus takes energy back (true), or it cannot (a rectifier supply): the energy the
+  /// drives return is then burnt in a braking resistor, and the supply delivers only the drawn part.
+  bool regenerative_supply = true;
 };
 
 

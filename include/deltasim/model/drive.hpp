@@ -1,7 +1,15 @@
 #pragma once
 // Motor and gearbox of one arm as plain functions of the configuration: the joint torque from the
-// motor current and the arm rate (efficiency, viscous and smoothed Coulomb friction), the motor's
-// electrical equation L di/dt = u - R i - Ke N phi', and the reflected inertia N^2 Jm.
+// motor current and the arm rate (efficiency by power direction, viscous and smoothed Coulomb
+// friction), the motor's electrical equation L di/dt = u - R i - Ke N phi', and the reflected
+// inertia N^2 Jm.
+//
+// Efficiency by power direction (docs/drives.md): with p = Kt i N phi' the motor's shaft power,
+// the gear passes torque N Kt i f(p) to the arm, f = eta when motoring (p > 0) and 1/eta when
+// back-driven (p < 0), so the gear loses (1 - eta) p, or (1/eta - 1)|p|, never creates energy.
+// Smoothly: f(p) = 1 - c(p) tanh(p/ps), c(p) = c+ (1 + tanh(p/ps))/2 + c- (1 - tanh(p/ps))/2,
+// c+ = 1 - eta, c- = 1/eta - 1; the loss c(p) tanh(p/ps) p is >= 0 for every p and the torque
+// and its Jacobian are continuous (ps = gearbox.power_smoothing).
 #include "deltasim/model/actuation_config.hpp"
 
 namespace deltasim {
@@ -13,18 +21,35 @@ struct DriveTorque {
   double d_rate = 0;     ///< [N m s/rad]
 };
 
-/// Joint-side torque per ampere: eta N Kt [N m/A].
+/// Joint-side torque per ampere when motoring: eta N Kt [N m/A].
 double torque_per_ampere(const DriveConfig& d);
+
+/// Torque the gear passes to the arm, N Kt i f(p), with its partials.
+DriveTorque gear_torque(const DriveConfig& d, double current, double rate);
+
+/// Power lost in the gear at (current, rate): (1 - f(p)) p >= 0 [W].
+double gear_loss(const DriveConfig& d, double current, double rate);
+
+/// The motor current at which the gear passes `torque` to the arm at `rate` (inverse of
+/// gear_torque in the current).
+double current_for_gear_torque(const DriveConfig& d, double torque, double rate);
 
 /// Gearbox friction at arm rate `rate`: b phi' + Tc tanh(phi'/w_s). Smoothing instead of a
 /// stick-slip event because the arms rarely rest under load in a cycle (docs/drives.md).
 DriveTorque friction_torque(const DriveConfig& d, double rate);
 
-/// Torque on the arm: eta N Kt i - friction(phi').
+/// Torque on the arm: N Kt i f(p) - friction(phi').
 DriveTorque joint_torque(const DriveConfig& d, double current, double rate);
 
 /// di/dt = (u - R i - Ke N phi') / L.
 double current_rate(const DriveConfig& d, double voltage, double current, double rate);
+
+/// Where one motor's electrical power goes at one instant [W]: u i = R i^2 + d/dt(L i^2 / 2)
+/// + shaft, shaft = gear + friction + arm (the torque on the arm times its rate).
+struct DrivePower {
+  double electrical = 0, copper = 0, shaft = 0, gear = 0, friction = 0, arm = 0;
+};
+DrivePower drive_power(const DriveConfig& d, double current, double voltage, double rate);
 
 /// N^2 Jm [kg m^2], added to each arm's inertia.
 double reflected_inertia(const DriveConfig& d);

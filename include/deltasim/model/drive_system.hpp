@@ -58,9 +58,10 @@ class DriveSystem final : public Actuator {
 
   const DriveConfig& config() const { return config_; }
 
-  /// Position-loop reference of all motors at t: angle, rate and feed-forward torque.
+  /// Position-loop reference of all motors at t: angle, rate, feed-forward torque and the
+  /// current that gives it at the planned rate.
   struct Reference {
-    Vec3 angle, rate, feedforward;
+    Vec3 angle, rate, feedforward, feedforward_current;
   };
   Reference reference_at(double t) const;
 

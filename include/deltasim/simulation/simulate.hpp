@@ -62,6 +62,17 @@ struct RunSummary {
   double peak_current = 0;           ///< max |i| [A] (drives)
   double peak_voltage = 0;           ///< max |u| [V] (drives)
   double electrical_energy = 0;      ///< integral of sum u i over the samples (trapezoid) [J] (drives)
+  // Drives: where the energy went, each the integral over the samples (trapezoid) [J], and what
+  // the bus takes back. electrical = copper + magnetic change + gear + friction + arm work.
+  double regenerated_energy = 0;     ///< integral of max(0, -sum u i): returned to the bus (or burnt in a braking resistor)
+  double peak_regenerative_power = 0;///< max of -sum u i [W] (0 if the drives never return power)
+  double copper_loss = 0;            ///< integral of sum R i^2
+  double gear_loss = 0;              ///< integral of the gear losses (efficiency by power direction)
+  double friction_loss = 0;          ///< integral of the gearbox friction's power
+  double arm_work = 0;               ///< integral of sum tau phi' (work done on the arms)
+  /// What the supply delivers: the net electrical energy on a regenerative bus, the drawn part
+  /// (integral of max(0, sum u i)) where it cannot take energy back.
+  double supply_energy = 0;
   std::vector<ActuatorEvent> events; ///< limits engaged and released, in time order (drives)
   long restarts = 0;                 ///< IDA restarts after a switching event
   double wall_seconds = 0;
