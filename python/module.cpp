@@ -187,6 +187,19 @@ PYBIND11_MODULE(_core, m) {
       py::arg("case"), py::arg("formulations"), py::arg("path"));
 
   m.def(
+      "workspace_to_file",
+      [](const std::shared_ptr<const PyCase>& c, int resolution, const std::string& path) {
+        const WorkspaceMap map = without_gil([&] { return workspace_to_file(c->config, WorkspaceGrid{resolution}, path); });
+        py::dict d;
+        d["resolution"] = resolution;
+        d["reachable_points"] = map.reachable_points();
+        d["reachable_fraction"] = map.reachable_fraction();
+        d["reachable_volume"] = map.reachable_volume();
+        return d;
+      },
+      py::arg("case"), py::arg("resolution"), py::arg("path"));
+
+  m.def(
       "sweep",
       [](const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
          const std::string& output, int threads, bool resume, const std::string& csv, bool wall_time) {

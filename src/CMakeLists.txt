@@ -17,6 +17,7 @@ add_library(deltasim_objects OBJECT
   model/drive.cpp
   model/drive_system.cpp
   model/safety.cpp
+  model/reach.cpp
   model/trajectory.cpp
   model/inverse_dynamics.cpp
   formulation/solver_config.cpp
@@ -36,10 +37,12 @@ add_library(deltasim_objects OBJECT
   simulation/robot_report.cpp
   simulation/drift_study.cpp
   simulation/inverse_run.cpp
+  simulation/workspace_map.cpp
   output/replacing_file.cpp
   output/hdf5_writer.cpp
   output/drift_table.cpp
   output/study_table.cpp
+  output/workspace_file.cpp
   compare/tube.cpp
   compare/read_run.cpp
   compare/compare_options.cpp

@@ -12,6 +12,7 @@ add_executable(deltasim_tests
   simulation/test_inverse.cpp
   simulation/test_drives.cpp
   simulation/test_run_result.cpp
+  workspace/test_workspace_map.cpp
   config/test_case_file.cpp
   study/test_sweep.cpp
   output/test_hdf5_writer.cpp
@@ -37,6 +38,12 @@ add_test(NAME postprocess_plot_run
          COMMAND ${CMAKE_COMMAND} -E env PYTHONDONTWRITEBYTECODE=1
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_run.py
                  $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_run)
+
+# The workspace plots on a small map: images exist and are not blank.
+add_test(NAME postprocess_plot_workspace
+         COMMAND ${CMAKE_COMMAND} -E env PYTHONDONTWRITEBYTECODE=1
+                 /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/postprocess/test_plot_workspace.py
+                 $<TARGET_FILE:deltasim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_workspace)
 
 # Includes point down the layers (model -> formulation -> integrator -> simulation -> output).
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.sh ${PROJECT_SOURCE_DIR})

@@ -19,7 +19,8 @@ import tomllib
 
 import numpy as np
 
-__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "compare", "sweep", "read",
+__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep",
+           "read",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
 
@@ -263,6 +264,17 @@ def drift(case, formulations=None, path=None):
     """The drift study (deltasim drift): r.group(name) per formulation, r["drift_table"]."""
     names = ",".join(formulations) if formulations else ""
     return _through_file(lambda p: _lib().drift_to_file(case._handle, names, p), path)
+
+
+def workspace(case, resolution=41, output=None):
+    """The reachable workspace of the case's robot on resolution^3 grid points (deltasim
+    workspace; docs/workspace.md): r["x"], r["y"], r["z"], r["reachable"] (nx x ny x nz, 1 where
+    reachable), r["condition_number"], r["serial_distance"], r["parallel_distance"] (NaN where
+    unreachable), r["holding_torque"] (nx x ny x nz x 3, N m), r.attrs["reachable_volume"] (m^3).
+    `case` is a Case or a case file path; written to `output` if given."""
+    if not isinstance(case, Case):
+        case = Case(case)
+    return _through_file(lambda p: _lib().workspace_to_file(case._handle, int(resolution), p), output)
 
 
 class CompareOutcome:

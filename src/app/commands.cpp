@@ -8,6 +8,7 @@
 #include "deltasim/output/drift_table.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/output/workspace_file.hpp"
 
 namespace deltasim {
 namespace {
@@ -91,6 +92,15 @@ std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string&
   file.set_status(all, all ? "" : "some formulations did not finish; see each group's failure attribute");
   file.close();
   return rows;
+}
+
+WorkspaceMap workspace_to_file(const CaseConfig& config, const WorkspaceGrid& grid, const std::string& output) {
+  const WorkspaceMap map = workspace_map(build_model(config), config.safety, grid);
+  Hdf5File file(output, {config.source, config.input.table_file});
+  write_workspace(file, config, map);
+  file.set_status(true, "");
+  file.close();
+  return map;
 }
 
 CompareResult compare_files(const CompareRequest& request) {

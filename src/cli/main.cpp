@@ -132,6 +132,18 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   return all ? kExitOk : kExitFailed;
 }
 
+int workspace(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
+              int resolution) {
+  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  const auto start = std::chrono::steady_clock::now();
+  const deltasim::WorkspaceMap map = deltasim::workspace_to_file(config, deltasim::WorkspaceGrid{resolution}, output);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << fmt::format("{}: workspace on {}^3 points: {} reachable ({:.2f} %), volume {:.4g} m^3, wall {:.1f} ms -> {}\n",
+                           config.name, resolution, map.reachable_points(), 100.0 * map.reachable_fraction(),
+                           map.reachable_volume(), seconds * 1e3, output);
+  return kExitOk;
+}
+
 /// Study progress on a terminal: runs done/total, failures, elapsed, ETA.
 class SweepProgress {
  public:
@@ -252,6 +264,15 @@ int main(int argc, char** argv) {
   inverse_cmd->add_option("-o,--output", inverse_output, "HDF5 file (run layout plus /state/a)")->capture_default_str();
   inverse_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
+  CLI::App* workspace_cmd = app.add_subcommand("workspace", "Map the reachable workspace of the case's robot on a grid into HDF5");
+  std::string workspace_output = "workspace.h5";
+  int resolution = deltasim::kDefaultWorkspaceResolution;
+  workspace_cmd->add_option("case", case_file, "Case file (TOML)")->required();
+  workspace_cmd->add_option("-o,--output", workspace_output, "HDF5 file (docs/workspace.md)")->capture_default_str();
+  workspace_cmd->add_option("--resolution", resolution,
+                            fmt::format("Grid points per axis, 2 to {}", deltasim::kMaxWorkspaceResolution))->capture_default_str();
+  workspace_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
+
   CLI::App* compare_cmd = app.add_subcommand("compare", "Tube comparison of a run against a reference run (exit 0 pass, 1 fail, 2 error)");
   std::string run_file, reference_file, tolerance_file, report;
   std::vector<std::string> signals;
@@ -306,6 +327,7 @@ int main(int argc, char** argv) {
       return compare(request);
     }
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
+    if (*workspace_cmd) return workspace(case_file, overrides, workspace_output, resolution);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
     if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
     if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);

@@ -217,7 +217,9 @@ class Section {
   /// A value against its physical range (docs/case-format.md lists them): far outside it the
   /// solver would fail later with a message about something else.
   void check_range(const std::string& key, double x, double lo, double hi, const char* unit) const {
-    if (!(x >= lo && x <= hi)) fail(key, fmt::format("must be in [{:g}, {:g}]{}{}, got {}", lo, hi, *unit ? " " : "", unit, x));
+    if (!(x >= lo && x <= hi))
+      fail(key, fmt::format("must be in [{:g}, {:g}]{}{}, got {}{}", lo, hi, *unit ? " " : "", unit, x,
+                            unit_slip_hint(x, lo, hi, unit)));
   }
   void check_range(const std::string& key, const std::array<double, 3>& v, double lo, double hi, const char* unit) const {
     for (const double x : v) check_range(key, x, lo, hi, unit);

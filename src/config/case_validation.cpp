@@ -9,6 +9,16 @@
 
 namespace deltasim {
 
+std::string unit_slip_hint(double value, double lo, double hi, const std::string& unit) {
+  // Millimetres for metres and grams for kilograms are the slips a factor of 1000 explains.
+  const double meant = value / 1000.0;
+  if (value >= lo && value <= hi) return "";
+  if (!(meant >= lo && meant <= hi)) return "";
+  if (unit == "m") return " m: a length in millimetres? lengths are in metres";
+  if (unit == "kg") return " kg: a mass in grams? masses are in kilograms";
+  return "";
+}
+
 std::optional<std::string> check_initial_pose(const CaseConfig& config) {
   try {
     const Model model = build_model(config);

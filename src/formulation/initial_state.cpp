@@ -9,6 +9,7 @@
 
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/reach.hpp"
 
 namespace deltasim {
 
@@ -27,7 +28,7 @@ MechanicalPose resolve_initial_pose(const Model& model, const InitialConfig& ini
     const auto phi = inverse_kinematics(model, p);
     if (!phi)
       throw std::invalid_argument(fmt::format(
-          "initial.position = ({}, {}, {}) m is outside the workspace: some arm cannot reach it", p[0], p[1], p[2]));
+          "initial.position = ({}, {}, {}) m is outside the workspace: {}", p[0], p[1], p[2], out_of_reach_reason(model, p)));
     pose.q << p, *phi;
   } else {
     throw std::invalid_argument("the initial pose needs initial.phi or initial.position");

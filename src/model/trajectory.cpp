@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/reach.hpp"
 #include "deltasim/model/safety.hpp"
 
 namespace deltasim {
@@ -131,8 +132,8 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
   for (std::size_t k = 1; k < w.size(); ++k) {
     const auto phi = inverse_kinematics(model, w[k]);
     if (!phi)
-      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace", k, w[k].x(),
-                         w[k].y(), w[k].z());
+      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: {}", k, w[k].x(),
+                         w[k].y(), w[k].z(), out_of_reach_reason(model, w[k]));
     if (auto v = singularity_violation(model, safety, (Vec6() << w[k], *phi).finished()))
       return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is at or near a {}", k, w[k].x(), w[k].y(),
                          w[k].z(), *v);
@@ -147,8 +148,9 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
     const auto phi = inverse_kinematics(model, pt.p);
     if (!phi)
       return fmt::format("trajectory: the path from waypoint {} to waypoint {} leaves the workspace at t = {:.6g} s, "
-                         "p = ({:.6g}, {:.6g}, {:.6g}) m",
-                         path.target_at(t) - 1, path.target_at(t), t, pt.p.x(), pt.p.y(), pt.p.z());
+                         "p = ({:.6g}, {:.6g}, {:.6g}) m: {}",
+                         path.target_at(t) - 1, path.target_at(t), t, pt.p.x(), pt.p.y(), pt.p.z(),
+                         out_of_reach_reason(model, pt.p));
     if (auto v = singularity_violation(model, safety, (Vec6() << pt.p, *phi).finished()))
       return fmt::format("trajectory: the path from waypoint {} to waypoint {} crosses a {} at t = {:.6g} s, "
                          "p = ({:.6g}, {:.6g}, {:.6g}) m",

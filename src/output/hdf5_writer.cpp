@@ -336,6 +336,47 @@ void Hdf5File::rewrite_table(const std::string& path, const std::vector<double>&
   }
 }
 
+namespace {
+
+/// One dataset of `dims`, shuffled and deflated in chunks of one slice of the first dimension
+/// (a 1-D array is one chunk).
+void write_compressed_array(hid_t file, const std::string& path, const std::vector<unsigned long long>& dims,
+                            hid_t file_type, hid_t memory_type, const void* data, const std::vector<std::string>& columns,
+                            const std::vector<std::string>& units) {
+  std::string name;
+  Handle parent = parent_group(file, path, name);
+  const std::vector<hsize_t> shape(dims.begin(), dims.end());
+  const int rank = static_cast<int>(shape.size());
+  Handle space(checked(H5Screate_simple(rank, shape.data(), nullptr), "H5Screate_simple"), H5Sclose);
+  Handle plist = untimed_dataset_plist();
+  const bool empty = std::find(shape.begin(), shape.end(), hsize_t{0}) != shape.end();
+  if (!empty) {
+    std::vector<hsize_t> chunk = shape;
+    if (rank > 1) chunk[0] = 1;
+    check(H5Pset_chunk(plist.get(), rank, chunk.data()), "H5Pset_chunk");
+    check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
+    check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
+  }
+  Handle set(checked(H5Dcreate2(parent.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+                     path.c_str()),
+             H5Dclose);
+  if (!empty) check(H5Dwrite(set.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path.c_str());
+  set_attribute(set.get(), "columns", columns);
+  set_attribute(set.get(), "units", units);
+}
+
+}  // namespace
+
+void Hdf5File::write_array(const std::string& path, const std::vector<unsigned long long>& dims, const double* data,
+                           const std::vector<std::string>& columns, const std::vector<std::string>& units) {
+  write_compressed_array(impl_->file.get(), path, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, columns, units);
+}
+
+void Hdf5File::write_array(const std::string& path, const std::vector<unsigned long long>& dims, const std::uint8_t* data,
+                           const std::vector<std::string>& columns, const std::vector<std::string>& units) {
+  write_compressed_array(impl_->file.get(), path, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, data, columns, units);
+}
+
 void Hdf5File::write_strings(const std::string& path, const std::vector<std::string>& values) {
   std::string name;
   Handle parent = parent_group(impl_->file.get(), path, name);
@@ -355,6 +396,9 @@ void Hdf5File::set_root_attribute(const std::string& name, const std::string& va
   set_attribute(impl_->file.get(), name.c_str(), value);
 }
 void Hdf5File::set_root_attribute(const std::string& name, long long value) {
+  set_attribute(impl_->file.get(), name.c_str(), value);
+}
+void Hdf5File::set_root_number(const std::string& name, double value) {
   set_attribute(impl_->file.get(), name.c_str(), value);
 }
 long Hdf5File::checkpoints() const { return impl_->checkpoints; }

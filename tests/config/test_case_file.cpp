@@ -122,6 +122,33 @@ position = [0.0, 0.0, -1.5]
   EXPECT_NE(e.find("outside the workspace"), std::string::npos) << e;
 }
 
+TEST(CaseFile, AnUnreachableStartNamesTheArmAndTheReachableHeights) {
+  const std::string e = error_of(R"([robot.links]
+upper_arm_mass = 0.103
+forearm_mass = 0.124
+[initial]
+position = [0.3, 0.2, -1.0]
+)");
+  EXPECT_NE(e.find("arm 2 cannot reach it"), std::string::npos) << e;
+  EXPECT_NE(e.find("the platform reaches z from"), std::string::npos) << e;
+}
+
+TEST(CaseFile, MillimetresAndGramsWhereMetresAndKilogramsBelongAreNamed) {
+  const std::string length = error_of(kMinimal, {"robot.forearm_length=350"});
+  EXPECT_NE(length.find("robot.forearm_length: must be in [0.001, 10] m, got 350 m: a length in millimetres? lengths are in metres"),
+            std::string::npos)
+      << length;
+  const std::string mass = error_of(kMinimal, {"robot.platform_mass=500000"});
+  EXPECT_NE(mass.find("got 500000 kg: a mass in grams? masses are in kilograms"), std::string::npos) << mass;
+  const std::string width = error_of(kMinimal, {"robot.links.width=5.3"});
+  EXPECT_NE(width.find("robot.links.width: must be in [0.0001, 1] m, got 5.3 m: a length in millimetres?"), std::string::npos)
+      << width;
+  // Out of range in either unit: no guess.
+  const std::string huge = error_of(kMinimal, {"robot.forearm_length=50000"});
+  EXPECT_NE(huge.find("got 50000"), std::string::npos) << huge;
+  EXPECT_EQ(huge.find("millimetres"), std::string::npos) << huge;
+}
+
 TEST(CaseFile, ForearmsTooShortToAssembleAreRejected) {
   const std::string e = error_of(kMinimal, {"robot.forearm_length=0.1"});
   EXPECT_NE(e.find("initial.phi"), std::string::npos) << e;

@@ -142,3 +142,26 @@ def test_a_sweep_from_python_gives_the_study_file(tmp_path):
     assert np.array_equal(r["runs/max_abs_tau"][1], np.abs(alone["input/tau"]).max(axis=0))
     with pytest.raises(deltasim.StudyError):
         deltasim.sweep(case=REPORT_PD, vary={}, output=out)
+
+
+def test_the_workspace_from_python_is_the_cli_map(tmp_path):
+    case = deltasim.load_case(os.path.join(SOURCE, "cases", "pick-and-place.toml"))
+    w = deltasim.workspace(case, resolution=9)
+    assert w["x"].shape == w["y"].shape == w["z"].shape == (9,)
+    assert w["reachable"].shape == (9, 9, 9) and w["reachable"].dtype == np.uint8
+    assert w["holding_torque"].shape == (9, 9, 9, 3)
+    reachable = w["reachable"] == 1
+    assert reachable.any() and not reachable.all()
+    assert np.isnan(w["condition_number"][~reachable]).all()
+    assert (w["condition_number"][reachable] >= 1).all()
+    assert w.attrs["reachable_fraction"] == pytest.approx(reachable.mean())
+    assert w.units("holding_torque") == ["N m"] * 3
+    out = tmp_path / "cli.h5"
+    p = cli("workspace", case.path, "--resolution", "9", "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    f = deltasim.read(out)
+    for name in w.datasets:
+        assert np.array_equal(w[name], f[name], equal_nan=True), name
+    assert deltasim.workspace(case.path, resolution=9, output=tmp_path / "py.h5").attrs["resolution"] == 9
+    with pytest.raises(deltasim.InputError, match="resolution must be between 2"):
+        deltasim.workspace(case, resolution=1)

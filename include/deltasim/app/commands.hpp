@@ -13,6 +13,7 @@
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "deltasim/simulation/workspace_map.hpp"
 
 namespace deltasim {
 
@@ -29,6 +30,10 @@ InverseSummary inverse_to_file(const CaseConfig& config, const std::string& outp
 
 /// `deltasim drift`: the case under `formulations` ("index1,ggl"; empty: all) into `output`.
 std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations, const std::string& output);
+
+/// `deltasim workspace`: the reachable workspace of the case's robot on `grid` into `output`
+/// (docs/workspace.md). Throws InputError for a bad resolution (before any file is made).
+WorkspaceMap workspace_to_file(const CaseConfig& config, const WorkspaceGrid& grid, const std::string& output);
 
 /// What `deltasim compare` is told: tolerance options, a tolerance file, signals, a report file.
 struct CompareRequest {

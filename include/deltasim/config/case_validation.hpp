@@ -1,12 +1,18 @@
 #pragma once
-// Checks of a parsed case that need the model: the initial pose assembles, its velocity is
-// defined, and it is clear of the serial and parallel singularities.
+// Checks of a parsed case: a number that looks like it was given in the wrong unit, and (with
+// the model) the initial pose assembles, its velocity is defined, and it is clear of the serial
+// and parallel singularities.
 #include <optional>
 #include <string>
 
 #include "deltasim/config/case_config.hpp"
 
 namespace deltasim {
+
+/// For a value outside [lo, hi] `unit` that would be inside in the unit a user may have meant
+/// instead (millimetres for "m", grams for "kg"): " <unit>: a length in millimetres? lengths are
+/// in metres" (or the mass's words), to follow "got <value>". Empty otherwise.
+std::string unit_slip_hint(double value, double lo, double hi, const std::string& unit);
 
 /// A description of what is wrong with the initial pose, or nothing.
 std::optional<std::string> check_initial_pose(const CaseConfig& config);

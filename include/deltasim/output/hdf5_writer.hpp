@@ -9,6 +9,7 @@
 // checkpoint), so a kill -9 leaves a `.partial` that HDF5 reads with every sample up to the last
 // full chunk. Room for the next chunks is reserved on disk at each checkpoint, so a full disk
 // stops the run at a checkpoint instead of tearing the file.
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -54,11 +55,20 @@ class Hdf5File {
   /// Overwrites the numbers of a table write_table made, in place (same size; stored as it was
   /// made): no metadata changes, so a crash between two rewrites leaves the earlier numbers.
   void rewrite_table(const std::string& path, const std::vector<double>& row_major);
+  /// An N-dimensional array at `path` (C order, last dimension fastest), chunked by its first
+  /// dimension and compressed, as float64 or as uint8, with `columns` and `units` attributes
+  /// (one per entry of the last dimension, or one for the whole array).
+  void write_array(const std::string& path, const std::vector<unsigned long long>& dims, const double* data,
+                   const std::vector<std::string>& columns, const std::vector<std::string>& units);
+  void write_array(const std::string& path, const std::vector<unsigned long long>& dims, const std::uint8_t* data,
+                   const std::vector<std::string>& columns, const std::vector<std::string>& units);
   /// A 1-D dataset of UTF-8 strings at `path`.
   void write_strings(const std::string& path, const std::vector<std::string>& values);
   /// A root attribute.
   void set_root_attribute(const std::string& name, const std::string& value);
   void set_root_attribute(const std::string& name, long long value);
+  /// A float64 root attribute (its own name: an integer argument would be ambiguous).
+  void set_root_number(const std::string& name, double value);
 
  private:
   struct Impl;
