@@ -96,7 +96,7 @@ std::vector<double> read_column_max(hid_t file, const std::string& name, bool la
 }
 
 TEST(Drift, TableFiguresMatchTheDatasetsTheySummarise) {
-  const std::string path = testing::TempDir() + "/drift.h5";
+  const std::string path = testing::TempDir() + "/drift-table-figures.h5";
   const CaseConfig c = load_case(source_path("cases/report-pd.toml"), {"simulation.duration=0.5"});
   std::vector<DriftRow> rows;
   rows = drift_to_file(c, "index1,ggl,projection", path);
