@@ -55,6 +55,8 @@ py::dict summary_dict(const RunSummary& r) {
   d["max_tracking_error"] = r.max_tracking_error;
   d["max_platform_error"] = r.max_platform_error;
   d["peak_torque"] = r.peak_torque;
+  d["rms_torque"] = std::vector<double>(r.rms_torque.data(), r.rms_torque.data() + 3);
+  d["rms_current"] = std::vector<double>(r.rms_current.data(), r.rms_current.data() + 3);
   d["peak_current"] = r.peak_current;
   d["peak_voltage"] = r.peak_voltage;
   d["electrical_energy"] = r.electrical_energy;
@@ -76,6 +78,7 @@ py::dict inverse_dict(const InverseSummary& s) {
   d["samples"] = s.samples;
   d["t_end"] = s.t_end;
   d["peak_torque"] = s.peak_torque;
+  d["rms_torque"] = s.rms_torque;
   d["peak_rate"] = s.peak_rate;
   d["peak_current"] = s.peak_current;
   d["rms_current"] = s.rms_current;

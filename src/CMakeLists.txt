@@ -15,6 +15,7 @@ add_library(deltasim_objects OBJECT
   model/statics.cpp
   model/torque_input.cpp
   model/drive.cpp
+  model/drive_checks.cpp
   model/drive_system.cpp
   model/safety.cpp
   model/reach.cpp

@@ -17,6 +17,7 @@
 
 #include "deltasim/app/commands.hpp"
 #include "deltasim/app/sweep.hpp"
+#include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -78,10 +79,13 @@ std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSumma
 
 /// What a controller case is run for: how well it tracked, and what it took.
 std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r) {
-  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors, {:.3g} mm at the platform; peak |tau| {:.4g} N m",
-                              r.max_tracking_error * 1e3, r.max_platform_error * 1e3, r.peak_torque);
+  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors, {:.3g} mm at the platform; peak |tau| {:.4g} N m, "
+                              "rms ({:.4g}, {:.4g}, {:.4g}) N m",
+                              r.max_tracking_error * 1e3, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0],
+                              r.rms_torque[1], r.rms_torque[2]);
   if (c.drive.mode == deltasim::DriveMode::none) return s;
-  s += fmt::format(", |i| {:.4g} A, |u| {:.4g} V", r.peak_current, r.peak_voltage);
+  s += fmt::format(", |i| {:.4g} A (rms ({:.4g}, {:.4g}, {:.4g}) A), |u| {:.4g} V", r.peak_current, r.rms_current[0],
+                   r.rms_current[1], r.rms_current[2], r.peak_voltage);
   const bool cycle = c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place;
   const double cycles = cycle ? r.t_end / c.trajectory.cycle_time : 0.0;
   const bool per_cycle = cycles >= 1.0 - 1e-9;
@@ -97,8 +101,15 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   return s;
 }
 
+/// The case, with what looks wrong in its data said on stderr (the run goes on).
+deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std::vector<std::string>& overrides) {
+  deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  for (const std::string& w : deltasim::drive_warnings(config.drive)) std::cerr << "deltasim: warning: " << w << "\n";
+  return config;
+}
+
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet) {
-  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
   deltasim::RunSummary summary;
   {
     Progress progress(!quiet);
@@ -112,16 +123,18 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
 }
 
 int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output) {
-  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
-                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}, wall {:.1f} ms -> {}\n",
+                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}; rms |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+                           "rms |i| = ({:.4g}, {:.4g}, {:.4g}) A, wall {:.1f} ms -> {}\n",
                            config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2],
                            s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.peak_current[0], s.peak_current[1],
                            s.peak_current[2], s.peak_voltage[0], s.peak_voltage[1], s.peak_voltage[2],
                            config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
-                           s.wall_seconds * 1e3, output);
+                           s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1],
+                           s.rms_current[2], s.wall_seconds * 1e3, output);
   return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -633,12 +634,19 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("current_loop");
     CurrentLoopConfig& c = d.current_loop;
-    non_negative(t, "kp", c.kp, 1e4, "V/A");
-    non_negative(t, "ki", c.ki, 1e8, "V/(A s)");
+    positive(t, "bandwidth", c.bandwidth, 1.0, 1e7, "rad/s");
+    // Gains not given follow the motor and the bandwidth (CurrentLoopConfig's accessors).
+    for (auto [key, field, hi, unit] : {std::tuple{"kp", &c.kp, 1e4, "V/A"}, std::tuple{"ki", &c.ki, 1e8, "V/(A s)"}}) {
+      if (!t.has(key)) continue;
+      double value = 0;
+      non_negative(t, key, value, hi, unit);
+      *field = value;
+    }
     positive(t, "voltage_limit", c.voltage_limit, 1e-2, kMaxVoltage, "V");
     positive(t, "current_limit", c.current_limit, 1e-3, kMaxCurrent, "A");
     if (auto b = t.boolean("back_emf_feedforward")) c.back_emf_feedforward = *b;
-    if (d.mode == DriveMode::position && !(c.kp > 0 || c.ki > 0)) t.fail("kp", "kp or ki must be positive");
+    if (d.mode == DriveMode::position && !(c.proportional_gain(d.motor) > 0 || c.integral_gain(d.motor) > 0))
+      t.fail("kp", "kp or ki must be positive");
     t.finish();
   }
   {

@@ -28,7 +28,11 @@ DriveSystem::~DriveSystem() = default;
 
 DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const TrajectoryConfig& trajectory,
                          const Vec6& initial_q)
-    : model_(&model), config_(config), k_torque_(torque_per_ampere(config)) {
+    : model_(&model),
+      config_(config),
+      k_torque_(torque_per_ampere(config)),
+      kp_current_(config.current_loop.proportional_gain(config.motor)),
+      ki_current_(config.current_loop.integral_gain(config.motor)) {
   if (config.mode == DriveMode::none) throw std::invalid_argument("drive: mode none has no drives");
   const PositionLoopConfig& p = config.position_loop;
   const CurrentLoopConfig& c = config.current_loop;
@@ -43,7 +47,7 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
       const double tracking_time = p.kd > 0 ? std::sqrt(p.kd / p.ki) : (p.kp > 0 ? p.kp / p.ki : 1.0 / p.ki);
       aw_position_ = 1.0 / (p.ki * tracking_time);
     }
-    if (c.ki > 0 && c.kp > 0) aw_current_ = 1.0 / c.kp;  // T_t = Ti = kp / ki
+    if (ki_current_ > 0 && kp_current_ > 0) aw_current_ = 1.0 / kp_current_;  // T_t = Ti = kp / ki
   }
   state_count_ = n;
   if (trajectory.kind != TrajectoryKind::none)
@@ -133,10 +137,10 @@ DriveSystem::Loop DriveSystem::loop(int i, double t, double angle, double rate, 
     }
     // PI current loop.
     const double error = l.current_reference.value - x[current_ + i];
-    l.voltage_command.value = c.kp * error + c.ki * x[z_current_ + i];
-    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = c.kp * l.current_reference.d[k];
-    l.voltage_command.d[kCurrent] -= c.kp;
-    l.voltage_command.d[kZCurrent] += c.ki;
+    l.voltage_command.value = kp_current_ * error + ki_current_ * x[z_current_ + i];
+    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = kp_current_ * l.current_reference.d[k];
+    l.voltage_command.d[kCurrent] -= kp_current_;
+    l.voltage_command.d[kZCurrent] += ki_current_;
     if (c.back_emf_feedforward) {
       const double back_emf = config_.motor.back_emf_constant * config_.gearbox.ratio;
       l.voltage_command.value += back_emf * rate;
@@ -188,7 +192,8 @@ double DriveSystem::state_tolerance(int k, double angle_tolerance) const {
   const double torque = position ? p.kp * angle_tolerance : k_torque_ * c.current_limit * angle_tolerance;
   const double current = torque / k_torque_;
   if (z_position_ >= 0 && k >= z_position_) return p.ki > 0 && p.kp > 0 ? angle_tolerance * p.kp / p.ki : angle_tolerance;
-  if (z_current_ >= 0 && k >= z_current_) return c.ki > 0 && c.kp > 0 ? current * c.kp / c.ki : current * 1e-3;
+  if (z_current_ >= 0 && k >= z_current_)
+    return ki_current_ > 0 && kp_current_ > 0 ? current * kp_current_ / ki_current_ : current * 1e-3;
   return current;
 }
 
@@ -297,7 +302,7 @@ void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double
     x[current_ + i] = current;
     const double back_emf = m.back_emf_constant * config_.gearbox.ratio * rate;
     const double voltage = std::clamp(m.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
-    x[z_current_ + i] = c.ki > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / c.ki : 0.0;
+    x[z_current_ + i] = ki_current_ > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / ki_current_ : 0.0;
   }
   // The derivatives follow from the state equations with x' = 0 substituted.
   Eigen::VectorXd r(state_count_), zero = Eigen::VectorXd::Zero(state_count_);

@@ -88,6 +88,14 @@ void set_attribute(hid_t loc, const char* name, const std::vector<std::string>& 
   check(H5Awrite(attr.get(), type.get(), data.data()), name);
 }
 
+/// A per-motor figure: an attribute of three float64.
+void set_attribute(hid_t loc, const char* name, const Vec3& value) {
+  const hsize_t n = 3;
+  Handle space(checked(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose);
+  Handle attr(checked(H5Acreate2(loc, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), name), H5Aclose);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, value.data()), name);
+}
+
 template <typename T>
 void set_attribute(hid_t loc, const char* name, T value) {
   const hid_t type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_LLONG;
@@ -447,7 +455,8 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
         {"motor.rotor_inertia", m.rotor_inertia}, {"motor.rated_current", m.rated_current}, {"motor.max_speed", m.max_speed},
         {"gearbox.ratio", b.ratio}, {"gearbox.efficiency", b.efficiency}, {"gearbox.power_smoothing", b.power_smoothing},
         {"gearbox.viscous", b.viscous}, {"gearbox.coulomb", b.coulomb}, {"gearbox.coulomb_speed", b.coulomb_speed},
-        {"current_loop.kp", c.kp}, {"current_loop.ki", c.ki}, {"current_loop.voltage_limit", c.voltage_limit},
+        {"current_loop.bandwidth", c.bandwidth}, {"current_loop.kp", c.proportional_gain(m)},
+        {"current_loop.ki", c.integral_gain(m)}, {"current_loop.voltage_limit", c.voltage_limit},
         {"current_loop.current_limit", c.current_limit}})
     set_attribute(g, name, value);
   if (d.mode == DriveMode::position)
@@ -671,6 +680,8 @@ void Hdf5Writer::finish(const RunSummary& r) {
   }
   if (m.reference) set_attribute(m.diagnostics.get(), "max_tracking_error", r.max_tracking_error);
   set_attribute(m.diagnostics.get(), "peak_torque", r.peak_torque);
+  set_attribute(m.diagnostics.get(), "rms_torque", r.rms_torque);
+  if (m.current) set_attribute(m.diagnostics.get(), "rms_current", r.rms_current);
   m.flush_all();
   const hid_t solver = m.solver.get();
   set_attribute(solver, "steps", r.stats.steps);

@@ -35,7 +35,7 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
   constexpr double kDt = 1e-6;
 
   InverseSummary summary;
-  Vec3 current_squares = Vec3::Zero();
+  Vec3 current_squares = Vec3::Zero(), torque_squares = Vec3::Zero();
   const double t_end = config.simulation.duration;
   const long n = std::max(1L, std::lround(t_end / config.output.interval));
   double work = 0, previous_power = 0, previous_t = 0;
@@ -69,6 +69,7 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
     summary.peak_current = summary.peak_current.cwiseMax(s.current.cwiseAbs());
     summary.peak_voltage = summary.peak_voltage.cwiseMax(s.voltage.cwiseAbs());
     current_squares += s.current.cwiseAbs2();
+    torque_squares += id->tau.cwiseAbs2();
     if (sink) sink->write(s);
     summary.peak_torque = summary.peak_torque.cwiseMax(id->tau.cwiseAbs());
     summary.peak_rate = summary.peak_rate.cwiseMax(id->v.tail<3>().cwiseAbs());
@@ -76,6 +77,7 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
     summary.t_end = t;
   }
   summary.rms_current = (current_squares / static_cast<double>(std::max(1L, summary.samples))).cwiseSqrt();
+  summary.rms_torque = (torque_squares / static_cast<double>(std::max(1L, summary.samples))).cwiseSqrt();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }

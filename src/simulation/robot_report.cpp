@@ -7,6 +7,7 @@
 
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/drive.hpp"
+#include "deltasim/model/drive_checks.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
@@ -70,6 +71,12 @@ std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q
                    "max motor speed {:g} rad/s",
                    d.current_loop.voltage_limit, d.current_loop.current_limit,
                    torque_per_ampere(d) * d.current_loop.current_limit, d.motor.rated_current, d.motor.max_speed));
+  const CurrentLoopConfig& c = d.current_loop;
+  line(fmt::format("            current loop kp = {:.4g} V/A, ki = {:.4g} V/(A s){} (bandwidth {:g} rad/s: time constant "
+                   "{:.3g} ms)",
+                   c.proportional_gain(d.motor), c.integral_gain(d.motor), c.kp || c.ki ? " as given" : " = L wc, R wc",
+                   c.bandwidth, 1e3 / c.bandwidth));
+  for (const std::string& w : drive_warnings(d)) line("            warning: " + w);
   const DriveMargins dm = drive_margins_at(config, m, q);
   line(fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
                    "|u| {:.4g} V",

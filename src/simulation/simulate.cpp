@@ -93,6 +93,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   Eigen::VectorXd y = iv.y, yp = iv.yp;
   double energy0 = 0;
   DrivePower last_power;
+  Vec3 torque_squares = Vec3::Zero(), current_squares = Vec3::Zero();  // for the RMS figures
   double last_time = t0;
   auto actuator_states = [&](const double* state) {
     return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
@@ -124,6 +125,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
       }
     }
     summary.peak_torque = std::max(summary.peak_torque, s.tau.lpNorm<Eigen::Infinity>());
+    torque_squares += s.tau.cwiseAbs2();
+    if (out.drive) current_squares += out.current.cwiseAbs2();
     if (out.drive) {
       DrivePower power;
       for (int i = 0; i < kNumChains; ++i) {
@@ -271,6 +274,9 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   }
   summary.t_end = std::isnan(t_stopped) ? ida.time() : t_stopped;
   summary.stats = ida.stats();
+  const double samples = static_cast<double>(std::max(1L, summary.samples));
+  summary.rms_torque = (torque_squares / samples).cwiseSqrt();
+  summary.rms_current = (current_squares / samples).cwiseSqrt();
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }

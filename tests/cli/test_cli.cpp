@@ -39,7 +39,7 @@ TEST(Cli, TheDefaultCaseReportsTrackingAndTheDrives) {
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
   const Result info = run("info " + case_path("pick-and-place.toml"));
   EXPECT_EQ(info.code, 0) << info.output;
-  EXPECT_NE(info.output.find("margins: torque 2.33, speed 1.47"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("margins: torque 1.86, speed 1.47"), std::string::npos) << info.output;
   const Result inverse = run("inverse " + case_path("pick-and-place.toml") + " -o " + out_path("pp-id.h5"));
   EXPECT_EQ(inverse.code, 0) << inverse.output;
   EXPECT_NE(inverse.output.find("peak |i|"), std::string::npos) << inverse.output;

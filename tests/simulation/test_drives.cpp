@@ -14,6 +14,7 @@
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/model/drive.hpp"
+#include "deltasim/model/drive_checks.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/simulation/drift_study.hpp"
@@ -303,6 +304,60 @@ TEST(Gearbox, TheEnergyBalanceClosesAndNoSampleCreatesEnergy) {
   const RunSummary rectifier = simulate(default_case({"output.interval=1e-4", "drive.regenerative_supply=false"}), nullptr);
   EXPECT_NEAR(rectifier.supply_energy, rectifier.electrical_energy + rectifier.regenerated_energy, 1e-12);
   EXPECT_DOUBLE_EQ(r.supply_energy, r.electrical_energy);
+}
+
+// ---- Motor data --------------------------------------------------------------------------------------
+
+TEST(MotorData, TheDefaultMotorIsConsistentAndOddDataIsNamed) {
+  // The default motor gives its peak current at top speed inside the bus, and Kt = Ke in SI.
+  const DriveConfig d = default_case().drive;
+  EXPECT_TRUE(drive_warnings(d).empty()) << drive_warnings(d).front();
+  EXPECT_LE(d.motor.back_emf_constant * d.motor.max_speed + d.motor.resistance * d.current_loop.current_limit,
+            d.current_loop.voltage_limit);
+  EXPECT_NEAR(d.motor.torque_constant * d.motor.rated_current * d.motor.max_speed, 400.0, 10.0);  // the 400 W class
+  auto warnings = [](const std::vector<std::string>& overrides) {
+    std::string all;
+    for (const std::string& w : drive_warnings(default_case(overrides).drive)) all += w + "\n";
+    return all;
+  };
+  EXPECT_NE(warnings({"drive.motor.back_emf_constant=0.1"}).find("cannot give its peak current at top speed"), std::string::npos);
+  EXPECT_NE(warnings({"drive.motor.torque_constant=0.06"}).find("differ by"), std::string::npos);
+  EXPECT_NE(warnings({"drive.current_loop.kp=10"}).find("drive.current_loop.kp"), std::string::npos);
+  EXPECT_EQ(warnings({"drive.current_loop.kp=1.2"}), "");  // a choice near L wc is no warning
+}
+
+TEST(MotorData, CurrentLoopGainsFollowTheMotorUnlessGiven) {
+  const CaseConfig other = default_case({"drive.motor.resistance=0.7", "drive.motor.inductance=0.7e-3"});
+  const CurrentLoopConfig& c = other.drive.current_loop;
+  EXPECT_DOUBLE_EQ(c.proportional_gain(other.drive.motor), 0.7e-3 * c.bandwidth);
+  EXPECT_DOUBLE_EQ(c.integral_gain(other.drive.motor), 0.7 * c.bandwidth);
+  const CaseConfig given = default_case({"drive.current_loop.kp=1.5"});
+  EXPECT_DOUBLE_EQ(given.drive.current_loop.proportional_gain(given.drive.motor), 1.5);
+  // Another motor tracks as well as the default one with derived gains; with the default
+  // motor's gains kept it tracks about twice as badly.
+  const RunSummary base = simulate(default_case(), nullptr);
+  const RunSummary derived = simulate(other, nullptr);
+  const RunSummary kept = simulate(default_case({"drive.motor.resistance=0.7", "drive.motor.inductance=0.7e-3",
+                                                 "drive.current_loop.kp=1.05", "drive.current_loop.ki=1050"}),
+                                   nullptr);
+  EXPECT_LT(derived.max_tracking_error, 1.1 * base.max_tracking_error);
+  EXPECT_GT(kept.max_tracking_error, 1.5 * base.max_tracking_error);
+}
+
+TEST(MotorData, RmsFiguresAreTheSamplesOwn) {
+  Recorder rec;
+  const RunSummary r = simulate(default_case(), &rec);
+  Vec3 tau2 = Vec3::Zero(), i2 = Vec3::Zero();
+  for (const Sample& s : rec.samples) {
+    tau2 += s.tau.cwiseAbs2();
+    i2 += s.current.cwiseAbs2();
+  }
+  const double n = static_cast<double>(rec.samples.size());
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(r.rms_torque[k], std::sqrt(tau2[k] / n), 1e-12 * (1 + r.rms_torque[k]));
+    EXPECT_NEAR(r.rms_current[k], std::sqrt(i2[k] / n), 1e-12 * (1 + r.rms_current[k]));
+  }
+  EXPECT_GT(r.rms_current[0], 0.1 * r.peak_current);
 }
 
 // ---- Position loop ---------------------------------------------------------------------------------

@@ -323,7 +323,7 @@ TEST(Sweep, DriveStudiesKeepTheMarginsInfoPrints) {
   const DriveMargins fifty = drive_margins(load_case(pp, {"drive.gearbox.ratio=50", "simulation.duration=0.3"}));
   EXPECT_EQ(column(t, "torque_margin").values[1], fifty.torque_margin);
   EXPECT_EQ(column(t, "voltage_margin").values[1], fifty.voltage_margin);
-  EXPECT_NEAR(fifty.torque_margin, 2.33, 0.005);  // what `deltasim info` prints for the default case
+  EXPECT_NEAR(fifty.torque_margin, 1.86, 0.005);  // what `deltasim info` prints for the default case
   // A lower ratio needs more current for the same torque: less current margin.
   EXPECT_LT(column(t, "current_margin").values[0], column(t, "current_margin").values[1]);
   EXPECT_GT(column(t, "max_abs_current").values[0], column(t, "max_abs_current").values[3]);

@@ -2,6 +2,7 @@
 // What moves the arms, owned by the model layer: torque inputs, drives (motor, gearbox, loops)
 // and the planned trajectory, with their defaults and units.
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,15 +53,17 @@ struct SignalConfig {
   double phase = 0.0;
 };
 
-/// Permanent-magnet servo motor, motor side. Defaults: a 400 W class, 48 V servo sized for the
-/// report's robot on the pick-and-place cycle (docs/drives.md has the sizing).
+/// Permanent-magnet servo motor, motor side. Defaults: a consistent 400 W, 48 V servo sized for
+/// the report's robot on the pick-and-place cycle (docs/drives.md has the sizing): Kt I_rated
+/// w_max = 0.08 * 12 * 420 = 403 W, and at top speed with the peak current Ke w_max + R I_max =
+/// 33.6 + 7 = 40.6 V, inside the 48 V bus.
 struct MotorConfig {
-  double resistance = 0.5;        ///< R, phase-to-phase equivalent [ohm]
-  double inductance = 0.5e-3;     ///< L [H]: electrical time constant L/R = 1 ms
-  double torque_constant = 0.1;   ///< Kt [N m/A]
-  double back_emf_constant = 0.1; ///< Ke [V s/rad] (= Kt in SI units)
+  double resistance = 0.35;       ///< R, phase-to-phase equivalent [ohm]
+  double inductance = 0.35e-3;    ///< L [H]: electrical time constant L/R = 1 ms
+  double torque_constant = 0.08;  ///< Kt [N m/A]
+  double back_emf_constant = 0.08;///< Ke [V s/rad] (= Kt in SI units)
   double rotor_inertia = 2.0e-5;  ///< Jm [kg m^2]
-  double rated_current = 6.0;     ///< continuous current [A], for margins
+  double rated_current = 12.0;    ///< continuous current [A], for margins
   double max_speed = 420.0;       ///< mechanical limit [rad/s] (4000 rpm), for margins
 };
 
@@ -75,9 +78,15 @@ struct GearboxConfig {
 };
 
 /// Current loop (PI on the current error, output voltage limited, back-calculation anti-windup).
+/// Unless given, the gains follow the motor: kp = L wc, ki = R wc (the PI zero cancels the
+/// electrical pole, closed-loop time constant 1/wc), resolved here in the library so that any
+/// motor gets the same loop (read them through the accessors).
 struct CurrentLoopConfig {
-  double kp = 1.5;                ///< [V/A]: L * 3000 rad/s (pole-zero cancellation)
-  double ki = 1500.0;             ///< [V/(A s)]: R * 3000 rad/s
+  double bandwidth = 3000.0;      ///< wc [rad/s]
+  std::optional<double> kp;       ///< [V/A]; default L wc
+  std::optional<double> ki;       ///< [V/(A s)]; default R wc
+  double proportional_gain(const MotorConfig& m) const { return kp.value_or(m.inductance * bandwidth); }
+  double integral_gain(const MotorConfig& m) const { return ki.value_or(m.resistance * bandwidth); }
   double voltage_limit = 48.0;    ///< Umax [V]: DC bus
   double current_limit = 20.0;    ///< Imax [A]: peak current
   bool back_emf_feedforward = true;  ///< add Ke N phi' (the measured speed) to the PI output

@@ -94,6 +94,7 @@ class DriveSystem final : public Actuator {
   const Model* model_;
   DriveConfig config_;
   double k_torque_;             ///< eta N Kt [N m/A]
+  double kp_current_, ki_current_;  ///< the current loop's resolved gains [V/A, V/(A s)]
   double aw_position_ = 0;      ///< back-calculation gain of the position integrator [1/(N m s)]
   double aw_current_ = 0;       ///< of the current integrator [1/V]
   std::unique_ptr<const Trajectory> trajectory_;

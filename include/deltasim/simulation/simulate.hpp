@@ -59,6 +59,8 @@ struct RunSummary {
   double max_tracking_error = 0;     ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
   double max_platform_error = 0;     ///< max |p - p_ref| over samples [m]
   double peak_torque = 0;            ///< max |tau| over samples [N m]
+  Vec3 rms_torque = Vec3::Zero();    ///< per motor, over the samples [N m] (what sizes a motor thermally)
+  Vec3 rms_current = Vec3::Zero();   ///< per motor, over the samples [A] (drives)
   double peak_current = 0;           ///< max |i| [A] (drives)
   double peak_voltage = 0;           ///< max |u| [V] (drives)
   double electrical_energy = 0;      ///< integral of sum u i over the samples (trapezoid) [J] (drives)
