@@ -80,7 +80,7 @@ target_link_libraries(deltasim_lib
           ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 
-add_executable(deltasim cli/main.cpp cli/mpi_sweep.cpp)
+add_executable(deltasim cli/main.cpp cli/mpi_sweep.cpp cli/summary_json.cpp)
 target_link_libraries(deltasim PRIVATE ${CMAKE_DL_LIBS})
 # MPI for `mpirun -n R deltasim sweep` (Debian's OpenMPI), when found: a plugin the executable
 # loads only under mpirun, so that no other command pays for MPI's libraries at start-up.

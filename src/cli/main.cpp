@@ -23,6 +23,7 @@
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
 #include "mpi_sweep.hpp"
+#include "summary_json.hpp"
 
 namespace {
 
@@ -108,7 +109,8 @@ deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std:
   return config;
 }
 
-int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet) {
+int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
+        const std::string& summary_json) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
   deltasim::RunSummary summary;
   {
@@ -118,11 +120,14 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   std::cout << summary_line(config, summary, output) << std::endl;
   if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
     std::cout << tracking_line(config, summary) << std::endl;
+  if (!summary_json.empty())
+    deltasim::cli::write_summary_json(summary_json, deltasim::cli::run_summary_json(config, summary, output));
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
   return summary.complete ? kExitOk : kExitFailed;
 }
 
-int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output) {
+int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
+            const std::string& summary_json) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
@@ -135,17 +140,21 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
                            config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
                            s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1],
                            s.rms_current[2], s.wall_seconds * 1e3, output);
+  if (!summary_json.empty())
+    deltasim::cli::write_summary_json(summary_json, deltasim::cli::inverse_summary_json(config, s, output));
   return kExitOk;
 }
 
 int drift(const std::string& case_file, std::vector<std::string> overrides, const std::string& output,
-          const std::string& formulations, double duration) {
+          const std::string& formulations, double duration, const std::string& summary_json) {
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
   const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
   const auto rows = deltasim::drift_to_file(config, formulations, output);
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
             << deltasim::format_drift_table(rows, deltasim::drift_reference(config));
+  if (!summary_json.empty())
+    deltasim::cli::write_summary_json(summary_json, deltasim::cli::drift_summary_json(config, rows, output));
   const bool all = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.complete; });
   return all ? kExitOk : kExitFailed;
 }
@@ -256,22 +265,27 @@ int main(int argc, char** argv) {
   std::string case_file, output = "out.h5";
   std::vector<std::string> overrides;
   bool quiet = false;
+  std::string summary_json;
+  const char* summary_json_help = "Also write every figure of the summary (and the drive margins) as JSON";
 
   CLI::App* run_cmd = app.add_subcommand("run", "Simulate a case and write the results to HDF5");
   run_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   run_cmd->add_option("-o,--output", output, "HDF5 result file (replaced when the run ends; written as OUT.partial until then)")->capture_default_str();
   run_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   run_cmd->add_flag("-q,--quiet", quiet, "No progress display");
+  run_cmd->add_option("--summary-json", summary_json, summary_json_help);
 
   CLI::App* info_cmd = app.add_subcommand("info", "Print the resolved robot, home pose, statics and singularity margins");
   info_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   info_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
+  info_cmd->add_option("--summary-json", summary_json, summary_json_help);
 
   CLI::App* drift_cmd = app.add_subcommand("drift", "Run a case under each formulation and compare constraint drift, accuracy and cost");
   std::string drift_output = "drift.h5", formulations;
   double duration = 0;
   drift_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   drift_cmd->add_option("-o,--output", drift_output, "HDF5 file: one group per formulation and /drift_table")->capture_default_str();
+  drift_cmd->add_option("--summary-json", summary_json, summary_json_help);
   drift_cmd->add_option("--formulations", formulations, "Comma-separated list (default: all): index1,baumgarte,ggl,minimal,projection");
   drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
   drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
@@ -281,6 +295,7 @@ int main(int argc, char** argv) {
   inverse_cmd->add_option("case", case_file, "Case file (TOML) with a [trajectory]")->required();
   inverse_cmd->add_option("-o,--output", inverse_output, "HDF5 file (run layout plus /state/a)")->capture_default_str();
   inverse_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
+  inverse_cmd->add_option("--summary-json", summary_json, summary_json_help);
 
   CLI::App* workspace_cmd = app.add_subcommand("workspace", "Map the reachable workspace of the case's robot on a grid into HDF5");
   std::string workspace_output = "workspace.h5";
@@ -336,7 +351,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run_cmd) return run(case_file, overrides, output, quiet);
+    if (*run_cmd) return run(case_file, overrides, output, quiet, summary_json);
     if (*compare_cmd) {
       const bool custom = compare_cmd->count("--relative") + compare_cmd->count("--range") +
                           compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;
@@ -344,13 +359,15 @@ int main(int argc, char** argv) {
       if (custom) request.tolerance = tube;
       return compare(request);
     }
-    if (*inverse_cmd) return inverse(case_file, overrides, inverse_output);
+    if (*inverse_cmd) return inverse(case_file, overrides, inverse_output, summary_json);
     if (*workspace_cmd) return workspace(case_file, overrides, workspace_output, resolution);
-    if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration);
+    if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration, summary_json);
     if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
     if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);
     if (*info_cmd) {
-      std::cout << deltasim::robot_report(deltasim::load_case(case_file, overrides));
+      const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+      std::cout << deltasim::robot_report(config);
+      if (!summary_json.empty()) deltasim::cli::write_summary_json(summary_json, deltasim::cli::info_summary_json(config));
       return kExitOk;
     }
   } catch (const deltasim::Error& e) {

@@ -139,7 +139,16 @@ std::string robot_report(const CaseConfig& config) {
                    sm.serial[1], sm.serial[2], config.safety.serial_margin));
   line(fmt::format("            parallel |det(d1,d2,d3)|/L2^3 = {:.4f} (stop below {:.1e})", sm.parallel,
                    config.safety.parallel_margin));
-  if (config.drive.mode != DriveMode::none) out += drive_report(config, m, q);
+  if (config.drive.mode != DriveMode::none) {
+    out += drive_report(config, m, q);
+  } else if (config.trajectory.kind != TrajectoryKind::none) {
+    // Torque inputs: what the planned trajectory asks of any motor, for sizing one.
+    const InverseSummary s = run_inverse(config, nullptr);
+    line(fmt::format("trajectory  needs (inverse dynamics): peak |tau| ({:.4g}, {:.4g}, {:.4g}) N m, rms ({:.4g}, {:.4g}, "
+                     "{:.4g}) N m, peak |phi'| ({:.4g}, {:.4g}, {:.4g}) rad/s",
+                     s.peak_torque[0], s.peak_torque[1], s.peak_torque[2], s.rms_torque[0], s.rms_torque[1],
+                     s.rms_torque[2], s.peak_rate[0], s.peak_rate[1], s.peak_rate[2]));
+  }
   return out;
 }
 

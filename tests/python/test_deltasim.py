@@ -165,3 +165,29 @@ def test_the_workspace_from_python_is_the_cli_map(tmp_path):
     assert deltasim.workspace(case.path, resolution=9, output=tmp_path / "py.h5").attrs["resolution"] == 9
     with pytest.raises(deltasim.InputError, match="resolution must be between 2"):
         deltasim.workspace(case, resolution=1)
+
+
+def test_summary_json_holds_every_figure_of_the_run_inverse_info_and_drift(tmp_path):
+    import json
+    pp = os.path.join(SOURCE, "cases", "pick-and-place.toml")
+    out, js = tmp_path / "pp.h5", tmp_path / "pp.json"
+    p = cli("run", pp, "-q", "-o", str(out), "--summary-json", str(js))
+    assert p.returncode == 0, p.stderr
+    s = json.loads(js.read_text())
+    f = deltasim.read(out)
+    diag = f.group_attrs["diagnostics"]
+    assert s["run"]["solver"]["steps"] == f.summary["steps"]
+    assert s["run"]["max_energy_error"] == diag["max_abs_energy_error"]
+    assert s["run"]["rms_torque"] == list(diag["rms_torque"])
+    assert s["drive"]["gear_loss"] == diag["gear_loss"]
+    assert s["drive"]["regenerated_energy"] == diag["regenerated_energy"]
+    assert 1.8 < s["sizing"]["margins"]["torque"] < 1.9  # what `deltasim info` prints
+    for command, extra in (("inverse", ["-o", str(tmp_path / "id.h5")]), ("info", []),
+                           ("drift", ["-o", str(tmp_path / "drift.h5"), "--duration", "0.1"])):
+        path = tmp_path / f"{command}.json"
+        p = cli(command, pp, *extra, "--summary-json", str(path))
+        assert p.returncode == 0, p.stderr
+        s = json.loads(path.read_text())
+        assert s["command"] == command and s["case"] == "pick-and-place"
+    assert len(json.loads((tmp_path / "drift.json").read_text())["formulations"]) >= 3
+    assert json.loads((tmp_path / "inverse.json").read_text())["inverse"]["rms_current"][0] > 0

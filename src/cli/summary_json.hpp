@@ -1,0 +1,21 @@
+#pragma once
+// `--summary-json FILE`: every figure of a command's summary line (and the drive margins) as a
+// JSON object, for scripts that drive deltasim (docs/output-format.md lists the keys).
+#include <string>
+#include <vector>
+
+#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/simulation/simulate.hpp"
+
+namespace deltasim::cli {
+
+std::string run_summary_json(const CaseConfig& config, const RunSummary& summary, const std::string& output);
+std::string inverse_summary_json(const CaseConfig& config, const InverseSummary& summary, const std::string& output);
+std::string info_summary_json(const CaseConfig& config);
+std::string drift_summary_json(const CaseConfig& config, const std::vector<DriftRow>& rows, const std::string& output);
+
+/// Writes `text` to `path` through `path.partial` and a rename. Throws OutputError.
+void write_summary_json(const std::string& path, const std::string& text);
+
+}  // namespace deltasim::cli
