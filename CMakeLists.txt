@@ -34,7 +34,7 @@ include(CMakePackageConfigHelpers)
 find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Linking HDF5 and SUNDIALS statically takes ~30 shared libraries (HDF5's curl, TLS and Kerberos
-# chain) out of process start-up, which dominated the run time of short cases (docs/performance.md).
+# chain) out of process start-up, which dominated the run time of short cases (docs/solver.md).
 option(DELTASIM_STATIC_DEPS "Link HDF5 and SUNDIALS statically into deltasim" ON)
 if(DELTASIM_STATIC_DEPS)
   set(HDF5_USE_STATIC_LIBRARIES ON)
