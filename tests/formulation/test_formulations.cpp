@@ -10,8 +10,10 @@
 #include <new>
 #include <tuple>
 
+#include "deltasim/config/case_file.hpp"
 #include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/torque_input.hpp"
 #include "jacobian_check.hpp"
@@ -166,6 +168,31 @@ TEST_P(EveryFormulation, ResidualAndJacobianDoNotAllocate) {
   f.formulation->jacobian(0.2, y.data(), yp.data(), 10.0, J);
   f.formulation->input_power(0.2, y.data());
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(DrivePath, ResidualJacobianRootsAndPowerDoNotAllocate) {
+  // The default case's drives in position mode, tracking the planned cycle: the reference (the
+  // trajectory's inverse dynamics), the loops, the gear and the limits' switching functions.
+  for (const char* formulation : {"index1", "baumgarte", "ggl"}) {
+    const CaseConfig config =
+        load_case(test::source_path("cases/pick-and-place.toml"), {std::string("solver.formulation=") + formulation});
+    const Model model = build_model(config);
+    const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    const auto f = make_formulation(model, drives, config.solver);
+    const InitialValues iv = f->initial_values(pose, 0.0);
+    const int n = f->size();
+    Eigen::VectorXd r(n), g(std::max(1, f->root_count()));
+    Eigen::MatrixXd J(n, n);
+    for (const double t : {0.1, 0.1, 0.37}) {  // a new time recomputes the reference
+      const long before = g_allocations.load();
+      f->residual(t, iv.y.data(), iv.yp.data(), r.data());
+      f->jacobian(t, iv.y.data(), iv.yp.data(), 10.0, J);
+      f->roots(t, iv.y.data(), g.data());
+      f->input_power(t, iv.y.data());
+      EXPECT_EQ(g_allocations.load() - before, 0) << formulation << " at t = " << t;
+    }
+  }
 }
 
 TEST(Baumgarte, ConstraintRowsAddTheStabilisationTerms) {
