@@ -21,7 +21,7 @@ constexpr BlockColumns kColumns{L::q, L::v, L::lambda, L::size};
 }  // namespace
 
 GglFormulation::GglFormulation(const Model& model, const Actuator& input, const SolverConfig& solver)
-    : model_(model), input_(input), actuator_(input, L::size), solver_(solver) {
+    : ConstrainedFormulation(model, input, solver, L::size) {
   pattern_ = probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y.head<L::size>() << s.q, s.v, s.lambda, s.mu;
     yp.head<L::size>() << s.v, s.a, s.lambda_rate, s.mu_rate;

@@ -36,7 +36,7 @@ const char* coordinate_name(int j) {
 
 Index1Formulation::Index1Formulation(const Model& model, const Actuator& input, const SolverConfig& solver,
                                      FormulationKind kind)
-    : model_(model), input_(input), actuator_(input, L::size), solver_(solver) {
+    : ConstrainedFormulation(model, input, solver, L::size) {
   if (kind == FormulationKind::baumgarte) {
     alpha_ = solver.baumgarte_alpha;
     beta_ = solver.baumgarte_beta;

@@ -6,11 +6,7 @@
 //                                  velocity   G v = 0                          (3)
 //                                  position   g(q) = 0                         (3)
 // lambda and mu are algebraic (index 2); by default they stay out of IDA's error test.
-#include "deltasim/formulation/solver_config.hpp"
-#include "deltasim/model/actuation_config.hpp"
-#include "deltasim/formulation/formulation.hpp"
-#include "deltasim/formulation/actuator_block.hpp"
-#include "deltasim/model/actuator.hpp"
+#include "deltasim/formulation/constrained_formulation.hpp"
 
 namespace deltasim {
 
@@ -22,33 +18,18 @@ struct GglLayout {
   static constexpr int size = 18;
 };
 
-class GglFormulation final : public Formulation {
+class GglFormulation final : public ConstrainedFormulation {
  public:
   GglFormulation(const Model& model, const Actuator& input, const SolverConfig& solver);
 
-  int size() const override { return GglLayout::size + actuator_.size(); }
   Eigen::VectorXd differential_ids() const override;
   Eigen::VectorXd absolute_tolerances() const override;
   std::string component_name(int k) const override;
   bool residual(double t, const double* y, const double* yp, double* r) const override;
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
-  const SparsityPattern& pattern() const override { return pattern_; }
-  int actuator_offset() const override { return actuator_.offset(); }
-  int root_count() const override { return actuator_.root_count(); }
-  void roots(double t, const double* y, double* g) const override { actuator_.roots(t, y, g); }
-  void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const override {
-    actuator_.mark_structure(s);
-  }
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
-
- private:
-  const Model& model_;
-  const Actuator& input_;
-  ActuatorBlock actuator_;  ///< the actuator states after the mechanical unknowns
-  SolverConfig solver_;
-  SparsityPattern pattern_;
 };
 
 }  // namespace deltasim

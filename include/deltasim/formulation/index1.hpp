@@ -8,11 +8,7 @@
 //                                 dynamics   M v' - Q - S tau - G^T lambda = 0       (6)
 //                                 constraint G v' + (dG/dt) v + 2 alpha G v + beta^2 g = 0  (3)
 //                                 actuator   x' - f(t, q, v, x) = 0 (drives only)
-#include "deltasim/formulation/solver_config.hpp"
-#include "deltasim/model/actuation_config.hpp"
-#include "deltasim/formulation/formulation.hpp"
-#include "deltasim/formulation/actuator_block.hpp"
-#include "deltasim/model/actuator.hpp"
+#include "deltasim/formulation/constrained_formulation.hpp"
 
 namespace deltasim {
 
@@ -24,24 +20,16 @@ struct Index1Layout {
   static constexpr int size = 15;
 };
 
-class Index1Formulation final : public Formulation {
+class Index1Formulation final : public ConstrainedFormulation {
  public:
   /// `kind` is index1, baumgarte or projection.
   Index1Formulation(const Model& model, const Actuator& input, const SolverConfig& solver, FormulationKind kind);
 
-  int size() const override { return Index1Layout::size + actuator_.size(); }
   Eigen::VectorXd differential_ids() const override;
   Eigen::VectorXd absolute_tolerances() const override;
   std::string component_name(int k) const override;
   bool residual(double t, const double* y, const double* yp, double* r) const override;
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
-  const SparsityPattern& pattern() const override { return pattern_; }
-  int actuator_offset() const override { return actuator_.offset(); }
-  int root_count() const override { return actuator_.root_count(); }
-  void roots(double t, const double* y, double* g) const override { actuator_.roots(t, y, g); }
-  void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const override {
-    actuator_.mark_structure(s);
-  }
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
@@ -49,13 +37,8 @@ class Index1Formulation final : public Formulation {
   bool may_project() const override { return projecting_; }
 
  private:
-  const Model& model_;
-  const Actuator& input_;
-  ActuatorBlock actuator_;  ///< the actuator states after the mechanical unknowns
-  SolverConfig solver_;
   double alpha_ = 0, beta_ = 0;  ///< Baumgarte gains [1/s]
   bool projecting_ = false;
-  SparsityPattern pattern_;
 };
 
 /// Name of coordinate j of q ("Xp", ..., "phi3").
