@@ -286,7 +286,8 @@ int main(int argc, char** argv) {
   drift_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   drift_cmd->add_option("-o,--output", drift_output, "HDF5 file: one group per formulation and /drift_table")->capture_default_str();
   drift_cmd->add_option("--summary-json", summary_json, summary_json_help);
-  drift_cmd->add_option("--formulations", formulations, "Comma-separated list (default: all): index1,baumgarte,ggl,minimal,projection");
+  drift_cmd->add_option("--formulations", formulations,
+                        "Comma-separated list (default: all): " + deltasim::name_list(deltasim::kFormulationNames, ","));
   drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
   drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 

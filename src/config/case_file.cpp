@@ -466,9 +466,7 @@ void read_robot(Section s, RobotConfig& r) {
 }
 
 void read_input(Section s, InputConfig& in, const std::filesystem::path& base_dir) {
-  const std::vector<std::pair<std::string, InputKind>> kinds = {
-      {"constant", InputKind::constant}, {"hold", InputKind::hold}, {"sinusoid", InputKind::sinusoid},
-      {"table", InputKind::table}, {"pd", InputKind::pd}, {"tracking", InputKind::tracking}};
+  const std::vector<std::pair<std::string, InputKind>> kinds = name_pairs(kInputKindNames);
   const auto kind_names = s.per_motor_string("kind").value_or(std::array<std::string, 3>{"hold", "hold", "hold"});
   std::set<InputKind> used;
   for (int i = 0; i < 3; ++i) {
@@ -537,10 +535,9 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
 }
 
 void read_trajectory(Section s, TrajectoryConfig& c) {
-  if (auto k = s.choice<TrajectoryKind>("kind", {{"waypoints", TrajectoryKind::waypoints},
-                                                {"pick_and_place", TrajectoryKind::pick_and_place}}))
+  if (auto k = s.choice("kind", name_pairs(kTrajectoryKindNames)))
     c.kind = *k;
-  if (auto p = s.choice<ProfileKind>("profile", {{"quintic", ProfileKind::quintic}, {"double_s", ProfileKind::double_s}}))
+  if (auto p = s.choice("profile", name_pairs(kProfileKindNames)))
     c.profile = *p;
   c.accel_fraction = s.number("accel_fraction", c.accel_fraction);
   if (!(c.accel_fraction > 0 && c.accel_fraction <= 0.5)) s.fail("accel_fraction", "must be in (0, 0.5]");
@@ -579,8 +576,7 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
 }
 
 void read_drive(Section s, DriveConfig& d) {
-  if (auto m = s.choice<DriveMode>("mode", {{"none", DriveMode::none}, {"voltage", DriveMode::voltage},
-                                            {"current", DriveMode::current}, {"position", DriveMode::position}}))
+  if (auto m = s.choice("mode", name_pairs(kDriveModeNames)))
     d.mode = *m;
   // Each key: its sign, then its physical range (lo, hi, unit).
   auto positive = [](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
@@ -666,8 +662,7 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("command");
     SignalConfig& c = d.command;
-    if (auto k = t.choice<SignalKind>("kind", {{"constant", SignalKind::constant}, {"step", SignalKind::step},
-                                              {"ramp", SignalKind::ramp}, {"sinusoid", SignalKind::sinusoid}}))
+    if (auto k = t.choice("kind", name_pairs(kSignalKindNames)))
       c.kind = *k;
     if (auto v = t.per_motor("value")) c.value = *v;
     if (auto v = t.per_motor("slope")) c.slope = *v;
@@ -687,13 +682,9 @@ void read_drive(Section s, DriveConfig& d) {
 }
 
 void read_solver(Section s, SolverConfig& c) {
-  if (auto f = s.choice<FormulationKind>("formulation", {{"index1", FormulationKind::index1},
-                                                         {"baumgarte", FormulationKind::baumgarte},
-                                                         {"ggl", FormulationKind::ggl},
-                                                         {"minimal", FormulationKind::minimal},
-                                                         {"projection", FormulationKind::projection}}))
+  if (auto f = s.choice("formulation", name_pairs(kFormulationNames)))
     c.formulation = *f;
-  if (auto l = s.choice<LinearSolverKind>("linear_solver", {{"klu", LinearSolverKind::klu}, {"dense", LinearSolverKind::dense}}))
+  if (auto l = s.choice("linear_solver", name_pairs(kLinearSolverNames)))
     c.linear_solver = *l;
   c.rtol = s.number("rtol", c.rtol);
   s.check_range("rtol", c.rtol, 1e-14, 0.1, "");
@@ -774,7 +765,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   read_robot(root.sub("robot"), c.robot);
   {
     Section s = root.sub("model");
-    if (auto v = s.choice<Variant>("variant", {{"seed", Variant::seed}, {"lumped", Variant::lumped}, {"rod", Variant::rod}}))
+    if (auto v = s.choice("variant", name_pairs(kVariantNames)))
       c.model.variant = *v;
     c.model.alpha = s.number("alpha", c.model.alpha);
     if (!(c.model.alpha >= 0 && c.model.alpha <= 1)) s.fail("alpha", fmt::format("must be in [0, 1], got {}", c.model.alpha));

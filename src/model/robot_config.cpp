@@ -2,13 +2,6 @@
 
 namespace deltasim {
 
-const char* to_string(Variant v) {
-  switch (v) {
-    case Variant::seed: return "seed";
-    case Variant::lumped: return "lumped";
-    case Variant::rod: return "rod";
-  }
-  return "?";
-}
+const char* to_string(Variant v) { return name_of(kVariantNames, v); }
 
 }  // namespace deltasim

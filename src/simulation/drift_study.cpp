@@ -32,19 +32,18 @@ class DriftRecorder final : public SampleSink {
 }  // namespace
 
 std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
-  static const std::vector<FormulationKind> all = {FormulationKind::index1, FormulationKind::baumgarte,
-                                                   FormulationKind::ggl, FormulationKind::minimal,
-                                                   FormulationKind::projection};
   std::vector<FormulationKind> out;
   std::stringstream ss(list);
   for (std::string name; std::getline(ss, name, ',');) {
-    const auto it = std::find_if(all.begin(), all.end(), [&](FormulationKind k) { return name == to_string(k); });
-    if (it == all.end())
-      throw std::invalid_argument(fmt::format(
-          "unknown formulation '{}' (valid: index1, baumgarte, ggl, minimal, projection)", name));
-    out.push_back(*it);
+    const auto kind = value_of(kFormulationNames, name);
+    if (!kind)
+      throw std::invalid_argument(
+          fmt::format("unknown formulation '{}' (valid: {})", name, name_list(kFormulationNames)));
+    out.push_back(*kind);
   }
-  return out.empty() ? all : out;
+  if (out.empty())
+    for (const auto& n : kFormulationNames) out.push_back(n.value);
+  return out;
 }
 
 FormulationKind drift_reference(const CaseConfig& config) {

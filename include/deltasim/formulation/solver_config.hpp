@@ -1,12 +1,20 @@
 #pragma once
 // Solver settings, owned where they are used: the formulation (its tolerances per component,
 // stabilisation gains, projection threshold) and the integrator above it (order, steps, limits).
+#include "deltasim/enum_names.hpp"
 #include <optional>
 
 namespace deltasim {
 
 enum class LinearSolverKind { klu, dense };
+inline constexpr EnumNames<LinearSolverKind, 2> kLinearSolverNames{{{"klu", LinearSolverKind::klu},
+                                                                   {"dense", LinearSolverKind::dense}}};
 enum class FormulationKind { index1, baumgarte, ggl, minimal, projection };
+inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", FormulationKind::index1},
+                                                                 {"baumgarte", FormulationKind::baumgarte},
+                                                                 {"ggl", FormulationKind::ggl},
+                                                                 {"minimal", FormulationKind::minimal},
+                                                                 {"projection", FormulationKind::projection}}};
 
 struct SolverConfig {
   FormulationKind formulation = FormulationKind::index1;

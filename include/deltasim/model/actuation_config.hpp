@@ -1,6 +1,7 @@
 #pragma once
 // What moves the arms, owned by the model layer: torque inputs, drives (motor, gearbox, loops)
 // and the planned trajectory, with their defaults and units.
+#include "deltasim/enum_names.hpp"
 #include <array>
 #include <optional>
 #include <string>
@@ -11,6 +12,12 @@
 namespace deltasim {
 
 enum class InputKind { constant, hold, sinusoid, table, pd, tracking };
+inline constexpr EnumNames<InputKind, 6> kInputKindNames{{{"constant", InputKind::constant},
+                                                         {"hold", InputKind::hold},
+                                                         {"sinusoid", InputKind::sinusoid},
+                                                         {"table", InputKind::table},
+                                                         {"pd", InputKind::pd},
+                                                         {"tracking", InputKind::tracking}}};
 
 /// One motor's torque input. Fields not used by `kind` stay at their defaults.
 struct MotorInputConfig {
@@ -38,7 +45,15 @@ struct InputConfig {
 
 /// Drives in the loop (docs/drives.md). `none`: the arms take the [input] torques directly.
 enum class DriveMode { none, voltage, current, position };
+inline constexpr EnumNames<DriveMode, 4> kDriveModeNames{{{"none", DriveMode::none},
+                                                         {"voltage", DriveMode::voltage},
+                                                         {"current", DriveMode::current},
+                                                         {"position", DriveMode::position}}};
 enum class SignalKind { constant, step, ramp, sinusoid };
+inline constexpr EnumNames<SignalKind, 4> kSignalKindNames{{{"constant", SignalKind::constant},
+                                                           {"step", SignalKind::step},
+                                                           {"ramp", SignalKind::ramp},
+                                                           {"sinusoid", SignalKind::sinusoid}}};
 
 /// A command signal per motor for the voltage and current modes: constant `value`; a step from 0
 /// to `value` at `time`; a ramp `value` + `slope` (t - `time`) after `time` (`value` before);
@@ -118,7 +133,12 @@ struct DriveConfig {
 
 
 enum class ProfileKind { quintic, double_s };
+inline constexpr EnumNames<ProfileKind, 2> kProfileKindNames{{{"quintic", ProfileKind::quintic},
+                                                             {"double_s", ProfileKind::double_s}}};
 enum class TrajectoryKind { none, waypoints, pick_and_place };
+/// The kinds a case file names (`none` is no [trajectory] section).
+inline constexpr EnumNames<TrajectoryKind, 2> kTrajectoryKindNames{{{"waypoints", TrajectoryKind::waypoints},
+                                                                   {"pick_and_place", TrajectoryKind::pick_and_place}}};
 
 /// A planned platform trajectory (docs/case-format.md, [trajectory]).
 struct TrajectoryConfig {

@@ -1,6 +1,7 @@
 #pragma once
 // The robot's settings, owned by the model layer: geometry, masses, model variant, the initial
 // pose and the singularity margins, with their defaults and units. build_model() reads them.
+#include "deltasim/enum_names.hpp"
 #include <array>
 #include <optional>
 
@@ -31,6 +32,7 @@ struct RobotConfig {
 };
 
 enum class Variant { seed, lumped, rod };
+inline constexpr EnumNames<Variant, 3> kVariantNames{{{"seed", Variant::seed}, {"lumped", Variant::lumped}, {"rod", Variant::rod}}};
 
 struct ModelConfig {
   Variant variant = Variant::lumped;
