@@ -16,6 +16,7 @@
 #include "deltasim/error.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/output/output_error.hpp"
+#include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
 
@@ -53,6 +54,7 @@ py::dict summary_dict(const RunSummary& r) {
   d["max_abs_energy_error"] = r.max_energy_error;
   d["projections"] = r.projections;
   d["max_tracking_error"] = r.max_tracking_error;
+  d["max_settled_tracking_error"] = r.max_settled_tracking_error;
   d["max_platform_error"] = r.max_platform_error;
   d["peak_torque"] = r.peak_torque;
   d["rms_torque"] = std::vector<double>(r.rms_torque.data(), r.rms_torque.data() + 3);
@@ -144,7 +146,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("source", [](const PyCase& c) { return c.config.source; })
       .def_property_readonly("text", [](const PyCase& c) { return c.config.text; })
       .def_property_readonly("overrides", [](const PyCase& c) { return c.config.overrides; })
-      .def_property_readonly("duration", [](const PyCase& c) { return c.config.simulation.duration; });
+      .def_property_readonly("duration", [](const PyCase& c) { return c.config.simulation.duration; })
+      .def_property_readonly("warnings", [](const PyCase& c) { return case_warnings(c.config); });
 
   m.def(
       "load_case",

@@ -32,6 +32,7 @@ add_library(deltasim_objects OBJECT
   integrator/ida_integrator.cpp
   simulation/case.cpp
   simulation/simulate.cpp
+  simulation/case_warnings.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp
   simulation/run_metrics.cpp

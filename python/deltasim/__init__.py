@@ -100,6 +100,12 @@ class Case:
         return self._handle.text
 
     @property
+    def warnings(self):
+        """What `deltasim run` warns about this case (a trajectory nothing follows, a duration
+        that cuts the motion or holds long after it): a list of sentences, empty when none."""
+        return list(self._handle.warnings)
+
+    @property
     def overrides(self):
         return dict(self._overrides)
 

@@ -7,9 +7,12 @@
 #include <csignal>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -19,6 +22,8 @@
 #include "deltasim/app/sweep.hpp"
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/case_warnings.hpp"
+#include "deltasim/simulation/run_metrics.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
@@ -47,26 +52,48 @@ using deltasim::kExitBadInput;
 using deltasim::kExitFailed;
 using deltasim::kExitOk;
 
-/// Progress on a terminal for runs longer than a second; silent otherwise.
+/// Valid input that is probably not what was meant: one line each on stderr; the run goes on.
+void warn(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "deltasim: warning: " << w << "\n";
+}
+
+/// "1 h 02 min", "3 min 05 s", "42 s": an ETA read at a glance.
+std::string short_duration(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  if (s >= 3600) return fmt::format("{} h {:02} min", s / 3600, s / 60 % 60);
+  if (s >= 60) return fmt::format("{} min {:02} s", s / 60, s % 60);
+  return fmt::format("{} s", s);
+}
+
+/// Progress on a terminal for runs longer than a second; silent otherwise. The ETA assumes the
+/// rest of the run costs what the part done did per simulated second.
 class Progress {
  public:
-  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  Progress(bool enabled, double duration) : enabled_(enabled && isatty(STDERR_FILENO)), duration_(duration) {}
   void operator()(double t, long steps, double h) {
     if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)) return;
     last_ = now;
     shown_ = true;
-    std::fprintf(stderr, "\r  t = %.6g s   steps %ld   h = %.3e s   ", t, steps, h);
+    const double fraction = duration_ > 0 ? std::clamp(t / duration_, 0.0, 1.0) : 0.0;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const std::string eta = fraction > 0 ? short_duration(elapsed * (1 - fraction) / fraction) : std::string("?");
+    const std::string text = fmt::format("  t = {:.6g} s of {:.6g} s ({:.0f} %)   ETA {}   steps {}   h = {:.3e} s", t,
+                                         duration_, 100 * fraction, eta, steps, h);
+    width_ = std::max(width_, text.size());
+    std::fprintf(stderr, "\r%-*s", static_cast<int>(width_), text.c_str());
     std::fflush(stderr);
   }
   ~Progress() {
-    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    if (shown_) std::fprintf(stderr, "\r%*s\r", static_cast<int>(width_), "");
   }
 
  private:
   bool enabled_;
+  double duration_;
   bool shown_ = false;
+  std::size_t width_ = 0;  // the longest line shown, so a shorter one and the end clear it all
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
@@ -80,9 +107,15 @@ std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSumma
 
 /// What a controller case is run for: how well it tracked, and what it took.
 std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r) {
-  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors, {:.3g} mm at the platform; peak |tau| {:.4g} N m, "
+  // The overall max is often the reference's step at the start (report-pd: 174 mrad at 3 ms): the
+  // figure after the settling time says how well it tracks.
+  const std::string settled = r.t_end > deltasim::kTrackingSettlingTime
+                                  ? fmt::format(" ({:.3g} mrad after the first {:g} s)", r.max_settled_tracking_error * 1e3,
+                                                deltasim::kTrackingSettlingTime)
+                                  : "";
+  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; peak |tau| {:.4g} N m, "
                               "rms ({:.4g}, {:.4g}, {:.4g}) N m",
-                              r.max_tracking_error * 1e3, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0],
+                              r.max_tracking_error * 1e3, settled, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0],
                               r.rms_torque[1], r.rms_torque[2]);
   if (c.drive.mode == deltasim::DriveMode::none) return s;
   s += fmt::format(", |i| {:.4g} A (rms ({:.4g}, {:.4g}, {:.4g}) A), |u| {:.4g} V", r.peak_current, r.rms_current[0],
@@ -102,19 +135,23 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   return s;
 }
 
-/// The case, with what looks wrong in its data said on stderr (the run goes on).
-deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std::vector<std::string>& overrides) {
+/// The case, with what looks wrong in its data said on stderr (the run goes on): the drives'
+/// data, and for a command that simulates (`use`) a trajectory nothing follows or a duration
+/// that does not fit it.
+deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std::vector<std::string>& overrides,
+                                        std::optional<deltasim::CaseUse> use = std::nullopt) {
   deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
-  for (const std::string& w : deltasim::drive_warnings(config.drive)) std::cerr << "deltasim: warning: " << w << "\n";
+  warn(deltasim::drive_warnings(config.drive));
+  if (use) warn(deltasim::case_warnings(config, *use));
   return config;
 }
 
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
         const std::string& summary_json) {
-  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
+  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::RunSummary summary;
   {
-    Progress progress(!quiet);
+    Progress progress(!quiet, config.simulation.duration);
     summary = deltasim::run_to_file(config, output, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
   }
   std::cout << summary_line(config, summary, output) << std::endl;
@@ -128,7 +165,7 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
 
 int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
             const std::string& summary_json) {
-  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides);
+  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::inverse);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
@@ -148,7 +185,12 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
 int drift(const std::string& case_file, std::vector<std::string> overrides, const std::string& output,
           const std::string& formulations, double duration, const std::string& summary_json) {
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
-  const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+  const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
+  try {
+    warn(deltasim::drift_warnings(config, deltasim::parse_formulation_list(formulations)));
+  } catch (const std::invalid_argument&) {
+    // a bad list: drift_to_file says what is wrong with it
+  }
   const auto rows = deltasim::drift_to_file(config, formulations, output);
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
@@ -240,6 +282,25 @@ int sweep_merge(const std::vector<std::string>& shards, const std::string& outpu
                            shards.size(), s.failed, output, s.complete ? "" : " (INCOMPLETE: some runs are in no shard)");
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
+}
+
+/// "unknown subcommand 'runn'; did you mean 'run'?" for a first argument that names no
+/// subcommand (CLI11 only says it was not expected); empty when the first argument is not a word.
+std::string unknown_subcommand(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-' || argv[1][0] == '\0') return "";
+  const std::string word = argv[1];
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  if (std::find(names.begin(), names.end(), word) != names.end()) return "";
+  std::string lower = word;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  // The same closeness as the case file's suggestions: about a third of the word may differ.
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
+  for (const std::string& n : names)
+    if (const std::size_t d = deltasim::edit_distance(lower, n); d < best_d) best = n, best_d = d;
+  return fmt::format("unknown subcommand '{}'{} (valid: {})", word, best.empty() ? "" : fmt::format("; did you mean '{}'?", best),
+                     fmt::join(names, ", "));
 }
 
 int compare(const deltasim::CompareRequest& request) {
@@ -346,6 +407,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const std::string unknown = unknown_subcommand(app, argc, argv); !unknown.empty()) {
+      std::cerr << "deltasim: " << unknown << "\n";
+      return kExitBadInput;
+    }
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }

@@ -121,7 +121,7 @@ std::string format_compare_summary(const CompareResult& r) {
     if (!v.problem.empty()) {
       out += fmt::format("FAIL  {:<40} {}\n", v.name, v.problem);
     } else if (v.pass) {
-      out += fmt::format("pass  {:<40}\n", v.name);
+      out += fmt::format("pass  {:<40} max {:.2g} of the tube\n", v.name, v.tube.max_fraction);
     } else {
       out += fmt::format("FAIL  {:<40} {} of {} samples outside the tube; max violation {:.3e} {} at t = {:.6g} s\n",
                          v.name, v.tube.violations, v.time.size(), v.tube.max_violation, v.unit, v.tube.time_of_max);

@@ -89,6 +89,15 @@ TubeResult compare_tube(const std::vector<double>& t_ref, const std::vector<doub
     } else if (r.actual[k] < r.low[k]) {
       v = r.low[k] - r.actual[k];
     }
+    if (v == INFINITY) {
+      r.max_fraction = INFINITY;
+    } else {
+      const double d = r.actual[k] - y_ref[k];
+      const double half = d >= 0 ? r.high[k] - y_ref[k] : y_ref[k] - r.low[k];
+      // A zero-width tube (all tolerances 0) is used fully by any difference at all.
+      const double f = half > 0 ? std::abs(d) / half : (d == 0 ? 0.0 : INFINITY);
+      r.max_fraction = std::max(r.max_fraction, f);
+    }
     r.violation[k] = v;
     if (v > 0) ++r.violations;
     if (v > r.max_violation) r.max_violation = v, r.time_of_max = t_ref[k];

@@ -44,11 +44,19 @@ constexpr double kMaxDamping = 1e6;                   // N m s/rad
 constexpr double kMaxCurrent = 1e4;                   // A
 constexpr double kMaxVoltage = 1e4;                   // V
 
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+/// The nearest choice, within about a third of the word; case does not count (Forearm_Length is
+/// a near miss of forearm_length).
 std::string nearest(const std::string& word, const std::vector<std::string>& choices) {
   std::string best;
   std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
+  const std::string w = lower(word);
   for (const auto& c : choices) {
-    const std::size_t d = edit_distance(word, c);
+    const std::size_t d = edit_distance(w, lower(c));
     if (d < best_d) best = c, best_d = d;
   }
   return best;
@@ -58,12 +66,31 @@ std::string nearest(const std::string& word, const std::vector<std::string>& cho
 struct Origin {
   std::string file;
   std::map<std::string, std::string> overrides;  // dotted path -> "--set path=value"
+  std::vector<std::string> override_order;       // the overridden paths, as applied
+  /// Every dotted key the reader has asked for so far: the vocabulary for "did you mean".
+  mutable std::set<std::string> known;
 
-  std::string where(const std::string& path, const toml::source_region& src) const {
+  /// The --set argument that set `path`, a table above it or a key below it; empty if none.
+  std::string argument_for(const std::string& path) const {
     for (std::string p = path;; p = p.substr(0, p.rfind('.'))) {
       if (auto it = overrides.find(p); it != overrides.end()) return it->second;
       if (p.find('.') == std::string::npos) break;
     }
+    for (auto it = override_order.rbegin(); it != override_order.rend(); ++it)
+      if (it->starts_with(path + ".")) return overrides.at(*it);
+    return "";
+  }
+
+  /// `depends`: keys (or tables) whose values the check of `path` also reads. A value set by
+  /// --set is reported at that argument even when the key that checks it sits in the file
+  /// (--set trajectory.across=1 making the path unreachable is not the file's trajectory.kind).
+  std::string where(const std::string& path, const toml::source_region& src, const std::vector<std::string>& depends = {}) const {
+    for (std::string p = path;; p = p.substr(0, p.rfind('.'))) {
+      if (auto it = overrides.find(p); it != overrides.end()) return it->second;
+      if (p.find('.') == std::string::npos) break;
+    }
+    for (const std::string& d : depends)
+      if (std::string a = argument_for(d); !a.empty()) return a;
     if (src.begin.line > 0) return fmt::format("{}:{}", file, src.begin.line);
     // A table that only --set created: the argument that created it.
     for (const auto& [key, argument] : overrides)
@@ -79,15 +106,17 @@ class Section {
   Section(const toml::table* table, std::string path, const Origin& origin)
       : table_(table), path_(std::move(path)), origin_(origin) {}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+  /// `depends`: other keys (dotted, from the root) the check read; see Origin::where.
+  [[noreturn]] void fail(const std::string& key, const std::string& what, const std::vector<std::string>& depends = {}) const {
     const toml::node* n = table_ ? table_->get(key) : nullptr;
     const std::string full = key.empty() ? path_ : join(key);
     const toml::source_region src = n ? n->source() : (table_ ? table_->source() : toml::source_region{});
-    throw CaseError(fmt::format("{}: {}: {}", origin_.where(full, src), full, what));
+    throw CaseError(fmt::format("{}: {}: {}", origin_.where(full, src, depends), full, what));
   }
 
   bool has(const std::string& key) {
     known_.push_back(key);
+    origin_.known.insert(join(key));
     return table_ && table_->contains(key);
   }
 
@@ -234,8 +263,43 @@ class Section {
       if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
       const std::string near = nearest(key, known_);
       const std::string where = origin_.where(join(key), k.source());
-      throw UnknownCaseKey(fmt::format("{}: {}: unknown key{}", where, join(key),
-                                  near.empty() ? "" : fmt::format("; did you mean '{}'?", join(near))));
+      std::string typed = join(key), hint;
+      if (!near.empty()) {
+        std::string fixed = join(near);
+        // A --set names one key path: correct all of it. A file's misspelt [table] is named as
+        // the table, its header being what to change.
+        if (!origin_.argument_for(typed).empty()) correct_below(typed, fixed, node);
+        hint = fmt::format("; did you mean '{}'?", fixed);
+      } else if (!known_.empty() && known_.size() <= 16) {
+        // Nothing close (Kt for torque_constant): the keys this table has.
+        std::vector<std::string> names(known_.begin(), known_.end());
+        std::sort(names.begin(), names.end());
+        names.erase(std::unique(names.begin(), names.end()), names.end());
+        hint = fmt::format(" ({} has: {})", path_.empty() ? "the case" : path_, fmt::join(names, ", "));
+      }
+      throw UnknownCaseKey(fmt::format("{}: {}: unknown key{}", where, typed, hint));
+    }
+  }
+
+  /// A misspelt table corrected below it too, as far as its (first) keys are near known ones,
+  /// extending the typed and the fixed path alike: Robot.Forearm_Length -> robot.forearm_length;
+  /// drive.motr.Kt -> drive.motor (Kt is near no key of drive.motor).
+  void correct_below(std::string& typed, std::string& fixed, const toml::node& node) const {
+    for (const toml::node* n = &node;;) {
+      const toml::table* t = n->as_table();
+      if (!t || t->empty()) return;
+      const std::string key(t->begin()->first.str());
+      std::vector<std::string> below;  // the known keys one level under `fixed`
+      for (const std::string& k : origin_.known)
+        if (k.starts_with(fixed + ".")) {
+          const std::string rest = k.substr(fixed.size() + 1);
+          below.push_back(rest.substr(0, rest.find('.')));
+        }
+      const std::string near = nearest(key, below);
+      if (near.empty()) return;
+      typed += "." + key;
+      fixed += "." + near;
+      n = &t->begin()->second;
     }
   }
 
@@ -336,6 +400,7 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
     if (!t) throw CaseError(fmt::format("{}: '{}' is not a table", where, parts[i]));
   }
   origin.overrides[path] = where;
+  origin.override_order.push_back(path);
   toml::table parsed;
   try {
     parsed = toml::parse(text);
@@ -490,7 +555,7 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
     if (!s.has(key)) continue;
     bool read = false;
     for (InputKind k : readers) read = read || used.count(k);
-    if (!read) s.fail(key, fmt::format("is not used by input kind {}", kind_names[0]));
+    if (!read) s.fail(key, fmt::format("is not used by input kind {}", kind_names[0]), {"input.kind"});
   }
   auto assign = [&](const std::string& key, double MotorInputConfig::*field) {
     if (auto v = s.per_motor(key))
@@ -522,11 +587,11 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
   in.sample_rate = s.number("sample_rate", in.sample_rate);
   if (!(in.sample_rate >= 0)) s.fail("sample_rate", "must not be negative (0: continuous-time control)");
   if (in.sample_rate > 0 && !used.count(InputKind::pd) && !used.count(InputKind::tracking))
-    s.fail("sample_rate", "sampled control applies to the feedback kinds pd and tracking");
+    s.fail("sample_rate", "sampled control applies to the feedback kinds pd and tracking", {"input.kind"});
   if (in.sample_rate > 1e6) s.fail("sample_rate", "must be at most 1 MHz");
   if (used.count(InputKind::table)) {
     auto file = s.string("file");
-    if (!file) s.fail("file", "missing required key (input kind table)");
+    if (!file) s.fail("file", "missing required key (input kind table)", {"input.kind"});
     std::filesystem::path p(*file);
     if (p.is_relative()) p = base_dir / p;
     read_csv_table(p, in, s);
@@ -557,14 +622,19 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
   if (auto d = s.vec3("direction")) c.direction = *d;
   c.vertical_fraction = s.number("vertical_fraction", c.vertical_fraction);
   if (auto n = s.integer("cycles")) c.cycles = static_cast<int>(*n);
+  // These checks read the kind and the waypoints too: a --set of one of them is the place.
+  const std::vector<std::string> kind = {"trajectory.kind"};
+  const std::vector<std::string> targets = {"trajectory.kind", "trajectory.waypoints", "trajectory.waypoints_phi"};
   if (c.kind == TrajectoryKind::waypoints) {
     if (!c.waypoints.empty() && !c.waypoints_phi.empty()) s.fail("waypoints_phi", "give waypoints or waypoints_phi, not both");
     const std::size_t n = std::max(c.waypoints.size(), c.waypoints_phi.size());
-    if (n == 0) s.fail("waypoints", "missing required key (or waypoints_phi)");
-    if (c.durations.size() != n) s.fail("durations", fmt::format("needs one duration per waypoint ({}), got {}", n, c.durations.size()));
+    if (n == 0) s.fail("waypoints", "missing required key (or waypoints_phi)", kind);
+    if (c.durations.size() != n)
+      s.fail("durations", fmt::format("needs one duration per waypoint ({}), got {}", n, c.durations.size()), targets);
     for (double d : c.durations)
       if (!(d > 0)) s.fail("durations", "every duration must be positive");
-    if (!c.dwell.empty() && c.dwell.size() != n) s.fail("dwell", fmt::format("needs one dwell time per waypoint ({})", n));
+    if (!c.dwell.empty() && c.dwell.size() != n)
+      s.fail("dwell", fmt::format("needs one dwell time per waypoint ({})", n), targets);
     for (double d : c.dwell)
       if (!(d >= 0)) s.fail("dwell", "dwell times must not be negative");
   }
@@ -596,7 +666,7 @@ void read_drive(Section s, DriveConfig& d) {
   const char* mode_name = to_string(d.mode);
   // A sub-table the mode does not use is an error rather than silently ignored.
   auto unused = [&](const std::string& key, bool used) {
-    if (!used && s.has(key)) s.fail(key, fmt::format("is not used by drive mode {}", mode_name));
+    if (!used && s.has(key)) s.fail(key, fmt::format("is not used by drive mode {}", mode_name), {"drive.mode"});
   };
   const bool driven = d.mode != DriveMode::none;
   unused("motor", driven);
@@ -753,7 +823,7 @@ void read_solver(Section s, SolverConfig& c) {
 }  // namespace
 
 CaseConfig parse_case(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
-  Origin origin{source, {}};
+  Origin origin{source, {}, {}, {}};
   if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
@@ -802,11 +872,12 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   read_drive(root.sub("drive"), c.drive);
   if (c.drive.mode != DriveMode::none && doc.contains("input"))
     root.sub("input").fail("", fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",
-                                           to_string(c.drive.mode)));
+                                           to_string(c.drive.mode)), {"drive.mode"});
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
   if (c.drive.mode != DriveMode::none && c.solver.formulation == FormulationKind::minimal)
-    root.sub("solver").fail("formulation", "minimal does not carry the drives' states: use index1, baumgarte, projection or ggl");
+    root.sub("solver").fail("formulation", "minimal does not carry the drives' states: use index1, baumgarte, projection or ggl",
+                            {"drive.mode"});
   read_trajectory(root.sub("trajectory"), c.trajectory);
   for (const MotorInputConfig& m : c.input.motors)
     if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)
@@ -827,29 +898,46 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   }
   // Checks across sections, once the duration is known.
   if (c.drive.position_loop.sample_rate * c.simulation.duration > 1e8)
-    root.sub("drive").sub("position_loop").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
+    root.sub("drive").sub("position_loop").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
+                                                {"simulation.duration"});
   if (c.input.sample_rate * c.simulation.duration > 1e8)
-    root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration");
+    root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
+                           {"simulation.duration"});
   {
     Section s = root.sub("output");
     c.output.interval = s.number("interval", c.output.interval);
     if (!(c.output.interval > 0 && c.output.interval <= c.simulation.duration))
-      s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", c.output.interval));
-    if (c.simulation.duration / c.output.interval > 1e8) s.fail("interval", "gives more than 1e8 samples");
+      s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", c.output.interval), {"simulation.duration"});
+    if (c.simulation.duration / c.output.interval > 1e8)
+      s.fail("interval", "gives more than 1e8 samples", {"simulation.duration"});
     s.finish();
   }
   root.finish();
 
   // Checks that need the model: the pose must assemble and stay clear of singularities, and so
   // must every point of a planned trajectory.
+  // The pose and the path follow from several sections' values: one set by --set is reported
+  // at its argument.
   if (auto problem = check_initial_pose(c)) {
     Section s = Section(&doc, "", origin).sub("initial");
-    s.fail(c.initial.phi ? "phi" : "position", *problem);
+    s.fail(c.initial.phi ? "phi" : "position", *problem, {"robot", "model", "safety"});
   }
   if (auto problem = check_planned_trajectory(c)) {
     Section s = Section(&doc, "", origin).sub("trajectory");
-    s.fail(c.trajectory.kind == TrajectoryKind::pick_and_place ? "kind" : (c.trajectory.waypoints.empty() ? "waypoints_phi" : "waypoints"),
-           *problem);
+    // Named by a key that places the path, if a --set changed one (timing keys do not move
+    // it); else by the key that defines the path.
+    std::string key = c.trajectory.kind == TrajectoryKind::pick_and_place
+                          ? "kind"
+                          : (c.trajectory.waypoints.empty() ? "waypoints_phi" : "waypoints");
+    const std::set<std::string> placing = {"trajectory.kind", "trajectory.waypoints", "trajectory.waypoints_phi",
+                                           "trajectory.relative", "trajectory.lift", "trajectory.across",
+                                           "trajectory.direction"};
+    for (auto it = origin.override_order.rbegin(); it != origin.override_order.rend(); ++it)
+      if (placing.count(*it)) {
+        key = it->substr(std::string("trajectory.").size());
+        break;
+      }
+    s.fail(key, *problem, {"trajectory", "robot", "model", "initial", "safety"});
   }
   return c;
 }

@@ -678,7 +678,10 @@ void Hdf5Writer::finish(const RunSummary& r) {
     set_attribute(m.solver.get(), "switching_events", static_cast<long>(r.events.size()));
     set_attribute(m.solver.get(), "restarts", r.restarts);
   }
-  if (m.reference) set_attribute(m.diagnostics.get(), "max_tracking_error", r.max_tracking_error);
+  if (m.reference) {
+    set_attribute(m.diagnostics.get(), "max_tracking_error", r.max_tracking_error);
+    set_attribute(m.diagnostics.get(), "max_settled_tracking_error", r.max_settled_tracking_error);
+  }
   set_attribute(m.diagnostics.get(), "peak_torque", r.peak_torque);
   set_attribute(m.diagnostics.get(), "rms_torque", r.rms_torque);
   if (m.current) set_attribute(m.diagnostics.get(), "rms_current", r.rms_current);

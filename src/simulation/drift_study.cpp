@@ -47,6 +47,16 @@ std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
   return out.empty() ? all : out;
 }
 
+std::vector<std::string> drift_warnings(const CaseConfig& config, const std::vector<FormulationKind>& formulations) {
+  std::vector<std::string> out;
+  if (config.drive.mode != DriveMode::none &&
+      std::find(formulations.begin(), formulations.end(), FormulationKind::minimal) != formulations.end())
+    out.push_back(fmt::format("minimal is left out of the drift study: it does not carry the drives' states "
+                              "(drive.mode = {}); accuracy is judged against a tight {} run instead",
+                              to_string(config.drive.mode), to_string(drift_reference(config))));
+  return out;
+}
+
 FormulationKind drift_reference(const CaseConfig& config) {
   return config.drive.mode == DriveMode::none ? FormulationKind::minimal : FormulationKind::baumgarte;
 }

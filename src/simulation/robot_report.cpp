@@ -1,5 +1,6 @@
 #include "deltasim/simulation/robot_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/SVD>
@@ -16,6 +17,17 @@
 namespace deltasim {
 
 namespace {
+
+// Numbers for reading: six significant digits (0.15000000000000002 m is 0.15 m).
+std::string num(double x) { return fmt::format("{:.6g}", x); }
+
+/// A vector at six digits, with components that are round-off next to the largest (1e-17 beside
+/// 0.8 m) shown as 0.
+std::string vec(double a, double b, double c) {
+  const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
+  auto clean = [scale](double x) { return std::abs(x) < 1e-12 * scale ? 0.0 : x; };
+  return fmt::format("({}, {}, {})", num(clean(a)), num(clean(b)), num(clean(c)));
+}
 
 DriveMargins drive_margins_at(const CaseConfig& config, const Model& m, const Vec6& q) {
   const DriveConfig& d = config.drive;
@@ -106,8 +118,9 @@ std::string robot_report(const CaseConfig& config) {
 
   line(fmt::format("case        {} ({})", config.name, config.source));
   line(fmt::format("variant     {}{}", to_string(m.variant),
-                   m.variant == Variant::lumped ? fmt::format(" (alpha = {})", m.alpha) : ""));
-  line("geometry    L1 = " + fmt::format("{} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", m.L1, m.L2, m.rA, m.rB, m.r));
+                   m.variant == Variant::lumped ? fmt::format(" (alpha = {})", num(m.alpha)) : ""));
+  line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", num(m.L1), num(m.L2),
+                   num(m.rA), num(m.rB), num(m.r)));
   line(fmt::format("masses      platform mp = {:.6g} kg (payload included), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg",
                    m.mp, m.m1, m.m2));
   line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {:.6g} kg m^2",
@@ -115,21 +128,24 @@ std::string robot_report(const CaseConfig& config) {
   const Mat6 M = mass_matrix(m, q);
   line(fmt::format("mass matrix diag(M) = ({:.6g}, {:.6g}, {:.6g}; {:.6g}, {:.6g}, {:.6g})", M(0, 0), M(1, 1), M(2, 2),
                    M(3, 3), M(4, 4), M(5, 5)));
-  line(fmt::format("gravity     {} m/s^2 along -Z; external platform force ({}, {}, {}) N", m.gravity, m.external_force.x(),
-                   m.external_force.y(), m.external_force.z()));
-  line(fmt::format("home pose   phi = ({:.10g}, {:.10g}, {:.10g}) rad", q[3], q[4], q[5]));
-  line(fmt::format("            p = FK(phi) = ({:.10g}, {:.10g}, {:.10g}) m, |g| = {:.2e} m^2", q[0], q[1], q[2],
+  line(fmt::format("gravity     {} m/s^2 along -Z; external platform force {} N", num(m.gravity),
+                   vec(m.external_force.x(), m.external_force.y(), m.external_force.z())));
+  line(fmt::format("home pose   phi = {} rad", vec(q[3], q[4], q[5])));
+  line(fmt::format("            p = FK(phi) = {} m, |g| = {:.2e} m^2", vec(q[0], q[1], q[2]),
                    constraint(m, q).lpNorm<Eigen::Infinity>()));
   try {
     const StaticEquilibrium s = static_equilibrium(m, q);
-    line(fmt::format("holding     tau = ({:.12g}, {:.12g}, {:.12g}) N m", s.torque[0], s.torque[1], s.torque[2]));
-    line(fmt::format("            lambda = ({:.10g}, {:.10g}, {:.10g}) N/m", s.multiplier[0], s.multiplier[1], s.multiplier[2]));
+    line(fmt::format("holding     tau = {} N m", vec(s.torque[0], s.torque[1], s.torque[2])));
+    line(fmt::format("            lambda = {} N/m", vec(s.multiplier[0], s.multiplier[1], s.multiplier[2])));
   } catch (const std::exception& e) {
     line(std::string("holding     undefined: ") + e.what());
   }
   const Mat3 J = task_jacobian(m, q);
   line("task Jacobian J (eq. 73, p' = J phi') [m/rad]:");
-  for (int i = 0; i < 3; ++i) line(fmt::format("            [{:12.6g} {:12.6g} {:12.6g}]", J(i, 0), J(i, 1), J(i, 2)));
+  const double jmax = J.cwiseAbs().maxCoeff();
+  auto entry = [jmax](double x) { return std::abs(x) < 1e-12 * jmax ? 0.0 : x; };  // round-off as 0
+  for (int i = 0; i < 3; ++i)
+    line(fmt::format("            [{:12.6g} {:12.6g} {:12.6g}]", entry(J(i, 0)), entry(J(i, 1)), entry(J(i, 2))));
   const Eigen::JacobiSVD<Mat3> svd(J);
   const Vec3 sv = svd.singularValues();
   line(fmt::format("            singular values {:.6g}, {:.6g}, {:.6g}; condition number {:.6g}", sv[0], sv[1], sv[2],

@@ -15,6 +15,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/safety.hpp"
 #include "deltasim/model/torque_input.hpp"
+#include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {
 namespace {
@@ -118,8 +119,9 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
       if (const auto pose_ref = pose_from_angles(model, phi_ref)) {
         out.tracking = true;
         out.reference = *pose_ref;
-        summary.max_tracking_error =
-            std::max(summary.max_tracking_error, (s.q.segment<3>(kArms) - phi_ref).lpNorm<Eigen::Infinity>());
+        const double error = (s.q.segment<3>(kArms) - phi_ref).lpNorm<Eigen::Infinity>();
+        summary.max_tracking_error = std::max(summary.max_tracking_error, error);
+        if (t >= kTrackingSettlingTime) summary.max_settled_tracking_error = std::max(summary.max_settled_tracking_error, error);
         summary.max_platform_error =
             std::max(summary.max_platform_error, (s.q.head<3>() - pose_ref->head<3>()).norm());
       }

@@ -2,6 +2,7 @@
 // the summary line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -58,9 +59,122 @@ TEST(Cli, VersionAndHelp) {
 TEST(Cli, InfoPrintsTheResolvedRobot) {
   const Result r = run("info " + case_path("report-pd.toml"));
   EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("-2.22821489099"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("-0.5876827158"), std::string::npos);
+  EXPECT_NE(r.output.find("tau = (-2.22821, -2.22821, -2.22821) N m"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("-0.587683) m"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("condition number"), std::string::npos);
+}
+
+TEST(Cli, InfoRoundsNumbersForReading) {
+  // 0.2 - 0.05 is 0.15000000000000002 in binary; the report is read, not parsed.
+  const Result r = run("info " + case_path("report-pd.toml") + " --set robot.base_radius=0.2");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("rA = 0.2 m, rB = 0.05 m, r = rA - rB = 0.15 m"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("p = FK(phi) = (0, 0, "), std::string::npos) << r.output;  // round-off next to z shown as 0
+  EXPECT_EQ(r.output.find("0000000"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("9999999"), std::string::npos) << r.output;
+  // Round-off such as 1e-17 in p or J reads as 0 (|g| is a residual: it is printed in e-format).
+  EXPECT_EQ(r.output.substr(0, r.output.find("|g|")).find("e-1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.substr(r.output.find("task Jacobian")).find("e-1"), std::string::npos) << r.output;
+}
+
+/// Exit code, stdout and stderr apart (run_command merges them).
+struct SplitResult {
+  int code;
+  std::string out, err;
+};
+SplitResult run_split(const std::string& args, const std::string& name) {
+  const std::string err_file = out_path(name + ".stderr");
+  const Result r = run_command("(" + std::string(DELTASIM_EXE) + " " + args + " 2>" + err_file + ")");
+  SplitResult s{r.code, r.output, ""};
+  if (std::FILE* f = std::fopen(err_file.c_str(), "r")) {
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), f)) s.err += buf.data();
+    std::fclose(f);
+  }
+  return s;
+}
+
+TEST(Cli, WarningsGoToStderrAndTheRunGoesOn) {
+  SplitResult r = run_split("run " + case_path("report-quintic.toml") + " -o " + out_path("quintic.h5"), "quintic");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("report-quintic: complete at t = 0.4 s"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("deltasim: warning: the case plans a [trajectory] but input kind hold does not follow it"), 0u) << r.err;
+  EXPECT_NE(r.err.find("input.kind = \"tracking\" (torque mode) or drive.mode = \"position\""), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+  r = run_split("inverse " + case_path("report-quintic.toml") + " -o " + out_path("quintic-id.h5"), "quintic-id");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // inverse is what the trajectory is for
+  r = run_split("run " + case_path("pick-and-place.toml") + " -q -o " + out_path("pp-short.h5") + " --set simulation.duration=0.3",
+                "pp-short");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("deltasim: warning: simulation.duration = 0.3 s is shorter than the trajectory (1.2 s)"),
+            std::string::npos)
+      << r.err;
+  r = run_split("run " + case_path("report-pd.toml") + " -q -o " + out_path("pd-quiet.h5"), "pd-quiet");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.err, "");  // nothing to warn about
+  // A failing run keeps its exit code with a warning printed first.
+  r = run_split("run " + case_path("pick-and-place.toml") + " -q -o " + out_path("pp-fail.h5") +
+                    " --set simulation.duration=0.3 --set solver.max_steps=20",
+                "pp-fail");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("deltasim: warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("deltasim: simulation failed"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DriftSaysWhenItLeavesMinimalOut) {
+  const SplitResult r = run_split("drift " + case_path("pick-and-place.toml") + " -o " + out_path("pp-drift.h5") +
+                                      " --formulations minimal,index1 --duration 0.05",
+                                  "pp-drift");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("deltasim: warning: minimal is left out of the drift study: it does not carry the drives' states"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("index1"), std::string::npos) << r.out;
+}
+
+TEST(Cli, TheRunSummaryGivesTheTrackingErrorAfterSettling) {
+  // report-pd's reference starts 0.17 rad from the initial pose: the overall max is that step.
+  const std::string out = out_path("pd-settled.h5");
+  const Result r = run("run " + case_path("report-pd.toml") + " -q -o " + out);
+  EXPECT_EQ(r.code, 0) << r.output;
+  const auto at = r.output.find("tracking error max 174 mrad at the motors (");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const double settled = std::stod(r.output.substr(at + std::string("tracking error max 174 mrad at the motors (").size()));
+  EXPECT_NE(r.output.find(" mrad after the first 0.05 s), "), std::string::npos) << r.output;
+  EXPECT_GT(settled, 0.0);
+  EXPECT_LT(settled, 100.0);
+  const hid_t f = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t g = H5Gopen2(f, "diagnostics", H5P_DEFAULT);
+  double overall = 0, after = 0;
+  const hid_t a = H5Aopen(g, "max_tracking_error", H5P_DEFAULT), b = H5Aopen(g, "max_settled_tracking_error", H5P_DEFAULT);
+  ASSERT_GE(b, 0);
+  H5Aread(a, H5T_NATIVE_DOUBLE, &overall);
+  H5Aread(b, H5T_NATIVE_DOUBLE, &after);
+  H5Aclose(a);
+  H5Aclose(b);
+  H5Gclose(g);
+  H5Fclose(f);
+  EXPECT_NEAR(overall, 0.174, 0.001);
+  EXPECT_NEAR(after * 1e3, settled, 0.01 * settled);  // the printed figure is the file's
+}
+
+TEST(Cli, AMisspeltSubcommandSuggestsTheNearest) {
+  Result r = run("runn " + case_path("report-pd.toml"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("deltasim: unknown subcommand 'runn'; did you mean 'run'?"), std::string::npos) << r.output;
+  r = run("Info " + case_path("report-pd.toml"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("did you mean 'info'?"), std::string::npos) << r.output;
+  r = run("comapre a.h5 b.h5");
+  EXPECT_NE(r.output.find("did you mean 'compare'?"), std::string::npos) << r.output;
+  r = run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.output.find("did you mean"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(valid: run, info, drift, inverse, workspace, compare, sweep)"), std::string::npos) << r.output;
+  EXPECT_EQ(run("run").code, 2);  // other usage errors as before
+  EXPECT_NE(run("run").output.find("case is required"), std::string::npos) << run("run").output;
 }
 
 TEST(Cli, BadInputExitsWithTwo) {
@@ -166,6 +280,8 @@ TEST(Cli, LongRunsShowProgressOnATerminalOnly) {
   const Result tty = run_command("script -qec \"" + std::string(DELTASIM_EXE) + " " + args + "\" /dev/null");
   EXPECT_NE(tty.output.find("steps"), std::string::npos) << tty.output;
   EXPECT_NE(tty.output.find("h = "), std::string::npos) << tty.output;
+  EXPECT_NE(tty.output.find(" s of 30 s ("), std::string::npos) << tty.output;  // how far, in percent
+  EXPECT_NE(tty.output.find(" %)   ETA "), std::string::npos) << tty.output;
   const Result piped = run(args);
   EXPECT_EQ(piped.output.find("h = "), std::string::npos) << piped.output;
   EXPECT_EQ(piped.output.find('\r'), std::string::npos);

@@ -45,6 +45,19 @@ TEST(Tube, OffsetBeyondTheBandFailsByTheDistanceToTheBand) {
   EXPECT_EQ(inside.violations, 0);
 }
 
+TEST(Tube, APassingRunSaysHowMuchOfTheTubeItUses) {
+  const auto t = grid(0, 2, 201);
+  TubeTolerance tol;
+  tol.relative = 0;
+  tol.range = 0;
+  tol.time = 0;
+  tol.absolute = 1e-3;
+  EXPECT_EQ(compare_tube(t, sine(t), t, sine(t), tol).max_fraction, 0.0);
+  EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, 0.42e-3), tol).max_fraction, 0.42, 1e-9);
+  EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, -0.7e-3), tol).max_fraction, 0.7, 1e-9);  // below as above
+  EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, 3e-3), tol).max_fraction, 3.0, 1e-9);    // a failure: above 1
+}
+
 TEST(Tube, TimeToleranceAcceptsSmallShiftsOnly) {
   const auto t = grid(0, 2, 2001);
   TubeTolerance tol;
@@ -119,6 +132,22 @@ TEST(CompareRuns, VerdictsForEqualChangedMissingMisshapenAndIncompleteRuns) {
   const CompareResult inc = compare_runs(incomplete, ref, o);
   EXPECT_FALSE(inc.pass);
   EXPECT_NE(format_compare_summary(inc).find("run.h5 is incomplete: IDA failed"), std::string::npos);
+}
+
+TEST(CompareRuns, PassingLinesShowTheirMarginFailingLinesStayAsTheyWere) {
+  CompareOptions o = default_compare_options();
+  TubeTolerance tube;
+  tube.relative = 0;
+  tube.range = 0;
+  tube.time = 0;
+  tube.absolute = 1e-2;
+  o.per_signal["state/q:c0"] = tube;
+  const std::string text = format_compare_summary(compare_runs(synthetic("run.h5", 2, 5e-3), synthetic("ref.h5", 2, 0), o));
+  EXPECT_NE(text.find("pass  state/q:c0                               max 0.5 of the tube\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("FAIL  state/q:c1                               101 of 101 samples outside the tube; max violation"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("FAIL: 2 signals, 1 failed"), std::string::npos) << text;
 }
 
 TEST(CompareRuns, ChosenSignalsAndPerSignalTolerances) {

@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/simulation/case_warnings.hpp"
+#include "deltasim/simulation/drift_study.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -89,6 +91,105 @@ TEST(CaseFile, UnknownKeySuggestsTheNearestName) {
 TEST(CaseFile, UnknownSectionIsRejected) {
   const std::string e = error_of(std::string(kMinimal) + "[solvr]\nrtol = 1e-6\n");
   EXPECT_NE(e.find("solvr: unknown key; did you mean 'solver'?"), std::string::npos) << e;
+}
+
+TEST(CaseFile, DidYouMeanAtEveryLevel) {
+  // A misspelt table in the file is named as the table (its header is what to change).
+  std::string e = error_of(std::string(kMinimal) + "[robt]\nforearm_length = 0.6\n");
+  EXPECT_NE(e.find("case.toml:7: robt: unknown key; did you mean 'robot'?"), std::string::npos) << e;
+  // Case does not count, in the file and in --set, at any depth.
+  e = error_of(std::string(kMinimal) + "[robot]\nForearm_Length = 0.6\n");
+  EXPECT_NE(e.find("robot.Forearm_Length: unknown key; did you mean 'robot.forearm_length'?"), std::string::npos) << e;
+  e = error_of(kMinimal, {"Robot.Forearm_Length=0.6"});
+  EXPECT_NE(e.find("--set Robot.Forearm_Length=0.6: Robot.Forearm_Length: unknown key; did you mean 'robot.forearm_length'?"),
+            std::string::npos)
+      << e;
+  e = error_of(kMinimal, {"robot.links.FOREARM_MASS=0.1"});
+  EXPECT_NE(e.find("did you mean 'robot.links.forearm_mass'?"), std::string::npos) << e;
+  // A --set through a misspelt table: corrected as far down as its keys are near misses.
+  e = error_of(kMinimal, {"drive.motr.resistance=1"});
+  EXPECT_NE(e.find("drive.motr.resistance: unknown key; did you mean 'drive.motor.resistance'?"), std::string::npos) << e;
+  e = error_of(kMinimal, {"drive.motr.Kt=1"});
+  EXPECT_NE(e.find("drive.motr: unknown key; did you mean 'drive.motor'?"), std::string::npos) << e;
+  // Nothing near: the table's keys instead of a guess.
+  e = error_of(kMinimal, {"drive.mode=position", "drive.motor.Kt=0.2"});
+  EXPECT_NE(e.find("drive.motor.Kt: unknown key (drive.motor has: back_emf_constant, inductance, max_speed, rated_current, "
+                   "resistance, rotor_inertia, torque_constant)"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("did you mean"), std::string::npos) << e;
+}
+
+TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
+  // The check that fails reads the value set, though the key it names sits in the file.
+  const std::string pp = source_path("cases/pick-and-place.toml");
+  auto error_of_file = [](const std::string& file, const std::vector<std::string>& overrides) {
+    try {
+      load_case(file, overrides);
+    } catch (const CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = error_of_file(pp, {"trajectory.across=1.0"});
+  EXPECT_EQ(e.find("--set trajectory.across=1.0: trajectory.across: trajectory: waypoint 2 at"), 0u) << e;
+  EXPECT_NE(e.find("outside the workspace"), std::string::npos) << e;
+  e = error_of_file(pp, {"output.interval=1e-3", "trajectory.cycle_time=0.6", "trajectory.lift=2"});
+  EXPECT_EQ(e.find("--set trajectory.lift=2: trajectory.lift: "), 0u) << e;  // the key that moved the path
+  e = error_of_file(pp, {"simulation.duration=1e-4"});
+  EXPECT_EQ(e.find("--set simulation.duration=1e-4: output.interval: must be in (0, simulation.duration]"), 0u) << e;
+  e = error_of_file(pp, {"trajectory.kind=waypoints"});
+  EXPECT_EQ(e.find("--set trajectory.kind=waypoints: trajectory.waypoints: missing required key"), 0u) << e;
+  e = error_of_file(pp, {"solver.formulation=minimal"});
+  EXPECT_EQ(e.find("--set solver.formulation=minimal: solver.formulation: minimal does not carry"), 0u) << e;
+  e = error_of_file(source_path("cases/report-pd.toml"), {"input.kind=hold"});
+  EXPECT_EQ(e.find("--set input.kind=hold: input."), 0u) << e;
+  EXPECT_NE(e.find("is not used by input kind hold"), std::string::npos) << e;
+  e = error_of_file(source_path("cases/report-pd.toml"), {"robot.forearm_length=0.1"});
+  EXPECT_EQ(e.find("--set robot.forearm_length=0.1: initial.phi: "), 0u) << e;
+  // Without a --set, the file's line as before.
+  e = error_of(std::string(kMinimal) + "[simulation]\nduration = 1e-4\n");
+  EXPECT_NE(e.find("case.toml: output.interval: must be in (0, simulation.duration]"), std::string::npos) << e;
+}
+
+TEST(CaseWarnings, ATrajectoryNothingFollowsAndDurationsThatCutOrOutlastIt) {
+  const CaseConfig quintic = load_case(source_path("cases/report-quintic.toml"));
+  std::vector<std::string> w = case_warnings(quintic);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("input kind hold does not follow it"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("input.kind = \"tracking\""), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("drive.mode = \"position\""), std::string::npos) << w[0];
+  EXPECT_TRUE(case_warnings(quintic, CaseUse::inverse).empty());  // inverse follows it
+  w = case_warnings(load_case(source_path("cases/report-quintic.toml"), {"drive.mode=voltage"}));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("drive mode voltage does not follow it"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("set drive.mode = \"position\" to follow it"), std::string::npos) << w[0];
+  // The bundled cases that follow their trajectory do so over its length: no warning.
+  for (const char* name : {"pick-and-place.toml", "pick-and-place-torque.toml", "report-pd.toml", "report-coast.toml"})
+    EXPECT_TRUE(case_warnings(load_case(source_path(std::string("cases/") + name))).empty()) << name;
+  const std::string pp = source_path("cases/pick-and-place.toml");
+  w = case_warnings(load_case(pp, {"simulation.duration=0.5"}));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("simulation.duration = 0.5 s is shorter than the trajectory (1.2 s): the motion is cut at 0.5 s"),
+            std::string::npos)
+      << w[0];
+  w = case_warnings(load_case(pp, {"simulation.duration=3"}));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("is 1.8 s longer than the trajectory (1.2 s)"), std::string::npos) << w[0];
+  EXPECT_TRUE(case_warnings(load_case(pp, {"simulation.duration=1.5"})).empty());  // time to settle
+  w = case_warnings(load_case(source_path("cases/report-quintic.toml"), {"simulation.duration=0.3"}), CaseUse::inverse);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("shorter than the trajectory (0.4 s)"), std::string::npos) << w[0];
+}
+
+TEST(CaseWarnings, TheDriftStudySaysWhenItLeavesMinimalOut) {
+  const CaseConfig drives = load_case(source_path("cases/pick-and-place.toml"));
+  const std::vector<std::string> w = drift_warnings(drives, parse_formulation_list(""));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("minimal is left out"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("does not carry the drives' states"), std::string::npos) << w[0];
+  EXPECT_TRUE(drift_warnings(drives, parse_formulation_list("index1,ggl")).empty());
+  EXPECT_TRUE(drift_warnings(load_case(source_path("cases/report-pd.toml")), parse_formulation_list("")).empty());
 }
 
 TEST(CaseFile, WrongTypeSaysWhatWasExpected) {

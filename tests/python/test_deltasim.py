@@ -58,6 +58,17 @@ def test_case_keys_read_and_change_and_bad_values_raise_case_error():
         deltasim.load_case(os.path.join(SOURCE, "cases"))
 
 
+def test_case_warnings_and_the_settled_tracking_error_are_the_clis(tmp_path):
+    quintic = os.path.join(SOURCE, "cases", "report-quintic.toml")
+    warnings = deltasim.load_case(quintic).warnings
+    assert len(warnings) == 1 and "does not follow it" in warnings[0]
+    p = cli("run", quintic, "-q", "-o", str(tmp_path / "quintic.h5"))
+    assert p.stderr == "deltasim: warning: " + warnings[0] + "\n"
+    assert deltasim.load_case(REPORT_PD).warnings == []
+    r = deltasim.run(deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.5}))
+    assert 0 < r.summary["max_settled_tracking_error"] < r.summary["max_tracking_error"]
+
+
 def test_threads_run_cases_at_once_with_the_results_of_one_at_a_time():
     case = deltasim.load_case(os.path.join(SOURCE, "cases", "pick-and-place.toml"), set={"simulation.duration": 0.3})
     alone = deltasim.run(case)

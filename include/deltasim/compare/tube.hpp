@@ -22,6 +22,10 @@ struct TubeResult {
   double max_violation = 0;
   double time_of_max = 0;
   long violations = 0;
+  /// The run's largest distance from the reference as a fraction of the tube's half-width on
+  /// that side (high - ref above, ref - low below): how much of the tube a passing run uses;
+  /// above 1 where it fails, infinity where a value is not finite.
+  double max_fraction = 0;
   bool covered = true;  ///< the run spans every reference time (no extrapolation)
 };
 

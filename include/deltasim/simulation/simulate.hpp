@@ -57,6 +57,9 @@ struct RunSummary {
   double max_energy_error = 0;       ///< max |E(t) - E(0)| [J]
   long projections = 0;              ///< restarts after projection onto the constraints
   double max_tracking_error = 0;     ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
+  /// The same from kTrackingSettlingTime on (run_metrics.hpp): without the reference's initial
+  /// step, which dominates the overall max [rad] (0 without a reference or a shorter run).
+  double max_settled_tracking_error = 0;
   double max_platform_error = 0;     ///< max |p - p_ref| over samples [m]
   double peak_torque = 0;            ///< max |tau| over samples [N m]
   Vec3 rms_torque = Vec3::Zero();    ///< per motor, over the samples [N m] (what sizes a motor thermally)
