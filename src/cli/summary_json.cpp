@@ -102,6 +102,7 @@ Json run_figures(const RunSummary& r) {
   j.add("solver", stats(r.stats)).add("restarts", r.restarts).add("projections", r.projections);
   j.add("max_constraint", r.max_constraint).add("max_constraint_velocity", r.max_constraint_velocity);
   j.add("max_energy_error", r.max_energy_error).add("max_tracking_error", r.max_tracking_error);
+  j.add("max_settled_tracking_error", r.max_settled_tracking_error);
   j.add("max_platform_error", r.max_platform_error).add("peak_torque", r.peak_torque).add("rms_torque", r.rms_torque);
   j.add("wall_seconds", r.wall_seconds);
   return j;

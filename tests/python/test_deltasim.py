@@ -190,6 +190,7 @@ def test_summary_json_holds_every_figure_of_the_run_inverse_info_and_drift(tmp_p
     assert s["run"]["solver"]["steps"] == f.summary["steps"]
     assert s["run"]["max_energy_error"] == diag["max_abs_energy_error"]
     assert s["run"]["rms_torque"] == list(diag["rms_torque"])
+    assert s["run"]["max_settled_tracking_error"] == diag["max_settled_tracking_error"]
     assert s["drive"]["gear_loss"] == diag["gear_loss"]
     assert s["drive"]["regenerated_energy"] == diag["regenerated_energy"]
     assert 1.8 < s["sizing"]["margins"]["torque"] < 1.9  # what `deltasim info` prints
