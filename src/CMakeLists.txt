@@ -16,6 +16,7 @@ add_library(deltasim_objects OBJECT
   model/torque_input.cpp
   model/drive.cpp
   model/drive_checks.cpp
+  model/initial_pose.cpp
   model/drive_system.cpp
   model/safety.cpp
   model/reach.cpp

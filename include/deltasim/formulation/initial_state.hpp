@@ -9,17 +9,9 @@
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/model/actuation_config.hpp"
 #include "deltasim/formulation/formulation.hpp"
+#include "deltasim/model/initial_pose.hpp"
 
 namespace deltasim {
-
-struct MechanicalPose {
-  Vec6 q;  ///< on g(q) = 0
-  Vec6 v;  ///< on G(q) v = 0
-};
-
-/// Pose from the case's initial angles or platform position (FK or IK), velocity from the given
-/// platform velocity or motor rates. Throws std::invalid_argument naming what is wrong.
-MechanicalPose resolve_initial_pose(const Model& model, const InitialConfig& initial);
 
 /// Accelerations a = q'' and multipliers lambda from [M -G^T; G 0] [a; lambda] = [Q + S tau; -(dG/dt) v].
 struct AccelerationSolution {
