@@ -42,6 +42,7 @@ add_library(deltasim_objects OBJECT
   simulation/inverse_run.cpp
   simulation/workspace_map.cpp
   output/replacing_file.cpp
+  output/hdf5_handle.cpp
   output/hdf5_writer.cpp
   output/drift_table.cpp
   output/study_table.cpp

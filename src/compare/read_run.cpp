@@ -8,52 +8,10 @@
 #include <hdf5.h>
 
 #include "deltasim/compare/run_data.hpp"
+#include "deltasim/output/hdf5_handle.hpp"
 
 namespace deltasim {
 namespace {
-
-/// Closes an HDF5 identifier on every way out (the reader throws).
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-std::vector<std::string> read_string_array(hid_t obj, const char* name) {
-  std::vector<std::string> out;
-  if (H5Aexists(obj, name) <= 0) return out;
-  const Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  if (!a.ok()) return out;
-  const Handle space(H5Aget_space(a.get()), H5Sclose);
-  const Handle type(H5Aget_type(a.get()), H5Tclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (H5Tget_class(type.get()) == H5T_STRING && H5Tis_variable_str(type.get()) > 0 && n > 0) {
-    std::vector<char*> raw(static_cast<std::size_t>(n));
-    const Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem.get(), H5T_VARIABLE);
-    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 does not convert between ASCII and UTF-8
-    if (H5Aread(a.get(), mem.get(), raw.data()) >= 0) {
-      for (char* s : raw) out.emplace_back(s ? s : "");
-      H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, raw.data());
-    }
-  }
-  return out;
-}
-
-std::string read_string(hid_t obj, const char* name) {
-  const auto v = read_string_array(obj, name);
-  return v.empty() ? "" : v.front();
-}
 
 /// "float64", "int32", "string", ... for messages.
 std::string type_name(hid_t type) {
@@ -99,10 +57,10 @@ struct Visit {
 
 void read_series(hid_t root, const std::string& name, Visit& v) {
   const std::string what = fmt::format("{}: /{}", v.run->path, name);
-  const Handle d(H5Dopen2(root, name.c_str(), H5P_DEFAULT), H5Dclose);
+  const Hdf5Handle d(H5Dopen2(root, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!d.ok()) throw CompareError(what + ": cannot be opened (the file may be damaged)");
-  const Handle space(H5Dget_space(d.get()), H5Sclose);
-  const Handle type(H5Dget_type(d.get()), H5Tclose);
+  const Hdf5Handle space(H5Dget_space(d.get()), H5Sclose);
+  const Hdf5Handle type(H5Dget_type(d.get()), H5Tclose);
   const std::vector<hsize_t> dims = dimensions(space.get());
   if (dims.empty() || dims[0] != v.n) return;  // not a time series (e.g. a table of events)
   const H5T_class_t cls = H5Tget_class(type.get());
@@ -113,8 +71,8 @@ void read_series(hid_t root, const std::string& name, Visit& v) {
   RunData::Series s;
   s.cols = static_cast<int>(cols);
   s.values = read_doubles(d.get(), static_cast<std::size_t>(v.n * cols), what);
-  s.columns = read_string_array(d.get(), "columns");
-  s.units = read_string_array(d.get(), "units");
+  s.columns = read_string_array_attribute(d.get(), "columns");
+  s.units = read_string_array_attribute(d.get(), "units");
   v.run->series[name] = std::move(s);
 }
 
@@ -135,10 +93,10 @@ herr_t visit_dataset(hid_t root, const char* name, const H5O_info_t* info, void*
 std::vector<double> read_time(hid_t file, const std::string& path) {
   if (H5Lexists(file, "time", H5P_DEFAULT) <= 0)
     throw CompareError(fmt::format("{}: no /time dataset (not a deltasim run?)", path));
-  const Handle t(H5Dopen2(file, "/time", H5P_DEFAULT), H5Dclose);
+  const Hdf5Handle t(H5Dopen2(file, "/time", H5P_DEFAULT), H5Dclose);
   if (!t.ok()) throw CompareError(fmt::format("{}: /time is not a dataset (not a deltasim run?)", path));
-  const Handle space(H5Dget_space(t.get()), H5Sclose);
-  const Handle type(H5Dget_type(t.get()), H5Tclose);
+  const Hdf5Handle space(H5Dget_space(t.get()), H5Sclose);
+  const Hdf5Handle type(H5Dget_type(t.get()), H5Tclose);
   const std::vector<hsize_t> dims = dimensions(space.get());
   if (dims.size() != 1 || H5Tget_class(type.get()) != H5T_FLOAT)
     throw CompareError(fmt::format("{}: /time: expected float64 N, got {}", path, describe(type.get(), dims)));
@@ -149,12 +107,12 @@ std::vector<double> read_time(hid_t file, const std::string& path) {
 
 RunData read_run(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  const Hdf5Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f.ok()) throw CompareError(fmt::format("{}: cannot open as HDF5", path));
   RunData run;
   run.path = path;
-  run.status = read_string(f.get(), "status");
-  run.failure = read_string(f.get(), "failure");
+  run.status = read_string_attribute(f.get(), "status");
+  run.failure = read_string_attribute(f.get(), "failure");
   try {
     run.time = read_time(f.get(), path);
     Visit v{&run, run.time.size(), ""};

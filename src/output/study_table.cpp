@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include "deltasim/output/hdf5_handle.hpp"
+
 namespace deltasim {
 
 namespace {
@@ -146,19 +148,6 @@ StudyRows study_rows_from_columns(const std::vector<StudyColumn>& columns, std::
 }
 
 namespace {
-
-std::string read_string_attribute(hid_t loc, const char* name) {
-  if (H5Aexists(loc, name) <= 0) return {};
-  const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
-  const hid_t t = H5Aget_type(a);
-  char* value = nullptr;
-  std::string out;
-  if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0 && H5Aread(a, t, &value) >= 0 && value) out = value;
-  H5free_memory(value);
-  H5Tclose(t);
-  H5Aclose(a);
-  return out;
-}
 
 struct Reader {
   std::vector<StudyColumn>* out;
