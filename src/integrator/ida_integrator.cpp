@@ -37,6 +37,28 @@ using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDelete
 using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
 using IdaPtr = std::unique_ptr<void, IdaDeleter>;
 
+/// z = sum_i c[i] X[i] for the interpolation outputs (IDAGetDky, IDAGetQuadDky): the same
+/// products and sums, in the same order, as SUNDIALS' generic N_VLinearCombination does with an
+/// output vector without fused operations (z = c0 X0 by N_VScale, then z += c_i X_i by
+/// N_VLinearSum for i = 1, 2, ...), so the same numbers; but in one optimised loop. (The static
+/// SUNDIALS libraries of Debian 12 are built without optimisation: that chain cost ~2000
+/// instructions per call, two calls per output sample.)
+int interpolation_sum(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
+  if (nvec < 1) return -1;
+  for (int i = 0; i < nvec; ++i)
+    if (X[i] == z) return N_VLinearCombination_Serial(nvec, c, X, z);  // never for an output vector
+  const sunindextype n = NV_LENGTH_S(z);
+  double* out = NV_DATA_S(z);
+  const double* x0 = NV_DATA_S(X[0]);
+  for (sunindextype j = 0; j < n; ++j) out[j] = c[0] * x0[j];
+  for (int i = 1; i < nvec; ++i) {
+    const double ci = c[i];
+    const double* xi = NV_DATA_S(X[i]);
+    for (sunindextype j = 0; j < n; ++j) out[j] += ci * xi[j];
+  }
+  return 0;
+}
+
 /// IDA's name for a return flag (IDAGetReturnFlagName returns a malloc'd string).
 std::string flag_name(int flag) {
   char* name = IDAGetReturnFlagName(flag);
@@ -52,7 +74,7 @@ struct IdaIntegrator::Impl {
   SolverConfig config;
   int n;
   ContextPtr context;
-  VectorPtr y, yp, id, atol, quad, scratch, scratch_p;
+  VectorPtr y, yp, id, atol, quad, quad_out, scratch, scratch_p;
   MatrixPtr matrix;
   SolverPtr linear_solver;
   IdaPtr mem;
@@ -181,6 +203,12 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.quad = make_vector(Eigen::VectorXd::Zero(1));
   m.scratch = make_vector(Eigen::VectorXd::Zero(n));
   m.scratch_p = make_vector(Eigen::VectorXd::Zero(n));
+  m.quad_out = make_vector(Eigen::VectorXd::Zero(1));
+  // IDAGetDky and IDAGetQuadDky sum the history with the N_VLinearCombination of the vector they
+  // write: these three are written only there, and get a compiled loop (interpolation_sum) in
+  // place of the library's chain of calls. `quad` keeps its operations: IDA clones its own
+  // quadrature vectors from it.
+  for (const VectorPtr* v : {&m.scratch, &m.scratch_p, &m.quad_out}) (*v)->ops->nvlinearcombination = &interpolation_sum;
   m.jacobian = Eigen::MatrixXd::Zero(n, n);
 
   m.mem.reset(IDACreate(ctx));
@@ -271,8 +299,8 @@ void IdaIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& y
 
 double IdaIntegrator::work(double t) const {
   Impl& m = *impl_;
-  m.check(IDAGetQuadDky(m.mem.get(), t, 0, m.quad.get()), "IDAGetQuadDky");
-  return NV_Ith_S(m.quad.get(), 0);
+  m.check(IDAGetQuadDky(m.mem.get(), t, 0, m.quad_out.get()), "IDAGetQuadDky");
+  return NV_Ith_S(m.quad_out.get(), 0);
 }
 
 const double* IdaIntegrator::current_state() const { return N_VGetArrayPointer(impl_->y.get()); }

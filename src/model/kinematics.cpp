@@ -35,6 +35,20 @@ Mat36 constraint_jacobian(const Model& model, const Vec6& q) {
   return G;
 }
 
+ConstraintResidual constraint_and_velocity(const Model& model, const Vec6& q, const Vec6& v) {
+  // constraint() and constraint_jacobian() term by term, sharing the chain points (sin and cos).
+  ConstraintResidual r;
+  Mat36 G = Mat36::Zero();
+  for (int i = 0; i < kNumChains; ++i) {
+    const ChainPoint cp = chain_point(model, q, i);
+    r.g[i] = cp.d.squaredNorm() - model.L2 * model.L2;
+    G.block<1, 3>(i, kPlatform) = 2.0 * cp.d.transpose();
+    G(i, kArms + i) = -2.0 * cp.d.dot(cp.e);
+  }
+  r.gv = G * v;
+  return r;
+}
+
 Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v) {
   Vec3 b;
   for (int i = 0; i < kNumChains; ++i) {

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -120,7 +121,11 @@ class Series {
  public:
   Series(hid_t parent, const char* name, std::vector<std::string> columns, std::vector<std::string> units,
          hid_t mem_type, bool one_dimensional, hsize_t chunk_rows)
-      : cols_(columns.size()), mem_type_(mem_type), rank_(one_dimensional ? 1 : 2), chunk_rows_(chunk_rows) {
+      : cols_(columns.size()),
+        mem_type_(mem_type),
+        rank_(one_dimensional ? 1 : 2),
+        chunk_rows_(chunk_rows),
+        row_bytes_(cols_ * (mem_type == H5T_NATIVE_DOUBLE ? sizeof(double) : sizeof(int))) {
     const std::array<hsize_t, 2> dims{0, cols_}, max{H5S_UNLIMITED, cols_}, chunk{chunk_rows_, cols_};
     Handle space(checked(H5Screate_simple(rank_, dims.data(), max.data()), "H5Screate_simple"), H5Sclose);
     Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
@@ -133,7 +138,7 @@ class Series {
                       H5Dclose);
     set_attribute(dataset_.get(), "columns", columns);
     set_attribute(dataset_.get(), "units", units);
-    buffer_.reserve(chunk_rows_ * cols_ * sizeof(double));
+    buffer_.resize(chunk_rows_ * row_bytes_);
   }
 
   template <typename Row>
@@ -141,15 +146,15 @@ class Series {
     append_raw(row.data());
   }
 
+  /// One row into the chunk buffer (no allocation, no HDF5 call); a full chunk is written.
   template <typename T>
   void append_raw(const T* row) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(row);
-    buffer_.insert(buffer_.end(), bytes, bytes + cols_ * element_size());
+    std::memcpy(buffer_.data() + pending_ * row_bytes_, row, row_bytes_);
     if (++pending_ == chunk_rows_) flush();
   }
 
   hsize_t rows() const { return rows_; }
-  unsigned long long chunk_bytes() const { return chunk_rows_ * cols_ * element_size(); }
+  unsigned long long chunk_bytes() const { return chunk_rows_ * row_bytes_; }
 
   void flush() {
     if (pending_ == 0) return;
@@ -162,17 +167,18 @@ class Series {
     check(H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer_.data()), "H5Dwrite");
     rows_ += pending_;
     pending_ = 0;
-    buffer_.clear();
   }
 
  private:
-  std::size_t element_size() const { return mem_type_ == H5T_NATIVE_DOUBLE ? sizeof(double) : sizeof(int); }
   hsize_t cols_;
   hid_t mem_type_;
   int rank_;
   hsize_t chunk_rows_;
+  // Bytes per row, fixed at creation: H5T_NATIVE_DOUBLE is a macro that calls H5open(), too dear
+  // to evaluate per row.
+  std::size_t row_bytes_;
   Handle dataset_;
-  std::vector<unsigned char> buffer_;
+  std::vector<unsigned char> buffer_;  // one chunk: chunk_rows_ rows, the first pending_ in use
   hsize_t rows_ = 0, pending_ = 0;
 };
 

@@ -108,8 +108,9 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     out.v = s.v;
     out.lambda = s.lambda;
     out.tau = s.tau;
-    out.constraint = constraint(model, s.q);
-    out.constraint_velocity = constraint_jacobian(model, s.q) * s.v;
+    const ConstraintResidual residual = constraint_and_velocity(model, s.q, s.v);
+    out.constraint = residual.g;
+    out.constraint_velocity = residual.gv;
     out.energy = kinetic_energy(model, s.q, s.v) + potential_energy(model, s.q) - (t > t0 ? ida.work(t) : 0.0);
     out.order = order;
     out.step = h;

@@ -23,6 +23,14 @@ Vec3 constraint(const Model& model, const Vec6& q);
 /// G(q) = dg/dq (3x6). Row i: 2 d_i^T in the p columns, -2 d_i.e_i in column phi_i.
 Mat36 constraint_jacobian(const Model& model, const Vec6& q);
 
+/// g(q) and G(q) v from one evaluation of the chain points: the same numbers as constraint(q)
+/// and constraint_jacobian(q) * v (the output samples' diagnostics).
+struct ConstraintResidual {
+  Vec3 g;   ///< g(q) [m^2]
+  Vec3 gv;  ///< G(q) v [m^2/s]
+};
+ConstraintResidual constraint_and_velocity(const Model& model, const Vec6& q, const Vec6& v);
+
 /// (dG/dt) v (3) [m^2/s^2]: so that g'' = G v' + (dG/dt) v.
 Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v);
 
