@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include "deltasim/output/hdf5_handle.hpp"
 #include "deltasim/output/replacing_file.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
@@ -37,30 +38,7 @@ hid_t checked(hid_t id, const char* what) {
   return id;
 }
 
-/// Owns one HDF5 identifier.
-class Handle {
- public:
-  Handle() = default;
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
-  Handle& operator=(Handle&& o) noexcept {
-    reset();
-    id_ = std::exchange(o.id_, -1);
-    close_ = o.close_;
-    return *this;
-  }
-  ~Handle() { reset(); }
-  void reset() {
-    if (id_ >= 0 && close_) close_(id_);
-    id_ = -1;
-  }
-  hid_t get() const { return id_; }
-  void release() { id_ = -1; }  ///< after the identifier was closed by hand
-
- private:
-  hid_t id_ = -1;
-  herr_t (*close_)(hid_t) = nullptr;
-};
+using Handle = Hdf5Handle;
 
 Handle string_type() {
   Handle t(checked(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
