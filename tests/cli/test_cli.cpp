@@ -204,7 +204,8 @@ std::string reference(const std::string& name) { return deltasim::test::source_p
 
 TEST(Cli, CompareOfTwoRunsOfTheSameCasePasses) {
   ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("same.h5")).code, 0);
-  const Result r = run("compare " + out_path("same.h5") + " " + reference("report-pd-lumped-index1"));
+  // The case as shipped runs the default formulation, baumgarte.
+  const Result r = run("compare " + out_path("same.h5") + " " + reference("report-pd-lumped-baumgarte"));
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("PASS: 31 signals, 0 failed"), std::string::npos) << r.output;
 }

@@ -17,7 +17,7 @@ inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", For
                                                                  {"projection", FormulationKind::projection}}};
 
 struct SolverConfig {
-  FormulationKind formulation = FormulationKind::index1;
+  FormulationKind formulation = FormulationKind::baumgarte;
   LinearSolverKind linear_solver = LinearSolverKind::klu;
   double rtol = 1e-8;
   // Absolute tolerances per group. Unless set they follow rtol (SI units), here in the library,
