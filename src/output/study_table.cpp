@@ -62,7 +62,6 @@ std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const Stu
   done.units = {"1"};
   for (const auto& r : rows) done.values.push_back(r && (final || r->status == 0) ? 1.0 : 0.0);
   t.push_back(std::move(done));
-  std::vector<double> row;
   for (const MetricField& f : metric_fields()) {
     if (!has_group(layout, f.group)) continue;
     StudyColumn c;
@@ -70,7 +69,6 @@ std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const Stu
     c.cols = f.cols;
     c.integer = f.integer;
     c.values.assign(n * f.cols, f.integer ? 0.0 : std::nan(""));
-    row.resize(f.cols);
     for (std::size_t k = 0; k < n; ++k)
       if (rows[k] && run_has(*rows[k], f.group)) f.get(*rows[k], &c.values[k * f.cols]);
     if (f.cols == 3) c.columns = {"1", "2", "3"};
