@@ -2,6 +2,10 @@
 # libdeltasim (with HDF5 and SUNDIALS linked statically, for the CLI's start-up time) and into
 # the Python module (Debian's static HDF5 is not position-independent, so the module takes the
 # shared one).
+set(DELTASIM_SUNDIALS_TARGETS)
+foreach(part idas arkode nvecserial sunmatrixsparse sunmatrixdense sunlinsolklu sunlinsoldense)
+  list(APPEND DELTASIM_SUNDIALS_TARGETS SUNDIALS::${part}_${DELTASIM_SUNDIALS_LINK})
+endforeach()
 add_library(deltasim_objects OBJECT
   config/case_file.cpp
   config/study_file.cpp
@@ -31,6 +35,8 @@ add_library(deltasim_objects OBJECT
   formulation/make_formulation.cpp
   formulation/initial_state.cpp
   integrator/ida_integrator.cpp
+  integrator/arkode_integrator.cpp
+  integrator/make_integrator.cpp
   simulation/case.cpp
   simulation/simulate.cpp
   simulation/case_warnings.cpp
@@ -62,9 +68,7 @@ target_include_directories(deltasim_objects SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS
 target_compile_definitions(deltasim_objects PRIVATE ${HDF5_C_DEFINITIONS})
 target_link_libraries(deltasim_objects
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::idas_${DELTASIM_SUNDIALS_LINK} SUNDIALS::nvecserial_${DELTASIM_SUNDIALS_LINK}
-          SUNDIALS::sunmatrixsparse_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunmatrixdense_${DELTASIM_SUNDIALS_LINK}
-          SUNDIALS::sunlinsolklu_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunlinsoldense_${DELTASIM_SUNDIALS_LINK}
+  PRIVATE ${DELTASIM_SUNDIALS_TARGETS}
           tomlplusplus::tomlplusplus fmt::fmt $<BUILD_INTERFACE:deltasim_warnings>)
 target_compile_features(deltasim_objects PUBLIC cxx_std_20)
 
@@ -77,9 +81,7 @@ target_include_directories(deltasim_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(deltasim_lib
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::idas_${DELTASIM_SUNDIALS_LINK} SUNDIALS::nvecserial_${DELTASIM_SUNDIALS_LINK}
-          SUNDIALS::sunmatrixsparse_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunmatrixdense_${DELTASIM_SUNDIALS_LINK}
-          SUNDIALS::sunlinsolklu_${DELTASIM_SUNDIALS_LINK} SUNDIALS::sunlinsoldense_${DELTASIM_SUNDIALS_LINK}
+  PRIVATE ${DELTASIM_SUNDIALS_TARGETS}
           ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 

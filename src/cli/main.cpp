@@ -187,7 +187,6 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   try {
-    warn(deltasim::drift_warnings(config, deltasim::parse_formulation_list(formulations)));
   } catch (const std::invalid_argument&) {
     // a bad list: drift_to_file says what is wrong with it
   }

@@ -752,8 +752,20 @@ void read_drive(Section s, DriveConfig& d) {
 }
 
 void read_solver(Section s, SolverConfig& c) {
-  if (auto f = s.choice("formulation", name_pairs(kFormulationNames)))
+  if (auto i = s.choice("integrator", name_pairs(kIntegratorNames))) c.integrator = *i;
+  if (auto f = s.choice("formulation", name_pairs(kFormulationNames))) {
     c.formulation = *f;
+    if (c.integrator == IntegratorKind::arkode && c.formulation != FormulationKind::minimal)
+      s.fail("formulation", fmt::format("solver.integrator = arkode integrates the task-space ODE: it needs minimal, not {}",
+                                        to_string(c.formulation)), {"solver.integrator"});
+  } else if (c.integrator == IntegratorKind::arkode) {
+    c.formulation = FormulationKind::minimal;  // the one formulation an ODE integrator takes
+  }
+  if (auto k = s.integer("arkode_order")) {
+    if (c.integrator != IntegratorKind::arkode) s.fail("arkode_order", "is read with solver.integrator = \"arkode\" only");
+    if (*k < 2 || *k > 8) s.fail("arkode_order", fmt::format("must be 2 to 8 (additive methods: 3 to 5), got {}", *k));
+    c.arkode_order = static_cast<int>(*k);
+  }
   if (auto l = s.choice("linear_solver", name_pairs(kLinearSolverNames)))
     c.linear_solver = *l;
   c.rtol = s.number("rtol", c.rtol);
@@ -866,9 +878,6 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
                                            to_string(c.drive.mode)), {"drive.mode"});
   read_input(root.sub("input"), c.input, base_dir);
   read_solver(root.sub("solver"), c.solver);
-  if (c.drive.mode != DriveMode::none && c.solver.formulation == FormulationKind::minimal)
-    root.sub("solver").fail("formulation", "minimal does not carry the drives' states: use index1, baumgarte, projection or ggl",
-                            {"drive.mode"});
   read_trajectory(root.sub("trajectory"), c.trajectory);
   for (const MotorInputConfig& m : c.input.motors)
     if (m.kind == InputKind::tracking && c.trajectory.kind == TrajectoryKind::none)

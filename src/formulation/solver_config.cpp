@@ -4,5 +4,6 @@ namespace deltasim {
 
 const char* to_string(LinearSolverKind k) { return name_of(kLinearSolverNames, k); }
 const char* to_string(FormulationKind k) { return name_of(kFormulationNames, k); }
+const char* to_string(IntegratorKind k) { return name_of(kIntegratorNames, k); }
 
 }  // namespace deltasim

@@ -17,24 +17,13 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "sundials_handles.hpp"
+
 namespace deltasim {
 namespace {
 
-// Callback return codes (SUNDIALS convention).
-constexpr int kOk = 0;
-constexpr int kRecoverable = 1;
-constexpr int kUnrecoverable = -1;
-
-struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
-struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
-struct SolverDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
+using namespace sundials;
 struct IdaDeleter { void operator()(void* m) const { IDAFree(&m); } };
-
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using SolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter>;
 using IdaPtr = std::unique_ptr<void, IdaDeleter>;
 
 /// z = sum_i c[i] X[i] for the interpolation outputs (IDAGetDky, IDAGetQuadDky): the same

@@ -46,25 +46,14 @@ std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
   return out;
 }
 
-std::vector<std::string> drift_warnings(const CaseConfig& config, const std::vector<FormulationKind>& formulations) {
-  std::vector<std::string> out;
-  if (config.drive.mode != DriveMode::none &&
-      std::find(formulations.begin(), formulations.end(), FormulationKind::minimal) != formulations.end())
-    out.push_back(fmt::format("minimal is left out of the drift study: it does not carry the drives' states "
-                              "(drive.mode = {}); accuracy is judged against a tight {} run instead",
-                              to_string(config.drive.mode), to_string(drift_reference(config))));
-  return out;
-}
-
-FormulationKind drift_reference(const CaseConfig& config) {
-  return config.drive.mode == DriveMode::none ? FormulationKind::minimal : FormulationKind::baumgarte;
-}
+FormulationKind drift_reference(const CaseConfig&) { return FormulationKind::minimal; }
 
 CaseConfig reference_config(const CaseConfig& config) {
   CaseConfig c = config;
   SolverConfig& s = c.solver;
   const double factor = std::max(kReferenceTighter, 1e-13 / s.rtol);
   s.formulation = drift_reference(config);
+  s.integrator = IntegratorKind::ida;  // the study compares formulations on one integrator
   s.rtol *= factor;
   s.atol_position = s.position_atol() * factor;
   s.atol_angle = s.angle_atol() * factor;
@@ -76,12 +65,9 @@ CaseConfig reference_config(const CaseConfig& config) {
 
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       const RunSinkFactory& sinks) {
-  // The minimal formulation at the case's tolerance is always in the table, first (it cannot run
-  // a case with drives).
+  // The minimal formulation at the case's tolerance is always in the table, first.
   formulations.erase(std::remove(formulations.begin(), formulations.end(), FormulationKind::minimal), formulations.end());
-  if (config.drive.mode == DriveMode::none) formulations.insert(formulations.begin(), FormulationKind::minimal);
-  if (formulations.empty())
-    throw std::invalid_argument("drift study: minimal does not carry the drives' states; choose other formulations");
+  formulations.insert(formulations.begin(), FormulationKind::minimal);
 
   // Accuracy is judged against the drift-free formulation run much tighter: at the case's own
   // tolerance minimal is not more accurate than the stabilised DAE forms (docs/drift.md).
@@ -96,6 +82,7 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
   for (FormulationKind kind : formulations) {
     CaseConfig c = config;
     c.solver.formulation = kind;
+    c.solver.integrator = IntegratorKind::ida;
     std::unique_ptr<RunSink> sink = sinks ? sinks(kind, c) : nullptr;
     DriftRecorder recorder(sink.get());
     const RunSummary s = simulate(c, &recorder);

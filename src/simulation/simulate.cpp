@@ -89,7 +89,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   const double t0 = 0.0, t_end = config.simulation.duration;
   const InitialValues iv = formulation.initial_values(pose, t0);
 
-  IdaIntegrator ida(formulation, config.solver, t0, iv.y, iv.yp, t_end);
+  const std::unique_ptr<Integrator> integrator = make_integrator(formulation, config.solver, t0, iv.y, iv.yp, t_end);
+  Integrator& ida = *integrator;
   RunSummary summary;
   Eigen::VectorXd y = iv.y, yp = iv.yp;
   double energy0 = 0;
@@ -246,11 +247,15 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
       if (t >= stops[next_stop] && next_stop + 1 < stops.size()) {
         if (period > 0) {
           // Zero-order hold: the controller sees the state at the sample and its output holds
-          // until the next; IDA continues with its history (no restart).
+          // until the next; IDA continues with its history, ARKODE restarts (a one-step method
+          // must not reuse the old input's last stage).
           const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
           input.sample(t, now.q, now.v, actuator_states(ida.current_state()));
+          ida.set_stop_time(stops[++next_stop]);
+          ida.inputs_changed();
+        } else {
+          ida.set_stop_time(stops[++next_stop]);
         }
-        ida.set_stop_time(stops[++next_stop]);
       }
       if (formulation.may_project() && t < t_end) {
         ida.interpolate(t, y, yp);

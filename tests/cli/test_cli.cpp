@@ -122,14 +122,13 @@ TEST(Cli, WarningsGoToStderrAndTheRunGoesOn) {
   EXPECT_NE(r.err.find("deltasim: simulation failed"), std::string::npos) << r.err;
 }
 
-TEST(Cli, DriftSaysWhenItLeavesMinimalOut) {
+TEST(Cli, DriftKeepsMinimalForACaseWithDrives) {
   const SplitResult r = run_split("drift " + case_path("pick-and-place.toml") + " -o " + out_path("pp-drift.h5") +
                                       " --formulations minimal,index1 --duration 0.05",
                                   "pp-drift");
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("deltasim: warning: minimal is left out of the drift study: it does not carry the drives' states"),
-            std::string::npos)
-      << r.err;
+  EXPECT_EQ(r.err.find("left out"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("minimal"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("index1"), std::string::npos) << r.out;
 }
 

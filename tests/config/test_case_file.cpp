@@ -140,8 +140,9 @@ TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
   EXPECT_EQ(e.find("--set simulation.duration=1e-4: output.interval: must be in (0, simulation.duration]"), 0u) << e;
   e = error_of_file(pp, {"trajectory.kind=waypoints"});
   EXPECT_EQ(e.find("--set trajectory.kind=waypoints: trajectory.waypoints: missing required key"), 0u) << e;
-  e = error_of_file(pp, {"solver.formulation=minimal"});
-  EXPECT_EQ(e.find("--set solver.formulation=minimal: solver.formulation: minimal does not carry"), 0u) << e;
+  e = error_of_file(pp, {"solver.formulation=ggl", "solver.integrator=arkode"});
+  EXPECT_EQ(e.find("--set solver.formulation=ggl: solver.formulation: solver.integrator = arkode integrates the "
+                   "task-space ODE: it needs minimal, not ggl"), 0u) << e;
   e = error_of_file(source_path("cases/report-pd.toml"), {"input.kind=hold"});
   EXPECT_EQ(e.find("--set input.kind=hold: input."), 0u) << e;
   EXPECT_NE(e.find("is not used by input kind hold"), std::string::npos) << e;
@@ -180,16 +181,6 @@ TEST(CaseWarnings, ATrajectoryNothingFollowsAndDurationsThatCutOrOutlastIt) {
   w = case_warnings(load_case(source_path("cases/report-quintic.toml"), {"simulation.duration=0.3"}), CaseUse::inverse);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("shorter than the trajectory (0.4 s)"), std::string::npos) << w[0];
-}
-
-TEST(CaseWarnings, TheDriftStudySaysWhenItLeavesMinimalOut) {
-  const CaseConfig drives = load_case(source_path("cases/pick-and-place.toml"));
-  const std::vector<std::string> w = drift_warnings(drives, parse_formulation_list(""));
-  ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("minimal is left out"), std::string::npos) << w[0];
-  EXPECT_NE(w[0].find("does not carry the drives' states"), std::string::npos) << w[0];
-  EXPECT_TRUE(drift_warnings(drives, parse_formulation_list("index1,ggl")).empty());
-  EXPECT_TRUE(drift_warnings(load_case(source_path("cases/report-pd.toml")), parse_formulation_list("")).empty());
 }
 
 TEST(CaseFile, WrongTypeSaysWhatWasExpected) {

@@ -66,7 +66,8 @@ std::vector<DriveJacobianCase> jacobian_cases() {
       {"position_seed", {"drive.mode=position", "model.variant=seed"}},
   };
   for (const auto& [name, o] : modes)
-    for (FormulationKind f : {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl})
+    for (FormulationKind f :
+         {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl, FormulationKind::minimal})
       for (int forced : {0, 1, -1})
         out.push_back({name + "_" + to_string(f) + (forced == 0 ? "_free" : forced > 0 ? "_upper" : "_lower"), o, f,
                        forced});
@@ -124,6 +125,55 @@ TEST_P(DriveJacobian, MatchesCentralDifferencesAndStaysInThePattern) {
   }
 }
 
+TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJacobianIsExact) {
+  // ARKODE integrates y' = f(t, y) = f_mechanics + f_actuator: F(t, y, f(t, y)) must vanish, and
+  // d f_actuator/dy (Newton's matrix) must match central differences, in every limit mode.
+  for (const char* mode : {"voltage", "position", "position_sampled"}) {
+    std::vector<std::string> o = {"solver.formulation=minimal"};
+    if (std::string(mode) == "voltage")
+      o.insert(o.end(), {"drive.mode=voltage", "drive.command.kind=sinusoid", "drive.command.amplitude=30",
+                         "drive.command.frequency=3"});
+    if (std::string(mode) == "position_sampled") o.push_back("drive.position_loop.sample_rate=1000");
+    const CaseConfig config = load_case(source_path("cases/pick-and-place.toml"), o);
+    const Model model = build_model(config);
+    const MechanicalPose pose = resolve_initial_pose(model, config.initial);
+    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    drives.sample(0.0, pose.q, pose.v, nullptr);
+    const auto f = make_formulation(model, drives, config.solver);
+    ASSERT_TRUE(f->has_explicit_form());
+    const int n = f->size();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const InitialValues iv = f->initial_values(pose, 0.0);
+    for (int trial = 0; trial < 4; ++trial) {
+      Eigen::VectorXd y = iv.y;
+      y.head<3>() = test::random_pose(model, rng).head<3>();
+      for (int k = 3; k < n; ++k) y[k] += u(rng);
+      const double t = 0.07 + 0.2 * trial;
+      Eigen::VectorXd all(n), mech(n), act(n), r(n);
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), all.data(), Formulation::RhsPart::all));
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), mech.data(), Formulation::RhsPart::mechanics));
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), act.data(), Formulation::RhsPart::actuator));
+      EXPECT_LT((all - mech - act).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + all.lpNorm<Eigen::Infinity>())) << mode;
+      ASSERT_TRUE(f->residual(t, y.data(), all.data(), r.data()));
+      EXPECT_LT(r.lpNorm<Eigen::Infinity>(), 1e-9 * (1 + all.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
+      Eigen::MatrixXd J(n, n), fd(n, n);
+      f->actuator_rhs_jacobian(t, y.data(), J);
+      for (int k = 0; k < n; ++k) {
+        const double h = 1e-6 * (1 + std::abs(y[k]));
+        Eigen::VectorXd yh = y, yl = y, fh(n), fl(n);
+        yh[k] += h;
+        yl[k] -= h;
+        ASSERT_TRUE(f->explicit_rhs(t, yh.data(), fh.data(), Formulation::RhsPart::actuator));
+        ASSERT_TRUE(f->explicit_rhs(t, yl.data(), fl.data(), Formulation::RhsPart::actuator));
+        fd.col(k) = (fh - fl) / (2 * h);
+      }
+      EXPECT_LT((J - fd).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + fd.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
+      EXPECT_EQ(J.topRows(6).lpNorm<Eigen::Infinity>(), 0.0);  // the mechanics are the explicit part
+    }
+  }
+}
+
 TEST(Drives, InitialValuesAreConsistentInEveryMode) {
   for (const char* mode : {"voltage", "current", "position"}) {
     const CaseConfig config = default_case({std::string("drive.mode=") + mode});
@@ -143,11 +193,33 @@ TEST(Drives, ReflectedInertiaIsAddedToEachArm) {
   EXPECT_EQ(build_model(without).Jr, 0.0);
 }
 
-TEST(Drives, MinimalFormulationRefusesDriveStates) {
-  // The case file says so, naming the key; the library refuses too.
-  CaseConfig config = default_case();
-  config.solver.formulation = FormulationKind::minimal;
-  EXPECT_THROW(simulate(config, nullptr), SimulationError);
+TEST(Drives, EveryFormulationAndIntegratorAgreesOnTheDefaultCycle) {
+  // The task-space ODE carries the drive states on IDA and on ARKODE; all agree with the DAE
+  // forms to well inside the case's integration error (~2e-5 rad at rtol 1e-5).
+  struct Run {
+    const char* formulation;
+    const char* integrator;
+  };
+  std::vector<std::vector<Vec6>> q;
+  for (const Run& r : {Run{"baumgarte", "ida"}, Run{"minimal", "ida"}, Run{"minimal", "arkode"}}) {
+    Recorder rec;
+    const RunSummary s = simulate(default_case({std::string("solver.formulation=") + r.formulation,
+                                                std::string("solver.integrator=") + r.integrator}),
+                                  &rec);
+    ASSERT_TRUE(s.complete) << r.formulation << "/" << r.integrator << ": " << s.failure;
+    if (std::string(r.formulation) == "minimal") {
+      EXPECT_LT(s.max_constraint, 1e-14);
+    }
+    q.emplace_back();
+    for (const Sample& x : rec.samples) q.back().push_back(x.q);
+  }
+  for (std::size_t k = 1; k < q.size(); ++k) {
+    ASSERT_EQ(q[k].size(), q[0].size());
+    double worst = 0;
+    for (std::size_t j = 0; j < q[0].size(); ++j)
+      worst = std::max(worst, (q[k][j].tail<3>() - q[0][j].tail<3>()).lpNorm<Eigen::Infinity>());
+    EXPECT_LT(worst, 2e-5) << "run " << k;
+  }
 }
 
 // ---- Electrical dynamics and switching -----------------------------------------------------------
@@ -454,19 +526,19 @@ TEST(Drives, InverseDynamicsCurrentsAreWhatTheDrivesDraw) {
   EXPECT_LT(voltage, 0.05 * id.peak_voltage.maxCoeff());
 }
 
-TEST(Drives, DriftStudyJudgesAgainstBaumgarte) {
+TEST(Drives, DriftStudyJudgesAgainstTheTaskSpaceOde) {
+  // minimal carries the drives' states: the drift-free reference for drive cases too.
   const CaseConfig config = default_case({"simulation.duration=0.3"});
-  EXPECT_EQ(drift_reference(config), FormulationKind::baumgarte);
-  const std::vector<DriftRow> rows =
-      run_drift_study(config, {FormulationKind::index1, FormulationKind::ggl, FormulationKind::minimal});
-  ASSERT_EQ(rows.size(), 2u);  // minimal cannot carry the drive states
+  EXPECT_EQ(drift_reference(config), FormulationKind::minimal);
+  const std::vector<DriftRow> rows = run_drift_study(config, {FormulationKind::index1, FormulationKind::ggl});
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].formulation, FormulationKind::minimal);
   for (const DriftRow& r : rows) {
     EXPECT_TRUE(r.complete) << r.failure;
-    EXPECT_NE(r.formulation, FormulationKind::minimal);
     EXPECT_GT(r.max_angle_deviation, 0.0);
     EXPECT_LT(r.max_angle_deviation, 1e-4);
   }
-  EXPECT_THROW(run_drift_study(config, {FormulationKind::minimal}), std::invalid_argument);
+  EXPECT_LT(rows[0].max_constraint, 1e-14);  // minimal: g = 0 by construction
 }
 
 // ---- Case files ------------------------------------------------------------------------------------
@@ -490,9 +562,9 @@ TEST(Drives, CaseFileRulesNameTheKey) {
   EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"), std::string::npos);
   EXPECT_NE(case_error({"drive.mode=posiiton"}).find("did you mean"), std::string::npos);
   EXPECT_NE(case_error({"drive.motor.resistence=1"}).find("unknown key"), std::string::npos);
-  EXPECT_NE(case_error({"solver.formulation=minimal"}).find("--set solver.formulation=minimal: solver.formulation: minimal"),
+  EXPECT_NE(case_error({"solver.arkode_order=4"}).find("solver.arkode_order: is read with solver.integrator"),
             std::string::npos)
-      << case_error({"solver.formulation=minimal"});
+      << case_error({"solver.arkode_order=4"});
 }
 
 }  // namespace

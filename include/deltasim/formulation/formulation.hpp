@@ -74,6 +74,17 @@ class Formulation {
   virtual void roots(double /*t*/, const double* /*y*/, double* /*g*/) const {}
   /// Structural entries beyond those seen when probing (switching modes not active then).
   virtual void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& /*s*/) const {}
+
+  // Explicit form y' = f(t, y), for one-step integrators (ARKODE); only the task-space ODE
+  // (`minimal`) has one. `part` selects the mechanical components or the actuator's (the other
+  // components are set to zero): the additive split f = f_mechanics + f_actuator lets the stiff
+  // current loops be implicit and the rest explicit.
+  enum class RhsPart { all, mechanics, actuator };
+  virtual bool has_explicit_form() const { return false; }
+  /// False if the state is not evaluable.
+  virtual bool explicit_rhs(double /*t*/, const double* /*y*/, double* /*ydot*/, RhsPart /*part*/) const { return false; }
+  /// d f_actuator / dy into J (n x n; the mechanical rows zero).
+  virtual void actuator_rhs_jacobian(double /*t*/, const double* /*y*/, Eigen::MatrixXd& /*J*/) const {}
 };
 
 /// Structural nonzeros found by evaluating the Jacobian at the given (y, y') samples with a

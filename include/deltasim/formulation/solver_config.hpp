@@ -16,8 +16,20 @@ inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", For
                                                                  {"minimal", FormulationKind::minimal},
                                                                  {"projection", FormulationKind::projection}}};
 
+/// IDA (variable-order BDF) on any formulation, or ARKODE's one-step Runge-Kutta methods on the
+/// task-space ODE (formulation minimal): explicit without actuator states, additive (the
+/// actuator's stiff loops implicit, the mechanics explicit) with them. A one-step method restarts
+/// for free where a held controller output jumps (docs/solver.md, sampled control).
+enum class IntegratorKind { ida, arkode };
+inline constexpr EnumNames<IntegratorKind, 2> kIntegratorNames{{{"ida", IntegratorKind::ida},
+                                                               {"arkode", IntegratorKind::arkode}}};
+
 struct SolverConfig {
   FormulationKind formulation = FormulationKind::baumgarte;
+  IntegratorKind integrator = IntegratorKind::ida;
+  /// ARKODE's method order: explicit 2-8 (5 is Dormand-Prince), additive 3-5 (ARKODE's tables
+  /// of that order). 4 measured cheapest at the cases' accuracy, sampled or not (docs/solver.md).
+  int arkode_order = 4;
   LinearSolverKind linear_solver = LinearSolverKind::klu;
   double rtol = 1e-8;
   // Absolute tolerances per group. Unless set they follow rtol (SI units), here in the library,
@@ -63,5 +75,6 @@ struct SolverConfig {
 
 const char* to_string(LinearSolverKind k);
 const char* to_string(FormulationKind k);
+const char* to_string(IntegratorKind k);
 
 }  // namespace deltasim

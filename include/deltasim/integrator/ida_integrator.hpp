@@ -11,38 +11,13 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/formulation/solver_config.hpp"
-#include "deltasim/error.hpp"
 #include "deltasim/formulation/formulation.hpp"
+#include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/integrator/integrator.hpp"
 
 namespace deltasim {
 
-/// Counters from IDA, cumulative over the run.
-struct SolverStats {
-  long steps = 0;
-  long residual_evals = 0;       ///< by the nonlinear solver and the integrator
-  long jacobian_evals = 0;
-  long linear_setups = 0;
-  long nonlinear_iters = 0;
-  long nonlinear_conv_fails = 0;
-  long error_test_fails = 0;
-  long root_evals = 0;           ///< evaluations of the switching functions
-};
-
-/// A solver failure: IDA's flag name, the time reached and a readable account.
-class SolverError : public Error {
- public:
-  SolverError(const std::string& what, std::string flag, double time)
-      : Error(what, kExitFailed), flag_(std::move(flag)), time_(time) {}
-  const std::string& flag() const { return flag_; }
-  double time() const { return time_; }
-
- private:
-  std::string flag_;
-  double time_;
-};
-
-class IdaIntegrator {
+class IdaIntegrator final : public Integrator {
  public:
   IdaIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
                 const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop);
@@ -51,30 +26,32 @@ class IdaIntegrator {
   IdaIntegrator& operator=(const IdaIntegrator&) = delete;
 
   /// Take one internal step (never past t_stop); returns the time reached. Throws SolverError.
-  double step();
-  double time() const { return t_; }
+  double step() override;
+  double time() const override { return t_; }
   /// y at the end of the last step (size n).
-  const double* current_state() const;
+  const double* current_state() const override;
 
   /// True if the last step() stopped at a root of the formulation's switching functions; then
   /// root_directions()[k] is +1 (rising), -1 (falling) or 0 for each function.
-  bool at_root() const;
-  const std::vector<int>& root_directions() const;
+  bool at_root() const override;
+  const std::vector<int>& root_directions() const override;
 
   /// Do not step past t (a kink in the inputs); IDA keeps its history across it.
-  void set_stop_time(double t);
+  void set_stop_time(double t) override;
 
   /// Restart from (y, y') at the current time (after a projection), keeping the work integral.
-  void reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp);
+  void reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) override;
+  /// IDA keeps its history across the jump (a restart at order 1 costs more steps).
+  void inputs_changed() override {}
 
   /// Interpolated y (and y') at t within the last step.
-  void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const;
+  void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
   /// Interpolated work W(t) = integral of the input power.
-  double work(double t) const;
+  double work(double t) const override;
 
-  int last_order() const;
-  double last_step() const;
-  SolverStats stats() const;
+  int last_order() const override;
+  double last_step() const override;
+  SolverStats stats() const override;
 
  private:
   struct Impl;

@@ -33,11 +33,7 @@ using RunSinkFactory = std::function<std::unique_ptr<RunSink>(FormulationKind, c
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       const RunSinkFactory& sinks = {});
 
-/// What the study changes of the request, said before it runs: `minimal` (asked for, or part of
-/// "all") left out of a case with drives.
-std::vector<std::string> drift_warnings(const CaseConfig& config, const std::vector<FormulationKind>& formulations);
-
-/// The formulation the study judges accuracy against: minimal, or baumgarte with drives.
+/// The formulation the study judges accuracy against: minimal (the drift-free task-space ODE).
 FormulationKind drift_reference(const CaseConfig& config);
 
 /// The table as text, one formulation per line.

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "deltasim/simulation/case.hpp"
-#include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/integrator/integrator.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
 
