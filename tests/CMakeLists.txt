@@ -11,6 +11,7 @@ add_executable(deltasim_tests
   simulation/test_drift.cpp
   simulation/test_inverse.cpp
   simulation/test_drives.cpp
+  simulation/test_per_arm_drives.cpp
   simulation/test_run_result.cpp
   workspace/test_workspace_map.cpp
   config/test_case_file.cpp

@@ -62,6 +62,9 @@ std::string nearest(const std::string& word, const std::vector<std::string>& cho
   return best;
 }
 
+/// How a number is checked before its range: > 0, or >= 0.
+enum class Sign { positive, non_negative };
+
 /// Where keys came from: the case file, or a --set argument.
 struct Origin {
   std::string file;
@@ -210,13 +213,26 @@ class Section {
     return out;
   }
 
-  /// A number, or an array of one number per motor.
+  /// A number for all three arms (motors), or an array of one number per arm.
   std::optional<std::array<double, 3>> per_motor(const std::string& key) {
     if (!has(key)) return std::nullopt;
     const toml::node& n = *table_->get(key);
-    if (n.is_array()) return vec3(key);
-    const double x = to_number(key, n);
-    return std::array<double, 3>{x, x, x};
+    const toml::array* a = n.as_array();
+    if (!a) {
+      const double x = to_number(key, n);
+      return std::array<double, 3>{x, x, x};
+    }
+    if (a->size() != 3)
+      fail(key, fmt::format("expected a number or an array of 3 numbers (one per arm), got an array of {}", a->size()));
+    std::array<double, 3> out{};
+    for (std::size_t i = 0; i < 3; ++i) out[i] = to_number(key, *a->get(i), arm_prefix(key, static_cast<int>(i)));
+    return out;
+  }
+
+  /// "arm 2: " where `key` holds one value per arm, to name the arm in a message; else "".
+  std::string arm_prefix(const std::string& key, int i) const {
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    return n && n->is_array() ? fmt::format("arm {}: ", i + 1) : "";
   }
 
   std::optional<std::array<std::string, 3>> per_motor_string(const std::string& key) {
@@ -246,9 +262,11 @@ class Section {
 
   /// A value against its physical range (docs/case-format.md lists them): far outside it the
   /// solver would fail later with a message about something else.
-  void check_range(const std::string& key, double x, double lo, double hi, const char* unit) const {
+  /// `which` names the arm of a per-arm array ("arm 2: ").
+  void check_range(const std::string& key, double x, double lo, double hi, const char* unit,
+                   const std::string& which = "") const {
     if (!(x >= lo && x <= hi))
-      fail(key, fmt::format("must be in [{:g}, {:g}]{}{}, got {}{}", lo, hi, *unit ? " " : "", unit, x,
+      fail(key, fmt::format("{}must be in [{:g}, {:g}]{}{}, got {}{}", which, lo, hi, *unit ? " " : "", unit, x,
                             unit_slip_hint(x, lo, hi, unit)));
   }
   void check_range(const std::string& key, const std::array<double, 3>& v, double lo, double hi, const char* unit) const {
@@ -319,10 +337,10 @@ class Section {
     }
   }
 
-  double to_number(const std::string& key, const toml::node& n) const {
-    if (!n.is_number()) fail(key, fmt::format("expected a number, got {}", describe(n)));
+  double to_number(const std::string& key, const toml::node& n, const std::string& which = "") const {
+    if (!n.is_number()) fail(key, fmt::format("{}expected a number, got {}", which, describe(n)));
     const double x = *n.value<double>();
-    if (!std::isfinite(x)) fail(key, fmt::format("must be finite, got {}", x));
+    if (!std::isfinite(x)) fail(key, fmt::format("{}must be finite, got {}", which, x));
     return x;
   }
 
@@ -648,16 +666,31 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
 void read_drive(Section s, DriveConfig& d) {
   if (auto m = s.choice("mode", name_pairs(kDriveModeNames)))
     d.mode = *m;
-  // Each key: its sign, then its physical range (lo, hi, unit).
-  auto positive = [](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
-    field = t.number(key, field);
-    if (!(field > 0)) t.fail(key, fmt::format("must be positive, got {}", field));
-    t.check_range(key, field, lo, hi, unit);
+  // Each number: its sign, then its physical range (lo, hi, unit); `which` names the arm of an
+  // array.
+  auto check = [](Section& t, const std::string& key, double x, Sign sign, double lo, double hi, const char* unit,
+                  const std::string& which = "") {
+    if (sign == Sign::positive ? !(x > 0) : !(x >= 0))
+      t.fail(key, fmt::format("{}must {}, got {}", which, sign == Sign::positive ? "be positive" : "not be negative", x));
+    t.check_range(key, x, lo, hi, unit, which);
   };
-  auto non_negative = [](Section& t, const std::string& key, double& field, double hi, const char* unit) {
+  auto positive = [&](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
     field = t.number(key, field);
-    if (!(field >= 0)) t.fail(key, fmt::format("must not be negative, got {}", field));
-    t.check_range(key, field, 0, hi, unit);
+    check(t, key, field, Sign::positive, lo, hi, unit);
+  };
+  auto non_negative = [&](Section& t, const std::string& key, double& field, double hi, const char* unit) {
+    field = t.number(key, field);
+    check(t, key, field, Sign::non_negative, 0, hi, unit);
+  };
+  // Motor and gearbox numbers: one for all three arms, or an array of one per arm.
+  auto assign_per_arm = [](Section& t, const std::string& key, auto& arms, auto field) {
+    if (auto v = t.per_motor(key))
+      for (int i = 0; i < 3; ++i) arms[i].*field = (*v)[i];
+  };
+  auto per_arm = [&](Section& t, const std::string& key, auto& arms, auto field, Sign sign, double lo, double hi,
+                     const char* unit) {
+    assign_per_arm(t, key, arms, field);
+    for (int i = 0; i < 3; ++i) check(t, key, arms[i].*field, sign, lo, hi, unit, t.arm_prefix(key, i));
   };
   const char* mode_name = to_string(d.mode);
   // A sub-table the mode does not use is an error rather than silently ignored.
@@ -672,29 +705,30 @@ void read_drive(Section s, DriveConfig& d) {
   unused("command", d.mode == DriveMode::voltage || d.mode == DriveMode::current);
   {
     Section t = s.sub("motor");
-    MotorConfig& m = d.motor;
-    positive(t, "resistance", m.resistance, 1e-4, 1e3, "ohm");
-    positive(t, "inductance", m.inductance, 1e-7, 1, "H");
-    positive(t, "torque_constant", m.torque_constant, 1e-4, 100, "N m/A");
-    non_negative(t, "back_emf_constant", m.back_emf_constant, 100, "V s/rad");
-    non_negative(t, "rotor_inertia", m.rotor_inertia, 1, "kg m^2");
-    positive(t, "rated_current", m.rated_current, 1e-3, kMaxCurrent, "A");
-    positive(t, "max_speed", m.max_speed, 1e-2, 1e5, "rad/s");
+    using M = MotorConfig;
+    per_arm(t, "resistance", d.motors, &M::resistance, Sign::positive, 1e-4, 1e3, "ohm");
+    per_arm(t, "inductance", d.motors, &M::inductance, Sign::positive, 1e-7, 1, "H");
+    per_arm(t, "torque_constant", d.motors, &M::torque_constant, Sign::positive, 1e-4, 100, "N m/A");
+    per_arm(t, "back_emf_constant", d.motors, &M::back_emf_constant, Sign::non_negative, 0, 100, "V s/rad");
+    per_arm(t, "rotor_inertia", d.motors, &M::rotor_inertia, Sign::non_negative, 0, 1, "kg m^2");
+    per_arm(t, "rated_current", d.motors, &M::rated_current, Sign::positive, 1e-3, kMaxCurrent, "A");
+    per_arm(t, "max_speed", d.motors, &M::max_speed, Sign::positive, 1e-2, 1e5, "rad/s");
     t.finish();
   }
   {
     Section t = s.sub("gearbox");
-    GearboxConfig& g = d.gearbox;
-    positive(t, "ratio", g.ratio, 1e-2, 1e4, "");
-    g.efficiency = t.number("efficiency", g.efficiency);
-    if (!(g.efficiency >= 0.5 && g.efficiency <= 1))
-      t.fail("efficiency", fmt::format("must be in [0.5, 1], got {} (below 0.5 a gear self-locks when back-driven, which "
-                                       "this model does not describe)",
-                                       g.efficiency));
-    positive(t, "power_smoothing", g.power_smoothing, 1e-6, 1e4, "W");
-    non_negative(t, "viscous", g.viscous, 1e4, "N m s/rad");
-    non_negative(t, "coulomb", g.coulomb, 1e4, "N m");
-    positive(t, "coulomb_speed", g.coulomb_speed, 1e-6, 1e3, "rad/s");
+    using G = GearboxConfig;
+    per_arm(t, "ratio", d.gearboxes, &G::ratio, Sign::positive, 1e-2, 1e4, "");
+    assign_per_arm(t, "efficiency", d.gearboxes, &G::efficiency);
+    for (int i = 0; i < 3; ++i)
+      if (const double eta = d.gearboxes[i].efficiency; !(eta >= 0.5 && eta <= 1))
+        t.fail("efficiency", fmt::format("{}must be in [0.5, 1], got {} (below 0.5 a gear self-locks when back-driven, "
+                                         "which this model does not describe)",
+                                         t.arm_prefix("efficiency", i), eta));
+    per_arm(t, "power_smoothing", d.gearboxes, &G::power_smoothing, Sign::positive, 1e-6, 1e4, "W");
+    per_arm(t, "viscous", d.gearboxes, &G::viscous, Sign::non_negative, 0, 1e4, "N m s/rad");
+    per_arm(t, "coulomb", d.gearboxes, &G::coulomb, Sign::non_negative, 0, 1e4, "N m");
+    per_arm(t, "coulomb_speed", d.gearboxes, &G::coulomb_speed, Sign::positive, 1e-6, 1e3, "rad/s");
     t.finish();
   }
   {
@@ -711,8 +745,9 @@ void read_drive(Section s, DriveConfig& d) {
     positive(t, "voltage_limit", c.voltage_limit, 1e-2, kMaxVoltage, "V");
     positive(t, "current_limit", c.current_limit, 1e-3, kMaxCurrent, "A");
     if (auto b = t.boolean("back_emf_feedforward")) c.back_emf_feedforward = *b;
-    if (d.mode == DriveMode::position && !(c.proportional_gain(d.motor) > 0 || c.integral_gain(d.motor) > 0))
-      t.fail("kp", "kp or ki must be positive");
+    for (const MotorConfig& m : d.motors)
+      if (d.mode == DriveMode::position && !(c.proportional_gain(m) > 0 || c.integral_gain(m) > 0))
+        t.fail("kp", "kp or ki must be positive");
     t.finish();
   }
   {

@@ -4,11 +4,11 @@
 
 namespace deltasim {
 
-double torque_per_ampere(const DriveConfig& d) {
+double torque_per_ampere(const ArmDriveConfig& d) {
   return d.gearbox.efficiency * d.gearbox.ratio * d.motor.torque_constant;
 }
 
-DriveTorque friction_torque(const DriveConfig& d, double rate) {
+DriveTorque friction_torque(const ArmDriveConfig& d, double rate) {
   const GearboxConfig& g = d.gearbox;
   const double th = std::tanh(rate / g.coulomb_speed);
   return {g.viscous * rate + g.coulomb * th, 0.0, g.viscous + g.coulomb * (1.0 - th * th) / g.coulomb_speed};
@@ -32,7 +32,7 @@ GearFactor gear_factor(const GearboxConfig& g, double power) {
 
 }  // namespace
 
-DriveTorque gear_torque(const DriveConfig& d, double current, double rate) {
+DriveTorque gear_torque(const ArmDriveConfig& d, double current, double rate) {
   const double nk = d.gearbox.ratio * d.motor.torque_constant;
   const double power = nk * current * rate;
   const GearFactor g = gear_factor(d.gearbox, power);
@@ -40,12 +40,12 @@ DriveTorque gear_torque(const DriveConfig& d, double current, double rate) {
   return {nk * current * g.f, nk * (g.f + power * g.df), nk * current * g.df * nk * current};
 }
 
-double gear_loss(const DriveConfig& d, double current, double rate) {
+double gear_loss(const ArmDriveConfig& d, double current, double rate) {
   const double power = d.gearbox.ratio * d.motor.torque_constant * current * rate;
   return (1.0 - gear_factor(d.gearbox, power).f) * power;
 }
 
-double current_for_gear_torque(const DriveConfig& d, double torque, double rate) {
+double current_for_gear_torque(const ArmDriveConfig& d, double torque, double rate) {
   // Newton from the motoring or back-driven guess: i -> gear_torque is smooth and increasing
   // (d/di = N Kt d(p - loss)/dp > 0 for any efficiency above about 0.3).
   const double nk = d.gearbox.ratio * d.motor.torque_constant;
@@ -60,18 +60,18 @@ double current_for_gear_torque(const DriveConfig& d, double torque, double rate)
   return i;
 }
 
-DriveTorque joint_torque(const DriveConfig& d, double current, double rate) {
+DriveTorque joint_torque(const ArmDriveConfig& d, double current, double rate) {
   const DriveTorque f = friction_torque(d, rate);
   const DriveTorque g = gear_torque(d, current, rate);
   return {g.value - f.value, g.d_current, g.d_rate - f.d_rate};
 }
 
-double current_rate(const DriveConfig& d, double voltage, double current, double rate) {
+double current_rate(const ArmDriveConfig& d, double voltage, double current, double rate) {
   const MotorConfig& m = d.motor;
   return (voltage - m.resistance * current - m.back_emf_constant * d.gearbox.ratio * rate) / m.inductance;
 }
 
-DrivePower drive_power(const DriveConfig& d, double current, double voltage, double rate) {
+DrivePower drive_power(const ArmDriveConfig& d, double current, double voltage, double rate) {
   DrivePower p;
   p.electrical = voltage * current;
   p.copper = d.motor.resistance * current * current;
@@ -82,11 +82,11 @@ DrivePower drive_power(const DriveConfig& d, double current, double voltage, dou
   return p;
 }
 
-double reflected_inertia(const DriveConfig& d) {
-  return d.mode == DriveMode::none ? 0.0 : d.gearbox.ratio * d.gearbox.ratio * d.motor.rotor_inertia;
+double reflected_inertia(const ArmDriveConfig& d) {
+  return d.gearbox.ratio * d.gearbox.ratio * d.motor.rotor_inertia;
 }
 
-MotorOperatingPoint operating_point(const DriveConfig& d, double joint_torque_required, double rate, double di_dt) {
+MotorOperatingPoint operating_point(const ArmDriveConfig& d, double joint_torque_required, double rate, double di_dt) {
   const MotorConfig& m = d.motor;
   MotorOperatingPoint p;
   p.current = current_for_gear_torque(d, joint_torque_required + friction_torque(d, rate).value, rate);

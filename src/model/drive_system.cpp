@@ -28,12 +28,14 @@ DriveSystem::~DriveSystem() = default;
 
 DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const TrajectoryConfig& trajectory,
                          const Vec6& initial_q)
-    : model_(&model),
-      config_(config),
-      k_torque_(torque_per_ampere(config)),
-      kp_current_(config.current_loop.proportional_gain(config.motor)),
-      ki_current_(config.current_loop.integral_gain(config.motor)) {
+    : model_(&model), config_(config) {
   if (config.mode == DriveMode::none) throw std::invalid_argument("drive: mode none has no drives");
+  for (int i = 0; i < kNumChains; ++i) {
+    arms_[i] = config.arm(i);
+    k_torque_[i] = torque_per_ampere(arms_[i]);
+    kp_current_[i] = config.current_loop.proportional_gain(arms_[i].motor);
+    ki_current_[i] = config.current_loop.integral_gain(arms_[i].motor);
+  }
   const PositionLoopConfig& p = config.position_loop;
   const CurrentLoopConfig& c = config.current_loop;
   int n = 0;
@@ -47,7 +49,8 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
       const double tracking_time = p.kd > 0 ? std::sqrt(p.kd / p.ki) : (p.kp > 0 ? p.kp / p.ki : 1.0 / p.ki);
       aw_position_ = 1.0 / (p.ki * tracking_time);
     }
-    if (ki_current_ > 0 && kp_current_ > 0) aw_current_ = 1.0 / kp_current_;  // T_t = Ti = kp / ki
+    for (int i = 0; i < kNumChains; ++i)
+      if (ki_current_[i] > 0 && kp_current_[i] > 0) aw_current_[i] = 1.0 / kp_current_[i];  // T_t = Ti = kp / ki
   }
   state_count_ = n;
   if (trajectory.kind != TrajectoryKind::none)
@@ -105,10 +108,10 @@ DriveSystem::Reference DriveSystem::reference_at(double t) const {
   }
   for (int i = 0; i < kNumChains; ++i) {
     r.feedforward[i] = (p.dynamics_feedforward ? dynamics[i] : 0.0) +
-                       (p.friction_feedforward ? friction_torque(config_, r.rate[i]).value : 0.0);
+                       (p.friction_feedforward ? friction_torque(arms_[i], r.rate[i]).value : 0.0);
     // The gear's efficiency depends on the power direction: the current that gives this torque
     // at the planned rate, not the torque over the motoring eta N Kt.
-    r.feedforward_current[i] = current_for_gear_torque(config_, r.feedforward[i], r.rate[i]);
+    r.feedforward_current[i] = current_for_gear_torque(arms_[i], r.feedforward[i], r.rate[i]);
   }
   cached_time_ = t;
   cached_reference_ = r;
@@ -126,23 +129,24 @@ DriveSystem::Loop DriveSystem::loop(int i, double t, double angle, double rate, 
     if (z_position_ >= 0) {
       const double z = x[z_position_ + i];
       const double feedback = p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
-      l.current_command.value = feedback / k_torque_ + ref.feedforward_current[i];
-      l.current_command.d[kAngle] = -p.kp / k_torque_;
-      l.current_command.d[kRate] = -p.kd / k_torque_;
-      l.current_command.d[kZPosition] = p.ki / k_torque_;
+      l.current_command.value = feedback / k_torque_[i] + ref.feedforward_current[i];
+      l.current_command.d[kAngle] = -p.kp / k_torque_[i];
+      l.current_command.d[kRate] = -p.kd / k_torque_[i];
+      l.current_command.d[kZPosition] = p.ki / k_torque_[i];
       l.current_reference = l.current_command;
       if (current_mode_[i] != 0) l.current_reference = {current_mode_[i] * c.current_limit, {}};
     } else {
       l.current_command.value = l.current_reference.value = held_reference_[i];  // sampled: held
     }
     // PI current loop.
+    const double kp = kp_current_[i], ki = ki_current_[i];
     const double error = l.current_reference.value - x[current_ + i];
-    l.voltage_command.value = kp_current_ * error + ki_current_ * x[z_current_ + i];
-    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = kp_current_ * l.current_reference.d[k];
-    l.voltage_command.d[kCurrent] -= kp_current_;
-    l.voltage_command.d[kZCurrent] += ki_current_;
+    l.voltage_command.value = kp * error + ki * x[z_current_ + i];
+    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = kp * l.current_reference.d[k];
+    l.voltage_command.d[kCurrent] -= kp;
+    l.voltage_command.d[kZCurrent] += ki;
     if (c.back_emf_feedforward) {
-      const double back_emf = config_.motor.back_emf_constant * config_.gearbox.ratio;
+      const double back_emf = back_emf_factor(i);
       l.voltage_command.value += back_emf * rate;
       l.voltage_command.d[kRate] += back_emf;
     }
@@ -162,14 +166,14 @@ MotorTorque DriveSystem::motor(int i, double t, const Vec6& /*q*/, const Vec6& v
   const double rate = v[kArms + i];
   MotorTorque out;
   if (current_ >= 0) {
-    const DriveTorque tau = joint_torque(config_, x[current_ + i], rate);
+    const DriveTorque tau = joint_torque(arms_[i], x[current_ + i], rate);
     out.value = tau.value;
     out.d_rate = tau.d_rate;
     out.d_state = tau.d_current;
     out.state = current_ + i;
   } else {  // ideal current source
     const double current = limited(current_mode_[i], command(i, t), config_.current_loop.current_limit);
-    const DriveTorque tau = joint_torque(config_, current, rate);
+    const DriveTorque tau = joint_torque(arms_[i], current, rate);
     out.value = tau.value;
     out.d_rate = tau.d_rate;
   }
@@ -189,20 +193,24 @@ double DriveSystem::state_tolerance(int k, double angle_tolerance) const {
   const CurrentLoopConfig& c = config_.current_loop;
   const PositionLoopConfig& p = config_.position_loop;
   const bool position = config_.mode == DriveMode::position && p.kp > 0;
-  const double torque = position ? p.kp * angle_tolerance : k_torque_ * c.current_limit * angle_tolerance;
-  const double current = torque / k_torque_;
   if (z_position_ >= 0 && k >= z_position_) return p.ki > 0 && p.kp > 0 ? angle_tolerance * p.kp / p.ki : angle_tolerance;
-  if (z_current_ >= 0 && k >= z_current_)
-    return ki_current_ > 0 && kp_current_ > 0 ? current * kp_current_ / ki_current_ : current * 1e-3;
+  const bool integrator = z_current_ >= 0 && k >= z_current_;
+  const int i = k - (integrator ? z_current_ : current_);  // the arm
+  const double torque = position ? p.kp * angle_tolerance : k_torque_[i] * c.current_limit * angle_tolerance;
+  const double current = torque / k_torque_[i];
+  if (integrator) {
+    const double kp = kp_current_[i], ki = ki_current_[i];
+    return ki > 0 && kp > 0 ? current * kp / ki : current * 1e-3;
+  }
   return current;
 }
 
 void DriveSystem::state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
                                  double* r) const {
   const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
-  const MotorConfig& m = config_.motor;
-  const double back_emf = m.back_emf_constant * config_.gearbox.ratio;
   for (int i = 0; i < kNumChains; ++i) {
+    const MotorConfig& m = arms_[i].motor;
+    const double back_emf = back_emf_factor(i);
     const double angle = q[kArms + i], rate = v[kArms + i];
     const Loop l = loop(i, t, angle, rate, x, ref);
     if (current_ >= 0) {
@@ -211,11 +219,11 @@ void DriveSystem::state_residual(double t, const Vec6& q, const Vec6& v, const d
     }
     if (z_current_ >= 0) {
       const double error = l.current_reference.value - x[current_ + i];
-      r[z_current_ + i] = xp[z_current_ + i] - error - aw_current_ * (l.voltage.value - l.voltage_command.value);
+      r[z_current_ + i] = xp[z_current_ + i] - error - aw_current_[i] * (l.voltage.value - l.voltage_command.value);
     }
     if (z_position_ >= 0) {
       r[z_position_ + i] = xp[z_position_ + i] - l.position_error.value -
-                           aw_position_ * k_torque_ * (l.current_reference.value - l.current_command.value);
+                           aw_position_ * k_torque_[i] * (l.current_reference.value - l.current_command.value);
     }
   }
 }
@@ -223,9 +231,9 @@ void DriveSystem::state_residual(double t, const Vec6& q, const Vec6& v, const d
 void DriveSystem::add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj,
                                      Eigen::MatrixXd& J, int row, ActuatorColumns c) const {
   const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
-  const MotorConfig& m = config_.motor;
-  const double back_emf = m.back_emf_constant * config_.gearbox.ratio;
   for (int i = 0; i < kNumChains; ++i) {
+    const MotorConfig& m = arms_[i].motor;
+    const double back_emf = back_emf_factor(i);
     const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
     const std::array<int, 5> col = {c.q + kArms + i, c.v + kArms + i, current_ >= 0 ? c.x + current_ + i : -1,
                                     z_current_ >= 0 ? c.x + z_current_ + i : -1,
@@ -245,7 +253,7 @@ void DriveSystem::add_state_jacobian(double t, const Vec6& q, const Vec6& v, con
     if (z_current_ >= 0) {
       std::array<double, 5> d{};
       for (std::size_t k = 0; k < 5; ++k)
-        d[k] = -l.current_reference.d[k] - aw_current_ * (l.voltage.d[k] - l.voltage_command.d[k]);
+        d[k] = -l.current_reference.d[k] - aw_current_[i] * (l.voltage.d[k] - l.voltage_command.d[k]);
       d[kCurrent] += 1.0;
       d[kZCurrent] += cj;
       add(row + z_current_ + i, d);
@@ -253,7 +261,7 @@ void DriveSystem::add_state_jacobian(double t, const Vec6& q, const Vec6& v, con
     if (z_position_ >= 0) {
       std::array<double, 5> d{};
       for (std::size_t k = 0; k < 5; ++k)
-        d[k] = -l.position_error.d[k] - aw_position_ * k_torque_ * (l.current_reference.d[k] - l.current_command.d[k]);
+        d[k] = -l.position_error.d[k] - aw_position_ * k_torque_[i] * (l.current_reference.d[k] - l.current_command.d[k]);
       d[kZPosition] += cj;
       add(row + z_position_ + i, d);
     }
@@ -277,12 +285,11 @@ void DriveSystem::mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen
 void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double* x, double* xp) const {
   const CurrentLoopConfig& c = config_.current_loop;
   const PositionLoopConfig& p = config_.position_loop;
-  const MotorConfig& m = config_.motor;
   if (config_.mode == DriveMode::voltage) {
     for (int i = 0; i < kNumChains; ++i) {
       x[current_ + i] = 0.0;  // a motor switched on at t0
       const double u = limited(voltage_mode_[i], command(i, t0), c.voltage_limit);
-      xp[current_ + i] = current_rate(config_, u, 0.0, v[kArms + i]);
+      xp[current_ + i] = current_rate(arms_[i], u, 0.0, v[kArms + i]);
     }
     return;
   }
@@ -293,21 +300,27 @@ void DriveSystem::initial_states(double t0, const Vec6& q, const Vec6& v, double
   const Reference ref = reference_at(t0);
   for (int i = 0; i < kNumChains; ++i) {
     const double angle = q[kArms + i], rate = v[kArms + i];
-    const double needed = current_for_gear_torque(config_, hold_torque_[i] + friction_torque(config_, rate).value, rate);
     const double pd = p.kp * (ref.angle[i] - angle) + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
-    const double integral = p.ki > 0 ? (k_torque_ * (needed - ref.feedforward_current[i]) - pd) / p.ki : 0.0;
+    const double integral = p.ki > 0 ? bumpless_integrator(i, rate, pd, ref) : 0.0;
     if (z_position_ >= 0) x[z_position_ + i] = integral;
-    const double command = (pd + (p.ki > 0 ? p.ki * integral : 0.0)) / k_torque_ + ref.feedforward_current[i];
+    const double command = (pd + (p.ki > 0 ? p.ki * integral : 0.0)) / k_torque_[i] + ref.feedforward_current[i];
     const double current = std::clamp(z_position_ >= 0 ? command : held_reference_[i], -c.current_limit, c.current_limit);
     x[current_ + i] = current;
-    const double back_emf = m.back_emf_constant * config_.gearbox.ratio * rate;
-    const double voltage = std::clamp(m.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
-    x[z_current_ + i] = ki_current_ > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / ki_current_ : 0.0;
+    const double back_emf = back_emf_factor(i) * rate;
+    const double voltage = std::clamp(arms_[i].motor.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
+    const double ki = ki_current_[i];
+    x[z_current_ + i] = ki > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / ki : 0.0;
   }
   // The derivatives follow from the state equations with x' = 0 substituted.
   Eigen::VectorXd r(state_count_), zero = Eigen::VectorXd::Zero(state_count_);
   state_residual(t0, q, v, x, zero.data(), r.data());
   for (int k = 0; k < state_count_; ++k) xp[k] = -r[k];
+}
+
+double DriveSystem::bumpless_integrator(int i, double rate, double pd, const Reference& ref) const {
+  const ArmDriveConfig& a = arms_[i];
+  const double needed = current_for_gear_torque(a, hold_torque_[i] + friction_torque(a, rate).value, rate);
+  return (k_torque_[i] * (needed - ref.feedforward_current[i]) - pd) / config_.position_loop.ki;
 }
 
 void DriveSystem::sample(double t, const Vec6& q, const Vec6& v, const double* /*x*/) {
@@ -322,11 +335,8 @@ void DriveSystem::sample(double t, const Vec6& q, const Vec6& v, const double* /
     const double angle = q[kArms + i], rate = v[kArms + i];
     const double error = ref.angle[i] - angle;
     const double pd = p.kp * error + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
-    if (first && p.ki > 0) {  // bumpless start, as in the continuous loop
-      const double needed = current_for_gear_torque(config_, hold_torque_[i] + friction_torque(config_, rate).value, rate);
-      held_integrator_[i] = (k_torque_ * (needed - ref.feedforward_current[i]) - pd) / p.ki;
-    }
-    const double command = (pd + p.ki * held_integrator_[i]) / k_torque_ + ref.feedforward_current[i];
+    if (first && p.ki > 0) held_integrator_[i] = bumpless_integrator(i, rate, pd, ref);  // as in the continuous loop
+    const double command = (pd + p.ki * held_integrator_[i]) / k_torque_[i] + ref.feedforward_current[i];
     held_reference_[i] = std::clamp(command, -limit, limit);
     const bool pushing = (command > limit && error > 0) || (command < -limit && error < 0);
     if (!pushing) held_integrator_[i] += error * sample_period_;
@@ -399,8 +409,8 @@ double DriveSystem::reference(int i, double t) const {
 bool DriveSystem::electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
                                    Vec3& voltage) const {
   const Reference ref = config_.mode == DriveMode::position ? reference_at(t) : Reference{};
-  const MotorConfig& m = config_.motor;
   for (int i = 0; i < kNumChains; ++i) {
+    const MotorConfig& m = arms_[i].motor;
     const Loop l = loop(i, t, q[kArms + i], v[kArms + i], x, ref);
     if (current_ >= 0) {
       current[i] = x[current_ + i];
@@ -408,8 +418,7 @@ bool DriveSystem::electrical_state(double t, const Vec6& q, const Vec6& v, const
     } else {  // the voltage an ideal current source applies: R i + L di/dt + Ke N phi'
       current[i] = l.current_reference.value;
       const double di_dt = current_mode_[i] == 0 ? command_rate(i, t) : 0.0;
-      voltage[i] = m.resistance * current[i] + m.inductance * di_dt +
-                   m.back_emf_constant * config_.gearbox.ratio * v[kArms + i];
+      voltage[i] = m.resistance * current[i] + m.inductance * di_dt + back_emf_factor(i) * v[kArms + i];
     }
   }
   return true;

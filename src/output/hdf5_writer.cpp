@@ -424,25 +424,36 @@ void write_case_attributes(long long location, const CaseConfig& config) {
 namespace {
 
 /// The resolved drive data on /drive, named by their case keys (drive.motor.resistance is
-/// `motor.resistance`).
+/// `motor.resistance`). A per-arm number is a scalar when the three arms agree, else three.
 void write_drive_attributes(hid_t run, const DriveConfig& d) {
   Handle drive(checked(H5Gopen2(run, "drive", H5P_DEFAULT), "H5Gopen2 drive"), H5Gclose);
   const hid_t g = drive.get();
   set_attribute(g, "mode", std::string(to_string(d.mode)));
-  const MotorConfig& m = d.motor;
-  const GearboxConfig& b = d.gearbox;
   const CurrentLoopConfig& c = d.current_loop;
   const PositionLoopConfig& p = d.position_loop;
-  for (auto [name, value] :
-       {std::pair{"motor.resistance", m.resistance}, {"motor.inductance", m.inductance},
-        {"motor.torque_constant", m.torque_constant}, {"motor.back_emf_constant", m.back_emf_constant},
-        {"motor.rotor_inertia", m.rotor_inertia}, {"motor.rated_current", m.rated_current}, {"motor.max_speed", m.max_speed},
-        {"gearbox.ratio", b.ratio}, {"gearbox.efficiency", b.efficiency}, {"gearbox.power_smoothing", b.power_smoothing},
-        {"gearbox.viscous", b.viscous}, {"gearbox.coulomb", b.coulomb}, {"gearbox.coulomb_speed", b.coulomb_speed},
-        {"current_loop.bandwidth", c.bandwidth}, {"current_loop.kp", c.proportional_gain(m)},
-        {"current_loop.ki", c.integral_gain(m)}, {"current_loop.voltage_limit", c.voltage_limit},
-        {"current_loop.current_limit", c.current_limit}})
-    set_attribute(g, name, value);
+  auto per_arm = [g](const char* name, auto of_arm) {
+    const Vec3 v(of_arm(0), of_arm(1), of_arm(2));
+    if (v[0] == v[1] && v[1] == v[2])
+      set_attribute(g, name, v[0]);
+    else
+      set_attribute(g, name, v);
+  };
+  for (auto [name, field] :
+       {std::pair{"motor.resistance", &MotorConfig::resistance}, {"motor.inductance", &MotorConfig::inductance},
+        {"motor.torque_constant", &MotorConfig::torque_constant}, {"motor.back_emf_constant", &MotorConfig::back_emf_constant},
+        {"motor.rotor_inertia", &MotorConfig::rotor_inertia}, {"motor.rated_current", &MotorConfig::rated_current},
+        {"motor.max_speed", &MotorConfig::max_speed}})
+    per_arm(name, [&d, field](int i) { return d.motors[i].*field; });
+  for (auto [name, field] :
+       {std::pair{"gearbox.ratio", &GearboxConfig::ratio}, {"gearbox.efficiency", &GearboxConfig::efficiency},
+        {"gearbox.power_smoothing", &GearboxConfig::power_smoothing}, {"gearbox.viscous", &GearboxConfig::viscous},
+        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed}})
+    per_arm(name, [&d, field](int i) { return d.gearboxes[i].*field; });
+  set_attribute(g, "current_loop.bandwidth", c.bandwidth);
+  per_arm("current_loop.kp", [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
+  per_arm("current_loop.ki", [&](int i) { return c.integral_gain(d.motors[i]); });
+  set_attribute(g, "current_loop.voltage_limit", c.voltage_limit);
+  set_attribute(g, "current_loop.current_limit", c.current_limit);
   if (d.mode == DriveMode::position)
     for (auto [name, value] : {std::pair{"position_loop.kp", p.kp}, {"position_loop.ki", p.ki}, {"position_loop.kd", p.kd},
                                {"position_loop.velocity_feedforward", p.velocity_feedforward},

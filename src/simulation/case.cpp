@@ -6,7 +6,9 @@ namespace deltasim {
 
 Model build_model(const CaseConfig& config) {
   Model m = build_model(config.robot, config.model);
-  m.Jr = reflected_inertia(config.drive);  // the drives' motors add their inertia to the arms
+  // The drives' motors add their inertia to the arms.
+  if (config.drive.mode != DriveMode::none)
+    for (int i = 0; i < kNumChains; ++i) m.Jr[i] = reflected_inertia(config.drive.arm(i));
   return m;
 }
 

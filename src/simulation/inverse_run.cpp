@@ -21,15 +21,15 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
   const Trajectory path(model, config.trajectory, pose.q.head<3>());
 
-  DriveConfig drive = config.drive;
-  if (drive.mode == DriveMode::none) drive.mode = DriveMode::position;  // the default drive
-  // Motor current i = (tau + friction) / (eta N Kt) and voltage u = R i + L di/dt + Ke N phi',
-  // with di/dt by a central difference along the trajectory.
+  // Each arm's motor current i = (tau + friction) / (eta N Kt) and voltage u = R i + L di/dt +
+  // Ke N phi' from its own motor and gearbox (without [drive], the default drive's data), with
+  // di/dt by a central difference along the trajectory.
+  const DriveConfig& drive = config.drive;
   auto currents = [&](double t) {
     const auto id = inverse_dynamics(model, path.at(t));
     if (!id) throw std::invalid_argument("inverse dynamics: the trajectory leaves the workspace");
     Vec3 i;
-    for (int k = 0; k < kNumChains; ++k) i[k] = operating_point(drive, id->tau[k], id->v[kArms + k]).current;
+    for (int k = 0; k < kNumChains; ++k) i[k] = operating_point(drive.arm(k), id->tau[k], id->v[kArms + k]).current;
     return i;
   };
   constexpr double kDt = 1e-6;
@@ -62,7 +62,7 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
     s.acceleration = id->a;
     const Vec3 di_dt = (currents(t + kDt) - currents(std::max(0.0, t - kDt))) / (t + kDt - std::max(0.0, t - kDt));
     for (int i = 0; i < kNumChains; ++i) {
-      const MotorOperatingPoint op = operating_point(drive, id->tau[i], id->v[kArms + i], di_dt[i]);
+      const MotorOperatingPoint op = operating_point(drive.arm(i), id->tau[i], id->v[kArms + i], di_dt[i]);
       s.current[i] = op.current;
       s.voltage[i] = op.voltage;
     }

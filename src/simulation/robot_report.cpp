@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <Eigen/SVD>
 #include <fmt/format.h>
@@ -44,51 +45,76 @@ DriveMargins drive_margins_at(const CaseConfig& config, const Model& m, const Ve
   } else {
     torque = static_equilibrium(m, q).torque.cwiseAbs();
     for (int i = 0; i < kNumChains; ++i) {
-      const MotorOperatingPoint op = operating_point(d, torque[i], 0.0);
+      const MotorOperatingPoint op = operating_point(d.arm(i), torque[i], 0.0);
       current[i] = std::abs(op.current);
       voltage[i] = std::abs(op.voltage);
     }
     rms = current;
   }
+  Vec3 speed;
+  for (int i = 0; i < kNumChains; ++i) speed[i] = rate[i] * d.gearboxes[i].ratio;
   dm.torque = torque.maxCoeff();
-  dm.speed = rate.maxCoeff() * d.gearbox.ratio;
+  dm.speed = speed.maxCoeff();
   dm.current = current.maxCoeff();
   dm.rms_current = rms.maxCoeff();
   dm.voltage = voltage.maxCoeff();
   auto margin = [](double limit, double need) { return need > 0 ? limit / need : INFINITY; };
-  dm.torque_margin = margin(torque_per_ampere(d) * d.current_loop.current_limit, dm.torque);
-  dm.speed_margin = margin(d.motor.max_speed, dm.speed);
-  dm.current_margin = margin(d.current_loop.current_limit, dm.current);
-  dm.rms_current_margin = margin(d.motor.rated_current, dm.rms_current);
-  dm.voltage_margin = margin(d.current_loop.voltage_limit, dm.voltage);
+  const CurrentLoopConfig& c = d.current_loop;
+  dm.current_margin = margin(c.current_limit, dm.current);
+  dm.voltage_margin = margin(c.voltage_limit, dm.voltage);
+  // Each arm against its own motor and gearbox: the margin is the tightest arm's.
+  dm.torque_margin = dm.speed_margin = dm.rms_current_margin = INFINITY;
+  for (int i = 0; i < kNumChains; ++i) {
+    const ArmDriveConfig a = d.arm(i);
+    dm.torque_margin = std::min(dm.torque_margin, margin(torque_per_ampere(a) * c.current_limit, torque[i]));
+    dm.speed_margin = std::min(dm.speed_margin, margin(a.motor.max_speed, speed[i]));
+    dm.rms_current_margin = std::min(dm.rms_current_margin, margin(a.motor.rated_current, rms[i]));
+  }
   return dm;
 }
 
 /// Motor, gearbox and what the case asks of them: the peaks along the planned trajectory (from
 /// its inverse dynamics) or the holding point, against the limits, as margins (limit / need).
+/// Arms whose motors or gearboxes differ get a line each.
 std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q) {
   const DriveConfig& d = config.drive;
+  const CurrentLoopConfig& c = d.current_loop;
   std::string out;
   auto line = [&out](const std::string& s) { out += s + "\n"; };
-  line(fmt::format("drives      mode {}; motor R = {:g} ohm, L = {:g} mH (L/R = {:.3g} ms), Kt = {:g} N m/A, Ke = {:g} V s/rad, "
-                   "Jm = {:g} kg m^2",
-                   to_string(d.mode), d.motor.resistance, d.motor.inductance * 1e3,
-                   d.motor.inductance / d.motor.resistance * 1e3, d.motor.torque_constant, d.motor.back_emf_constant,
-                   d.motor.rotor_inertia));
-  line(fmt::format("            gearbox N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
-                   "N^2 Jm = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m",
-                   d.gearbox.ratio, d.gearbox.efficiency, torque_per_ampere(d), reflected_inertia(d), d.gearbox.viscous,
-                   d.gearbox.coulomb));
-  line(fmt::format("            limits Umax = {:g} V, Imax = {:g} A (arm torque {:.4g} N m); rated current {:g} A; "
-                   "max motor speed {:g} rad/s",
-                   d.current_loop.voltage_limit, d.current_loop.current_limit,
-                   torque_per_ampere(d) * d.current_loop.current_limit, d.motor.rated_current, d.motor.max_speed));
-  const CurrentLoopConfig& c = d.current_loop;
-  line(fmt::format("            current loop kp = {:.4g} V/A, ki = {:.4g} V/(A s){} (bandwidth {:g} rad/s: time constant "
-                   "{:.3g} ms)",
-                   c.proportional_gain(d.motor), c.integral_gain(d.motor), c.kp || c.ki ? " as given" : " = L wc, R wc",
-                   c.bandwidth, 1e3 / c.bandwidth));
-  for (const std::string& w : drive_warnings(d)) line("            warning: " + w);
+  const std::string indent(12, ' ');
+  // The first line of a group after `head`, any further (one per arm) indented.
+  auto lines = [&](const std::string& head, const std::function<std::string(int i, const std::string& arm)>& say) {
+    const std::vector<std::string> texts = said_per_arm(say);
+    for (std::size_t k = 0; k < texts.size(); ++k) line((k == 0 ? head : indent) + texts[k]);
+  };
+  lines(fmt::format("drives      mode {}; ", to_string(d.mode)), [&](int i, const std::string& arm) {
+    const MotorConfig& mo = d.motors[i];
+    return fmt::format("motor{} R = {:g} ohm, L = {:g} mH (L/R = {:.3g} ms), Kt = {:g} N m/A, Ke = {:g} V s/rad, "
+                       "Jm = {:g} kg m^2",
+                       arm, mo.resistance, mo.inductance * 1e3, mo.inductance / mo.resistance * 1e3, mo.torque_constant,
+                       mo.back_emf_constant, mo.rotor_inertia);
+  });
+  lines(indent, [&](int i, const std::string& arm) {
+    const ArmDriveConfig a = d.arm(i);
+    return fmt::format("gearbox{} N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
+                       "N^2 Jm = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m",
+                       arm, a.gearbox.ratio, a.gearbox.efficiency, torque_per_ampere(a), reflected_inertia(a),
+                       a.gearbox.viscous, a.gearbox.coulomb);
+  });
+  lines(indent, [&](int i, const std::string& arm) {
+    const ArmDriveConfig a = d.arm(i);
+    return fmt::format("limits{} Umax = {:g} V, Imax = {:g} A (arm torque {:.4g} N m); rated current {:g} A; "
+                       "max motor speed {:g} rad/s",
+                       arm, c.voltage_limit, c.current_limit, torque_per_ampere(a) * c.current_limit,
+                       a.motor.rated_current, a.motor.max_speed);
+  });
+  lines(indent, [&](int i, const std::string& arm) {
+    return fmt::format("current loop{} kp = {:.4g} V/A, ki = {:.4g} V/(A s){} (bandwidth {:g} rad/s: time constant "
+                       "{:.3g} ms)",
+                       arm, c.proportional_gain(d.motors[i]), c.integral_gain(d.motors[i]),
+                       c.kp || c.ki ? " as given" : " = L wc, R wc", c.bandwidth, 1e3 / c.bandwidth);
+  });
+  for (const std::string& w : drive_warnings(d)) line(indent + "warning: " + w);
   const DriveMargins dm = drive_margins_at(config, m, q);
   line(fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
                    "|u| {:.4g} V",
@@ -96,9 +122,10 @@ std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q
                    dm.torque, dm.speed, dm.current, dm.rms_current, dm.voltage));
   auto margin = [](double x) { return std::isfinite(x) ? fmt::format("{:.2f}", x) : std::string("inf"); };
   line(fmt::format("            margins: torque {}, speed {}, peak current {}, rms current {}, voltage {} "
-                   "(limit / need; below 1 the drive cannot follow)",
+                   "(limit / need{}; below 1 the drive cannot follow)",
                    margin(dm.torque_margin), margin(dm.speed_margin), margin(dm.current_margin),
-                   margin(dm.rms_current_margin), margin(dm.voltage_margin)));
+                   margin(dm.rms_current_margin), margin(dm.voltage_margin),
+                   d.alike_on_every_arm() ? "" : ", the tightest arm's"));
   return out;
 }
 
@@ -123,8 +150,10 @@ std::string robot_report(const CaseConfig& config) {
                    num(m.rA), num(m.rB), num(m.r)));
   line(fmt::format("masses      platform mp = {:.6g} kg (payload included), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg",
                    m.mp, m.m1, m.m2));
-  line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {:.6g} kg m^2",
-                   m.I1, m.m2 * m.L1 * m.L1, m.Jr));
+  const bool same_jr = m.Jr[0] == m.Jr[1] && m.Jr[1] == m.Jr[2];
+  line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {} kg m^2",
+                   m.I1, m.m2 * m.L1 * m.L1,
+                   same_jr ? fmt::format("{:.6g}", m.Jr[0]) : fmt::format("({:.6g}, {:.6g}, {:.6g})", m.Jr[0], m.Jr[1], m.Jr[2])));
   const Mat6 M = mass_matrix(m, q);
   line(fmt::format("mass matrix diag(M) = ({:.6g}, {:.6g}, {:.6g}; {:.6g}, {:.6g}, {:.6g})", M(0, 0), M(1, 1), M(2, 2),
                    M(3, 3), M(4, 4), M(5, 5)));

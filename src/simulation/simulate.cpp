@@ -133,7 +133,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     if (out.drive) {
       DrivePower power;
       for (int i = 0; i < kNumChains; ++i) {
-        const DrivePower m = drive_power(config.drive, out.current[i], out.voltage[i], s.v[kArms + i]);
+        const DrivePower m = drive_power(config.drive.arm(i), out.current[i], out.voltage[i], s.v[kArms + i]);
         power.electrical += m.electrical;
         power.copper += m.copper;
         power.gear += m.gear;

@@ -277,6 +277,63 @@ TEST(CaseFile, InputKeysMustBelongToTheChosenKind) {
   EXPECT_NE(e.find("input.kp: is not used by input kind hold"), std::string::npos) << e;
 }
 
+// ---- Per-arm motor and gearbox data ---------------------------------------------------------
+
+const std::string kPerArm = kMinimal + R"([drive]
+mode = "position"
+[drive.motor]
+resistance = [0.35, 0.7, 0.35]
+inductance = 0.5e-3
+[drive.gearbox]
+ratio = [50, 60, 70]
+)";
+
+TEST(CasePerArm, MotorAndGearboxKeysTakeANumberOrOnePerArm) {
+  const CaseConfig c = parse_case(kPerArm, "case.toml");
+  const DriveConfig& d = c.drive;
+  EXPECT_EQ(d.motors[0].resistance, 0.35);
+  EXPECT_EQ(d.motors[1].resistance, 0.7);
+  EXPECT_EQ(d.motors[2].resistance, 0.35);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(d.motors[i].inductance, 0.5e-3);                  // a number: every arm
+    EXPECT_EQ(d.gearboxes[i].ratio, 50.0 + 10 * i);
+    EXPECT_EQ(d.gearboxes[i].efficiency, GearboxConfig{}.efficiency);  // not given: the default
+  }
+  EXPECT_FALSE(d.alike_on_every_arm());
+  // --set takes the array form too, and the gains not given follow each arm's motor.
+  const CaseConfig set = parse_case(kMinimal, "case.toml", {"drive.mode=position", "drive.motor.inductance=[1e-3, 2e-3, 1e-3]"});
+  EXPECT_EQ(set.drive.motors[1].inductance, 2e-3);
+  const CurrentLoopConfig& loop = set.drive.current_loop;
+  EXPECT_EQ(loop.proportional_gain(set.drive.motors[1]), 2 * loop.proportional_gain(set.drive.motors[0]));
+  // Three equal numbers are one motor on every arm.
+  EXPECT_TRUE(parse_case(kMinimal, "case.toml", {"drive.mode=position", "drive.gearbox.ratio=[40, 40, 40]"})
+                  .drive.alike_on_every_arm());
+}
+
+TEST(CasePerArm, ABadArrayNamesTheFileLineKeyAndArm) {
+  auto with = [](const std::string& line) {
+    return error_of(kMinimal + "[drive]\nmode = \"position\"\n[drive.gearbox]\nviscous = 0.1\n" + line + "\n");
+  };
+  // kMinimal has 6 lines; the key under test sits on line 11.
+  EXPECT_EQ(with("ratio = [50, 60]"),
+            "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 2");
+  EXPECT_EQ(with("ratio = [50, 60, 70, 80]"),
+            "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 4");
+  EXPECT_EQ(with("coulomb = [0.5, \"x\", 0.5]"), "case.toml:11: drive.gearbox.coulomb: arm 2: expected a number, got the string \"x\"");
+  EXPECT_EQ(with("ratio = [50, [60], 70]"), "case.toml:11: drive.gearbox.ratio: arm 2: expected a number, got an array");
+  EXPECT_EQ(with("ratio = [50, 60, -1]"), "case.toml:11: drive.gearbox.ratio: arm 3: must be positive, got -1");
+  EXPECT_NE(with("efficiency = [0.9, 0.3, 0.9]").find("case.toml:11: drive.gearbox.efficiency: arm 2: must be in [0.5, 1]"),
+            std::string::npos);
+  EXPECT_EQ(with("ratio = -1"), "case.toml:11: drive.gearbox.ratio: must be positive, got -1");  // one number: no arm
+  // At the --set argument that gave it.
+  EXPECT_EQ(error_of(kMinimal, {"drive.mode=position", "drive.motor.resistance=[1, 2]"}),
+            "--set drive.motor.resistance=[1, 2]: drive.motor.resistance: expected a number or an array of 3 numbers (one per "
+            "arm), got an array of 2");
+  EXPECT_NE(error_of(kMinimal, {"drive.mode=position", "drive.motor.resistance=[1, 2, 2e9]"})
+                .find("drive.motor.resistance: arm 3: must be in [0.0001, 1000] ohm, got 2000000000"),
+            std::string::npos);
+}
+
 TEST(CaseFile, TorqueTableIsReadRelativeToTheCase) {
   const std::string dir = testing::TempDir();
   std::ofstream(dir + "/tau.csv") << "time,tau1,tau2,tau3\n0,1,2,3\n0.5,1.5,2.5,3.5\n1,2,3,4\n";

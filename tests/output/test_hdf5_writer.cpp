@@ -135,6 +135,40 @@ TEST(Hdf5Writer, DriveRunsAddCurrentsVoltagesReferenceAndEvents) {
   H5Fclose(f);
 }
 
+/// A /drive attribute: its rank (0 for a scalar) and values.
+std::pair<int, std::vector<double>> drive_attribute(hid_t file, const char* name) {
+  const hid_t g = H5Gopen2(file, "/drive", H5P_DEFAULT);
+  const hid_t a = H5Aopen(g, name, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << name;
+  const hid_t space = H5Aget_space(a);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<double> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  H5Aread(a, H5T_NATIVE_DOUBLE, values.data());
+  H5Sclose(space);
+  H5Aclose(a);
+  H5Gclose(g);
+  return {rank, values};
+}
+
+TEST(Hdf5Writer, DriveDataIsOneNumberWhereTheArmsAgreeAndThreeWhereTheyDiffer) {
+  const std::string path = testing::TempDir() + "/per-arm.h5";
+  const CaseConfig c = load_case(test::source_path("cases/pick-and-place.toml"),
+                                 {"simulation.duration=0.01", "drive.motor.resistance=[0.35, 0.7, 0.35]",
+                                  "drive.gearbox.ratio=[40, 40, 40]"});
+  Hdf5Writer writer(path, c);
+  writer.finish(simulate(c, &writer));
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  using Attribute = std::pair<int, std::vector<double>>;
+  const double wc = c.drive.current_loop.bandwidth;
+  EXPECT_EQ(drive_attribute(f, "motor.resistance"), (Attribute{1, {0.35, 0.7, 0.35}}));
+  EXPECT_EQ(drive_attribute(f, "current_loop.ki"), (Attribute{1, {0.35 * wc, 0.7 * wc, 0.35 * wc}}));  // follows R
+  EXPECT_EQ(drive_attribute(f, "gearbox.ratio"), (Attribute{0, {40.0}}));      // three alike: one number
+  EXPECT_EQ(drive_attribute(f, "motor.inductance"), (Attribute{0, {0.35e-3}}));  // the default on every arm
+  EXPECT_EQ(drive_attribute(f, "current_loop.kp"), (Attribute{0, {0.35e-3 * wc}}));
+  H5Fclose(f);
+}
+
 TEST(Hdf5Writer, FailedRunKeepsItsSamplesAndIsMarkedIncomplete) {
   const std::string path = testing::TempDir() + "/failed.h5";
   std::vector<Sample> samples;

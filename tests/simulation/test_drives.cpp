@@ -139,8 +139,10 @@ TEST(Drives, InitialValuesAreConsistentInEveryMode) {
 TEST(Drives, ReflectedInertiaIsAddedToEachArm) {
   const CaseConfig with = default_case(), without = default_case({"drive.mode=none", "input.kind=hold"});
   const DriveConfig& d = with.drive;
-  EXPECT_DOUBLE_EQ(build_model(with).Jr, d.gearbox.ratio * d.gearbox.ratio * d.motor.rotor_inertia);
-  EXPECT_EQ(build_model(without).Jr, 0.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(build_model(with).Jr[i], d.gearboxes[i].ratio * d.gearboxes[i].ratio * d.motors[i].rotor_inertia);
+    EXPECT_EQ(build_model(without).Jr[i], 0.0);
+  }
 }
 
 TEST(Drives, MinimalFormulationRefusesDriveStates) {
@@ -181,7 +183,7 @@ TEST(Drives, BackEmfOpposesTheCurrent) {
                                                        "simulation.duration=0.05", "output.interval=1e-5"}),
                                 &rec);
   ASSERT_TRUE(r.complete) << r.failure;
-  const DriveConfig d = drive_case("voltage").drive;
+  const ArmDriveConfig d = drive_case("voltage").drive.arm(0);
   double i = 0, worst = 0, rate_seen = 0;
   for (std::size_t k = 1; k < rec.samples.size(); ++k) {
     const double dt = rec.samples[k].t - rec.samples[k - 1].t;
@@ -246,7 +248,7 @@ TEST(Drives, VoltageLimitEngagesAtTheRampCrossing) {
 // ---- Gearbox efficiency by power direction ------------------------------------------------------
 
 TEST(Gearbox, EfficiencyFollowsThePowerDirectionAndTheTorqueIsSmooth) {
-  const DriveConfig d = default_case().drive;
+  const ArmDriveConfig d = default_case().drive.arm(0);
   const double nk = d.gearbox.ratio * d.motor.torque_constant, eta = d.gearbox.efficiency;
   // Far from zero power: eta motoring, 1/eta back-driven.
   EXPECT_NEAR(gear_torque(d, 5.0, 2.0).value, eta * nk * 5.0, 1e-9);
@@ -269,41 +271,69 @@ TEST(Gearbox, EfficiencyFollowsThePowerDirectionAndTheTorqueIsSmooth) {
   }
 }
 
-TEST(Gearbox, TheEnergyBalanceClosesAndNoSampleCreatesEnergy) {
+/// The default cycle, or with arm 2's motor or gearbox changed (per-arm data).
+struct EnergyCase {
+  std::string name;
+  std::vector<std::string> overrides;
+};
+
+class EnergyBalance : public ::testing::TestWithParam<EnergyCase> {};
+
+INSTANTIATE_TEST_SUITE_P(Drives, EnergyBalance,
+                         ::testing::Values(EnergyCase{"alike", {}},
+                                           EnergyCase{"arm2_resistance", {"drive.motor.resistance=[0.35, 0.7, 0.35]"}},
+                                           EnergyCase{"arm2_ratio", {"drive.gearbox.ratio=[50, 60, 50]"}}),
+                         [](const auto& p) { return p.param.name; });
+
+TEST_P(EnergyBalance, ClosesAndNoSampleCreatesEnergy) {
   // Fine samples: the trapezoid rule on them is the only error of the balance.
   Recorder rec;
-  const CaseConfig config = default_case({"output.interval=1e-4"});
+  std::vector<std::string> overrides = {"output.interval=1e-4"};
+  overrides.insert(overrides.end(), GetParam().overrides.begin(), GetParam().overrides.end());
+  const CaseConfig config = default_case(overrides);
   const RunSummary r = simulate(config, &rec);
   ASSERT_TRUE(r.complete) << r.failure;
   const DriveConfig& d = config.drive;
   long back_driven = 0;
   for (const Sample& s : rec.samples)
     for (int i = 0; i < 3; ++i) {
+      const ArmDriveConfig a = d.arm(i);
       const double rate = s.v[kArms + i], current = s.current[i];
-      const double shaft = d.motor.torque_constant * d.gearbox.ratio * current * rate;
+      const double shaft = a.motor.torque_constant * a.gearbox.ratio * current * rate;
       back_driven += shaft < -10.0 ? 1 : 0;
-      ASSERT_GE(gear_loss(d, current, rate), 0.0) << "t = " << s.t;
+      ASSERT_GE(gear_loss(a, current, rate), 0.0) << "t = " << s.t;
     }
   EXPECT_GT(back_driven, 1000) << "the cycle should back-drive the motors while braking";
   EXPECT_GT(r.regenerated_energy, 1.0);
   EXPECT_GT(r.peak_regenerative_power, 10.0);
   EXPECT_GT(r.gear_loss, 0.0);
-  // u i = R i^2 + d/dt(L i^2 / 2) + gear + friction + tau phi', summed and integrated.
+  // u i = R i^2 + d/dt(L i^2 / 2) + gear + friction + tau phi', summed over the arms (each its own
+  // L) and integrated.
   const Vec3 i0 = rec.samples.front().current, i1 = rec.samples.back().current;
-  const double magnetic = 0.5 * d.motor.inductance * (i1.squaredNorm() - i0.squaredNorm());
+  double magnetic = 0;
+  for (int i = 0; i < 3; ++i) magnetic += 0.5 * d.motors[i].inductance * (i1[i] * i1[i] - i0[i] * i0[i]);
   const double balance = r.copper_loss + magnetic + r.gear_loss + r.friction_loss + r.arm_work;
   EXPECT_NEAR(r.electrical_energy, balance, 2e-3 * r.electrical_energy);
-  // The arm work is the recorded tau . phi' (the drive's torque is what the arms get).
-  double work = 0;
+  // The arm work is the recorded tau . phi' (the drive's torque is what the arms get), and the
+  // copper loss each arm's R i^2.
+  double work = 0, copper = 0;
   for (std::size_t k = 1; k < rec.samples.size(); ++k) {
     const Sample &a = rec.samples[k - 1], &b = rec.samples[k];
     work += 0.5 * (a.tau.dot(a.v.tail<3>()) + b.tau.dot(b.v.tail<3>())) * (b.t - a.t);
+    for (int i = 0; i < 3; ++i)
+      copper += 0.5 * d.motors[i].resistance * (a.current[i] * a.current[i] + b.current[i] * b.current[i]) * (b.t - a.t);
   }
   EXPECT_NEAR(r.arm_work, work, 1e-6);
+  EXPECT_NEAR(r.copper_loss, copper, 1e-9 * copper);
+}
+
+TEST(Gearbox, ARectifierSupplyDeliversTheDrawnEnergyOnly) {
   // A bus that cannot take energy back: the supply delivers the drawn part only.
-  const RunSummary rectifier = simulate(default_case({"output.interval=1e-4", "drive.regenerative_supply=false"}), nullptr);
+  const RunSummary regenerative = simulate(default_case(), nullptr);
+  const RunSummary rectifier = simulate(default_case({"drive.regenerative_supply=false"}), nullptr);
   EXPECT_NEAR(rectifier.supply_energy, rectifier.electrical_energy + rectifier.regenerated_energy, 1e-12);
-  EXPECT_DOUBLE_EQ(r.supply_energy, r.electrical_energy);
+  EXPECT_DOUBLE_EQ(regenerative.supply_energy, regenerative.electrical_energy);
+  EXPECT_GT(rectifier.supply_energy, regenerative.supply_energy + 1.0);
 }
 
 // ---- Motor data --------------------------------------------------------------------------------------
@@ -312,9 +342,10 @@ TEST(MotorData, TheDefaultMotorIsConsistentAndOddDataIsNamed) {
   // The default motor gives its peak current at top speed inside the bus, and Kt = Ke in SI.
   const DriveConfig d = default_case().drive;
   EXPECT_TRUE(drive_warnings(d).empty()) << drive_warnings(d).front();
-  EXPECT_LE(d.motor.back_emf_constant * d.motor.max_speed + d.motor.resistance * d.current_loop.current_limit,
-            d.current_loop.voltage_limit);
-  EXPECT_NEAR(d.motor.torque_constant * d.motor.rated_current * d.motor.max_speed, 400.0, 10.0);  // the 400 W class
+  const MotorConfig& m = d.motors[0];
+  EXPECT_TRUE(d.alike_on_every_arm());
+  EXPECT_LE(m.back_emf_constant * m.max_speed + m.resistance * d.current_loop.current_limit, d.current_loop.voltage_limit);
+  EXPECT_NEAR(m.torque_constant * m.rated_current * m.max_speed, 400.0, 10.0);  // the 400 W class
   auto warnings = [](const std::vector<std::string>& overrides) {
     std::string all;
     for (const std::string& w : drive_warnings(default_case(overrides).drive)) all += w + "\n";
@@ -329,10 +360,10 @@ TEST(MotorData, TheDefaultMotorIsConsistentAndOddDataIsNamed) {
 TEST(MotorData, CurrentLoopGainsFollowTheMotorUnlessGiven) {
   const CaseConfig other = default_case({"drive.motor.resistance=0.7", "drive.motor.inductance=0.7e-3"});
   const CurrentLoopConfig& c = other.drive.current_loop;
-  EXPECT_DOUBLE_EQ(c.proportional_gain(other.drive.motor), 0.7e-3 * c.bandwidth);
-  EXPECT_DOUBLE_EQ(c.integral_gain(other.drive.motor), 0.7 * c.bandwidth);
+  EXPECT_DOUBLE_EQ(c.proportional_gain(other.drive.motors[0]), 0.7e-3 * c.bandwidth);
+  EXPECT_DOUBLE_EQ(c.integral_gain(other.drive.motors[0]), 0.7 * c.bandwidth);
   const CaseConfig given = default_case({"drive.current_loop.kp=1.5"});
-  EXPECT_DOUBLE_EQ(given.drive.current_loop.proportional_gain(given.drive.motor), 1.5);
+  EXPECT_DOUBLE_EQ(given.drive.current_loop.proportional_gain(given.drive.motors[0]), 1.5);
   // Another motor tracks as well as the default one with derived gains; with the default
   // motor's gains kept it tracks about twice as badly.
   const RunSummary base = simulate(default_case(), nullptr);
@@ -373,7 +404,7 @@ TEST(Drives, PositionLoopHoldsTheStartPoseInEquilibrium) {
   }
   // The current holds the static torque: at rest no power flows, so the gear passes N Kt i
   // whole (no efficiency either way, no friction): N Kt i = tau_hold.
-  const DriveConfig d = drive_case("position").drive;
+  const ArmDriveConfig d = drive_case("position").drive.arm(0);
   EXPECT_NEAR(d.gearbox.ratio * d.motor.torque_constant * rec.samples.back().current[0], rec.samples.back().tau[0], 1e-9);
 }
 

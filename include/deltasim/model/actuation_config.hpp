@@ -80,6 +80,7 @@ struct MotorConfig {
   double rotor_inertia = 2.0e-5;  ///< Jm [kg m^2]
   double rated_current = 12.0;    ///< continuous current [A], for margins
   double max_speed = 420.0;       ///< mechanical limit [rad/s] (4000 rpm), for margins
+  bool operator==(const MotorConfig&) const = default;
 };
 
 /// Gearbox between motor and arm; friction on the arm side.
@@ -90,12 +91,13 @@ struct GearboxConfig {
   double viscous = 0.05;          ///< b [N m s/rad]
   double coulomb = 0.5;           ///< Tc [N m], smoothed: Tc tanh(phi' / coulomb_speed)
   double coulomb_speed = 0.02;    ///< [rad/s]
+  bool operator==(const GearboxConfig&) const = default;
 };
 
 /// Current loop (PI on the current error, output voltage limited, back-calculation anti-windup).
-/// Unless given, the gains follow the motor: kp = L wc, ki = R wc (the PI zero cancels the
+/// Unless given, the gains follow each arm's motor: kp = L wc, ki = R wc (the PI zero cancels the
 /// electrical pole, closed-loop time constant 1/wc), resolved here in the library so that any
-/// motor gets the same loop (read them through the accessors).
+/// motor gets the same loop (read them through the accessors). Given gains hold for every arm.
 struct CurrentLoopConfig {
   double bandwidth = 3000.0;      ///< wc [rad/s]
   std::optional<double> kp;       ///< [V/A]; default L wc
@@ -119,16 +121,29 @@ struct PositionLoopConfig {
   double sample_rate = 0.0;       ///< [Hz]; 0: continuous. Sampled: zero-order hold of the current reference
 };
 
-struct DriveConfig {
-  DriveMode mode = DriveMode::none;
+/// One arm's motor and gearbox (a copy): what the functions of drive.hpp take.
+struct ArmDriveConfig {
   MotorConfig motor;
   GearboxConfig gearbox;
+  bool operator==(const ArmDriveConfig&) const = default;
+};
+
+/// The drives of the three arms. Motors and gearboxes are per arm (a user may fit different
+/// ones); one motor on every arm is `motors.fill(motor)`.
+struct DriveConfig {
+  DriveMode mode = DriveMode::none;
+  std::array<MotorConfig, 3> motors;      ///< arm 1..3
+  std::array<GearboxConfig, 3> gearboxes; ///< arm 1..3
   CurrentLoopConfig current_loop;
   PositionLoopConfig position_loop;
   SignalConfig command;  ///< voltage [V] or current [A] per motor (modes voltage, current)
   /// The DC bus takes energy back (true), or it cannot (a rectifier supply): the energy the
   /// drives return is then burnt in a braking resistor, and the supply delivers only the drawn part.
   bool regenerative_supply = true;
+
+  ArmDriveConfig arm(int i) const { return {motors[i], gearboxes[i]}; }
+  /// One motor and one gearbox on all three arms.
+  bool alike_on_every_arm() const { return arm(1) == arm(0) && arm(2) == arm(0); }
 };
 
 

@@ -22,37 +22,37 @@ struct DriveTorque {
 };
 
 /// Joint-side torque per ampere when motoring: eta N Kt [N m/A].
-double torque_per_ampere(const DriveConfig& d);
+double torque_per_ampere(const ArmDriveConfig& d);
 
 /// Torque the gear passes to the arm, N Kt i f(p), with its partials.
-DriveTorque gear_torque(const DriveConfig& d, double current, double rate);
+DriveTorque gear_torque(const ArmDriveConfig& d, double current, double rate);
 
 /// Power lost in the gear at (current, rate): (1 - f(p)) p >= 0 [W].
-double gear_loss(const DriveConfig& d, double current, double rate);
+double gear_loss(const ArmDriveConfig& d, double current, double rate);
 
 /// The motor current at which the gear passes `torque` to the arm at `rate` (inverse of
 /// gear_torque in the current).
-double current_for_gear_torque(const DriveConfig& d, double torque, double rate);
+double current_for_gear_torque(const ArmDriveConfig& d, double torque, double rate);
 
 /// Gearbox friction at arm rate `rate`: b phi' + Tc tanh(phi'/w_s). Smoothing instead of a
 /// stick-slip event because the arms rarely rest under load in a cycle (docs/drives.md).
-DriveTorque friction_torque(const DriveConfig& d, double rate);
+DriveTorque friction_torque(const ArmDriveConfig& d, double rate);
 
 /// Torque on the arm: N Kt i f(p) - friction(phi').
-DriveTorque joint_torque(const DriveConfig& d, double current, double rate);
+DriveTorque joint_torque(const ArmDriveConfig& d, double current, double rate);
 
 /// di/dt = (u - R i - Ke N phi') / L.
-double current_rate(const DriveConfig& d, double voltage, double current, double rate);
+double current_rate(const ArmDriveConfig& d, double voltage, double current, double rate);
 
 /// Where one motor's electrical power goes at one instant [W]: u i = R i^2 + d/dt(L i^2 / 2)
 /// + shaft, shaft = gear + friction + arm (the torque on the arm times its rate).
 struct DrivePower {
   double electrical = 0, copper = 0, shaft = 0, gear = 0, friction = 0, arm = 0;
 };
-DrivePower drive_power(const DriveConfig& d, double current, double voltage, double rate);
+DrivePower drive_power(const ArmDriveConfig& d, double current, double voltage, double rate);
 
-/// N^2 Jm [kg m^2], added to each arm's inertia.
-double reflected_inertia(const DriveConfig& d);
+/// N^2 Jm [kg m^2], added to the arm's inertia.
+double reflected_inertia(const ArmDriveConfig& d);
 
 /// What a motor must deliver for a joint torque and rate: current, voltage at steady current,
 /// and motor speed.
@@ -61,6 +61,6 @@ struct MotorOperatingPoint {
   double voltage = 0;      ///< [V]
   double motor_speed = 0;  ///< [rad/s]
 };
-MotorOperatingPoint operating_point(const DriveConfig& d, double joint_torque, double rate, double current_rate = 0.0);
+MotorOperatingPoint operating_point(const ArmDriveConfig& d, double joint_torque, double rate, double current_rate = 0.0);
 
 }  // namespace deltasim

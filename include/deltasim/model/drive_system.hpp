@@ -87,16 +87,23 @@ class DriveSystem final : public Actuator {
   bool current_limit_has_roots() const { return config_.mode == DriveMode::current || z_position_ >= 0; }
   bool voltage_limit_has_roots() const { return config_.mode == DriveMode::voltage || config_.mode == DriveMode::position; }
   double command_rate(int i, double t) const;
+  /// Ke N of arm i [V s/rad]: back-EMF per arm rate.
+  double back_emf_factor(int i) const { return arms_[i].motor.back_emf_constant * arms_[i].gearbox.ratio; }
+  /// The position integrator that, with the proportional and damping part `pd` and the
+  /// feed-forward, gives the current holding the start at `rate` (bumpless start).
+  double bumpless_integrator(int i, double rate, double pd, const Reference& ref) const;
 
   // Offsets of the state groups in x (-1: absent).
   int current_ = -1, z_current_ = -1, z_position_ = -1, state_count_ = 0;
 
   const Model* model_;
   DriveConfig config_;
-  double k_torque_;             ///< eta N Kt [N m/A]
-  double kp_current_, ki_current_;  ///< the current loop's resolved gains [V/A, V/(A s)]
-  double aw_position_ = 0;      ///< back-calculation gain of the position integrator [1/(N m s)]
-  double aw_current_ = 0;       ///< of the current integrator [1/V]
+  std::array<ArmDriveConfig, 3> arms_;  ///< motor and gearbox per arm
+  // Per arm:
+  std::array<double, 3> k_torque_{};    ///< eta N Kt [N m/A]
+  std::array<double, 3> kp_current_{}, ki_current_{};  ///< the current loop's resolved gains [V/A, V/(A s)]
+  std::array<double, 3> aw_current_{};  ///< back-calculation gain of the current integrator [1/V]
+  double aw_position_ = 0;              ///< of the position integrator [1/(N m s)]
   std::unique_ptr<const Trajectory> trajectory_;
   Vec3 hold_angle_, hold_torque_;  ///< reference without a trajectory: stay at the initial pose
   double sample_period_ = 0;

@@ -36,7 +36,7 @@ struct Model {
   double m1 = 0;  ///< upper arm mass [kg]
   double m2 = 0;  ///< forearm mass [kg]
   double I1 = 0;  ///< upper arm inertia about the motor axis [kg m^2]
-  double Jr = 0;  ///< reflected drive inertia per arm [kg m^2] (0 without drives)
+  std::array<double, 3> Jr{};  ///< reflected drive inertia N^2 Jm of arm 1..3 [kg m^2] (0 without drives)
 
   // loads
   double gravity = 9.81;   ///< [m/s^2] along -Z

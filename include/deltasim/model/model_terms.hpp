@@ -77,11 +77,12 @@ bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S&
   return true;
 }
 
-/// The constant parts of each variant: platform mass, arm inertia, gravity weights on Zp and on
-/// each arm (Q_phi = arm_weight g L1 cos phi), and the p-phi coupling M(p, phi_i) = coupling e_i.
+/// The constant parts of each variant: platform mass, arm inertia (without the drives' Jr, which
+/// is per arm), gravity weights on Zp and on each arm (Q_phi = arm_weight g L1 cos phi), and the
+/// p-phi coupling M(p, phi_i) = coupling e_i.
 struct VariantConstants {
   double platform_mass;    ///< diagonal of the p block [kg]
-  double arm_inertia;      ///< diagonal of the phi block [kg m^2]
+  double arm_inertia;      ///< diagonal of the phi block less Jr [kg m^2]
   double platform_weight;  ///< mass whose weight acts on Zp [kg]
   double arm_weight;       ///< signed mass whose weight acts on the arm at L1 [kg]
   double coupling;         ///< [kg]
@@ -93,12 +94,12 @@ inline VariantConstants variant_constants(const Model& m) {
     case Variant::seed:
       // Report eqs. 57-62 as written: m2 at the platform and at the elbow, and the arm
       // gravity with the report's sign (it lifts the arms).
-      return {m.mp + 3.0 * m.m2, m.I1 + m.m2 * L1sq + m.Jr, m.mp + 3.0 * m.m2, -(m.m1 / 2.0 + m.m2), 0.0};
+      return {m.mp + 3.0 * m.m2, m.I1 + m.m2 * L1sq, m.mp + 3.0 * m.m2, -(m.m1 / 2.0 + m.m2), 0.0};
     case Variant::lumped:
-      return {m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.I1 + m.alpha * m.m2 * L1sq + m.Jr,
+      return {m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.I1 + m.alpha * m.m2 * L1sq,
               m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.m1 / 2.0 + m.alpha * m.m2, 0.0};
     case Variant::rod:
-      return {m.mp + m.m2, m.I1 + m.m2 * L1sq / 3.0 + m.Jr, m.mp + 1.5 * m.m2, (m.m1 + m.m2) / 2.0, m.m2 / 6.0};
+      return {m.mp + m.m2, m.I1 + m.m2 * L1sq / 3.0, m.mp + 1.5 * m.m2, (m.m1 + m.m2) / 2.0, m.m2 / 6.0};
   }
   return {};
 }
@@ -110,7 +111,7 @@ Mat6T<S> mass_matrix_t(const Model& model, const Vec6T<S>& q) {
   Mat6T<S> M = Mat6T<S>::Zero();
   for (int j = 0; j < 3; ++j) {
     M(kPlatform + j, kPlatform + j) = S(k.platform_mass);
-    M(kArms + j, kArms + j) = S(k.arm_inertia);
+    M(kArms + j, kArms + j) = S(k.arm_inertia + model.Jr[j]);
   }
   if (k.coupling != 0.0) {
     const Vec3T<S> p = q.template segment<3>(kPlatform);
