@@ -222,6 +222,12 @@ class Result:
         a = self.attrs
         return f"{a.get('case_name', '?')} ({a.get('variant', '?')}, {a.get('formulation', '?')})"
 
+    def drive_data(self, key):
+        """A /drive datum of a file by its case key, per arm: r.drive_data("gearbox.ratio") is three
+        numbers, arm 1..3 (the file holds one number where the arms agree, three where they differ)."""
+        value = self.group_attrs["drive"][key]
+        return np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
+
     @property
     def groups(self):
         return list(self._groups)

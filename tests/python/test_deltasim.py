@@ -142,6 +142,32 @@ def test_read_gives_one_dimensional_datasets_and_their_columns(tmp_path):
     assert r.summary["steps"] > 0 and r.complete
 
 
+def test_per_arm_drive_data_round_trips_as_one_number_or_three(tmp_path):
+    pp = os.path.join(SOURCE, "cases", "pick-and-place.toml")
+    case = deltasim.load_case(pp, set={"simulation.duration": 0.2, "drive.gearbox.ratio": [50, 60, 50]})
+    assert case["drive.gearbox.ratio"] == [50, 60, 50]
+    r = deltasim.run(case)
+    assert r.complete, r.summary["failure"]
+    mine = tmp_path / "py.h5"
+    r.to_hdf5(mine)
+    out = tmp_path / "cli.h5"
+    p = cli("run", pp, "-q", "-o", str(out), "--set", "simulation.duration=0.2", "--set", "drive.gearbox.ratio=[50, 60, 50]")
+    assert p.returncode == 0, p.stderr
+    assert mine.read_bytes() == out.read_bytes()
+    f = deltasim.read(out)
+    drive = f.group_attrs["drive"]
+    assert list(drive["gearbox.ratio"]) == [50.0, 60.0, 50.0]  # the arms differ: three numbers
+    assert drive["motor.resistance"] == 0.35                    # alike: one
+    assert list(f.drive_data("gearbox.ratio")) == [50.0, 60.0, 50.0]
+    assert list(f.drive_data("motor.resistance")) == [0.35] * 3
+    # Arm 2's gear changes arm 2's current; the others barely move.
+    alike = deltasim.run(deltasim.load_case(pp, set={"simulation.duration": 0.2}))
+    change = np.abs(r["drive/current"] - alike["drive/current"]).max(axis=0)
+    assert change[1] > 10 * max(change[0], change[2])
+    with pytest.raises(deltasim.CaseError, match=r"drive\.gearbox\.ratio: expected a number or an array of 3 numbers"):
+        case["drive.gearbox.ratio"] = [50, 60]
+
+
 def test_a_sweep_from_python_gives_the_study_file(tmp_path):
     out = tmp_path / "study.h5"
     s = deltasim.sweep(case=REPORT_PD, vary={"model.alpha": [0.3, 0.5], "simulation.duration": [0.1]}, output=out, jobs=2)
