@@ -793,11 +793,13 @@ void read_solver(Section s, SolverConfig& c) {
     if (c.integrator == IntegratorKind::arkode && c.formulation != FormulationKind::minimal)
       s.fail("formulation", fmt::format("solver.integrator = arkode integrates the task-space ODE: it needs minimal, not {}",
                                         to_string(c.formulation)), {"solver.integrator"});
+    // A formulation named keeps IDA unless the case names arkode (auto would replace it).
+    if (c.integrator == IntegratorKind::automatic) c.integrator = IntegratorKind::ida;
   } else if (c.integrator == IntegratorKind::arkode) {
     c.formulation = FormulationKind::minimal;  // the one formulation an ODE integrator takes
   }
   if (auto k = s.integer("arkode_order")) {
-    if (c.integrator != IntegratorKind::arkode) s.fail("arkode_order", "is read with solver.integrator = \"arkode\" only");
+    if (c.integrator == IntegratorKind::ida) s.fail("arkode_order", "is not read with solver.integrator = \"ida\"");
     if (*k < 2 || *k > 8) s.fail("arkode_order", fmt::format("must be 2 to 8 (additive methods: 3 to 5), got {}", *k));
     c.arkode_order = static_cast<int>(*k);
   }

@@ -238,7 +238,7 @@ const LiftedState<double>* MinimalFormulation::lift_at_rest(const double* y) con
   return lift_cache_.ok ? &lift_cache_.state : nullptr;
 }
 
-bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, RhsPart part) const {
+bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, RhsPart part, double* power) const {
   const int m = input_.state_count();
   const double* x = states_of(input_, y);
   // With p'' = 0 the lift gives the velocity-product part c of q'' = T p'' + c.
@@ -252,7 +252,9 @@ bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, R
     T << Eigen::Matrix3d::Identity(), s.dphi_dp;
     const Mat6 M = mass_matrix(model_, s.q);
     Vec6 bias = M * s.a - passive_force(model_, s.q, s.v);
-    bias.tail<3>() -= input_.torques(t, s.q, s.v, x);
+    const Vec3 tau = input_.torques(t, s.q, s.v, x);
+    bias.tail<3>() -= tau;
+    if (power) *power = tau.dot(s.v.segment<3>(kArms)) + model_.external_force.dot(s.v.segment<3>(kPlatform));
     // T^T (M (T p'' + c) - Q - S tau) = 0 for p''.
     const Eigen::Matrix3d A = T.transpose() * M * T;
     out.segment<3>(L::p) = Eigen::Map<const Vec3>(y + L::pdot);

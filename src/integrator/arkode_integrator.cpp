@@ -89,8 +89,7 @@ struct ArkodeIntegrator::Impl {
       const double* y = N_VGetArrayPointer(yv);
       double* f = N_VGetArrayPointer(fv);
       const auto part = self.additive ? Formulation::RhsPart::mechanics : Formulation::RhsPart::all;
-      if (!self.formulation.explicit_rhs(t, y, f, part)) return kRecoverable;
-      f[self.n] = self.formulation.input_power(t, y);
+      if (!self.formulation.explicit_rhs(t, y, f, part, &f[self.n])) return kRecoverable;
       return std::isfinite(f[self.n]) ? kOk : kRecoverable;
     });
   }

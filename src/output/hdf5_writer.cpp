@@ -14,6 +14,7 @@
 
 #include "deltasim/output/hdf5_handle.hpp"
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
 
@@ -405,7 +406,9 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "overrides", config.overrides.empty() ? std::vector<std::string>{""} : config.overrides);
   set_attribute(root, "variant", std::string(to_string(config.model.variant)));
   set_attribute(root, "alpha", config.model.alpha);
-  set_attribute(root, "formulation", std::string(to_string(config.solver.formulation)));
+  const SolverConfig solver = resolved_solver(config);  // what the run uses (integrator auto resolved)
+  set_attribute(root, "formulation", std::string(to_string(solver.formulation)));
+  set_attribute(root, "integrator", std::string(to_string(solver.integrator)));
   set_attribute(root, "linear_solver", std::string(to_string(config.solver.linear_solver)));
   set_attribute(root, "rtol", config.solver.rtol);
   set_attribute(root, "atol_position", config.solver.position_atol());

@@ -12,4 +12,22 @@ Model build_model(const CaseConfig& config) {
   return m;
 }
 
+bool sampled_control(const CaseConfig& config) {
+  if (config.drive.mode != DriveMode::none)
+    return config.drive.mode == DriveMode::position && config.drive.position_loop.sample_rate > 0;
+  if (!(config.input.sample_rate > 0)) return false;
+  for (const MotorInputConfig& m : config.input.motors)
+    if (m.kind == InputKind::pd || m.kind == InputKind::tracking) return true;
+  return false;
+}
+
+SolverConfig resolved_solver(const CaseConfig& config) {
+  SolverConfig s = config.solver;
+  if (s.integrator == IntegratorKind::automatic) {
+    s.integrator = sampled_control(config) ? IntegratorKind::arkode : IntegratorKind::ida;
+    if (s.integrator == IntegratorKind::arkode) s.formulation = FormulationKind::minimal;
+  }
+  return s;
+}
+
 }  // namespace deltasim

@@ -84,12 +84,13 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   const std::unique_ptr<Actuator> input_ptr = make_actuator(model, config, pose.q);
   Actuator& input = *input_ptr;
   input.sample(0.0, pose.q, pose.v, nullptr);  // the first controller update, before the initial values
-  const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, config.solver);
+  const SolverConfig solver = resolved_solver(config);
+  const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, solver);
   const Formulation& formulation = *formulation_ptr;
   const double t0 = 0.0, t_end = config.simulation.duration;
   const InitialValues iv = formulation.initial_values(pose, t0);
 
-  const std::unique_ptr<Integrator> integrator = make_integrator(formulation, config.solver, t0, iv.y, iv.yp, t_end);
+  const std::unique_ptr<Integrator> integrator = make_integrator(formulation, solver, t0, iv.y, iv.yp, t_end);
   Integrator& ida = *integrator;
   RunSummary summary;
   Eigen::VectorXd y = iv.y, yp = iv.yp;

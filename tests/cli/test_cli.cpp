@@ -274,9 +274,10 @@ TEST(Cli, AFullDiskStopsTheRunWithAMessageAndAnIncompleteFile) {
 }
 
 TEST(Cli, LongRunsShowProgressOnATerminalOnly) {
-  // About 1.4 s of work (sampled control is expensive); `script` gives the run a terminal.
+  // About 1.4 s of work (sampled control on IDA is expensive); `script` gives the run a terminal.
   const std::string args = "run " + case_path("report-pd.toml") + " -o " + out_path("progress.h5") +
-                           " --set simulation.duration=30 --set input.sample_rate=1000 --set output.interval=0.1";
+                           " --set simulation.duration=30 --set input.sample_rate=1000 --set output.interval=0.1"
+                           " --set solver.integrator=ida";
   const Result tty = run_command("script -qec \"" + std::string(DELTASIM_EXE) + " " + args + "\" /dev/null");
   EXPECT_NE(tty.output.find("steps"), std::string::npos) << tty.output;
   EXPECT_NE(tty.output.find("h = "), std::string::npos) << tty.output;

@@ -43,8 +43,10 @@ TEST(Arkode, SampledTorqueControlTakesOneStepPerSampleAndBeatsIdasRestarts) {
     return bundled("report-pd.toml", o);
   };
   Recorder ref, ida, ark;
-  ASSERT_TRUE(simulate(with({"solver.formulation=minimal", "solver.rtol=1e-12"}), &ref).complete);
-  const RunSummary si = simulate(with({}), &ida);
+  ASSERT_TRUE(simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-12"}), &ref).complete);
+  const RunSummary si = simulate(with({"solver.integrator=ida"}), &ida);
+  EXPECT_EQ(resolved_solver(with({})).integrator, IntegratorKind::arkode);  // the default for sampled control
+  EXPECT_EQ(resolved_solver(bundled("report-pd.toml")).integrator, IntegratorKind::ida);  // and not otherwise
   const RunSummary sa = simulate(with({"solver.integrator=arkode"}), &ark);
   ASSERT_TRUE(si.complete && sa.complete) << si.failure << sa.failure;
   const double samples = 2000;  // 2 s at 1 kHz
@@ -59,9 +61,10 @@ TEST(Arkode, SampledTorqueControlTakesOneStepPerSampleAndBeatsIdasRestarts) {
 TEST(Arkode, SampledDriveLoopStaysWithinTwoAndAHalfStepsPerSample) {
   // The default cycle with its position loop at 1 kHz: the current loop (implicit part) answers
   // each new held reference; the phi error stays at or below the continuous IDA run's.
-  const std::vector<std::string> tight = {"solver.formulation=minimal", "solver.rtol=1e-10"};
+  const std::vector<std::string> tight = {"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-10"};
   Recorder ref_s, ref_c, ark, ida_c;
-  ASSERT_TRUE(simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", tight[0], tight[1]}), &ref_s).complete);
+  ASSERT_TRUE(simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", tight[0], tight[1], tight[2]}),
+                       &ref_s).complete);
   ASSERT_TRUE(simulate(bundled("pick-and-place.toml", tight), &ref_c).complete);
   const RunSummary sa =
       simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", "solver.integrator=arkode"}), &ark);

@@ -151,7 +151,9 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
       for (int k = 3; k < n; ++k) y[k] += u(rng);
       const double t = 0.07 + 0.2 * trial;
       Eigen::VectorXd all(n), mech(n), act(n), r(n);
-      ASSERT_TRUE(f->explicit_rhs(t, y.data(), all.data(), Formulation::RhsPart::all));
+      double power = NAN;
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), all.data(), Formulation::RhsPart::all, &power));
+      EXPECT_NEAR(power, f->input_power(t, y.data()), 1e-12 * (1 + std::abs(power))) << mode;
       ASSERT_TRUE(f->explicit_rhs(t, y.data(), mech.data(), Formulation::RhsPart::mechanics));
       ASSERT_TRUE(f->explicit_rhs(t, y.data(), act.data(), Formulation::RhsPart::actuator));
       EXPECT_LT((all - mech - act).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + all.lpNorm<Eigen::Infinity>())) << mode;
@@ -593,9 +595,10 @@ TEST(Drives, CaseFileRulesNameTheKey) {
   EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"), std::string::npos);
   EXPECT_NE(case_error({"drive.mode=posiiton"}).find("did you mean"), std::string::npos);
   EXPECT_NE(case_error({"drive.motor.resistence=1"}).find("unknown key"), std::string::npos);
-  EXPECT_NE(case_error({"solver.arkode_order=4"}).find("solver.arkode_order: is read with solver.integrator"),
+  EXPECT_NE(case_error({"solver.integrator=ida", "solver.arkode_order=4"})
+                .find("solver.arkode_order: is not read with solver.integrator = \"ida\""),
             std::string::npos)
-      << case_error({"solver.arkode_order=4"});
+      << case_error({"solver.integrator=ida", "solver.arkode_order=4"});
 }
 
 }  // namespace

@@ -81,8 +81,12 @@ class Formulation {
   // current loops be implicit and the rest explicit.
   enum class RhsPart { all, mechanics, actuator };
   virtual bool has_explicit_form() const { return false; }
-  /// False if the state is not evaluable.
-  virtual bool explicit_rhs(double /*t*/, const double* /*y*/, double* /*ydot*/, RhsPart /*part*/) const { return false; }
+  /// False if the state is not evaluable. With `power`, the mechanical parts also give the input
+  /// power there (the torques are at hand).
+  virtual bool explicit_rhs(double /*t*/, const double* /*y*/, double* /*ydot*/, RhsPart /*part*/,
+                            double* /*power*/ = nullptr) const {
+    return false;
+  }
   /// d f_actuator / dy into J (n x n; the mechanical rows zero).
   virtual void actuator_rhs_jacobian(double /*t*/, const double* /*y*/, Eigen::MatrixXd& /*J*/) const {}
 };

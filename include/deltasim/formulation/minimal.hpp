@@ -46,7 +46,7 @@ class MinimalFormulation final : public Formulation {
   void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const override;
 
   bool has_explicit_form() const override { return true; }
-  bool explicit_rhs(double t, const double* y, double* ydot, RhsPart part) const override;
+  bool explicit_rhs(double t, const double* y, double* ydot, RhsPart part, double* power = nullptr) const override;
   void actuator_rhs_jacobian(double t, const double* y, Eigen::MatrixXd& J) const override;
 
  private:

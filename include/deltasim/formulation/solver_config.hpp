@@ -19,14 +19,17 @@ inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", For
 /// IDA (variable-order BDF) on any formulation, or ARKODE's one-step Runge-Kutta methods on the
 /// task-space ODE (formulation minimal): explicit without actuator states, additive (the
 /// actuator's stiff loops implicit, the mechanics explicit) with them. A one-step method restarts
-/// for free where a held controller output jumps (docs/solver.md, sampled control).
-enum class IntegratorKind { ida, arkode };
-inline constexpr EnumNames<IntegratorKind, 2> kIntegratorNames{{{"ida", IntegratorKind::ida},
+/// for free where a held controller output jumps (docs/solver.md, sampled control). `automatic`
+/// (the default) is arkode on minimal for sampled control, ida on `formulation` otherwise:
+/// resolved by resolved_solver() (simulation/case.hpp).
+enum class IntegratorKind { automatic, ida, arkode };
+inline constexpr EnumNames<IntegratorKind, 3> kIntegratorNames{{{"auto", IntegratorKind::automatic},
+                                                               {"ida", IntegratorKind::ida},
                                                                {"arkode", IntegratorKind::arkode}}};
 
 struct SolverConfig {
   FormulationKind formulation = FormulationKind::baumgarte;
-  IntegratorKind integrator = IntegratorKind::ida;
+  IntegratorKind integrator = IntegratorKind::automatic;
   /// ARKODE's method order: explicit 2-8 (5 is Dormand-Prince), additive 3-5 (ARKODE's tables
   /// of that order). 4 measured cheapest at the cases' accuracy, sampled or not (docs/solver.md).
   int arkode_order = 4;

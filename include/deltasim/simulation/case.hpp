@@ -40,4 +40,13 @@ struct CaseConfig {
 /// The case's robot (its robot and model settings).
 Model build_model(const CaseConfig& config);
 
+/// True when a controller is sampled (a held output jumps at every sample): the position loop of
+/// the drives, or a feedback torque input (pd, tracking) with input.sample_rate.
+bool sampled_control(const CaseConfig& config);
+
+/// The solver settings the run uses: `integrator = automatic` becomes arkode on the task-space
+/// ODE (formulation minimal, whatever `formulation` says) for sampled control, where it is faster
+/// and far more accurate (docs/bench/sampled.md), and ida on `formulation` otherwise.
+SolverConfig resolved_solver(const CaseConfig& config);
+
 }  // namespace deltasim
