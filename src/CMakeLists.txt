@@ -8,6 +8,14 @@ foreach(part idas arkode nvecserial sunmatrixsparse sunmatrixdense sunlinsolklu 
 endforeach()
 add_library(deltasim_objects OBJECT
   config/case_file.cpp
+  config/case_section.cpp
+  config/case_schema_robot.cpp
+  config/case_schema_drive.cpp
+  config/case_schema_input.cpp
+  config/case_schema_solver.cpp
+  config/case_schema_trajectory.cpp
+  config/case_schema_run.cpp
+  config/torque_table.cpp
   config/study_file.cpp
   config/case_validation.cpp
   config/toml_bounds.cpp

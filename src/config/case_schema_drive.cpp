@@ -1,0 +1,141 @@
+// The schema of [drive]: the mode, and per arm the motor, the gearbox, the current and position
+// loops and the open-loop command, each sub-table refused where the mode does not use it.
+#include <tuple>
+
+#include <fmt/format.h>
+
+#include "case_schema.hpp"
+
+namespace deltasim::case_reader {
+
+namespace {
+
+/// How a number is checked before its range: > 0, or >= 0.
+enum class Sign { positive, non_negative };
+
+}  // namespace
+
+void read_drive(Section s, DriveConfig& d) {
+  if (auto m = s.choice("mode", name_pairs(kDriveModeNames)))
+    d.mode = *m;
+  // Each number: its sign, then its physical range (lo, hi, unit); `which` names the arm of an
+  // array.
+  auto check = [](Section& t, const std::string& key, double x, Sign sign, double lo, double hi, const char* unit,
+                  const std::string& which = "") {
+    if (sign == Sign::positive ? !(x > 0) : !(x >= 0))
+      t.fail(key, fmt::format("{}must {}, got {}", which, sign == Sign::positive ? "be positive" : "not be negative", x));
+    t.check_range(key, x, lo, hi, unit, which);
+  };
+  auto positive = [&](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
+    field = t.number(key, field);
+    check(t, key, field, Sign::positive, lo, hi, unit);
+  };
+  auto non_negative = [&](Section& t, const std::string& key, double& field, double hi, const char* unit) {
+    field = t.number(key, field);
+    check(t, key, field, Sign::non_negative, 0, hi, unit);
+  };
+  // Motor and gearbox numbers: one for all three arms, or an array of one per arm.
+  auto assign_per_arm = [](Section& t, const std::string& key, auto& arms, auto field) {
+    if (auto v = t.per_motor(key))
+      for (int i = 0; i < 3; ++i) arms[i].*field = (*v)[i];
+  };
+  auto per_arm = [&](Section& t, const std::string& key, auto& arms, auto field, Sign sign, double lo, double hi,
+                     const char* unit) {
+    assign_per_arm(t, key, arms, field);
+    for (int i = 0; i < 3; ++i) check(t, key, arms[i].*field, sign, lo, hi, unit, t.arm_prefix(key, i));
+  };
+  const char* mode_name = to_string(d.mode);
+  // A sub-table the mode does not use is an error rather than silently ignored.
+  auto unused = [&](const std::string& key, bool used) {
+    if (!used && s.has(key)) s.fail(key, fmt::format("is not used by drive mode {}", mode_name), {"drive.mode"});
+  };
+  const bool driven = d.mode != DriveMode::none;
+  unused("motor", driven);
+  unused("gearbox", driven);
+  unused("current_loop", driven);
+  unused("position_loop", d.mode == DriveMode::position);
+  unused("command", d.mode == DriveMode::voltage || d.mode == DriveMode::current);
+  {
+    Section t = s.sub("motor");
+    using M = MotorConfig;
+    per_arm(t, "resistance", d.motors, &M::resistance, Sign::positive, 1e-4, 1e3, "ohm");
+    per_arm(t, "inductance", d.motors, &M::inductance, Sign::positive, 1e-7, 1, "H");
+    per_arm(t, "torque_constant", d.motors, &M::torque_constant, Sign::positive, 1e-4, 100, "N m/A");
+    per_arm(t, "back_emf_constant", d.motors, &M::back_emf_constant, Sign::non_negative, 0, 100, "V s/rad");
+    per_arm(t, "rotor_inertia", d.motors, &M::rotor_inertia, Sign::non_negative, 0, 1, "kg m^2");
+    per_arm(t, "rated_current", d.motors, &M::rated_current, Sign::positive, 1e-3, kMaxCurrent, "A");
+    per_arm(t, "max_speed", d.motors, &M::max_speed, Sign::positive, 1e-2, 1e5, "rad/s");
+    t.finish();
+  }
+  {
+    Section t = s.sub("gearbox");
+    using G = GearboxConfig;
+    per_arm(t, "ratio", d.gearboxes, &G::ratio, Sign::positive, 1e-2, 1e4, "");
+    assign_per_arm(t, "efficiency", d.gearboxes, &G::efficiency);
+    for (int i = 0; i < 3; ++i)
+      if (const double eta = d.gearboxes[i].efficiency; !(eta >= 0.5 && eta <= 1))
+        t.fail("efficiency", fmt::format("{}must be in [0.5, 1], got {} (below 0.5 a gear self-locks when back-driven, "
+                                         "which this model does not describe)",
+                                         t.arm_prefix("efficiency", i), eta));
+    per_arm(t, "power_smoothing", d.gearboxes, &G::power_smoothing, Sign::positive, 1e-6, 1e4, "W");
+    per_arm(t, "viscous", d.gearboxes, &G::viscous, Sign::non_negative, 0, 1e4, "N m s/rad");
+    per_arm(t, "coulomb", d.gearboxes, &G::coulomb, Sign::non_negative, 0, 1e4, "N m");
+    per_arm(t, "coulomb_speed", d.gearboxes, &G::coulomb_speed, Sign::positive, 1e-6, 1e3, "rad/s");
+    t.finish();
+  }
+  {
+    Section t = s.sub("current_loop");
+    CurrentLoopConfig& c = d.current_loop;
+    positive(t, "bandwidth", c.bandwidth, 1.0, 1e7, "rad/s");
+    // Gains not given follow the motor and the bandwidth (CurrentLoopConfig's accessors).
+    for (auto [key, field, hi, unit] : {std::tuple{"kp", &c.kp, 1e4, "V/A"}, std::tuple{"ki", &c.ki, 1e8, "V/(A s)"}}) {
+      if (!t.has(key)) continue;
+      double value = 0;
+      non_negative(t, key, value, hi, unit);
+      *field = value;
+    }
+    positive(t, "voltage_limit", c.voltage_limit, 1e-2, kMaxVoltage, "V");
+    positive(t, "current_limit", c.current_limit, 1e-3, kMaxCurrent, "A");
+    if (auto b = t.boolean("back_emf_feedforward")) c.back_emf_feedforward = *b;
+    for (const MotorConfig& m : d.motors)
+      if (d.mode == DriveMode::position && !(c.proportional_gain(m) > 0 || c.integral_gain(m) > 0))
+        t.fail("kp", "kp or ki must be positive");
+    t.finish();
+  }
+  {
+    Section t = s.sub("position_loop");
+    PositionLoopConfig& p = d.position_loop;
+    non_negative(t, "kp", p.kp, kMaxStiffness, "N m/rad");
+    non_negative(t, "ki", p.ki, 1e9, "N m/(rad s)");
+    non_negative(t, "kd", p.kd, kMaxDamping, "N m s/rad");
+    p.velocity_feedforward = t.number("velocity_feedforward", p.velocity_feedforward);
+    if (!(p.velocity_feedforward >= 0 && p.velocity_feedforward <= 1))
+      t.fail("velocity_feedforward", fmt::format("must be in [0, 1], got {}", p.velocity_feedforward));
+    if (auto b = t.boolean("dynamics_feedforward")) p.dynamics_feedforward = *b;
+    if (auto b = t.boolean("friction_feedforward")) p.friction_feedforward = *b;
+    non_negative(t, "sample_rate", p.sample_rate, 1e6, "Hz");
+    t.finish();
+  }
+  {
+    Section t = s.sub("command");
+    SignalConfig& c = d.command;
+    if (auto k = t.choice("kind", name_pairs(kSignalKindNames)))
+      c.kind = *k;
+    if (auto v = t.per_motor("value")) c.value = *v;
+    if (auto v = t.per_motor("slope")) c.slope = *v;
+    if (auto v = t.per_motor("amplitude")) c.amplitude = *v;
+    // Volts or amperes, by mode: the larger of the two ranges.
+    t.check_range("value", c.value, -kMaxVoltage, kMaxVoltage, "(V or A)");
+    t.check_range("slope", c.slope, -1e8, 1e8, "(V/s or A/s)");
+    t.check_range("amplitude", c.amplitude, -kMaxVoltage, kMaxVoltage, "(V or A)");
+    c.time = t.number("time", c.time);
+    non_negative(t, "frequency", c.frequency, 1e5, "Hz");
+    c.phase = t.number("phase", c.phase);
+    t.finish();
+  }
+  unused("regenerative_supply", driven);
+  if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;
+  s.finish();
+}
+
+}  // namespace deltasim::case_reader

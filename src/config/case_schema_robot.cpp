@@ -1,0 +1,107 @@
+// The schema of the robot's sections: [robot] (with [robot.links]), [model] and [initial]:
+// the mechanism, how it is modelled, and where it starts.
+#include <fmt/format.h>
+
+#include "case_schema.hpp"
+
+namespace deltasim::case_reader {
+
+void read_robot(Section s, RobotConfig& r) {
+  auto positive = [&](const std::string& key, double fallback) {
+    const double x = s.number(key, fallback);
+    if (!(x > 0)) s.fail(key, fmt::format("must be positive, got {}", x));
+    return x;
+  };
+  r.upper_arm_length = positive("upper_arm_length", r.upper_arm_length);
+  r.forearm_length = positive("forearm_length", r.forearm_length);
+  r.base_radius = positive("base_radius", r.base_radius);
+  r.platform_radius = s.number("platform_radius", r.platform_radius);
+  if (!(r.platform_radius >= 0)) s.fail("platform_radius", "must not be negative");
+  r.platform_mass = positive("platform_mass", r.platform_mass);
+  r.payload_mass = s.number("payload_mass", r.payload_mass);
+  if (!(r.payload_mass >= 0)) s.fail("payload_mass", "must not be negative");
+  r.gravity = s.number("gravity", r.gravity);
+  if (!(r.gravity >= 0)) s.fail("gravity", "must not be negative (it acts along -Z)");
+  if (auto f = s.vec3("external_force")) r.external_force = *f;
+  s.check_range("upper_arm_length", r.upper_arm_length, kMinLength, kMaxLength, "m");
+  s.check_range("forearm_length", r.forearm_length, kMinLength, kMaxLength, "m");
+  s.check_range("base_radius", r.base_radius, kMinLength, kMaxLength, "m");
+  s.check_range("platform_radius", r.platform_radius, 0, kMaxLength, "m");
+  s.check_range("platform_mass", r.platform_mass, kMinMass, kMaxMass, "kg");
+  s.check_range("payload_mass", r.payload_mass, 0, kMaxMass, "kg");
+  s.check_range("gravity", r.gravity, 0, 100, "m/s^2");
+  s.check_range("external_force", r.external_force, -1e6, 1e6, "N");
+
+  Section l = s.sub("links");
+  LinkConfig& k = r.links;
+  auto optional_positive = [&](const std::string& key) {
+    auto x = l.number(key);
+    if (x && !(*x > 0)) l.fail(key, fmt::format("must be positive, got {}", *x));
+    return x;
+  };
+  k.upper_arm_mass = optional_positive("upper_arm_mass");
+  k.forearm_mass = optional_positive("forearm_mass");
+  k.width = optional_positive("width");
+  k.thickness = optional_positive("thickness");
+  k.density = optional_positive("density");
+  k.upper_arm_inertia = optional_positive("upper_arm_inertia");
+  auto in_range = [&](const std::string& key, const std::optional<double>& x, double lo, double hi, const char* unit) {
+    if (x) l.check_range(key, *x, lo, hi, unit);
+  };
+  in_range("upper_arm_mass", k.upper_arm_mass, kMinMass, kMaxMass, "kg");
+  in_range("forearm_mass", k.forearm_mass, kMinMass, kMaxMass, "kg");
+  in_range("width", k.width, 1e-4, 1, "m");
+  in_range("thickness", k.thickness, 1e-4, 1, "m");
+  in_range("density", k.density, 1, 1e5, "kg/m^3");
+  in_range("upper_arm_inertia", k.upper_arm_inertia, 1e-10, 1e5, "kg m^2");
+  const bool direct = k.upper_arm_mass || k.forearm_mass;
+  const bool geometric = k.width || k.thickness || k.density;
+  if (direct && geometric)
+    l.fail(k.width ? "width" : (k.thickness ? "thickness" : "density"),
+           "give the link masses either directly (upper_arm_mass, forearm_mass) or from width, thickness and "
+           "density, not both");
+  if (direct && !(k.upper_arm_mass && k.forearm_mass))
+    l.fail(k.upper_arm_mass ? "forearm_mass" : "upper_arm_mass", "missing required key (both masses are needed)");
+  if (geometric && !(k.width && k.thickness && k.density))
+    l.fail(!k.width ? "width" : (!k.thickness ? "thickness" : "density"),
+           "missing required key (masses from geometry need width, thickness and density)");
+  if (!direct && !geometric) l.fail("", "give upper_arm_mass and forearm_mass, or width, thickness and density");
+  if (geometric) {  // the masses of eq. 77 must be in the range given masses have
+    const double section = *k.width * *k.thickness * *k.density;
+    for (const double m : {section * r.upper_arm_length, section * r.forearm_length})
+      if (!(m >= kMinMass && m <= kMaxMass))
+        l.fail("density", fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg", m,
+                                      kMinMass, kMaxMass));
+  }
+  l.finish();
+  s.finish();
+}
+
+void read_model(Section s, ModelConfig& m) {
+  if (auto v = s.choice("variant", name_pairs(kVariantNames)))
+    m.variant = *v;
+  m.alpha = s.number("alpha", m.alpha);
+  if (!(m.alpha >= 0 && m.alpha <= 1)) s.fail("alpha", fmt::format("must be in [0, 1], got {}", m.alpha));
+  s.finish();
+}
+
+void read_initial(Section s, InitialConfig& initial) {
+  initial.phi = s.vec3("phi");
+  initial.position = s.vec3("position");
+  initial.phi_rate = s.vec3("phi_rate");
+  initial.platform_velocity = s.vec3("platform_velocity");
+  if (initial.phi && initial.position) s.fail("position", "give initial.phi or initial.position, not both");
+  if (!initial.phi && !initial.position) s.fail("phi", "missing required key (or give initial.position)");
+  if (initial.phi_rate && initial.platform_velocity)
+    s.fail("platform_velocity", "give initial.phi_rate or initial.platform_velocity, not both");
+  // The robot hangs below its base (z = 0); above it, inverse kinematics finds the mirrored
+  // assembly, which forward kinematics (the lower solution) never returns to.
+  if (initial.position && !((*initial.position)[2] < 0))
+    s.fail("position", fmt::format("z = {} m: the platform must be below the base plane (z < 0)", (*initial.position)[2]));
+  if (initial.position) s.check_range("position", *initial.position, -kMaxLength, kMaxLength, "m");
+  if (initial.phi_rate) s.check_range("phi_rate", *initial.phi_rate, -1e4, 1e4, "rad/s");
+  if (initial.platform_velocity) s.check_range("platform_velocity", *initial.platform_velocity, -1e3, 1e3, "m/s");
+  s.finish();
+}
+
+}  // namespace deltasim::case_reader
