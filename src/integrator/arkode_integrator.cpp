@@ -47,7 +47,8 @@ struct ArkodeIntegrator::Impl {
   Eigen::MatrixXd newton_matrix;
   Eigen::PartialPivLU<Eigen::MatrixXd> newton_lu;
   long jacobian_evals = 0, newton_setups = 0;
-  long newton_step = -1;     ///< the step count at which the Newton matrix was built (-1: renew)
+  long newton_step = -1;     ///< the step count at which df_x/dy was evaluated (-1: renew)
+  long newton_conv_fails = 0;
   double newton_gamma = NAN;
   ArkPtr mem;
   Eigen::MatrixXd jacobian;
@@ -106,27 +107,34 @@ struct ArkodeIntegrator::Impl {
   static Impl& of(SUNLinearSolver S) { return *static_cast<Impl*>(S->content); }
   static SUNLinearSolver_Type newton_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
 
-  /// Newton's matrix at the stage being solved: the Jacobian and its factorisation are renewed
-  /// once per step attempt (gamma = h gamma_ii changes with h; a restart may switch the
-  /// actuator's laws). A matrix-embedded solver gets no setup call from ARKODE.
+  /// Newton's matrix at the stage being solved (a matrix-embedded solver gets no setup call
+  /// from ARKODE). Modified Newton, as ARKODE's own matrix-based solvers: df_x/dy (it moves with
+  /// the platform only) is renewed every kJacobianSteps steps, after a Newton convergence failure
+  /// and after a restart at a switch (the laws changed); the factorisation whenever gamma
+  /// = h gamma_ii changes. A held input's jump leaves df_x/dy as it is.
+  static constexpr long kJacobianSteps = 20;
   int update_newton_matrix() {
     double t = 0, gamma = 0;
     N_Vector zpred = nullptr, z = nullptr, fi = nullptr, sdata = nullptr;
     void* user = nullptr;
-    long steps = 0;
+    long steps = 0, conv_fails = 0;
     void* m = mem.get();
     if (ARKStepGetNonlinearSystemData(m, &t, &zpred, &z, &fi, &gamma, &sdata, &user) < 0 ||
-        ARKStepGetNumSteps(m, &steps) < 0)
+        ARKStepGetNumSteps(m, &steps) < 0 || ARKStepGetNumNonlinSolvConvFails(m, &conv_fails) < 0)
       return kUnrecoverable;
-    if (steps == newton_step && gamma == newton_gamma) return kOk;
-    formulation.actuator_rhs_jacobian(t, N_VGetArrayPointer(zpred), jacobian);
-    ++jacobian_evals;
-    if (!jacobian.allFinite()) return kRecoverable;
+    const bool renew = newton_step < 0 || steps - newton_step >= kJacobianSteps || conv_fails != newton_conv_fails;
+    if (!renew && gamma == newton_gamma) return kOk;
+    if (renew) {
+      formulation.actuator_rhs_jacobian(t, N_VGetArrayPointer(zpred), jacobian);
+      ++jacobian_evals;
+      if (!jacobian.allFinite()) return kRecoverable;
+      newton_step = steps;
+      newton_conv_fails = conv_fails;
+    }
     newton_matrix.setIdentity();
     newton_matrix.topLeftCorner(n, n) -= gamma * jacobian;
     newton_lu.compute(newton_matrix);
     ++newton_setups;
-    newton_step = steps;
     newton_gamma = gamma;
     return kOk;
   }
@@ -195,7 +203,7 @@ struct ArkodeIntegrator::Impl {
     error_fails_at_reset = before.error_test_fails;
     watch_first_step = true;
     check(ARKStepReset(mem.get(), t, y.get()), "ARKStepReset");
-    newton_step = -1;  // a switch may have changed the actuator's laws
+    if (raw_stats().steps < before.steps) newton_step = -1;  // the counters restarted
     if (raw_stats().steps < before.steps) {  // the reset zeroed the counters: keep them
       banked.steps += before.steps;
       banked.residual_evals += before.residual_evals;
@@ -277,6 +285,11 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     m.newton_matrix = Eigen::MatrixXd::Identity(n + 1, n + 1);
     m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n + 1);
     m.check(ARKStepSetLinearSolver(mem, ls, nullptr), "ARKStepSetLinearSolver");
+    // The stage's f_x follows from its Newton solution: one evaluation less per stage.
+    // (ARKStepSetLinear, one Newton iteration per stage since the actuator's laws are affine in
+    // its states between switches, saved a further 25 % of the evaluations at the same errors
+    // but failed at a current-limit switch: not used.)
+    m.check(ARKStepSetDeduceImplicitRhs(mem, SUNTRUE), "ARKStepSetDeduceImplicitRhs");
   } else if (m.order == 5) {
     // Dormand-Prince 5(4): fewer error-test failures than ARKODE's default fifth-order table.
     m.check(ARKStepSetTableNum(mem, ARKODE_DIRK_NONE, ARKODE_DORMAND_PRINCE_7_4_5), "ARKStepSetTableNum");
@@ -337,6 +350,7 @@ void ArkodeIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd&) 
   const double w = work(t_);
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.y.get()));
   NV_Ith_S(m.y, m.n) = w;
+  m.newton_step = -1;  // a switch changed the actuator's laws
   m.reset(t_);
 }
 
