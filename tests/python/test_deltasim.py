@@ -229,3 +229,21 @@ def test_summary_json_holds_every_figure_of_the_run_inverse_info_and_drift(tmp_p
         assert s["command"] == command and s["case"] == "pick-and-place"
     assert len(json.loads((tmp_path / "drift.json").read_text())["formulations"]) >= 3
     assert json.loads((tmp_path / "inverse.json").read_text())["inverse"]["rms_current"][0] > 0
+
+
+def test_sampled_control_runs_on_arkode_by_default_and_equals_the_cli_to_the_bit(tmp_path):
+    # solver.integrator = auto takes ARKODE for a sampled controller; the file says which ran.
+    sampled = {"input.sample_rate": 1000, "simulation.duration": 0.3}
+    r = deltasim.run(deltasim.load_case(REPORT_PD, set=sampled))
+    assert r.complete, r.summary["failure"]
+    assert r.summary["steps"] <= 1.1 * 300  # one step per 1 ms sample
+    mine = tmp_path / "py.h5"
+    r.to_hdf5(mine)
+    a = deltasim.read(mine).attrs
+    assert a["integrator"] == "arkode" and a["formulation"] == "minimal"
+    ida = deltasim.run(deltasim.load_case(REPORT_PD, set=dict(sampled, **{"solver.integrator": "ida"})))
+    assert ida.summary["steps"] > 3 * 300
+    out = tmp_path / "cli.h5"
+    p = cli("run", REPORT_PD, "-q", "-o", str(out), "--set", "input.sample_rate=1000", "--set", "simulation.duration=0.3")
+    assert p.returncode == 0, p.stderr
+    assert mine.read_bytes() == out.read_bytes()
