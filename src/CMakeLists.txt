@@ -45,6 +45,7 @@ add_library(deltasim_objects OBJECT
   integrator/ida_integrator.cpp
   integrator/arkode_integrator.cpp
   integrator/make_integrator.cpp
+  integrator/compiled_vector_ops.cpp
   simulation/case.cpp
   simulation/simulate.cpp
   simulation/case_warnings.cpp

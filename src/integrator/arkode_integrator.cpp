@@ -14,6 +14,7 @@
 
 #include <Eigen/LU>
 
+#include "compiled_vector_ops.hpp"
 #include "sundials_handles.hpp"
 
 namespace deltasim {
@@ -265,6 +266,10 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
   NV_Ith_S(m.atol, n) = config.work_atol();
   m.dky = make_vector(n + 1);
   m.dky_rate = make_vector(n + 1);
+  for (const VectorPtr* v : {&m.y, &m.atol, &m.dky, &m.dky_rate}) {  // see compiled_vector_ops.hpp
+    N_VEnableFusedOps_Serial(v->get(), SUNTRUE);
+    use_compiled_vector_ops(v->get());
+  }
   m.jacobian = Eigen::MatrixXd::Zero(n, n);
 
   m.mem.reset(ARKStepCreate(&Impl::explicit_part, additive ? &Impl::implicit_part : nullptr, t0, m.y.get(), ctx));

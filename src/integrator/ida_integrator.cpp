@@ -17,6 +17,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "compiled_vector_ops.hpp"
 #include "sundials_handles.hpp"
 
 namespace deltasim {
@@ -25,28 +26,6 @@ namespace {
 using namespace sundials;
 struct IdaDeleter { void operator()(void* m) const { IDAFree(&m); } };
 using IdaPtr = std::unique_ptr<void, IdaDeleter>;
-
-/// z = sum_i c[i] X[i] for the interpolation outputs (IDAGetDky, IDAGetQuadDky): the same
-/// products and sums, in the same order, as SUNDIALS' generic N_VLinearCombination does with an
-/// output vector without fused operations (z = c0 X0 by N_VScale, then z += c_i X_i by
-/// N_VLinearSum for i = 1, 2, ...), so the same numbers; but in one optimised loop. (The static
-/// SUNDIALS libraries of Debian 12 are built without optimisation: that chain cost ~2000
-/// instructions per call, two calls per output sample.)
-int interpolation_sum(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
-  if (nvec < 1) return -1;
-  for (int i = 0; i < nvec; ++i)
-    if (X[i] == z) return N_VLinearCombination_Serial(nvec, c, X, z);  // never for an output vector
-  const sunindextype n = NV_LENGTH_S(z);
-  double* out = NV_DATA_S(z);
-  const double* x0 = NV_DATA_S(X[0]);
-  for (sunindextype j = 0; j < n; ++j) out[j] = c[0] * x0[j];
-  for (int i = 1; i < nvec; ++i) {
-    const double ci = c[i];
-    const double* xi = NV_DATA_S(X[i]);
-    for (sunindextype j = 0; j < n; ++j) out[j] += ci * xi[j];
-  }
-  return 0;
-}
 
 /// IDA's name for a return flag (IDAGetReturnFlagName returns a malloc'd string).
 std::string flag_name(int flag) {
@@ -183,8 +162,10 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
     return v;
   };
   m.y = make_vector(y0);
-  // Fused vector operations: IDA's predictor and interpolation then run one loop instead of a
-  // chain of N_VLinearSum calls (a third of the solver time on this 15-unknown system).
+  // Fused vector operations (IDA's predictor and interpolation in one loop each instead of a
+  // chain of N_VLinearSum calls), then every kernel compiled here (compiled_vector_ops.hpp): the
+  // same numbers, several times faster than Debian's unoptimised SUNDIALS. IDA clones its own
+  // vectors from these.
   N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE);
   m.yp = make_vector(yp0);
   m.id = make_vector(formulation.differential_ids());
@@ -193,11 +174,10 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.scratch = make_vector(Eigen::VectorXd::Zero(n));
   m.scratch_p = make_vector(Eigen::VectorXd::Zero(n));
   m.quad_out = make_vector(Eigen::VectorXd::Zero(1));
-  // IDAGetDky and IDAGetQuadDky sum the history with the N_VLinearCombination of the vector they
-  // write: these three are written only there, and get a compiled loop (interpolation_sum) in
-  // place of the library's chain of calls. `quad` keeps its operations: IDA clones its own
-  // quadrature vectors from it.
-  for (const VectorPtr* v : {&m.scratch, &m.scratch_p, &m.quad_out}) (*v)->ops->nvlinearcombination = &interpolation_sum;
+  for (const VectorPtr* v : {&m.y, &m.yp, &m.id, &m.atol, &m.quad, &m.scratch, &m.scratch_p, &m.quad_out}) {
+    N_VEnableFusedOps_Serial(v->get(), SUNTRUE);
+    use_compiled_vector_ops(v->get());
+  }
   m.jacobian = Eigen::MatrixXd::Zero(n, n);
 
   m.mem.reset(IDACreate(ctx));
