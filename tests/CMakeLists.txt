@@ -6,6 +6,7 @@ add_executable(deltasim_tests
   model/test_dynamics.cpp
   model/test_torque_input.cpp
   integrator/test_ida_integrator.cpp
+  integrator/test_compiled_vector_ops.cpp
   formulation/test_formulations.cpp
   simulation/test_simulate.cpp
   simulation/test_drift.cpp
@@ -27,7 +28,8 @@ add_executable(deltasim_tests
   ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/compare_harness.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/run_file_edits.cpp)
-target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
+target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz
+                           ${PROJECT_SOURCE_DIR}/src)  # src: internal headers under test
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
 target_compile_definitions(deltasim_tests PRIVATE
   DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
