@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -47,6 +48,9 @@ void install_signal_handlers() {
   // A file-size limit (ulimit -f) then fails the write like a full disk instead of killing us.
   std::signal(SIGXFSZ, SIG_IGN);
 }
+
+/// What `--version` prints, without its newline.
+std::string version_line() { return std::string("deltasim ") + deltasim::kVersion; }
 
 using deltasim::kExitBadInput;
 using deltasim::kExitFailed;
@@ -311,6 +315,12 @@ int compare(const deltasim::CompareRequest& request) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // `deltasim --version` answers before the command tree is built: CLI11 building it cost most of
+  // the start-up beyond loading the libraries (docs/bench/startup.md). Same text, same exit code.
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
+    std::printf("%s\n", version_line().c_str());
+    return kExitOk;
+  }
   // zlib (HDF5's deflate filter) allocates and frees ~300 KB per chunk it compresses: keep that
   // memory in the process instead of mapping and unmapping it each time (page faults dominated
   // short runs).
@@ -318,7 +328,7 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   install_signal_handlers();
   CLI::App app{"deltasim: dynamics of 3-DOF Delta parallel robots (index-reduced DAE, SUNDIALS IDA)"};
-  app.set_version_flag("--version", std::string("deltasim ") + deltasim::kVersion);
+  app.set_version_flag("--version", version_line());
   app.require_subcommand(1);
   app.footer("Exit codes: 0 ok, 1 simulation failed, 2 bad input or usage.");
 
