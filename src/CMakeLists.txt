@@ -32,6 +32,7 @@ add_library(deltasim_objects OBJECT
   model/drive_system.cpp
   model/safety.cpp
   model/reach.cpp
+  model/segment_clearance.cpp
   model/trajectory.cpp
   model/inverse_dynamics.cpp
   formulation/solver_config.cpp

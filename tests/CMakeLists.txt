@@ -5,6 +5,7 @@ add_executable(deltasim_tests
   model/test_kinematics.cpp
   model/test_dynamics.cpp
   model/test_torque_input.cpp
+  model/test_trajectory_check.cpp
   integrator/test_ida_integrator.cpp
   formulation/test_formulations.cpp
   simulation/test_simulate.cpp

@@ -4,12 +4,15 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/reach.hpp"
 #include "deltasim/model/safety.hpp"
+#include "deltasim/model/segment_clearance.hpp"
 
 namespace deltasim {
 namespace {
@@ -36,6 +39,23 @@ Vec3 double_s(double ta, double tj, double tau) {
     start += duration[k];
   }
   return x / end[0];
+}
+
+/// Every segment of the path shown clear by segment_clear, each distinct one once.
+bool path_clear(const Model& model, const SafetyConfig& safety, const Trajectory& path) {
+  if (!path.stays_on_segments()) return false;
+  const auto& w = path.waypoints();
+  if (w.size() == 1) return segment_clear(model, safety, w[0], w[0]);
+  std::vector<std::pair<Vec3, Vec3>> shown;
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const auto same = [&](const std::pair<Vec3, Vec3>& s) {
+      return (s.first == w[k - 1] && s.second == w[k]) || (s.first == w[k] && s.second == w[k - 1]);
+    };
+    if (std::any_of(shown.begin(), shown.end(), same)) continue;
+    if (!segment_clear(model, safety, w[k - 1], w[k])) return false;
+    shown.emplace_back(w[k - 1], w[k]);
+  }
+  return true;
 }
 
 }  // namespace
@@ -120,6 +140,16 @@ std::vector<double> Trajectory::breakpoints() const {
   return out;
 }
 
+bool Trajectory::stays_on_segments() const {
+  // Both profiles rise monotonically from 0 to 1 (double_s when its phases have non-negative lengths).
+  if (config_.profile == ProfileKind::double_s &&
+      !(config_.accel_fraction > 0 && config_.accel_fraction <= 0.5 && config_.jerk_fraction > 0 && config_.jerk_fraction <= 0.5))
+    return false;
+  return std::isfinite(end_time()) && std::all_of(segments_.begin(), segments_.end(), [](const Segment& s) {
+           return std::isfinite(s.t0) && s.T > 0 && s.dwell >= 0;
+         });
+}
+
 int Trajectory::target_at(double t) const {
   for (const Segment& s : segments_)
     if (t < s.t0 + s.T + s.dwell) return s.to;
@@ -138,7 +168,11 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
       return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is at or near a {}", k, w[k].x(), w[k].y(),
                          w[k].z(), *v);
   }
-  // Then the path between them, sampled finely enough to catch a crossing.
+  // Then the path between them. Every point of it lies on a straight segment between two
+  // waypoints, and what is checked depends on the point alone: bounds that show each distinct
+  // segment clear (the cycle's legs repeat) accept the path at a small share of the scan's cost.
+  if (path_clear(model, safety, path)) return std::nullopt;
+  // Otherwise the scan decides and says where: sampled finely enough to catch a crossing.
   const double end = path.end_time();
   // Every 0.1 ms, at least 2000 and at most 200 000 points (a fuzzer found hour-long segments).
   const int samples = static_cast<int>(std::clamp(end / 1e-4, 2000.0, 200000.0));

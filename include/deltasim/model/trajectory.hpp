@@ -32,6 +32,9 @@ class Trajectory {
   /// Times where the motion is not smooth (segment ends, profile phase changes), ascending:
   /// the integrator stops there rather than step across a kink.
   std::vector<double> breakpoints() const;
+  /// True when every point of the path lies on the straight segment between two consecutive
+  /// waypoints: a profile whose s(tau) stays in [0, 1] and finite, non-negative times.
+  bool stays_on_segments() const;
 
  private:
   struct Segment {
