@@ -116,6 +116,12 @@ endif()
 set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
 target_link_options(deltasim PRIVATE -Wl,--as-needed)  # drop HDF5's unused extra libraries
+# libstdc++ first among the shared libraries: the dynamic linker looks each symbol up library by
+# library in this order, and most lookups at start-up (the C++ libraries' own) end in libstdc++
+# (a sixth of the instructions of `deltasim --version`, docs/bench/startup.md).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(deltasim PRIVATE "LINKER:--push-state,--no-as-needed" -lstdc++ "LINKER:--pop-state")
+endif()
 
 install(TARGETS deltasim_lib EXPORT deltasimTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
