@@ -31,25 +31,24 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(SUNDIALS 6 REQUIRED CONFIG)
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Linking HDF5 and SUNDIALS statically takes ~30 shared libraries (HDF5's curl, TLS and Kerberos
 # chain) out of process start-up, which dominated the run time of short cases (docs/solver.md).
 option(DELTASIM_STATIC_DEPS "Link HDF5 and SUNDIALS statically into deltasim" ON)
 if(DELTASIM_STATIC_DEPS)
   set(HDF5_USE_STATIC_LIBRARIES ON)
   set(DELTASIM_SUNDIALS_LINK static)
+  include(cmake/static_deps.cmake)
 else()
   set(DELTASIM_SUNDIALS_LINK shared)
 endif()
+find_package(SUNDIALS 6 REQUIRED CONFIG)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)
 set(DELTASIM_HDF5_LIBRARIES hdf5::hdf5)
 if(DELTASIM_STATIC_DEPS)
-  # The static archive needs its filters' libraries (see libhdf5.settings); curl is not needed.
-  # By name, not path: the exported package must not carry this machine's paths.
-  find_library(DELTASIM_SZIP_LIBRARY NAMES sz REQUIRED)
-  list(APPEND DELTASIM_HDF5_LIBRARIES ZLIB::ZLIB sz ${CMAKE_DL_LIBS} m)
+  # The static archive needs its filters' libraries.
+  list(APPEND DELTASIM_HDF5_LIBRARIES ${DELTASIM_HDF5_FILTER_LIBRARIES} ${CMAKE_DL_LIBS} m)
 endif()
 find_package(tomlplusplus 3 REQUIRED)
 find_package(fmt REQUIRED)

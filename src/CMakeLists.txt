@@ -113,7 +113,8 @@ else()
   message(STATUS "deltasim: MPI not found (libopenmpi-dev): sweeps run in threads only")
   set(DELTASIM_MPI_BUILT OFF PARENT_SCOPE)
 endif()
-set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                      DELTASIM_STATIC_LINK ON)  # cmake/static_deps.cmake
 target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
 target_link_options(deltasim PRIVATE -Wl,--as-needed)  # drop HDF5's unused extra libraries
 # libstdc++ first among the shared libraries: the dynamic linker looks each symbol up library by
