@@ -32,6 +32,7 @@ add_library(deltasim_objects OBJECT
   model/drive_system.cpp
   model/safety.cpp
   model/reach.cpp
+  model/segment_clearance.cpp
   model/trajectory.cpp
   model/inverse_dynamics.cpp
   formulation/solver_config.cpp
@@ -112,9 +113,16 @@ else()
   message(STATUS "deltasim: MPI not found (libopenmpi-dev): sweeps run in threads only")
   set(DELTASIM_MPI_BUILT OFF PARENT_SCOPE)
 endif()
-set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_target_properties(deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                      DELTASIM_STATIC_LINK ON)  # cmake/static_deps.cmake
 target_link_libraries(deltasim PRIVATE deltasim_lib CLI11::CLI11 fmt::fmt deltasim_warnings)
 target_link_options(deltasim PRIVATE -Wl,--as-needed)  # drop HDF5's unused extra libraries
+# libstdc++ first among the shared libraries: the dynamic linker looks each symbol up library by
+# library in this order, and most lookups at start-up (the C++ libraries' own) end in libstdc++
+# (a sixth of the instructions of `deltasim --version`, docs/bench/startup.md).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(deltasim PRIVATE "LINKER:--push-state,--no-as-needed" -lstdc++ "LINKER:--pop-state")
+endif()
 
 install(TARGETS deltasim_lib EXPORT deltasimTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
