@@ -31,8 +31,9 @@ void exercise_case_input(const std::uint8_t* data, std::size_t size) {
     const Model model = build_model(config);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
     const auto actuator = make_actuator(model, config, pose.q);
-    actuator->sample(0.0, pose.q, pose.v, nullptr);
-    const auto formulation = make_formulation(model, *actuator, config.solver);
+    ActuatorState state = actuator->initial_state();
+    actuator->sample(state, 0.0, pose.q, pose.v, nullptr);
+    const auto formulation = make_formulation(model, {*actuator, state}, config.solver);
     const InitialValues iv = formulation->initial_values(pose, 0.0);
     std::vector<double> g(static_cast<std::size_t>(formulation->root_count()));
     formulation->roots(0.0, iv.y.data(), g.data());

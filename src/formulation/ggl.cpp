@@ -20,7 +20,7 @@ constexpr BlockColumns kColumns{L::q, L::v, L::lambda, L::size};
 
 }  // namespace
 
-GglFormulation::GglFormulation(const Model& model, const Actuator& input, const SolverConfig& solver)
+GglFormulation::GglFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver)
     : ConstrainedFormulation(model, input, solver, L::size) {
   pattern_ = probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
     y.head<L::size>() << s.q, s.v, s.lambda, s.mu;

@@ -34,7 +34,7 @@ const char* coordinate_name(int j) {
   return names[j];
 }
 
-Index1Formulation::Index1Formulation(const Model& model, const Actuator& input, const SolverConfig& solver,
+Index1Formulation::Index1Formulation(const Model& model, const ActuatorView& input, const SolverConfig& solver,
                                      FormulationKind kind)
     : ConstrainedFormulation(model, input, solver, L::size) {
   if (kind == FormulationKind::baumgarte) {

@@ -32,7 +32,7 @@ bool lift(const Model& model, const Vec3T<S>& p, const Vec3T<S>& pv, const Vec3T
 /// Torques as the affine functions of (phi, phi') they are, so they carry derivatives too (the
 /// actuator states x are held: their partials are added separately).
 template <typename S>
-Vec3T<S> torques(const Actuator& input, double t, const Vec6T<S>& q, const Vec6T<S>& v, const double* x) {
+Vec3T<S> torques(const ActuatorView& input, double t, const Vec6T<S>& q, const Vec6T<S>& v, const double* x) {
   Vec6 qd, vd;
   for (int j = 0; j < 6; ++j) qd[j] = value_of(q[j]), vd[j] = value_of(v[j]);
   Vec3T<S> tau;
@@ -45,14 +45,14 @@ Vec3T<S> torques(const Actuator& input, double t, const Vec6T<S>& q, const Vec6T
 
 /// M q'' - Q - S tau at the lifted state (6): lambda times G^T when the dynamics hold.
 template <typename S>
-Vec6T<S> joint_residual(const Model& model, const Actuator& input, double t, const Lifted<S>& s, const double* x) {
+Vec6T<S> joint_residual(const Model& model, const ActuatorView& input, double t, const Lifted<S>& s, const double* x) {
   Vec6T<S> r = mass_matrix_t<S>(model, s.q) * s.a - passive_force_t<S>(model, s.q, s.v);
   r.template tail<3>() -= torques<S>(input, t, s.q, s.v, x);
   return r;
 }
 
 template <typename S>
-bool mechanical_residual(const Model& model, const Actuator& input, double t, const Vec6T<S>& y, const Vec6T<S>& yp,
+bool mechanical_residual(const Model& model, const ActuatorView& input, double t, const Vec6T<S>& y, const Vec6T<S>& yp,
                          const double* x, Vec6T<S>& r, Lifted<S>& s) {
   if (!lift<S>(model, y.template head<3>(), y.template tail<3>(), yp.template tail<3>(), s)) return false;
   const Vec6T<S> joint = joint_residual<S>(model, input, t, s, x);
@@ -72,11 +72,11 @@ bool lift_with_derivatives(const Model& model, const double* y, const double* yp
   return lift<AD>(model, p, pv, ap, s);
 }
 
-const double* states_of(const Actuator& input, const double* y) { return input.state_count() > 0 ? y + L::states : nullptr; }
+const double* states_of(const ActuatorView& input, const double* y) { return input.state_count() > 0 ? y + L::states : nullptr; }
 
 }  // namespace
 
-MinimalFormulation::MinimalFormulation(const Model& model, const Actuator& input, const SolverConfig& solver)
+MinimalFormulation::MinimalFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver)
     : model_(model), input_(input), solver_(solver) {
   const int m = input.state_count();
   if (m > kMaxStates) throw std::invalid_argument("solver.formulation = minimal: too many actuator states");

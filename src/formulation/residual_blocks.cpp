@@ -6,7 +6,7 @@
 
 namespace deltasim {
 
-Vec6 dynamics_block(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+Vec6 dynamics_block(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
                     const Vec6& a, const Vec3& lambda, const double* x) {
   Vec6 r = mass_matrix(model, q) * a - passive_force(model, q, v);
   for (int i = 0; i < kNumChains; ++i) {
@@ -29,7 +29,7 @@ void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, E
   }
 }
 
-void add_dynamics_jacobian(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+void add_dynamics_jacobian(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
                            const Vec6& a, const Vec3& lambda, const double* x, double cj, Eigen::MatrixXd& J, int row,
                            BlockColumns c) {
   DynamicsPartials partials;
@@ -103,16 +103,16 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
   if (alpha != 0.0) add_velocity_constraint_jacobian(model, q, v, J, row, c, 2.0 * alpha);
 }
 
-double input_power(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v, const double* x) {
+double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const double* x) {
   return input.torques(t, q, v, x).dot(v.segment<3>(kArms)) + model.external_force.dot(v.segment<3>(kPlatform));
 }
 
-MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
+MechanicalState joint_state(const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
                             const double* x) {
   return {q, v, lambda, input.torques(t, q, v, x)};
 }
 
-InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const ActuatorView& input,
                                    const MechanicalPose& pose, double t0) {
   const int x_offset = f.actuator_offset();
   InitialValues iv;

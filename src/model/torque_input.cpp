@@ -32,7 +32,7 @@ TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Tr
     : TorqueInput(model, config, initial_q) {
   if (trajectory.kind != TrajectoryKind::none)
     trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
-  sample(0.0, initial_q, Vec6::Zero());
+  for (int i = 0; i < kNumChains; ++i) initial_hold_[i] = continuous(i, 0.0, initial_q, Vec6::Zero()).value;
   for (const Motor& m : motors_)
     if (m.config.kind == InputKind::tracking && !trajectory_)
       throw std::invalid_argument("input: kind tracking needs a planned trajectory");
@@ -66,13 +66,20 @@ TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Ve
   }
 }
 
-void TorqueInput::sample(double t, const Vec6& q, const Vec6& v) {
-  for (int i = 0; i < kNumChains; ++i) held_[i] = continuous(i, t, q, v).value;
+ActuatorState TorqueInput::initial_state() const {
+  ActuatorState s;
+  s.held_torque = initial_hold_;
+  return s;
 }
 
-MotorTorque TorqueInput::motor(int i, double t, const Vec6& q, const Vec6& v) const {
+void TorqueInput::sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const {
+  for (int i = 0; i < kNumChains; ++i) s.held_torque[i] = continuous(i, t, q, v).value;
+}
+
+MotorTorque TorqueInput::motor(const ActuatorState& s, int i, double t, const Vec6& q, const Vec6& v,
+                               const double* /*x*/) const {
   const InputKind kind = motors_[i].config.kind;
-  if (sample_period_ > 0 && (kind == InputKind::pd || kind == InputKind::tracking)) return {held_[i], 0.0, 0.0};
+  if (sample_period_ > 0 && (kind == InputKind::pd || kind == InputKind::tracking)) return {s.held_torque[i], 0.0, 0.0};
   return continuous(i, t, q, v);
 }
 
@@ -110,15 +117,11 @@ MotorTorque TorqueInput::continuous(int i, double t, const Vec6& q, const Vec6& 
   return out;
 }
 
-Vec3 TorqueInput::torques(double t, const Vec6& q, const Vec6& v) const {
-  return {motor(0, t, q, v).value, motor(1, t, q, v).value, motor(2, t, q, v).value};
-}
-
 std::vector<double> TorqueInput::breakpoints() const {
   return trajectory_ ? trajectory_->breakpoints() : std::vector<double>{};
 }
 
-double TorqueInput::reference(int i, double t) const {
+double TorqueInput::reference(const ActuatorState& /*s*/, int i, double t) const {
   const Motor& m = motors_[i];
   if (m.config.kind == InputKind::tracking && trajectory_) {
     const auto phi = inverse_kinematics(*model_, trajectory_->at(t).p);

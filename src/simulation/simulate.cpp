@@ -57,7 +57,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
 
 }  // namespace
 
-std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0) {
+std::unique_ptr<const Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0) {
   if (config.drive.mode != DriveMode::none)
     return std::make_unique<DriveSystem>(model, config.drive, config.trajectory, q0);
   return std::make_unique<TorqueInput>(model, config.input, config.trajectory, q0);
@@ -81,9 +81,12 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  const std::unique_ptr<Actuator> input_ptr = make_actuator(model, config, pose.q);
-  Actuator& input = *input_ptr;
-  input.sample(0.0, pose.q, pose.v, nullptr);  // the first controller update, before the initial values
+  // The actuator is the model's; what changes during the run (limit modes, held controller
+  // outputs) is this run's state, which the formulation and the output see through `input`.
+  const std::unique_ptr<const Actuator> actuator = make_actuator(model, config, pose.q);
+  ActuatorState actuator_state = actuator->initial_state();
+  actuator->sample(actuator_state, 0.0, pose.q, pose.v, nullptr);  // the first controller update, before the initial values
+  const ActuatorView input(*actuator, actuator_state);
   const SolverConfig solver = resolved_solver(config);
   const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, solver);
   const Formulation& formulation = *formulation_ptr;
@@ -239,8 +242,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
         // state at the switching time (y and y' are continuous there; only the laws change).
         ida.interpolate(t, y, yp);
         const MechanicalState now = formulation.mechanical_state(t, y.data(), nullptr);
-        if (input.switch_modes(t, now.q, now.v, actuator_states(y.data()), ida.root_directions().data(),
-                               summary.events)) {
+        if (actuator->switch_modes(actuator_state, t, now.q, now.v, actuator_states(y.data()),
+                                   ida.root_directions().data(), summary.events)) {
           ida.reinit(y, yp);
           ++summary.restarts;
         }
@@ -251,7 +254,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
           // until the next; IDA continues with its history, ARKODE restarts (a one-step method
           // must not reuse the old input's last stage).
           const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
-          input.sample(t, now.q, now.v, actuator_states(ida.current_state()));
+          actuator->sample(actuator_state, t, now.q, now.v, actuator_states(ida.current_state()));
           ida.set_stop_time(stops[++next_stop]);
           ida.inputs_changed();
         } else {

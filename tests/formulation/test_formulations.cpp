@@ -60,14 +60,16 @@ struct Fixture {
   Model model;
   Vec6 home;
   TorqueInput input;
+  ActuatorState state;
   SolverConfig solver;
   std::unique_ptr<Formulation> formulation;
   Fixture(Variant v, FormulationKind kind)
       : model(test::report_model(v)),
         home(*pose_from_angles(model, Vec3(0.5, 0.5, 0.5))),
         input(model, pd_input(), home),
+        state(input.initial_state()),
         solver(solver_for(kind)),
-        formulation(make_formulation(model, input, solver)) {}
+        formulation(make_formulation(model, {input, state}, solver)) {}
 
   /// A random (y, y') in this formulation's layout, off the constraint manifold for the DAE forms.
   std::pair<Eigen::VectorXd, Eigen::VectorXd> random_state(std::mt19937& rng) const {
@@ -178,8 +180,9 @@ TEST(DrivePath, ResidualJacobianRootsAndPowerDoNotAllocate) {
         load_case(test::source_path("cases/pick-and-place.toml"), {std::string("solver.formulation=") + formulation});
     const Model model = build_model(config);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
-    const auto f = make_formulation(model, drives, config.solver);
+    const DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    const ActuatorState state = drives.initial_state();
+    const auto f = make_formulation(model, {drives, state}, config.solver);
     const InitialValues iv = f->initial_values(pose, 0.0);
     const int n = f->size();
     Eigen::VectorXd r(n), g(std::max(1, f->root_count()));
@@ -225,7 +228,7 @@ TEST(Index1, SeedResidualReproducesReportEquations57To62) {
     const double Xp = y[0], Yp = y[1], Zp = y[2];
     const double mp3 = m.mp + 3 * m.m2, g = m.gravity;
     const Eigen::Map<const Vec3> lam(y.data() + 12);
-    const Vec3 tau = f.input.torques(t, y.segment<6>(0), y.segment<6>(6));
+    const Vec3 tau = f.input.torques(f.state, t, y.segment<6>(0), y.segment<6>(6), nullptr);
     double sx = 0, sy = 0, sz = 0;
     for (int i = 0; i < 3; ++i) {
       const double th = 2 * M_PI * i / 3, ph = y[3 + i];

@@ -84,9 +84,10 @@ TEST_P(DriveJacobian, MatchesCentralDifferencesAndStaysInThePattern) {
   const CaseConfig config = load_case(source_path("cases/pick-and-place.toml"), overrides);
   const Model model = build_model(config);
   const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  DriveSystem drives(model, config.drive, config.trajectory, pose.q);
-  drives.sample(0.0, pose.q, pose.v, nullptr);
-  const auto formulation = make_formulation(model, drives, config.solver);
+  const DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+  ActuatorState state = drives.initial_state();
+  drives.sample(state, 0.0, pose.q, pose.v, nullptr);
+  const auto formulation = make_formulation(model, {drives, state}, config.solver);
   const int n = formulation->size(), x0 = formulation->actuator_offset();
   ASSERT_EQ(n - x0, drives.state_count());
   if (c.forced_mode != 0) {
@@ -95,7 +96,7 @@ TEST_P(DriveJacobian, MatchesCentralDifferencesAndStaysInThePattern) {
     for (std::size_t k = 0; k < crossed.size(); ++k)
       crossed[k] = (k % 2 == 0) == (c.forced_mode > 0) ? c.forced_mode : 0;
     std::vector<ActuatorEvent> events;
-    ASSERT_TRUE(drives.switch_modes(0.1, pose.q, pose.v, nullptr, crossed.data(), events));
+    ASSERT_TRUE(drives.switch_modes(state, 0.1, pose.q, pose.v, nullptr, crossed.data(), events));
     EXPECT_EQ(events.size(), crossed.size() / 2);
   }
   const SparsityPattern& p = formulation->pattern();
@@ -137,9 +138,10 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
     const CaseConfig config = load_case(source_path("cases/pick-and-place.toml"), o);
     const Model model = build_model(config);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
-    drives.sample(0.0, pose.q, pose.v, nullptr);
-    const auto f = make_formulation(model, drives, config.solver);
+    const DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    ActuatorState state = drives.initial_state();
+    drives.sample(state, 0.0, pose.q, pose.v, nullptr);
+    const auto f = make_formulation(model, {drives, state}, config.solver);
     ASSERT_TRUE(f->has_explicit_form());
     const int n = f->size();
     std::mt19937 rng(11);
@@ -181,8 +183,9 @@ TEST(Drives, InitialValuesAreConsistentInEveryMode) {
     const CaseConfig config = default_case({std::string("drive.mode=") + mode});
     const Model model = build_model(config);
     const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-    DriveSystem drives(model, config.drive, config.trajectory, pose.q);
-    const auto f = make_formulation(model, drives, config.solver);
+    const DriveSystem drives(model, config.drive, config.trajectory, pose.q);
+    const ActuatorState state = drives.initial_state();
+    const auto f = make_formulation(model, {drives, state}, config.solver);
     const InitialValues iv = f->initial_values(pose, 0.0);
     EXPECT_LT(iv.residual_norm, 1e-10) << mode;
   }

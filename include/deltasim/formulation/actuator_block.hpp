@@ -12,7 +12,7 @@ namespace deltasim {
 
 class ActuatorBlock {
  public:
-  ActuatorBlock(const Actuator& actuator, int offset) : actuator_(actuator), offset_(offset) {}
+  ActuatorBlock(const ActuatorView& actuator, int offset) : actuator_(actuator), offset_(offset) {}
 
   int offset() const { return offset_; }
   int size() const { return actuator_.state_count(); }
@@ -49,7 +49,7 @@ class ActuatorBlock {
  private:
   static Eigen::Map<const Vec6> q(const double* y) { return Eigen::Map<const Vec6>(y); }
   static Eigen::Map<const Vec6> v(const double* y) { return Eigen::Map<const Vec6>(y + 6); }
-  const Actuator& actuator_;
+  ActuatorView actuator_;
   int offset_;
 };
 

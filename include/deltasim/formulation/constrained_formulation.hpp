@@ -21,11 +21,11 @@ class ConstrainedFormulation : public Formulation {
 
  protected:
   /// `mechanical_size` unknowns (q, v, lambda, ...) come first, the actuator's after them.
-  ConstrainedFormulation(const Model& model, const Actuator& input, const SolverConfig& solver, int mechanical_size)
+  ConstrainedFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver, int mechanical_size)
       : model_(model), input_(input), actuator_(input, mechanical_size), solver_(solver), mechanical_size_(mechanical_size) {}
 
   const Model& model_;
-  const Actuator& input_;
+  ActuatorView input_;
   ActuatorBlock actuator_;  ///< the actuator states after the mechanical unknowns
   SolverConfig solver_;
   SparsityPattern pattern_;  ///< set by the derived constructor (probing needs the residual)

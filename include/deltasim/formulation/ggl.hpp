@@ -20,7 +20,7 @@ struct GglLayout {
 
 class GglFormulation final : public ConstrainedFormulation {
  public:
-  GglFormulation(const Model& model, const Actuator& input, const SolverConfig& solver);
+  GglFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver);
 
   Eigen::VectorXd differential_ids() const override;
   Eigen::VectorXd absolute_tolerances() const override;

@@ -23,7 +23,7 @@ struct Index1Layout {
 class Index1Formulation final : public ConstrainedFormulation {
  public:
   /// `kind` is index1, baumgarte or projection.
-  Index1Formulation(const Model& model, const Actuator& input, const SolverConfig& solver, FormulationKind kind);
+  Index1Formulation(const Model& model, const ActuatorView& input, const SolverConfig& solver, FormulationKind kind);
 
   Eigen::VectorXd differential_ids() const override;
   Eigen::VectorXd absolute_tolerances() const override;

@@ -9,7 +9,8 @@
 
 namespace deltasim {
 
-/// The model and input must outlive the formulation.
-std::unique_ptr<Formulation> make_formulation(const Model& model, const Actuator& input, const SolverConfig& solver);
+/// The model, the actuator and the run state `input` views must outlive the formulation (it
+/// keeps a copy of the view, so it sees every change the run makes to the state).
+std::unique_ptr<Formulation> make_formulation(const Model& model, const ActuatorView& input, const SolverConfig& solver);
 
 }  // namespace deltasim

@@ -27,7 +27,7 @@ struct MinimalLayout {
 
 class MinimalFormulation final : public Formulation {
  public:
-  MinimalFormulation(const Model& model, const Actuator& input, const SolverConfig& solver);
+  MinimalFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver);
 
   int size() const override { return MinimalLayout::mechanical_size + input_.state_count(); }
   Eigen::VectorXd differential_ids() const override { return Eigen::VectorXd::Ones(size()); }
@@ -55,7 +55,7 @@ class MinimalFormulation final : public Formulation {
   void add_state_rows(double t, const double* y, double cj, double sign, Eigen::MatrixXd& J) const;
 
   const Model& model_;
-  const Actuator& input_;
+  ActuatorView input_;
   SolverConfig solver_;
   SparsityPattern pattern_;
   mutable Eigen::MatrixXd joint_state_jacobian_;  ///< m x (12 + m) workspace: one run, one thread

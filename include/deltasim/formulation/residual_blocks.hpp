@@ -19,10 +19,10 @@ struct BlockColumns {
 };
 
 /// x: the actuator states (nullptr if it has none).
-Vec6 dynamics_block(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+Vec6 dynamics_block(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
                     const Vec6& a, const Vec3& lambda, const double* x);
 /// d/dq, d/dv + cj d/da, d/dlambda, d/dx of dynamics_block.
-void add_dynamics_jacobian(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v,
+void add_dynamics_jacobian(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
                            const Vec6& a, const Vec3& lambda, const double* x, double cj, Eigen::MatrixXd& J, int row,
                            BlockColumns c);
 
@@ -38,17 +38,17 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
                                double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
 
 /// Input power tau . phi' + F_p . p' [W].
-double input_power(const Model& model, const Actuator& input, double t, const Vec6& q, const Vec6& v, const double* x);
+double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const double* x);
 
 /// The state of a formulation that carries q, v and lambda itself.
-MechanicalState joint_state(const Actuator& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
+MechanicalState joint_state(const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,
                             const double* x);
 
 /// Consistent (y, y') of size n for formulations whose y starts with (q, v, lambda) at offsets
 /// 0, 6, 12 (index1, baumgarte, projection, ggl) and ends with the actuator states at
 /// f.actuator_offset():
 /// the actuator's initial states, then the index-1 accelerations and multipliers; everything else zero.
-InitialValues joint_initial_values(const Formulation& f, const Model& model, const Actuator& input,
+InitialValues joint_initial_values(const Formulation& f, const Model& model, const ActuatorView& input,
                                    const MechanicalPose& pose, double t0);
 
 }  // namespace deltasim

@@ -10,8 +10,8 @@
 // functions, so the residual is smooth between events and the switching times are located.
 // With position_loop.sample_rate the position loop is digital: its current reference is
 // computed at the samples and held; z_position is then the controller's own memory.
+// The modes and the held values are the run's (ActuatorState); a DriveSystem is const once built.
 #include <array>
-#include <limits>
 #include <memory>
 
 #include "deltasim/model/actuation_config.hpp"
@@ -30,40 +30,37 @@ class DriveSystem final : public Actuator {
   DriveSystem(const DriveSystem&) = delete;
   DriveSystem& operator=(const DriveSystem&) = delete;
 
-  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v, const double* x) const override;
+  ActuatorState initial_state() const override;
+  MotorTorque motor(const ActuatorState& s, int i, double t, const Vec6& q, const Vec6& v,
+                    const double* x) const override;
 
   int state_count() const override { return state_count_; }
   std::string state_name(int k) const override;
   double state_tolerance(int k, double angle_tolerance) const override;
-  void state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
-                      double* r) const override;
-  void add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj, Eigen::MatrixXd& J,
-                          int row, ActuatorColumns c) const override;
+  void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
+                      const double* xp, double* r) const override;
+  void add_state_jacobian(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, double cj,
+                          Eigen::MatrixXd& J, int row, ActuatorColumns c) const override;
   void mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row,
                             ActuatorColumns c) const override;
-  void initial_states(double t0, const Vec6& q, const Vec6& v, double* x, double* xp) const override;
+  void initial_states(const ActuatorState& s, double t0, const Vec6& q, const Vec6& v, double* x,
+                      double* xp) const override;
 
   double sample_period() const override { return sample_period_; }
-  void sample(double t, const Vec6& q, const Vec6& v, const double* x) override;
+  void sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x) const override;
   std::vector<double> breakpoints() const override;
 
   int root_count() const override;
-  void roots(double t, const Vec6& q, const Vec6& v, const double* x, double* g) const override;
-  bool switch_modes(double t, const Vec6& q, const Vec6& v, const double* x, const int* crossed,
-                    std::vector<ActuatorEvent>& events) override;
+  void roots(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
+             double* g) const override;
+  bool switch_modes(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, const int* crossed,
+                    std::vector<ActuatorEvent>& events) const override;
 
-  double reference(int i, double t) const override;
-  bool electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
+  double reference(const ActuatorState& s, int i, double t) const override;
+  bool electrical_state(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
                         Vec3& voltage) const override;
 
   const DriveConfig& config() const { return config_; }
-
-  /// Position-loop reference of all motors at t: angle, rate, feed-forward torque and the
-  /// current that gives it at the planned rate.
-  struct Reference {
-    Vec3 angle, rate, feedforward, feedforward_current;
-  };
-  Reference reference_at(double t) const;
 
  private:
   /// A value with its partials with respect to (phi_i, phi_i', i_i, z_current_i, z_position_i).
@@ -72,7 +69,7 @@ class DriveSystem final : public Actuator {
     std::array<double, 5> d{};
   };
   enum Partial { kAngle = 0, kRate, kCurrent, kZCurrent, kZPosition };
-  /// The loop quantities of motor i in its current modes.
+  /// The loop quantities of motor i in the modes of `s`.
   struct Loop {
     Linear current_command;    ///< position loop output before the limit [A]
     Linear current_reference;  ///< after the limit [A]
@@ -80,18 +77,23 @@ class DriveSystem final : public Actuator {
     Linear voltage;            ///< after the limit [V]
     Linear position_error;     ///< phi_ref - phi [rad]
   };
-  Loop loop(int i, double t, double angle, double rate, const double* x, const Reference& ref) const;
+  Loop loop(const ActuatorState& s, int i, double t, double angle, double rate, const double* x,
+            const DriveReference& ref) const;
+  /// The value of a limited quantity in switching mode `mode`.
+  static double limited(int mode, double command, double limit) { return mode == 0 ? command : mode * limit; }
   double command(int i, double t) const;  ///< voltage or current command signal
+  double command_rate(int i, double t) const;
+  /// The position loop's reference at t, through the cache in `s`.
+  DriveReference reference_at(const ActuatorState& s, double t) const;
   /// Which limits switch by root functions: the current limit unless the position loop is
   /// sampled (then it acts at the samples), the voltage limit unless the source is ideal.
   bool current_limit_has_roots() const { return config_.mode == DriveMode::current || z_position_ >= 0; }
   bool voltage_limit_has_roots() const { return config_.mode == DriveMode::voltage || config_.mode == DriveMode::position; }
-  double command_rate(int i, double t) const;
   /// Ke N of arm i [V s/rad]: back-EMF per arm rate.
   double back_emf_factor(int i) const { return arms_[i].motor.back_emf_constant * arms_[i].gearbox.ratio; }
   /// The position integrator that, with the proportional and damping part `pd` and the
   /// feed-forward, gives the current holding the start at `rate` (bumpless start).
-  double bumpless_integrator(int i, double rate, double pd, const Reference& ref) const;
+  double bumpless_integrator(int i, double rate, double pd, const DriveReference& ref) const;
 
   // Offsets of the state groups in x (-1: absent).
   int current_ = -1, z_current_ = -1, z_position_ = -1, state_count_ = 0;
@@ -107,13 +109,6 @@ class DriveSystem final : public Actuator {
   std::unique_ptr<const Trajectory> trajectory_;
   Vec3 hold_angle_, hold_torque_;  ///< reference without a trajectory: stay at the initial pose
   double sample_period_ = 0;
-  // Mutable switching state: -1, 0, +1 per motor and limit.
-  std::array<int, 3> current_mode_{}, voltage_mode_{};
-  // Sampled position loop: held current reference and the controller's integrator.
-  std::array<double, 3> held_reference_{}, held_integrator_{};
-  // The last reference computed (a cache: the drive is used from one thread).
-  mutable double cached_time_ = std::numeric_limits<double>::quiet_NaN();
-  mutable Reference cached_reference_;
 };
 
 }  // namespace deltasim

@@ -12,8 +12,9 @@
 
 namespace deltasim {
 
-/// Holding torques are resolved against the model up front. With sampled control the only
-/// mutable state is the zero-order hold, set by the integrator driver through sample().
+/// Holding torques are resolved against the model up front. With sampled control the run's
+/// state holds the feedback torques (zero-order hold), set by the integrator driver through
+/// sample(); torque inputs have no states x (x is ignored).
 class TorqueInput final : public Actuator {
  public:
   /// `initial_q` resolves "hold" and the default PD reference offset. Throws std::invalid_argument.
@@ -24,24 +25,19 @@ class TorqueInput final : public Actuator {
   TorqueInput(const TorqueInput&) = delete;
   TorqueInput& operator=(const TorqueInput&) = delete;
 
-  using Actuator::torques;
-  using Actuator::sample;
-  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v) const;
-  Vec3 torques(double t, const Vec6& q, const Vec6& v) const;
-  /// Torque inputs have no states: x is ignored.
-  MotorTorque motor(int i, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const override {
-    return motor(i, t, q, v);
-  }
+  /// Holds the torques of the initial pose at rest.
+  ActuatorState initial_state() const override;
+  MotorTorque motor(const ActuatorState& s, int i, double t, const Vec6& q, const Vec6& v,
+                    const double* x) const override;
   /// Sampled control: period [s] (0: continuous), and the controller update at a sample time,
   /// held until the next one. The driver calls it at t0 and then at every k * period.
   double sample_period() const override { return sample_period_; }
-  void sample(double t, const Vec6& q, const Vec6& v);
-  void sample(double t, const Vec6& q, const Vec6& v, const double* /*x*/) override { sample(t, q, v); }
+  void sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x) const override;
 
   /// Times where the torque is not smooth in t (trajectory kinks), for the integrator to stop at.
   std::vector<double> breakpoints() const override;
   /// PD or tracking reference angle of motor i at t (NaN for other kinds), for output and plots.
-  double reference(int i, double t) const override;
+  double reference(const ActuatorState& s, int i, double t) const override;
 
  private:
   struct Motor {
@@ -52,9 +48,9 @@ class TorqueInput final : public Actuator {
   MotorTorque continuous(int i, double t, const Vec6& q, const Vec6& v) const;
   std::array<Motor, 3> motors_;
   double sample_period_ = 0;
-  std::array<double, 3> held_{};  ///< zero-order hold of the sampled feedback torques [N m]
   const Model* model_ = nullptr;
   std::unique_ptr<const class Trajectory> trajectory_;  ///< for `tracking`
+  std::array<double, 3> initial_hold_{};  ///< the torques sampled at the initial pose at rest [N m]
 };
 
 }  // namespace deltasim

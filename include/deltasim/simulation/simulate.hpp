@@ -89,8 +89,9 @@ struct RunSummary {
 using ProgressFn = std::function<void(double t, long steps, double h)>;
 
 
-/// What drives the arms in this case: its torque inputs, or its drives. Throws std::invalid_argument.
-std::unique_ptr<Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0);
+/// What drives the arms in this case: its torque inputs, or its drives; const, with each run
+/// holding its own state (Actuator::initial_state). Throws std::invalid_argument.
+std::unique_ptr<const Actuator> make_actuator(const Model& model, const CaseConfig& config, const Vec6& q0);
 
 /// Integrate the case. Failures during integration (solver, singularity, step collapse) end the
 /// run with complete = false and the reason; samples up to there have been written. Setting
