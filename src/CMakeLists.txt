@@ -30,6 +30,11 @@ add_library(deltasim_objects OBJECT
   model/drive_checks.cpp
   model/initial_pose.cpp
   model/drive_system.cpp
+  model/drive_signals.cpp
+  model/drive_reference.cpp
+  model/drive_loops.cpp
+  model/drive_motor.cpp
+  model/drive_state.cpp
   model/safety.cpp
   model/reach.cpp
   model/segment_clearance.cpp

@@ -11,6 +11,16 @@
 // With position_loop.sample_rate the position loop is digital: its current reference is
 // computed at the samples and held; z_position is then the controller's own memory.
 // The modes and the held values are the run's (ActuatorState); a DriveSystem is const once built.
+//
+// The implementation, one responsibility per file (src/model/):
+//   drive_system.cpp     construction: the layout of x and the resolved gains; the states' names, tolerances
+//   drive_signals.cpp    the command signals of voltage and current mode
+//   drive_reference.cpp  the position loop's reference and feed-forward along the trajectory
+//   drive_loops.cpp      the loop laws: position PID (continuous and sampled), current PI, limits
+//   drive_motor.cpp      the equations the drives add: the motor's electrical one and the loops'
+//                        integrators, their Jacobian, the torque on the arm, the electrical output
+//   drive_state.cpp      the run's state: how it starts, the switching functions and the switch;
+//                        consistent x and x' at t0
 #include <array>
 #include <memory>
 
