@@ -6,6 +6,7 @@ add_executable(deltasim_tests
   model/test_dynamics.cpp
   model/test_torque_input.cpp
   model/test_trajectory_check.cpp
+  model/test_actuator_state.cpp
   integrator/test_ida_integrator.cpp
   integrator/test_compiled_vector_ops.cpp
   formulation/test_formulations.cpp
