@@ -441,17 +441,22 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
     else
       set_attribute(g, name, v);
   };
-  for (auto [name, field] :
+  // (pairs, not structured bindings: clang 14 cannot capture a binding in a lambda)
+  for (const auto& entry :
        {std::pair{"motor.resistance", &MotorConfig::resistance}, {"motor.inductance", &MotorConfig::inductance},
         {"motor.torque_constant", &MotorConfig::torque_constant}, {"motor.back_emf_constant", &MotorConfig::back_emf_constant},
         {"motor.rotor_inertia", &MotorConfig::rotor_inertia}, {"motor.rated_current", &MotorConfig::rated_current},
-        {"motor.max_speed", &MotorConfig::max_speed}})
-    per_arm(name, [&d, field](int i) { return d.motors[i].*field; });
-  for (auto [name, field] :
+        {"motor.max_speed", &MotorConfig::max_speed}}) {
+    const auto field = entry.second;
+    per_arm(entry.first, [&d, field](int i) { return d.motors[i].*field; });
+  }
+  for (const auto& entry :
        {std::pair{"gearbox.ratio", &GearboxConfig::ratio}, {"gearbox.efficiency", &GearboxConfig::efficiency},
         {"gearbox.power_smoothing", &GearboxConfig::power_smoothing}, {"gearbox.viscous", &GearboxConfig::viscous},
-        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed}})
-    per_arm(name, [&d, field](int i) { return d.gearboxes[i].*field; });
+        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed}}) {
+    const auto field = entry.second;
+    per_arm(entry.first, [&d, field](int i) { return d.gearboxes[i].*field; });
+  }
   set_attribute(g, "current_loop.bandwidth", c.bandwidth);
   per_arm("current_loop.kp", [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
   per_arm("current_loop.ki", [&](int i) { return c.integral_gain(d.motors[i]); });
