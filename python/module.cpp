@@ -15,6 +15,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/output/recover.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
@@ -234,6 +235,19 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("study_file"), py::arg("case_file"), py::arg("vary"), py::arg("output"), py::arg("threads"),
       py::arg("resume"), py::arg("csv"), py::arg("wall_time"));
+
+  m.def(
+      "recover",
+      [](const std::string& path) {
+        const RecoveredFile r = recover_partial(path);
+        py::dict d;
+        d["restored_blocks"] = r.restored_blocks;
+        d["status"] = r.status;
+        d["samples"] = r.samples;
+        d["t_end"] = r.t_end;
+        return d;
+      },
+      py::arg("path"));
 
   m.def(
       "compare_files",

@@ -25,6 +25,7 @@ add_executable(deltasim_tests
   compare/test_compare_files.cpp
   cli/test_cli.cpp
   cli/test_crash_safety.cpp
+  cli/test_crash_points.cpp
   fuzz/test_fuzz_regressions.cpp
   fuzz/test_fuzz_compare.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp
@@ -33,10 +34,17 @@ add_executable(deltasim_tests
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz
                            ${PROJECT_SOURCE_DIR}/src)  # src: internal headers under test
 target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
+# Kills a process at its N-th file write (tests/cli/test_crash_points.cpp); never sanitized:
+# it is preloaded into the sanitized executable.
+add_library(deltasim_crash_shim MODULE support/crash_after_writes.c)
+target_compile_options(deltasim_crash_shim PRIVATE -fno-sanitize=all)
+target_link_options(deltasim_crash_shim PRIVATE -fno-sanitize=all)
+target_link_libraries(deltasim_crash_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(deltasim_tests PRIVATE
   DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  DELTASIM_EXE="$<TARGET_FILE:deltasim>")
-add_dependencies(deltasim_tests deltasim)
+  DELTASIM_EXE="$<TARGET_FILE:deltasim>"
+  DELTASIM_CRASH_SHIM="$<TARGET_FILE:deltasim_crash_shim>")
+add_dependencies(deltasim_tests deltasim deltasim_crash_shim)
 gtest_discover_tests(deltasim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The plotting script on a fresh run: images exist and are not blank.

@@ -20,7 +20,7 @@ import tomllib
 import numpy as np
 
 __all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep",
-           "read",
+           "read", "recover",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
 
@@ -370,10 +370,22 @@ def _read_group(h5, group):
     return Result(datasets, columns, units, attrs, groups=nested, group_attrs=group_attrs)
 
 
+def recover(path):
+    """Bring a killed run's OUT.partial back to its last checkpoint (plays back OUT.partial.journal).
+
+    Returns {"restored_blocks", "status", "samples", "t_end"}; raises when nothing can be recovered
+    (a kill before the first checkpoint)."""
+    return _lib().recover(os.fspath(path))
+
+
 def read(path):
     """Load any file the CLI writes (run, inverse, drift, compare --report .h5) into a Result."""
     import h5py
     path = os.fspath(path)
+    journal = path + ".journal"
+    if os.path.exists(journal) and os.path.getsize(journal) > 0:
+        raise OutputError(f"'{path}' was being written when its writer was killed inside a checkpoint: "
+                      f"deltasim.recover('{path}') (or `deltasim recover`) brings it back to its last checkpoint first")
     with h5py.File(path, "r") as f:
         result = _read_group(f, f)
     result.path = path

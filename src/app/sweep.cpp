@@ -14,6 +14,7 @@
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/toml_bounds.hpp"
+#include "deltasim/output/recover.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/robot_report.hpp"
@@ -223,7 +224,17 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
     // The finished study, and what a killed one checkpointed (its `.partial`).
     std::error_code ec;
     for (const std::string& path : {output, output + ".partial"})
-      if (std::filesystem::exists(path, ec)) resume_from(path, study, rows);
+      if (std::filesystem::exists(path, ec)) {
+        // A study killed inside a checkpoint: back to that checkpoint first (or nothing to resume).
+        if (path != output && std::filesystem::exists(journal_file(path), ec)) {
+          try {
+            recover_partial(path);
+          } catch (const OutputError&) {
+            continue;
+          }
+        }
+        resume_from(path, study, rows);
+      }
     for (const auto& r : rows) summary.resumed += r ? 1 : 0;
   }
   if (study.keep_runs && summary.resumed > 0)

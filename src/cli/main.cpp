@@ -24,6 +24,7 @@
 #include "deltasim/app/sweep.hpp"
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 #include "deltasim/simulation/robot_report.hpp"
@@ -307,6 +308,25 @@ std::string unknown_subcommand(const CLI::App& app, int argc, char** argv) {
                      fmt::join(names, ", "));
 }
 
+/// Every file is tried; the exit code is that of the worst (an OutputError is bad input: 2).
+int recover(const std::vector<std::string>& files) {
+  int code = kExitOk;
+  for (const std::string& f : files) {
+    try {
+      const deltasim::RecoveredFile r = deltasim::recover_partial(f);
+      const std::string what = r.samples >= 0 ? fmt::format("{} samples up to t = {:g} s", r.samples, r.t_end) : "readable";
+      std::cout << fmt::format("{}: {}, status {}; {}\n", f, what, r.status.empty() ? "unknown" : r.status,
+                               r.restored_blocks > 0 ? fmt::format("{} blocks restored from its journal (the run was "
+                                                                   "killed inside a checkpoint)", r.restored_blocks)
+                                                     : "it was whole");
+    } catch (const deltasim::Error& e) {
+      std::cerr << "deltasim: " << e.what() << "\n";
+      code = std::max(code, e.exit_code());
+    }
+  }
+  return code;
+}
+
 int compare(const deltasim::CompareRequest& request) {
   const deltasim::CompareResult result = deltasim::compare_files(request);
   std::cout << deltasim::format_compare_summary(result);
@@ -416,6 +436,11 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("-o,--output", merge_output, "HDF5 study file")->capture_default_str();
   merge_cmd->add_option("--csv", merge_csv, "Also write the table as CSV");
 
+  CLI::App* recover_cmd = app.add_subcommand(
+      "recover", "Bring a killed run's OUT.partial back to its last checkpoint (plays back OUT.partial.journal)");
+  std::vector<std::string> recover_files;
+  recover_cmd->add_option("files", recover_files, "Files a killed deltasim was writing (OUT.partial)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -439,6 +464,7 @@ int main(int argc, char** argv) {
     if (*inverse_cmd) return inverse(case_file, overrides, inverse_output, summary_json);
     if (*workspace_cmd) return workspace(case_file, overrides, workspace_output, resolution);
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration, summary_json);
+    if (*recover_cmd) return recover(recover_files);
     if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
     if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);
     if (*info_cmd) {

@@ -4,10 +4,14 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <optional>
 #include <utility>
 #include <vector>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -17,6 +21,7 @@
 #include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
+#include "reserving_driver.hpp"
 
 namespace deltasim {
 namespace {
@@ -175,14 +180,49 @@ struct Hdf5File::Impl {
   long checkpoints = 0;
   std::chrono::steady_clock::time_point created = std::chrono::steady_clock::now();
   std::unique_ptr<ReplacingFile> place;
+  Reservation reservation;  // before `file`: the driver uses it until the file is closed
   Handle file;
   std::string path;
   bool full_disk = false;  // a checkpoint found no room: later writes must not tear the file
 
-  haddr_t end_of_data() const {
-    haddr_t eoa = 0;
-    if (H5Fget_eoa(file.get(), &eoa) < 0) throw OutputError(fmt::format("HDF5: H5Fget_eoa failed on '{}'", path));
-    return eoa;
+  /// Takes `room` beyond the data (recorded in the superblock at the next flush). Throws on a full disk.
+  void reserve(unsigned long long room) {
+    if (const int error = reserve_ahead(reservation, room); error != 0) {
+      full_disk = true;
+      throw OutputError(disk_full_message(path));
+    }
+    if (H5Fincrement_filesize(file.get(), 0) < 0)
+      throw OutputError(fmt::format("HDF5: H5Fincrement_filesize failed on '{}'", path));
+  }
+
+  /// What is on disk now is what a kill returns to (recover_partial): empties the undo journal.
+  void commit() {
+    if (reservation.journal_fd < 0) return;
+    if (const int error = commit_checkpoint(reservation); error != 0)
+      throw OutputError(fmt::format("writing '{}' failed: {}", journal_path(place->temporary()), std::strerror(error)));
+  }
+
+  /// The file was closed whole: its journal is not needed any more.
+  void remove_journal() {
+    if (reservation.journal_fd < 0) return;
+    ::close(reservation.journal_fd);
+    reservation.journal_fd = -1;
+    ::unlink(journal_path(place->temporary()).c_str());
+  }
+
+  void commit_quietly() noexcept {
+    try {
+      commit();
+    } catch (const OutputError&) {
+      // Destructors must not throw; a journal left behind only restores the last checkpoint.
+    }
+  }
+
+  void open_journal() {
+    const std::string name = journal_path(place->temporary());
+    reservation.journal_fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (reservation.journal_fd < 0)
+      throw OutputError(fmt::format("cannot create '{}': {}", name, std::strerror(errno)));
   }
 };
 
@@ -202,6 +242,7 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
   // flock with fcntl locks (NFS). And a close must really close (not wait for open objects).
   check(H5Pset_file_locking(fapl.get(), false, true), "H5Pset_file_locking");
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "H5Pset_fclose_degree");
+  if (options.crash_safe) check(use_reserving_driver(fapl.get(), impl_->reservation), "H5Pset_driver");
   const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   if (file < 0) {
     impl_->place->discard();
@@ -210,19 +251,34 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
   }
   impl_->file = Handle(file, H5Fclose);
   try {
-    if (options.crash_safe) impl_->place->reserve(0, kMetadataRoom);  // before the first write: a full disk fails here, cleanly
+    if (options.crash_safe) {
+      impl_->open_journal();
+      impl_->reserve(kMetadataRoom);  // before the first write: a full disk fails here, cleanly
+    }
     set_status(false, "the run did not finish: it is still running, or it was killed; the samples up to t_end were "
                       "written");
     checkpoint(kMetadataRoom);
   } catch (const OutputError&) {
     H5Fclose(impl_->file.get());
     impl_->file.release();
+    impl_->remove_journal();
     impl_->place->discard();  // nothing was computed; the target stays as it was
     throw;
   }
 }
 
-Hdf5File::~Hdf5File() = default;
+Hdf5File::~Hdf5File() {
+  // Without close(): PATH.partial stays, whole if HDF5 could close it.
+  if (impl_->file.get() >= 0) {
+    const bool closed = H5Fclose(impl_->file.get()) >= 0;
+    impl_->file.release();
+    if (closed) {
+      impl_->commit_quietly();
+      impl_->remove_journal();
+    }
+  }
+  if (impl_->reservation.journal_fd >= 0) ::close(impl_->reservation.journal_fd);
+}
 
 long long Hdf5File::id() const { return impl_->file.get(); }
 
@@ -242,26 +298,35 @@ void Hdf5File::checkpoint(unsigned long long room) {
   if (!impl_->options.crash_safe) return;
   if (impl_->full_disk) throw OutputError(disk_full_message(impl_->path));
   ++impl_->checkpoints;
+  // First the data (everything it points to lies inside the end the superblock on disk records),
+  // then the superblock alone, with the end moved past the room for what follows.
   flush();
-  try {
-    impl_->place->reserve(impl_->end_of_data(), room);
-  } catch (const OutputError&) {
-    impl_->full_disk = true;
-    throw;
-  }
+  impl_->reserve(room);
+  flush();
+  impl_->commit();
+}
+
+void Hdf5File::commit() {
+  if (impl_->options.crash_safe) impl_->commit();
 }
 
 void Hdf5File::close() {
   if (impl_->file.get() < 0) return;
   flush();
-  impl_->place->release(impl_->end_of_data());  // the file ends where its data ends
+  if (impl_->options.crash_safe) {  // the file ends where its data ends
+    end_reservation(impl_->reservation);
+    if (H5Fincrement_filesize(impl_->file.get(), 0) < 0)
+      throw OutputError(fmt::format("HDF5: H5Fincrement_filesize failed on '{}'", impl_->path));
+  }
   if (H5Fclose(impl_->file.get()) < 0) {
     impl_->file.release();
     throw OutputError(fmt::format("closing '{}' failed: the disk may be full or the file system failed", impl_->path));
   }
   impl_->file.release();
+  impl_->commit();  // the file is whole: a kill from here on keeps it as it is
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->created).count();
   impl_->place->commit(impl_->options.crash_safe && seconds >= kFsyncAfterSeconds);
+  impl_->remove_journal();
 }
 
 const std::string& Hdf5File::path() const { return impl_->path; }
@@ -504,17 +569,14 @@ struct Hdf5Writer::Impl {
     file->flush();
   }
 
-  /// The file on disk now holds every complete chunk; t_end and samples say how far it goes.
-  /// Two flushes, data first and then the attributes: a kill during the first leaves the old
-  /// `samples` (every dataset has at least that many rows), during the second the new one (every
-  /// dataset has all of them), so `samples` never promises rows that are not there.
+  /// The file on disk now holds every complete chunk; t_end and samples say how far it goes. One
+  /// commit (Hdf5File::checkpoint): a kill before it returns to the previous checkpoint, after it
+  /// to this one, and at either the datasets have exactly `samples` rows.
   void checkpoint() {
     checkpoint_due = false;
-    const long rows = static_cast<long>(series[kTime].rows());
-    file->checkpoint(room());
     set_attribute(group.get(), "t_end", last_full_t);
-    set_attribute(group.get(), "samples", rows);
-    file->flush();
+    set_attribute(group.get(), "samples", static_cast<long>(series[kTime].rows()));
+    file->checkpoint(room());
   }
 
   unsigned long long room() const {

@@ -94,22 +94,6 @@ void ReplacingFile::close_descriptor() {
 
 ReplacingFile::~ReplacingFile() { close_descriptor(); }
 
-void ReplacingFile::reserve(unsigned long long end, unsigned long long bytes) {
-  const unsigned long long want = end + bytes;
-  if (want <= reserved_end_) return;
-  // fallocate(2), not posix_fallocate: no fallback that writes zeros where it is unsupported.
-  if (::fallocate(fd_, 0, static_cast<off_t>(end), static_cast<off_t>(bytes)) == 0) {
-    reserved_end_ = want;
-    return;
-  }
-  if (is_full_disk(errno)) throw OutputError(disk_full_message(target_));
-  // EOPNOTSUPP or EINVAL: a file system without preallocation; writes report their own errors.
-}
-
-void ReplacingFile::release(unsigned long long end) {
-  if (reserved_end_ > end && ::ftruncate(fd_, static_cast<off_t>(end)) == 0) reserved_end_ = 0;
-}
-
 void ReplacingFile::discard() {
   if (!committed_) ::unlink(temporary_.c_str());
 }

@@ -21,6 +21,7 @@
 #include "command_support.hpp"
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/output/recover.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -138,17 +139,19 @@ TEST(CrashSafety, KillNineKeepsTheOldFileAndTheSamplesUpToTheLastCheckpoint) {
   kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), -SIGKILL);
   EXPECT_EQ(bytes_of(out), before) << "the file being replaced was touched";
+  // A kill inside a checkpoint's flush needs the journal played back (CrashPoints covers every
+  // such point); elsewhere the file is whole already.
+  const deltasim::RecoveredFile recovered = deltasim::recover_partial(out + ".partial");
   const FileView v = read_file(out + ".partial");
   ASSERT_TRUE(v.opened) << "the killed run's file cannot be opened";
   EXPECT_EQ(v.status, "incomplete");
   EXPECT_NE(v.failure.find("killed"), std::string::npos) << v.failure;
   ASSERT_GE(v.samples, 1024) << "no checkpoint in 2 s";
-  // The kill may land inside a checkpoint: datasets then hold up to one chunk more than
-  // `samples` promises, never less, and the promised rows are the run's.
+  EXPECT_EQ(recovered.samples, v.samples);
+  // Every dataset as the last checkpoint left it: as many rows as `samples` promises.
   const auto n = static_cast<std::size_t>(v.samples);
-  ASSERT_GE(v.time.size(), n);
-  ASSERT_GE(v.q_rows, n);
-  EXPECT_LE(v.time.size(), n + 1024);
+  ASSERT_EQ(v.time.size(), n);
+  ASSERT_EQ(v.q_rows, n);
   EXPECT_DOUBLE_EQ(v.time[n - 1], v.t_end);
   for (std::size_t i = 1; i < n; ++i) ASSERT_NEAR(v.time[i] - v.time[i - 1], 1e-3, 1e-9) << i;
   EXPECT_TRUE(v.q_finite_up_to(n));

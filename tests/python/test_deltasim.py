@@ -247,3 +247,30 @@ def test_sampled_control_runs_on_arkode_by_default_and_equals_the_cli_to_the_bit
     p = cli("run", REPORT_PD, "-q", "-o", str(out), "--set", "input.sample_rate=1000", "--set", "simulation.duration=0.3")
     assert p.returncode == 0, p.stderr
     assert mine.read_bytes() == out.read_bytes()
+
+
+def test_a_killed_run_is_recovered_and_read_refuses_a_file_left_mid_checkpoint(tmp_path):
+    import signal
+    import time
+    out = tmp_path / "run.h5"
+    partial = str(out) + ".partial"
+    p = subprocess.Popen([EXE, "run", os.path.join(SOURCE, "cases", "report-coast-long.toml"), "-q", "-o", str(out),
+                          "--set", "simulation.duration=1e5", "--set", "output.interval=1e-3"])
+    time.sleep(1.5)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    recovered = deltasim.recover(partial)
+    assert recovered["status"] == "incomplete"
+    assert recovered["samples"] >= 1024
+    r = deltasim.read(partial)
+    assert len(r.time) == recovered["samples"]
+    assert r.time[-1] == recovered["t_end"]
+    # A journal left beside the file (the writer was killed inside a checkpoint): read refuses
+    # until recover has played it back (this one holds no whole record: nothing to restore).
+    with open(partial + ".journal", "wb") as j:
+        j.write(b"\x01" * 40)
+    with pytest.raises(deltasim.OutputError, match="recover"):
+        deltasim.read(partial)
+    assert deltasim.recover(partial)["restored_blocks"] == 0
+    assert not os.path.exists(partial + ".journal")
+    assert len(deltasim.read(partial).time) == recovered["samples"]

@@ -41,8 +41,11 @@ class Hdf5File {
   long long id() const;  ///< the HDF5 file identifier (hid_t)
   void set_status(bool complete, const std::string& failure);
   void flush();       ///< throws OutputError (e.g. disk full)
-  /// Flush, and reserve `room` bytes on disk for what follows. Throws OutputError (disk full).
+  /// Flush, and reserve `room` bytes on disk for what follows; a kill from here on leaves the file
+  /// as it is now (after recover_partial()). Throws OutputError (disk full).
   void checkpoint(unsigned long long room);
+  /// What has been flushed is what a kill returns to (checkpoint() without the flushes).
+  void commit();
   /// Flush, close and rename over PATH. Throws OutputError.
   void close();
   const std::string& path() const;

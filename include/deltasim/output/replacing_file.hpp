@@ -23,12 +23,6 @@ class ReplacingFile {
   const std::string& target() const { return target_; }
   const std::string& temporary() const { return temporary_; }
 
-  /// Keeps room for `bytes` beyond `end` on disk, so that writes up to there cannot fail for a
-  /// full disk. Throws OutputError naming the target when the disk (or a file-size limit) has
-  /// no room. File systems that cannot preallocate are trusted as they are.
-  void reserve(unsigned long long end, unsigned long long bytes);
-  /// Gives back the room reserve() kept beyond `end` (before the file is closed).
-  void release(unsigned long long end);
   /// Removes the temporary (a file that never held anything worth keeping).
   void discard();
   /// fsync (when `durable`), rename over the target, fsync the directory. Throws OutputError.
@@ -39,7 +33,6 @@ class ReplacingFile {
   void close_descriptor();
   std::string target_, temporary_;
   int fd_ = -1;  // holds the lock on the temporary for the writer's lifetime
-  unsigned long long reserved_end_ = 0;
   bool committed_ = false;
 };
 
