@@ -1,6 +1,8 @@
 // Benchmark: design studies. Runs per second of a 64-point study of report-pd (metrics only, no
 // run kept) on one and two threads, against the same 64 runs' solver work alone (pre-parsed cases
-// into the metrics sink): what the study adds per run (parsing, scheduling, the study file).
+// into the metrics sink): what the study adds per run (parsing, scheduling, the study file); and
+// those runs each on a fresh IDA (release_cached_integrators before each): what reusing the last
+// run's IDA memory saves.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -12,6 +14,7 @@
 
 #include "deltasim/app/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
 namespace {
@@ -38,11 +41,13 @@ void sweep_threads(benchmark::State& state) {
 }
 
 void solver_only(benchmark::State& state) {
+  const bool fresh_ida = state.range(0) != 0;
   const StudyDefinition s = study();
   std::vector<CaseConfig> configs;
   for (const StudyPoint& p : expand_study(s)) configs.push_back(load_case(kCase, p.overrides));
   for (auto _ : state)
     for (const CaseConfig& c : configs) {
+      if (fresh_ida) release_cached_integrators();
       MetricsSink metrics;
       benchmark::DoNotOptimize(metrics.finish(simulate(c, &metrics)));
     }
@@ -50,7 +55,8 @@ void solver_only(benchmark::State& state) {
 }
 
 [[maybe_unused]] const bool registered = [] {
-  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only_fresh_ida", solver_only)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
   benchmark::RegisterBenchmark("sweep/report_pd/threads", sweep_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
   return true;
 }();

@@ -63,7 +63,7 @@ add_library(deltasim_objects OBJECT
   simulation/inverse_run.cpp
   simulation/workspace_map.cpp
   output/replacing_file.cpp
-  output/reserving_driver.cpp
+  output/journaling_driver.cpp
   output/recover.cpp
   output/hdf5_handle.cpp
   output/hdf5_writer.cpp

@@ -384,8 +384,9 @@ def read(path):
     path = os.fspath(path)
     journal = path + ".journal"
     if os.path.exists(journal) and os.path.getsize(journal) > 0:
-        raise OutputError(f"'{path}' was being written when its writer was killed inside a checkpoint: "
-                      f"deltasim.recover('{path}') (or `deltasim recover`) brings it back to its last checkpoint first")
+        raise OutputError(f"'{path}' has an undo journal that is not empty (its writer was killed, or is still "
+                          f"writing): deltasim.recover('{path}') (or `deltasim recover`) brings it back to its last "
+                          f"checkpoint first")
     with h5py.File(path, "r") as f:
         result = _read_group(f, f)
     result.path = path

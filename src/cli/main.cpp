@@ -316,8 +316,7 @@ int recover(const std::vector<std::string>& files) {
       const deltasim::RecoveredFile r = deltasim::recover_partial(f);
       const std::string what = r.samples >= 0 ? fmt::format("{} samples up to t = {:g} s", r.samples, r.t_end) : "readable";
       std::cout << fmt::format("{}: {}, status {}; {}\n", f, what, r.status.empty() ? "unknown" : r.status,
-                               r.restored_blocks > 0 ? fmt::format("{} blocks restored from its journal (the run was "
-                                                                   "killed inside a checkpoint)", r.restored_blocks)
+                               r.restored_blocks > 0 ? fmt::format("{} blocks restored from its journal", r.restored_blocks)
                                                      : "it was whole");
     } catch (const deltasim::Error& e) {
       std::cerr << "deltasim: " << e.what() << "\n";

@@ -88,10 +88,10 @@ struct ArkodeIntegrator::Impl {
   /// The explicit part (everything without actuator states) and the input power.
   static int explicit_part(double t, N_Vector yv, N_Vector fv, void* data) noexcept {
     return guarded(data, [&](Impl& self) {
-      const double* y = N_VGetArrayPointer(yv);
+      const double* state = N_VGetArrayPointer(yv);
       double* f = N_VGetArrayPointer(fv);
       const auto part = self.additive ? Formulation::RhsPart::mechanics : Formulation::RhsPart::all;
-      if (!self.formulation.explicit_rhs(t, y, f, part, &f[self.n])) return kRecoverable;
+      if (!self.formulation.explicit_rhs(t, state, f, part, &f[self.n])) return kRecoverable;
       return std::isfinite(f[self.n]) ? kOk : kRecoverable;
     });
   }

@@ -37,18 +37,47 @@ std::string flag_name(int flag) {
 
 }  // namespace
 
-struct IdaIntegrator::Impl {
-  const Formulation& formulation;
-  SolverConfig config;
-  int n;
+/// What a run's IDA needs that does not depend on the run: the SUNDIALS context, IDA's memory,
+/// the vectors, the matrix and the linear solver. Kept per thread when a run ends, and taken by
+/// the next run on that thread of the same size, linear solver and sparsity pattern (a study, a
+/// Monte Carlo loop): IDAReInit and the options set again give that run the numbers of a fresh
+/// IDA, to the bit (tests/integrator/test_ida_integrator.cpp).
+struct IdaResources {
+  int n = 0;
+  LinearSolverKind linear_solver_kind = LinearSolverKind::klu;
+  SparsityPattern pattern;  // of the matrix, for KLU
   ContextPtr context;
   VectorPtr y, yp, id, atol, quad, quad_out, scratch, scratch_p;
   MatrixPtr matrix;
   SolverPtr linear_solver;
   IdaPtr mem;
+  Eigen::MatrixXd jacobian;  // dense workspace the formulation fills (n x n)
+
+  bool fits(const Formulation& f, const SolverConfig& c) const {
+    if (f.size() != n || c.linear_solver != linear_solver_kind) return false;
+    if (c.linear_solver != LinearSolverKind::klu) return true;
+    const SparsityPattern& p = f.pattern();
+    return p.column_start == pattern.column_start && p.row_index == pattern.row_index;
+  }
+};
+
+namespace {
+
+thread_local std::unique_ptr<IdaResources> spare_resources;
+thread_local long reuses = 0;
+
+}  // namespace
+
+void release_cached_integrators() { spare_resources.reset(); }
+long cached_integrator_reuses() { return reuses; }
+
+struct IdaIntegrator::Impl {
+  const Formulation& formulation;
+  SolverConfig config;
+  int n;
+  std::unique_ptr<IdaResources> r;
   double t_stop = 0;
   SolverStats before_reinit;  // counters accumulated before the last IDAReInit
-  Eigen::MatrixXd jacobian;  // dense workspace the formulation fills (n x n)
   // A callback's exception is parked here and rethrown after IDA returns (never through C).
   std::exception_ptr pending;
   std::string last_ida_message;
@@ -56,6 +85,9 @@ struct IdaIntegrator::Impl {
   bool at_root = false;
 
   Impl(const Formulation& f, const SolverConfig& c) : formulation(f), config(c), n(f.size()) {}
+  ~Impl() {
+    if (r && r->mem) spare_resources = std::move(r);  // for the next run on this thread
+  }
 
   void check(int flag, const char* call) const {
     if (flag < 0)
@@ -100,8 +132,8 @@ struct IdaIntegrator::Impl {
                          N_Vector, N_Vector, N_Vector) noexcept {
     auto* self = static_cast<Impl*>(data);
     try {
-      self->formulation.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ypv), cj, self->jacobian);
-      if (!self->jacobian.allFinite()) return kRecoverable;
+      self->formulation.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ypv), cj, self->r->jacobian);
+      if (!self->r->jacobian.allFinite()) return kRecoverable;
       if (SUNMatGetID(J) == SUNMATRIX_SPARSE) {
         // IDA zeroes the whole matrix, index arrays included: restore the fixed pattern so KLU
         // can keep its symbolic factorisation, then gather the values.
@@ -112,9 +144,9 @@ struct IdaIntegrator::Impl {
         std::copy(p.column_start.begin(), p.column_start.end(), colptr);
         std::copy(p.row_index.begin(), p.row_index.end(), rowind);
         for (int c = 0; c < p.n; ++c)
-          for (long k = p.column_start[c]; k < p.column_start[c + 1]; ++k) values[k] = self->jacobian(p.row_index[k], c);
+          for (long k = p.column_start[c]; k < p.column_start[c + 1]; ++k) values[k] = self->r->jacobian(p.row_index[k], c);
       } else {
-        std::memcpy(SUNDenseMatrix_Data(J), self->jacobian.data(), sizeof(double) * self->jacobian.size());
+        std::memcpy(SUNDenseMatrix_Data(J), self->r->jacobian.data(), sizeof(double) * self->r->jacobian.size());
       }
       return kOk;
     } catch (...) {
@@ -133,8 +165,9 @@ struct IdaIntegrator::Impl {
 
   /// The components with the largest weighted local error estimate, for failure messages.
   std::string worst_components() const {
-    VectorPtr weights(N_VClone(y.get())), errors(N_VClone(y.get()));
-    if (IDAGetErrWeights(mem.get(), weights.get()) < 0 || IDAGetEstLocalErrors(mem.get(), errors.get()) < 0) return "";
+    VectorPtr weights(N_VClone(r->y.get())), errors(N_VClone(r->y.get()));
+    if (IDAGetErrWeights(r->mem.get(), weights.get()) < 0 || IDAGetEstLocalErrors(r->mem.get(), errors.get()) < 0)
+      return "";
     std::vector<std::pair<double, int>> ranked;
     for (int k = 0; k < n; ++k) ranked.emplace_back(std::abs(NV_Ith_S(weights, k) * NV_Ith_S(errors, k)), k);
     std::sort(ranked.rbegin(), ranked.rend());
@@ -146,77 +179,107 @@ struct IdaIntegrator::Impl {
   }
 };
 
+namespace {
+
+std::unique_ptr<IdaResources> make_resources(const Formulation& formulation, const SolverConfig& config,
+                                             const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t0,
+                                             IDAResFn residual, IDAQuadRhsFn power) {
+  auto r = std::make_unique<IdaResources>();
+  const int n = formulation.size();
+  r->n = n;
+  r->linear_solver_kind = config.linear_solver;
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  r->context.reset(ctx);
+  auto make_vector = [&](int size) {
+    VectorPtr v(N_VNew_Serial(size, ctx));
+    if (!v) throw std::runtime_error("N_VNew_Serial failed");
+    // Fused vector operations (IDA's predictor and interpolation in one loop each instead of a
+    // chain of N_VLinearSum calls), then every kernel compiled here (compiled_vector_ops.hpp): the
+    // same numbers, several times faster than Debian's unoptimised SUNDIALS. IDA clones its own
+    // vectors from these.
+    N_VEnableFusedOps_Serial(v.get(), SUNTRUE);
+    use_compiled_vector_ops(v.get());
+    return v;
+  };
+  for (VectorPtr* v : {&r->y, &r->yp, &r->id, &r->atol, &r->scratch, &r->scratch_p}) *v = make_vector(n);
+  r->quad = make_vector(1);
+  r->quad_out = make_vector(1);
+  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(r->y.get()));
+  std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(r->yp.get()));
+  NV_Ith_S(r->quad.get(), 0) = 0;
+  r->jacobian = Eigen::MatrixXd::Zero(n, n);
+  r->mem.reset(IDACreate(ctx));
+  if (!r->mem) throw std::runtime_error("IDACreate failed");
+  if (IDAInit(r->mem.get(), residual, t0, r->y.get(), r->yp.get()) < 0)
+    throw std::runtime_error("SUNDIALS call IDAInit failed");
+  if (config.linear_solver == LinearSolverKind::klu) {
+    r->pattern = formulation.pattern();
+    const SparsityPattern& p = r->pattern;
+    r->matrix.reset(SUNSparseMatrix(n, n, p.nonzeros(), CSC_MAT, ctx));
+    if (!r->matrix) throw std::runtime_error("SUNSparseMatrix failed");
+    r->linear_solver.reset(SUNLinSol_KLU(r->y.get(), r->matrix.get(), ctx));
+  } else {
+    r->matrix.reset(SUNDenseMatrix(n, n, ctx));
+    if (!r->matrix) throw std::runtime_error("SUNDenseMatrix failed");
+    r->linear_solver.reset(SUNLinSol_Dense(r->y.get(), r->matrix.get(), ctx));
+  }
+  if (!r->linear_solver) throw std::runtime_error("creating the linear solver failed");
+  if (IDASetLinearSolver(r->mem.get(), r->linear_solver.get(), r->matrix.get()) < 0)
+    throw std::runtime_error("SUNDIALS call IDASetLinearSolver failed");
+  if (IDAQuadInit(r->mem.get(), power, r->quad.get()) < 0)
+    throw std::runtime_error("SUNDIALS call IDAQuadInit failed");
+  return r;
+}
+
+}  // namespace
+
 IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
                              const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop)
     : impl_(std::make_unique<Impl>(formulation, config)), t_(t0) {
   Impl& m = *impl_;
-  const int n = m.n;
-  SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
-  m.context.reset(ctx);
-
-  auto make_vector = [&](const Eigen::VectorXd& values) {
-    VectorPtr v(N_VNew_Serial(values.size(), ctx));
-    if (!v) throw std::runtime_error("N_VNew_Serial failed");
-    std::copy(values.begin(), values.end(), N_VGetArrayPointer(v.get()));
-    return v;
-  };
-  m.y = make_vector(y0);
-  // Fused vector operations (IDA's predictor and interpolation in one loop each instead of a
-  // chain of N_VLinearSum calls), then every kernel compiled here (compiled_vector_ops.hpp): the
-  // same numbers, several times faster than Debian's unoptimised SUNDIALS. IDA clones its own
-  // vectors from these.
-  N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE);
-  m.yp = make_vector(yp0);
-  m.id = make_vector(formulation.differential_ids());
-  m.atol = make_vector(formulation.absolute_tolerances());
-  m.quad = make_vector(Eigen::VectorXd::Zero(1));
-  m.scratch = make_vector(Eigen::VectorXd::Zero(n));
-  m.scratch_p = make_vector(Eigen::VectorXd::Zero(n));
-  m.quad_out = make_vector(Eigen::VectorXd::Zero(1));
-  for (const VectorPtr* v : {&m.y, &m.yp, &m.id, &m.atol, &m.quad, &m.scratch, &m.scratch_p, &m.quad_out}) {
-    N_VEnableFusedOps_Serial(v->get(), SUNTRUE);
-    use_compiled_vector_ops(v->get());
-  }
-  m.jacobian = Eigen::MatrixXd::Zero(n, n);
-
-  m.mem.reset(IDACreate(ctx));
-  if (!m.mem) throw std::runtime_error("IDACreate failed");
-  void* mem = m.mem.get();
+  const bool reuse = spare_resources && spare_resources->fits(formulation, config);
+  reuses += reuse ? 1 : 0;
+  m.r = reuse ? std::move(spare_resources) : make_resources(formulation, config, y0, yp0, t0, &Impl::residual, &Impl::power);
+  IdaResources& r = *m.r;
+  void* mem = r.mem.get();
+  // Everything a run sets, set again on every run: a reused IDA keeps the last run's options.
   m.check(IDASetErrHandlerFn(mem, &Impl::error_handler, &m), "IDASetErrHandlerFn");
-  m.check(IDAInit(mem, &Impl::residual, t0, m.y.get(), m.yp.get()), "IDAInit");
-  m.check(IDASVtolerances(mem, config.rtol, m.atol.get()), "IDASVtolerances");
   m.check(IDASetUserData(mem, &m), "IDASetUserData");
-  m.check(IDASetId(mem, m.id.get()), "IDASetId");
+  if (reuse) {
+    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(r.y.get()));
+    std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(r.yp.get()));
+    m.check(IDAReInit(mem, t0, r.y.get(), r.yp.get()), "IDAReInit");
+    NV_Ith_S(r.quad.get(), 0) = 0;
+    m.check(IDAQuadReInit(mem, r.quad.get()), "IDAQuadReInit");
+    // KLU starts again from its symbolic analysis (a refactorisation would keep the last run's
+    // pivots, and other numbers).
+    if (config.linear_solver == LinearSolverKind::klu)
+      m.check(SUNLinSol_KLUReInit(r.linear_solver.get(), r.matrix.get(), r.pattern.nonzeros(), SUNKLU_REINIT_PARTIAL),
+              "SUNLinSol_KLUReInit");
+  }
+  if (config.linear_solver == LinearSolverKind::klu) {
+    std::copy(r.pattern.column_start.begin(), r.pattern.column_start.end(), SUNSparseMatrix_IndexPointers(r.matrix.get()));
+    std::copy(r.pattern.row_index.begin(), r.pattern.row_index.end(), SUNSparseMatrix_IndexValues(r.matrix.get()));
+  }
+  const Eigen::VectorXd ids = formulation.differential_ids(), atol = formulation.absolute_tolerances();
+  std::copy(ids.begin(), ids.end(), N_VGetArrayPointer(r.id.get()));
+  std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(r.atol.get()));
+  m.check(IDASVtolerances(mem, config.rtol, r.atol.get()), "IDASVtolerances");
+  m.check(IDASetId(mem, r.id.get()), "IDASetId");
   m.check(IDASetSuppressAlg(mem, config.multipliers_in_error_test ? SUNFALSE : SUNTRUE), "IDASetSuppressAlg");
   m.check(IDASetMaxOrd(mem, config.max_order), "IDASetMaxOrd");
-  if (config.max_step > 0) m.check(IDASetMaxStep(mem, config.max_step), "IDASetMaxStep");
-  if (config.initial_step > 0) m.check(IDASetInitStep(mem, config.initial_step), "IDASetInitStep");
+  m.check(IDASetMaxStep(mem, config.max_step > 0 ? config.max_step : 0.0), "IDASetMaxStep");  // 0: no bound
+  m.check(IDASetInitStep(mem, config.initial_step > 0 ? config.initial_step : 0.0), "IDASetInitStep");  // 0: IDA's estimate
   m.t_stop = t_stop;
   m.check(IDASetStopTime(mem, t_stop), "IDASetStopTime");
-
-  if (config.linear_solver == LinearSolverKind::klu) {
-    const SparsityPattern& p = formulation.pattern();
-    m.matrix.reset(SUNSparseMatrix(n, n, p.nonzeros(), CSC_MAT, ctx));
-    if (!m.matrix) throw std::runtime_error("SUNSparseMatrix failed");
-    std::copy(p.column_start.begin(), p.column_start.end(), SUNSparseMatrix_IndexPointers(m.matrix.get()));
-    std::copy(p.row_index.begin(), p.row_index.end(), SUNSparseMatrix_IndexValues(m.matrix.get()));
-    m.linear_solver.reset(SUNLinSol_KLU(m.y.get(), m.matrix.get(), ctx));
-  } else {
-    m.matrix.reset(SUNDenseMatrix(n, n, ctx));
-    if (!m.matrix) throw std::runtime_error("SUNDenseMatrix failed");
-    m.linear_solver.reset(SUNLinSol_Dense(m.y.get(), m.matrix.get(), ctx));
-  }
-  if (!m.linear_solver) throw std::runtime_error("creating the linear solver failed");
-  m.check(IDASetLinearSolver(mem, m.linear_solver.get(), m.matrix.get()), "IDASetLinearSolver");
   m.check(IDASetJacFn(mem, &Impl::jacobian_fn), "IDASetJacFn");
-
-  if (const int roots = formulation.root_count(); roots > 0) {
-    m.check(IDARootInit(mem, roots, &Impl::root_fn), "IDARootInit");
+  const int roots = formulation.root_count();
+  m.check(IDARootInit(mem, roots, roots > 0 ? &Impl::root_fn : nullptr), "IDARootInit");
+  if (roots > 0) {
     m.check(IDASetNoInactiveRootWarn(mem), "IDASetNoInactiveRootWarn");  // a restart sits on a root
     m.roots_found.assign(static_cast<std::size_t>(roots), 0);
   }
-  m.check(IDAQuadInit(mem, &Impl::power, m.quad.get()), "IDAQuadInit");
   m.check(IDASetQuadErrCon(mem, SUNTRUE), "IDASetQuadErrCon");
   m.check(IDAQuadSStolerances(mem, config.rtol, config.work_atol()), "IDAQuadSStolerances");
 }
@@ -226,7 +289,7 @@ IdaIntegrator::~IdaIntegrator() = default;
 double IdaIntegrator::step() {
   Impl& m = *impl_;
   double tret = t_;
-  const int flag = IDASolve(m.mem.get(), t_ + 1.0, &tret, m.y.get(), m.yp.get(), IDA_ONE_STEP);
+  const int flag = IDASolve(m.r->mem.get(), t_ + 1.0, &tret, m.r->y.get(), m.r->yp.get(), IDA_ONE_STEP);
   if (m.pending) std::rethrow_exception(std::exchange(m.pending, nullptr));
   if (flag < 0) {
     std::string what = fmt::format("IDA failed at t = {:.9g} s with {}", tret, flag_name(flag));
@@ -236,53 +299,53 @@ double IdaIntegrator::step() {
     throw SolverError(what, flag_name(flag), tret);
   }
   m.at_root = flag == IDA_ROOT_RETURN;
-  if (m.at_root) m.check(IDAGetRootInfo(m.mem.get(), m.roots_found.data()), "IDAGetRootInfo");
+  if (m.at_root) m.check(IDAGetRootInfo(m.r->mem.get(), m.roots_found.data()), "IDAGetRootInfo");
   t_ = tret;
   return tret;
 }
 
 void IdaIntegrator::set_stop_time(double t) {
   impl_->t_stop = t;
-  impl_->check(IDASetStopTime(impl_->mem.get(), t), "IDASetStopTime");
+  impl_->check(IDASetStopTime(impl_->r->mem.get(), t), "IDASetStopTime");
 }
 
 void IdaIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) {
   Impl& m = *impl_;
   const double w = work(t_);
   m.before_reinit = stats();  // IDAReInit zeroes IDA's counters
-  std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.y.get()));
-  std::copy(yp.begin(), yp.end(), N_VGetArrayPointer(m.yp.get()));
-  m.check(IDAReInit(m.mem.get(), t_, m.y.get(), m.yp.get()), "IDAReInit");
-  NV_Ith_S(m.quad.get(), 0) = w;
-  m.check(IDAQuadReInit(m.mem.get(), m.quad.get()), "IDAQuadReInit");
-  m.check(IDASetStopTime(m.mem.get(), m.t_stop), "IDASetStopTime");
+  std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.r->y.get()));
+  std::copy(yp.begin(), yp.end(), N_VGetArrayPointer(m.r->yp.get()));
+  m.check(IDAReInit(m.r->mem.get(), t_, m.r->y.get(), m.r->yp.get()), "IDAReInit");
+  NV_Ith_S(m.r->quad.get(), 0) = w;
+  m.check(IDAQuadReInit(m.r->mem.get(), m.r->quad.get()), "IDAQuadReInit");
+  m.check(IDASetStopTime(m.r->mem.get(), m.t_stop), "IDASetStopTime");
 }
 
 void IdaIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
   Impl& m = *impl_;
-  m.check(IDAGetDky(m.mem.get(), t, 0, m.scratch.get()), "IDAGetDky");
-  m.check(IDAGetDky(m.mem.get(), t, 1, m.scratch_p.get()), "IDAGetDky");
-  y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.scratch.get()), m.n);
-  yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.scratch_p.get()), m.n);
+  m.check(IDAGetDky(m.r->mem.get(), t, 0, m.r->scratch.get()), "IDAGetDky");
+  m.check(IDAGetDky(m.r->mem.get(), t, 1, m.r->scratch_p.get()), "IDAGetDky");
+  y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->scratch.get()), m.n);
+  yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->scratch_p.get()), m.n);
 }
 
 double IdaIntegrator::work(double t) const {
   Impl& m = *impl_;
-  m.check(IDAGetQuadDky(m.mem.get(), t, 0, m.quad_out.get()), "IDAGetQuadDky");
-  return NV_Ith_S(m.quad_out.get(), 0);
+  m.check(IDAGetQuadDky(m.r->mem.get(), t, 0, m.r->quad_out.get()), "IDAGetQuadDky");
+  return NV_Ith_S(m.r->quad_out.get(), 0);
 }
 
-const double* IdaIntegrator::current_state() const { return N_VGetArrayPointer(impl_->y.get()); }
+const double* IdaIntegrator::current_state() const { return N_VGetArrayPointer(impl_->r->y.get()); }
 
 int IdaIntegrator::last_order() const {
   int k = 0;
-  IDAGetLastOrder(impl_->mem.get(), &k);
+  IDAGetLastOrder(impl_->r->mem.get(), &k);
   return k;
 }
 
 double IdaIntegrator::last_step() const {
   double h = 0;
-  IDAGetLastStep(impl_->mem.get(), &h);
+  IDAGetLastStep(impl_->r->mem.get(), &h);
   return h;
 }
 
@@ -290,7 +353,7 @@ bool IdaIntegrator::at_root() const { return impl_->at_root; }
 const std::vector<int>& IdaIntegrator::root_directions() const { return impl_->roots_found; }
 
 SolverStats IdaIntegrator::stats() const {
-  void* mem = impl_->mem.get();
+  void* mem = impl_->r->mem.get();
   SolverStats s;
   IDAGetNumSteps(mem, &s.steps);
   IDAGetNumResEvals(mem, &s.residual_evals);

@@ -21,7 +21,7 @@
 #include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
-#include "reserving_driver.hpp"
+#include "journaling_driver.hpp"
 
 namespace deltasim {
 namespace {
@@ -180,33 +180,31 @@ struct Hdf5File::Impl {
   long checkpoints = 0;
   std::chrono::steady_clock::time_point created = std::chrono::steady_clock::now();
   std::unique_ptr<ReplacingFile> place;
-  Reservation reservation;  // before `file`: the driver uses it until the file is closed
+  JournaledFile journaled;  // before `file`: the driver uses it until the file is closed
   Handle file;
   std::string path;
   bool full_disk = false;  // a checkpoint found no room: later writes must not tear the file
 
-  /// Takes `room` beyond the data (recorded in the superblock at the next flush). Throws on a full disk.
+  /// Takes `room` on disk beyond the data (and room for the journal). Throws on a full disk.
   void reserve(unsigned long long room) {
-    if (const int error = reserve_ahead(reservation, room); error != 0) {
+    if (const int error = reserve_room(journaled, room); error != 0) {
       full_disk = true;
       throw OutputError(disk_full_message(path));
     }
-    if (H5Fincrement_filesize(file.get(), 0) < 0)
-      throw OutputError(fmt::format("HDF5: H5Fincrement_filesize failed on '{}'", path));
   }
 
   /// What is on disk now is what a kill returns to (recover_partial): empties the undo journal.
   void commit() {
-    if (reservation.journal_fd < 0) return;
-    if (const int error = commit_checkpoint(reservation); error != 0)
+    if (journaled.journal_fd < 0) return;
+    if (const int error = commit_checkpoint(journaled); error != 0)
       throw OutputError(fmt::format("writing '{}' failed: {}", journal_path(place->temporary()), std::strerror(error)));
   }
 
   /// The file was closed whole: its journal is not needed any more.
   void remove_journal() {
-    if (reservation.journal_fd < 0) return;
-    ::close(reservation.journal_fd);
-    reservation.journal_fd = -1;
+    if (journaled.journal_fd < 0) return;
+    ::close(journaled.journal_fd);
+    journaled.journal_fd = -1;
     ::unlink(journal_path(place->temporary()).c_str());
   }
 
@@ -220,8 +218,8 @@ struct Hdf5File::Impl {
 
   void open_journal() {
     const std::string name = journal_path(place->temporary());
-    reservation.journal_fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (reservation.journal_fd < 0)
+    journaled.journal_fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (journaled.journal_fd < 0)
       throw OutputError(fmt::format("cannot create '{}': {}", name, std::strerror(errno)));
   }
 };
@@ -242,7 +240,7 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
   // flock with fcntl locks (NFS). And a close must really close (not wait for open objects).
   check(H5Pset_file_locking(fapl.get(), false, true), "H5Pset_file_locking");
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "H5Pset_fclose_degree");
-  if (options.crash_safe) check(use_reserving_driver(fapl.get(), impl_->reservation), "H5Pset_driver");
+  if (options.crash_safe) check(use_journaling_driver(fapl.get(), impl_->journaled), "H5Pset_driver");
   const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   if (file < 0) {
     impl_->place->discard();
@@ -277,7 +275,7 @@ Hdf5File::~Hdf5File() {
       impl_->remove_journal();
     }
   }
-  if (impl_->reservation.journal_fd >= 0) ::close(impl_->reservation.journal_fd);
+  if (impl_->journaled.journal_fd >= 0) ::close(impl_->journaled.journal_fd);
 }
 
 long long Hdf5File::id() const { return impl_->file.get(); }
@@ -288,21 +286,21 @@ void Hdf5File::set_status(bool complete, const std::string& failure) {
 }
 
 void Hdf5File::flush() {
-  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0)
+  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) {
+    const int j = impl_->journaled.journal_error;
+    if (j == ENOSPC || j == EDQUOT || j == EFBIG) impl_->full_disk = true;  // the journal found no room
     throw OutputError(impl_->full_disk ? disk_full_message(impl_->path)
                                        : fmt::format("writing '{}' failed: the disk may be full or the file system failed",
                                                      impl_->path));
+  }
 }
 
 void Hdf5File::checkpoint(unsigned long long room) {
   if (!impl_->options.crash_safe) return;
   if (impl_->full_disk) throw OutputError(disk_full_message(impl_->path));
   ++impl_->checkpoints;
-  // First the data (everything it points to lies inside the end the superblock on disk records),
-  // then the superblock alone, with the end moved past the room for what follows.
   flush();
   impl_->reserve(room);
-  flush();
   impl_->commit();
 }
 
@@ -313,11 +311,6 @@ void Hdf5File::commit() {
 void Hdf5File::close() {
   if (impl_->file.get() < 0) return;
   flush();
-  if (impl_->options.crash_safe) {  // the file ends where its data ends
-    end_reservation(impl_->reservation);
-    if (H5Fincrement_filesize(impl_->file.get(), 0) < 0)
-      throw OutputError(fmt::format("HDF5: H5Fincrement_filesize failed on '{}'", impl_->path));
-  }
   if (H5Fclose(impl_->file.get()) < 0) {
     impl_->file.release();
     throw OutputError(fmt::format("closing '{}' failed: the disk may be full or the file system failed", impl_->path));

@@ -6,7 +6,7 @@
 #include <hdf5.h>
 
 #include "deltasim/output/output_error.hpp"
-#include "reserving_driver.hpp"
+#include "journaling_driver.hpp"
 
 namespace deltasim {
 namespace {

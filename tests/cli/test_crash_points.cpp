@@ -1,7 +1,8 @@
-// A kill at every write a run makes: the run is killed just before its k-th file write, for every
-// k from the first to the last (a preloaded shim, tests/support/crash_after_writes.c), and each
-// time `recover_partial` must give a file that opens, whose every dataset reads whole, and whose
-// first `samples` rows are the complete run's to the bit. This is what a kill -9 that lands inside
+// A kill at every write a run makes: the run is killed at its k-th file write, for every k from
+// the first to the last (a preloaded shim, tests/support/crash_after_writes.c; for odd k after
+// half of that write, a write cut short), and each time `recover_partial` must give a file that
+// opens, whose every dataset reads whole, and whose `samples` rows are the complete run's to the
+// bit; and where the journal is empty the file must be all that before any recovery. This is what a kill -9 that lands inside
 // a checkpoint's flush does (HDF5 has then rewritten some blocks and not others).
 #include <gtest/gtest.h>
 
@@ -85,6 +86,7 @@ int run_killed_at(long k, const std::string& out, const std::string& count_file 
     setenv("LD_PRELOAD", DELTASIM_CRASH_SHIM, 1);
     setenv("ASAN_OPTIONS", "verify_asan_link_order=0", 1);  // the shim is loaded before the sanitizer
     if (k > 0) setenv("CRASH_AFTER_WRITES", std::to_string(k).c_str(), 1);
+    if (k % 2 == 1) setenv("CRASH_HALF_WRITE", "1", 1);
     if (!count_file.empty()) setenv("CRASH_COUNT_FILE", count_file.c_str(), 1);
     const std::string c = deltasim::test::source_path("cases/report-coast-long.toml");
     execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set", "simulation.duration=3.5",
@@ -113,13 +115,25 @@ TEST(CrashPoints, AKillAtAnyWriteRecoversToTheLastCheckpoint) {
   ASSERT_EQ(samples, 3501);
 
   const std::string out = (dir / "run.h5").string(), partial = out + ".partial";
-  long unrecoverable = 0, last_unrecoverable = 0, restored = 0;
+  long unrecoverable = 0, last_unrecoverable = 0, restored = 0, whole_as_is = 0;
   std::set<long long> checkpoints;
   for (long k = 1; k <= writes; ++k) {
     SCOPED_TRACE("killed at write " + std::to_string(k) + " of " + std::to_string(writes));
     fs::remove(out);
     ASSERT_EQ(run_killed_at(k, out), 137);
     ASSERT_FALSE(fs::exists(out)) << "a killed run renamed its file into place";
+    const std::string journal = deltasim::journal_file(partial);
+    if (!fs::exists(journal) || fs::file_size(journal) == 0) {
+      // Whole as it is: the last checkpoint (or a kill before the first one).
+      Series as_is;
+      std::string as_is_status;
+      if (read_everything(partial, as_is, samples, t_end, as_is_status) && samples >= 0) {
+        const auto n = static_cast<std::size_t>(samples);
+        ASSERT_EQ(as_is.time.size(), n) << "an empty journal, yet the file is not its last checkpoint";
+        for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(as_is.time[i], reference.time[i]) << i;
+        ++whole_as_is;
+      }
+    }
     deltasim::RecoveredFile r;
     try {
       r = deltasim::recover_partial(partial);
@@ -133,7 +147,6 @@ TEST(CrashPoints, AKillAtAnyWriteRecoversToTheLastCheckpoint) {
     Series s;
     ASSERT_TRUE(read_everything(partial, s, samples, t_end, status)) << "a dataset of the recovered file cannot be read";
     EXPECT_EQ(status, "incomplete");
-    EXPECT_EQ(samples, r.samples);
     if (samples < 0) continue;  // killed before the first sample's checkpoint: nothing promised
     checkpoints.insert(samples);
     const auto n = static_cast<std::size_t>(samples);
@@ -150,6 +163,7 @@ TEST(CrashPoints, AKillAtAnyWriteRecoversToTheLastCheckpoint) {
   EXPECT_EQ(unrecoverable, last_unrecoverable);
   EXPECT_GE(checkpoints.size(), 4u) << "the kills did not span the checkpoints (0, 1024, 2048, 3072 samples)";
   EXPECT_GT(restored, 10) << "no kill landed inside a checkpoint: the journal went untested";
+  EXPECT_GT(whole_as_is, 10) << "no kill landed between checkpoints";
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "command_support.hpp"
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/output/output_error.hpp"
 #include "deltasim/output/recover.hpp"
 #include "test_support.hpp"
 
@@ -136,6 +137,12 @@ TEST(CrashSafety, KillNineKeepsTheOldFileAndTheSamplesUpToTheLastCheckpoint) {
   const pid_t pid = start_long_run(out);
   ASSERT_GT(pid, 0);
   sleep(2);
+  try {  // a file still being written is not "recovered" under its writer
+    deltasim::recover_partial(out + ".partial");
+    ADD_FAILURE() << "recover_partial took a file another process is writing";
+  } catch (const deltasim::OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("being written by another deltasim"), std::string::npos) << e.what();
+  }
   kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), -SIGKILL);
   EXPECT_EQ(bytes_of(out), before) << "the file being replaced was touched";

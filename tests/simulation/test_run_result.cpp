@@ -12,6 +12,7 @@
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
+#include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
@@ -73,6 +74,36 @@ TEST(RunResult, TwoThreadsRunningTheSameCaseGetBitIdenticalResults) {
     EXPECT_TRUE((b.dataset(p).array() == alone.dataset(p).array()).all()) << p;
   }
   EXPECT_EQ(a.summary.stats.steps, alone.summary.stats.steps);
+}
+
+void expect_same_run(const RunResult& a, const RunResult& b) {
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (const std::string& p : a.dataset_paths()) EXPECT_TRUE((a.dataset(p).array() == b.dataset(p).array()).all()) << p;
+  EXPECT_EQ(a.summary.stats.steps, b.summary.stats.steps);
+  EXPECT_EQ(a.summary.stats.residual_evals, b.summary.stats.residual_evals);
+  EXPECT_EQ(a.summary.stats.jacobian_evals, b.summary.stats.jacobian_evals);
+}
+
+// A run after others on the same thread starts on their IDA memory (IDAReInit): it must give the
+// numbers of a fresh IDA, whatever ran before (another size, a failed run, other options).
+TEST(RunResult, ARunOnTheIdaOfEarlierRunsEqualsAFreshOne) {
+  for (const char* linear_solver : {"klu", "dense"}) {
+    SCOPED_TRACE(linear_solver);
+    const std::string ls = std::string("solver.linear_solver=") + linear_solver;
+    const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"), {ls, "simulation.duration=0.5"});
+    release_cached_integrators();
+    const long before = cached_integrator_reuses();
+    const RunResult fresh = run_in_memory(c);
+    ASSERT_TRUE(fresh.summary.complete);
+    // Another size and formulation, then the same case failing, then with other options.
+    run_in_memory(load_case(test::source_path("cases/pick-and-place.toml"), {ls, "simulation.duration=0.05"}));
+    run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {ls, "solver.max_steps=30"}));
+    run_in_memory(load_case(test::source_path("cases/report-pd.toml"),
+                            {ls, "simulation.duration=0.2", "solver.max_order=2", "solver.max_step=1e-3", "solver.rtol=1e-4"}));
+    const RunResult again = run_in_memory(c);
+    EXPECT_GE(cached_integrator_reuses() - before, 2) << "the later runs did not reuse the IDA memory";
+    expect_same_run(fresh, again);
+  }
 }
 
 std::string file_bytes(const std::string& path) {

@@ -17,6 +17,12 @@
 
 namespace deltasim {
 
+/// Frees the IDA memory this thread keeps for its next run (see IdaResources): the next run
+/// starts from a fresh IDA. For tests that compare with a fresh run, and to give memory back.
+void release_cached_integrators();
+/// How many runs on this thread have started on the IDA memory of an earlier one.
+long cached_integrator_reuses();
+
 class IdaIntegrator final : public Integrator {
  public:
   IdaIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
