@@ -17,9 +17,9 @@ DriveSystem::Loop DriveSystem::loop(const ActuatorState& s, int i, double t, dou
   const CurrentLoopConfig& c = config_.current_loop;
   Loop l;
   if (config_.mode == DriveMode::position) {
-    l.position_error.value = ref.angle[i] - angle;
-    l.position_error.d[kAngle] = -1.0;
     if (z_position_ >= 0) {
+      l.position_error.value = ref.angle[i] - angle;
+      l.position_error.d[kAngle] = -1.0;
       const double z = x[z_position_ + i];
       const double feedback = p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
       l.current_command.value = feedback / k_torque_[i] + ref.feedforward_current[i];

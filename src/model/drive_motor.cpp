@@ -36,7 +36,7 @@ MotorTorque DriveSystem::motor(const ActuatorState& s, int i, double t, const Ve
 
 void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
                                  const double* xp, double* r) const {
-  const DriveReference ref = config_.mode == DriveMode::position ? reference_at(s, t) : DriveReference{};
+  const DriveReference ref = loop_reference(s, t);
   for (int i = 0; i < kNumChains; ++i) {
     const MotorConfig& m = arms_[i].motor;
     const double back_emf = back_emf_factor(i);
@@ -59,7 +59,7 @@ void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q
 
 void DriveSystem::add_state_jacobian(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
                                      double cj, Eigen::MatrixXd& J, int row, ActuatorColumns c) const {
-  const DriveReference ref = config_.mode == DriveMode::position ? reference_at(s, t) : DriveReference{};
+  const DriveReference ref = loop_reference(s, t);
   for (int i = 0; i < kNumChains; ++i) {
     const MotorConfig& m = arms_[i].motor;
     const double back_emf = back_emf_factor(i);
@@ -113,7 +113,7 @@ void DriveSystem::mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen
 
 bool DriveSystem::electrical_state(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
                                    Vec3& current, Vec3& voltage) const {
-  const DriveReference ref = config_.mode == DriveMode::position ? reference_at(s, t) : DriveReference{};
+  const DriveReference ref = loop_reference(s, t);
   for (int i = 0; i < kNumChains; ++i) {
     const MotorConfig& m = arms_[i].motor;
     const Loop l = loop(s, i, t, q[kArms + i], v[kArms + i], x, ref);

@@ -42,7 +42,7 @@ int DriveSystem::root_count() const {
 void DriveSystem::roots(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
                         double* g) const {
   const CurrentLoopConfig& c = config_.current_loop;
-  const DriveReference ref = config_.mode == DriveMode::position ? reference_at(s, t) : DriveReference{};
+  const DriveReference ref = loop_reference(s, t);
   int k = 0;
   for (int i = 0; i < kNumChains; ++i) {
     const Loop l = loop(s, i, t, q[kArms + i], v[kArms + i], x, ref);

@@ -89,6 +89,12 @@ class DriveSystem final : public Actuator {
   };
   Loop loop(const ActuatorState& s, int i, double t, double angle, double rate, const double* x,
             const DriveReference& ref) const;
+  /// What loop() needs of the reference at t: all of it for the continuous position loop; nothing
+  /// otherwise (a sampled loop holds its output between samples: its reference, the trajectory's
+  /// inverse dynamics, is needed at the samples only).
+  DriveReference loop_reference(const ActuatorState& s, double t) const {
+    return config_.mode == DriveMode::position && z_position_ >= 0 ? reference_at(s, t) : DriveReference{};
+  }
   /// The value of a limited quantity in switching mode `mode`.
   static double limited(int mode, double command, double limit) { return mode == 0 ? command : mode * limit; }
   double command(int i, double t) const;  ///< voltage or current command signal
