@@ -241,12 +241,22 @@ const LiftedState<double>* MinimalFormulation::lift_at_rest(const double* y) con
 bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, RhsPart part, double* power) const {
   const int m = input_.state_count();
   const double* x = states_of(input_, y);
+  Eigen::Map<Eigen::VectorXd> out(ydot, size());
+  out.setZero();
+  // Actuator laws that do not depend on the pose: the actuator part is f at rest (v = 0), its own
+  // stiff dynamics, with no lift (the part an additive method evaluates at every Newton
+  // iteration); the mechanics part takes the rest, f(v) - f(0), which is not stiff.
+  const bool at_rest_split = part != RhsPart::all && m > 0 && !input_.state_laws_depend_on_pose();
+  std::array<double, kMaxStates> zero{}, r{}, r_rest{};
+  if (part == RhsPart::actuator && at_rest_split) {
+    input_.state_residual(t, Vec6::Zero(), Vec6::Zero(), x, zero.data(), r.data());  // x' - f with x' = 0 is -f
+    for (int k = 0; k < m; ++k) out[L::states + k] = -r[static_cast<std::size_t>(k)];
+    return out.allFinite();
+  }
   // With p'' = 0 the lift gives the velocity-product part c of q'' = T p'' + c.
   const Lifted<double>* lifted = lift_at_rest(y);
   if (!lifted) return false;
   const Lifted<double>& s = *lifted;
-  Eigen::Map<Eigen::VectorXd> out(ydot, size());
-  out.setZero();
   if (part != RhsPart::actuator) {
     Eigen::Matrix<double, 6, 3> T;
     T << Eigen::Matrix3d::Identity(), s.dphi_dp;
@@ -260,9 +270,13 @@ bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, R
     out.segment<3>(L::p) = Eigen::Map<const Vec3>(y + L::pdot);
     out.segment<3>(L::pdot) = -A.llt().solve(T.transpose() * bias);
   }
-  if (part != RhsPart::mechanics && m > 0) {
-    std::array<double, kMaxStates> zero{}, r{};
-    input_.state_residual(t, s.q, s.v, x, zero.data(), r.data());  // x' - f with x' = 0 is -f
+  if (part == RhsPart::mechanics && at_rest_split) {
+    input_.state_residual(t, s.q, s.v, x, zero.data(), r.data());
+    input_.state_residual(t, Vec6::Zero(), Vec6::Zero(), x, zero.data(), r_rest.data());
+    for (int k = 0; k < m; ++k)
+      out[L::states + k] = r_rest[static_cast<std::size_t>(k)] - r[static_cast<std::size_t>(k)];
+  } else if (part != RhsPart::mechanics && m > 0) {
+    input_.state_residual(t, s.q, s.v, x, zero.data(), r.data());
     for (int k = 0; k < m; ++k) out[L::states + k] = -r[static_cast<std::size_t>(k)];
   }
   return out.allFinite();
@@ -270,7 +284,17 @@ bool MinimalFormulation::explicit_rhs(double t, const double* y, double* ydot, R
 
 void MinimalFormulation::actuator_rhs_jacobian(double t, const double* y, Eigen::MatrixXd& J) const {
   J.setZero();
-  if (input_.state_count() > 0) add_state_rows(t, y, 0.0, -1.0, J);  // rows x' - f: df/dy = -dF/dy
+  const int m = input_.state_count();
+  if (m == 0) return;
+  if (input_.state_laws_depend_on_pose()) {
+    add_state_rows(t, y, 0.0, -1.0, J);  // rows x' - f: df/dy = -dF/dy
+    return;
+  }
+  // The actuator part at rest (explicit_rhs) depends on the states alone.
+  Eigen::MatrixXd& Jx = joint_state_jacobian_;
+  Jx.setZero();
+  input_.add_state_jacobian(t, Vec6::Zero(), Vec6::Zero(), y + L::states, 0.0, Jx, 0, {0, 6, 12});
+  J.block(L::states, L::states, m, m) = -Jx.rightCols(m);
 }
 
 }  // namespace deltasim

@@ -44,8 +44,12 @@ struct ArkodeIntegrator::Impl {
   SolverPtr linear_solver;
   // Newton's matrix I - gamma df_actuator/dy, built and factored here (a matrix-embedded linear
   // solver: Debian's static SUNDIALS is built without optimisation, its dense LU cost a quarter
-  // of the run).
-  Eigen::MatrixXd newton_matrix;
+  // of the run). Only the actuator's rows of df_actuator/dy are nonzero, so the matrix is
+  // [I 0; -gamma J_am, I - gamma J_aa] (and W's row the identity): the mechanical components
+  // solve to themselves and the actuator block takes an m x m LU.
+  int offset = 0;                     ///< the first actuator state
+  Eigen::MatrixXd actuator_block;     ///< I - gamma J_aa (m x m)
+  Eigen::MatrixXd coupling;           ///< J_am (m x offset), empty where the laws are pose-free
   Eigen::PartialPivLU<Eigen::MatrixXd> newton_lu;
   long jacobian_evals = 0, newton_setups = 0;
   long newton_step = -1;     ///< the step count at which df_x/dy was evaluated (-1: renew)
@@ -132,9 +136,13 @@ struct ArkodeIntegrator::Impl {
       newton_step = steps;
       newton_conv_fails = conv_fails;
     }
-    newton_matrix.setIdentity();
-    newton_matrix.topLeftCorner(n, n) -= gamma * jacobian;
-    newton_lu.compute(newton_matrix);
+    const int states = n - offset;
+    if (renew) {
+      const auto j_am = jacobian.block(offset, 0, states, offset);
+      coupling = j_am.isZero(0.0) ? Eigen::MatrixXd() : Eigen::MatrixXd(j_am);
+    }
+    actuator_block = Eigen::MatrixXd::Identity(states, states) - gamma * jacobian.bottomRightCorner(states, states);
+    newton_lu.compute(actuator_block);
     ++newton_setups;
     newton_gamma = gamma;
     return kOk;
@@ -143,9 +151,13 @@ struct ArkodeIntegrator::Impl {
   static int newton_solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, double) noexcept {
     return guarded(S->content, [&](Impl& self) {
       if (const int flag = self.update_newton_matrix(); flag != kOk) return flag;
-      const Eigen::Index size = self.n + 1;
-      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), size) =
-          self.newton_lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), size));
+      const Eigen::Index size = self.n + 1, a = self.offset, m = self.n - self.offset;
+      const Eigen::Map<const Eigen::VectorXd> rhs(N_VGetArrayPointer(b), size);
+      Eigen::Map<Eigen::VectorXd> out(N_VGetArrayPointer(x), size);
+      Eigen::VectorXd block = rhs.segment(a, m);
+      if (self.coupling.size() > 0) block.noalias() += self.newton_gamma * self.coupling * rhs.head(a);
+      out = rhs;  // the mechanical components and W
+      out.segment(a, m) = self.newton_lu.solve(block);
       return kOk;
     });
   }
@@ -287,8 +299,9 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     ls->ops->gettype = &Impl::newton_type;
     ls->ops->solve = &Impl::newton_solve;
     ls->ops->free = &Impl::newton_free;
-    m.newton_matrix = Eigen::MatrixXd::Identity(n + 1, n + 1);
-    m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n + 1);
+    m.offset = formulation.actuator_offset();
+    m.actuator_block = Eigen::MatrixXd::Identity(n - m.offset, n - m.offset);
+    m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n - m.offset);
     m.check(ARKStepSetLinearSolver(mem, ls, nullptr), "ARKStepSetLinearSolver");
     // The stage's f_x follows from its Newton solution: one evaluation less per stage.
     // (ARKStepSetLinear, one Newton iteration per stage since the actuator's laws are affine in

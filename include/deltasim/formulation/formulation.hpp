@@ -78,7 +78,9 @@ class Formulation {
   // Explicit form y' = f(t, y), for one-step integrators (ARKODE); only the task-space ODE
   // (`minimal`) has one. `part` selects the mechanical components or the actuator's (the other
   // components are set to zero): the additive split f = f_mechanics + f_actuator lets the stiff
-  // current loops be implicit and the rest explicit.
+  // current loops be implicit and the rest explicit. Where the actuator's laws do not depend on
+  // the pose (Actuator::state_laws_depend_on_pose), f_actuator is the actuator's f at rest and
+  // f_mechanics carries the rest of the actuator rows: the implicit part needs no kinematics.
   enum class RhsPart { all, mechanics, actuator };
   virtual bool has_explicit_form() const { return false; }
   /// False if the state is not evaluable. With `power`, the mechanical parts also give the input

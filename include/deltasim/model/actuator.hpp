@@ -94,6 +94,10 @@ class Actuator {
   /// F_x = x' - f(t, q, v, x) into r (state_count() rows; dF_x/dx' is the identity).
   virtual void state_residual(const ActuatorState& /*s*/, double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/,
                               const double* /*x*/, const double* /*xp*/, double* /*r*/) const {}
+  /// False where f above depends on the motor rates only affinely and not on the angles (drives
+  /// without a continuous position loop): f at rest (v = 0) is then the actuator's own stiff
+  /// dynamics, and the rest is (df/dv) v, which an additive integrator can take explicitly.
+  virtual bool state_laws_depend_on_pose() const { return true; }
   /// dF_x/dy + cj dF_x/dy' added into J at rows [row, row + state_count()).
   virtual void add_state_jacobian(const ActuatorState& /*s*/, double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/,
                                   const double* /*x*/, double /*cj*/, Eigen::MatrixXd& /*J*/, int /*row*/,
@@ -159,6 +163,7 @@ class ActuatorView {
   void state_residual(double t, const Vec6& q, const Vec6& v, const double* x, const double* xp, double* r) const {
     actuator_->state_residual(*state_, t, q, v, x, xp, r);
   }
+  bool state_laws_depend_on_pose() const { return actuator_->state_laws_depend_on_pose(); }
   void add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj, Eigen::MatrixXd& J,
                           int row, ActuatorColumns c) const {
     actuator_->add_state_jacobian(*state_, t, q, v, x, cj, J, row, c);

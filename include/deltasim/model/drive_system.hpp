@@ -45,6 +45,9 @@ class DriveSystem final : public Actuator {
                     const double* x) const override;
 
   int state_count() const override { return state_count_; }
+  /// The angles enter only through the continuous position loop's error; the rates through the
+  /// back-EMF and its feed-forward, affinely.
+  bool state_laws_depend_on_pose() const override { return config_.mode == DriveMode::position && z_position_ >= 0; }
   std::string state_name(int k) const override;
   double state_tolerance(int k, double angle_tolerance) const override;
   void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
