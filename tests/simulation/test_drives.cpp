@@ -174,6 +174,9 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
       }
       EXPECT_LT((J - fd).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + fd.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
       EXPECT_EQ(J.topRows(6).lpNorm<Eigen::Infinity>(), 0.0);  // the mechanics are the explicit part
+      // Without a continuous position loop the laws are pose-free: the implicit part is the
+      // actuator at rest, independent of the pose and the motion.
+      if (std::string(mode) != "position") EXPECT_EQ(J.leftCols(6).lpNorm<Eigen::Infinity>(), 0.0) << mode;
     }
   }
 }
