@@ -176,7 +176,9 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
       EXPECT_EQ(J.topRows(6).lpNorm<Eigen::Infinity>(), 0.0);  // the mechanics are the explicit part
       // Without a continuous position loop the laws are pose-free: the implicit part is the
       // actuator at rest, independent of the pose and the motion.
-      if (std::string(mode) != "position") EXPECT_EQ(J.leftCols(6).lpNorm<Eigen::Infinity>(), 0.0) << mode;
+      if (std::string(mode) != "position") {
+        EXPECT_EQ(J.leftCols(6).lpNorm<Eigen::Infinity>(), 0.0) << mode;
+      }
     }
   }
 }
