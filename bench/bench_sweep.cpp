@@ -40,8 +40,7 @@ void sweep_threads(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 
-void solver_only(benchmark::State& state) {
-  const bool fresh_ida = state.range(0) != 0;
+void solver_only(benchmark::State& state, bool fresh_ida) {
   const StudyDefinition s = study();
   std::vector<CaseConfig> configs;
   for (const StudyPoint& p : expand_study(s)) configs.push_back(load_case(kCase, p.overrides));
@@ -55,8 +54,8 @@ void solver_only(benchmark::State& state) {
 }
 
 [[maybe_unused]] const bool registered = [] {
-  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
-  benchmark::RegisterBenchmark("sweep/report_pd/solver_only_fresh_ida", solver_only)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only_fresh_ida", solver_only, true)->Unit(benchmark::kMillisecond)->UseRealTime();
   benchmark::RegisterBenchmark("sweep/report_pd/threads", sweep_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
   return true;
 }();
