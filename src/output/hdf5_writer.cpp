@@ -304,6 +304,8 @@ void Hdf5File::checkpoint(unsigned long long room) {
   impl_->commit();
 }
 
+bool Hdf5File::crash_safe() const { return impl_->options.crash_safe; }
+
 void Hdf5File::commit() {
   if (impl_->options.crash_safe) impl_->commit();
 }
@@ -569,7 +571,12 @@ struct Hdf5Writer::Impl {
     checkpoint_due = false;
     set_attribute(group.get(), "t_end", last_full_t);
     set_attribute(group.get(), "samples", static_cast<long>(series[kTime].rows()));
-    file->checkpoint(room());
+    // Without crash safety the same one flush: the same bytes either way.
+    if (file->crash_safe()) {
+      file->checkpoint(room());
+    } else {
+      file->flush();
+    }
   }
 
   unsigned long long room() const {

@@ -46,6 +46,7 @@ class Hdf5File {
   void checkpoint(unsigned long long room);
   /// What has been flushed is what a kill returns to (checkpoint() without the flushes).
   void commit();
+  bool crash_safe() const;
   /// Flush, close and rename over PATH. Throws OutputError.
   void close();
   const std::string& path() const;
