@@ -287,8 +287,7 @@ void Hdf5File::set_status(bool complete, const std::string& failure) {
 
 void Hdf5File::flush() {
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) {
-    const int j = impl_->journaled.journal_error;
-    if (j == ENOSPC || j == EDQUOT || j == EFBIG) impl_->full_disk = true;  // the journal found no room
+    if (is_full_disk(impl_->journaled.journal_error)) impl_->full_disk = true;  // the journal found no room
     throw OutputError(impl_->full_disk ? disk_full_message(impl_->path)
                                        : fmt::format("writing '{}' failed: the disk may be full or the file system failed",
                                                      impl_->path));

@@ -13,6 +13,8 @@
 #include <mutex>
 #include <system_error>
 
+#include "deltasim/output/replacing_file.hpp"
+
 namespace deltasim {
 namespace {
 
@@ -26,8 +28,6 @@ struct OpenFile {
 };
 
 JournaledFile& of(const H5FD_t* file) { return *reinterpret_cast<const OpenFile*>(file)->f; }
-
-bool is_full_disk(int error) { return error == ENOSPC || error == EDQUOT || error == EFBIG; }
 
 // Room kept for the journal at each checkpoint: more than the blocks one checkpoint rewrites
 // (superblock, object headers, B-tree nodes: tens of kB).

@@ -20,8 +20,6 @@ bool same_file(const fs::path& a, const fs::path& b) {
   return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
 }
 
-bool is_full_disk(int error) { return error == ENOSPC || error == EFBIG || error == EDQUOT; }
-
 void fsync_directory(const fs::path& file) {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -31,6 +29,8 @@ void fsync_directory(const fs::path& file) {
 }
 
 }  // namespace
+
+bool is_full_disk(int error) { return error == ENOSPC || error == EFBIG || error == EDQUOT; }
 
 std::string disk_full_message(const std::string& target) {
   return fmt::format("writing '{}' failed: the disk is full (or a file-size limit was reached); the file keeps the "

@@ -41,5 +41,7 @@ void refuse_output_over_inputs(const std::filesystem::path& output, const std::v
 
 /// The message of a write that failed for lack of room, naming the file.
 std::string disk_full_message(const std::string& target);
+/// ENOSPC, EDQUOT or EFBIG (a file-size limit counts as a full disk).
+bool is_full_disk(int error);
 
 }  // namespace deltasim
