@@ -1,5 +1,6 @@
 #include "deltasim/output/recover.hpp"
 
+#include <filesystem>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -24,6 +25,10 @@ bool number_attribute(hid_t file, const char* name, hid_t type, T& value) {
 std::string journal_file(const std::string& path) { return journal_path(path); }
 
 RecoveredFile recover_partial(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw OutputError(fmt::format("cannot recover '{}': no such file", path));
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw OutputError(fmt::format("cannot recover '{}': not a regular file", path));
   RecoveredFile result;
   try {
     result.restored_blocks = recover_journal(path);

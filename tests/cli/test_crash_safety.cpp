@@ -145,6 +145,9 @@ TEST(CrashSafety, KillNineKeepsTheOldFileAndTheSamplesUpToTheLastCheckpoint) {
   }
   kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), -SIGKILL);
+  const Result missing = run("recover " + dir + "/no-such.h5.partial");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.output.find("no such file"), std::string::npos) << missing.output;
   EXPECT_EQ(bytes_of(out), before) << "the file being replaced was touched";
   // A kill inside a checkpoint's flush needs the journal played back (CrashPoints covers every
   // such point); elsewhere the file is whole already.
