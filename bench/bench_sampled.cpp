@@ -61,6 +61,17 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
                                      [=](benchmark::State& s) { sampled(s, file, control, integrator, rate); })
             ->Unit(benchmark::kMillisecond);
       }
+    // ARKODE's other orders at each sampling rate: the candidates side by side.
+    for (double rate : {1000.0, 8000.0})
+      for (int order : {3, 4, 5}) {
+        const std::string hz = std::to_string(static_cast<int>(rate));
+        const std::vector<std::string> control = {c.key + "=" + hz, "solver.integrator=arkode",
+                                                  "solver.arkode_order=" + std::to_string(order)};
+        const std::string label = std::to_string(static_cast<int>(rate / 1000)) + "kHz/arkode_order" + std::to_string(order);
+        benchmark::RegisterBenchmark(("sampled/" + c.name + "/" + label).c_str(),
+                                     [=](benchmark::State& s) { sampled(s, file, control, "arkode", rate); })
+            ->Unit(benchmark::kMillisecond);
+      }
   }
   return true;
 }();

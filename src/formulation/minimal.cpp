@@ -1,5 +1,6 @@
 #include "deltasim/formulation/minimal.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -193,8 +194,9 @@ InitialValues MinimalFormulation::initial_values(const MechanicalPose& pose, dou
 }
 
 double MinimalFormulation::input_power(double t, const double* y) const {
-  const MechanicalState s = mechanical_state(t, y, nullptr);
-  return deltasim::input_power(model_, input_, t, s.q, s.v, states_of(input_, y));
+  const Lifted<double>* s = lift_at_rest(y);
+  if (!s) return NAN;
+  return deltasim::input_power(model_, input_, t, s->q, s->v, states_of(input_, y));
 }
 
 MechanicalState MinimalFormulation::mechanical_state(double t, const double* y, const double* yp) const {
@@ -225,8 +227,12 @@ MechanicalState MinimalFormulation::mechanical_state(double t, const double* y, 
 }
 
 void MinimalFormulation::roots(double t, const double* y, double* g) const {
-  const MechanicalState s = mechanical_state(t, y, nullptr);
-  input_.roots(t, s.q, s.v, states_of(input_, y), g);
+  const Lifted<double>* s = lift_at_rest(y);  // the pose alone: the torques are not needed
+  if (!s) {
+    std::fill(g, g + root_count(), NAN);
+    return;
+  }
+  input_.roots(t, s->q, s->v, states_of(input_, y), g);
 }
 
 const LiftedState<double>* MinimalFormulation::lift_at_rest(const double* y) const {

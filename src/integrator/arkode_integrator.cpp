@@ -72,7 +72,7 @@ struct ArkodeIntegrator::Impl {
   long error_fails_at_reset = 0;
 
   Impl(const Formulation& f, const SolverConfig& c)
-      : formulation(f), config(c), n(f.size()), additive(f.actuator_offset() < f.size()), order(c.arkode_order) {}
+      : formulation(f), config(c), n(f.size()), additive(f.actuator_offset() < f.size()), order(c.arkode_order.value_or(SolverConfig::kArkodeOrderContinuous)) {}
 
   void check(int flag, const char* call) const {
     if (flag < 0) throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag), last_message));
@@ -304,10 +304,8 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n - m.offset);
     m.check(ARKStepSetLinearSolver(mem, ls, nullptr), "ARKStepSetLinearSolver");
     // The stage's f_x follows from its Newton solution: one evaluation less per stage.
-    // (ARKStepSetLinear, one Newton iteration per stage since the actuator's laws are affine in
-    // its states between switches, saved a further 25 % of the evaluations at the same errors
-    // but failed at a current-limit switch: not used.)
     m.check(ARKStepSetDeduceImplicitRhs(mem, SUNTRUE), "ARKStepSetDeduceImplicitRhs");
+    if (formulation.actuator_rhs_is_affine()) m.check(ARKStepSetLinear(mem, SUNTRUE), "ARKStepSetLinear");
   } else if (m.order == 5) {
     // Dormand-Prince 5(4): fewer error-test failures than ARKODE's default fifth-order table.
     m.check(ARKStepSetTableNum(mem, ARKODE_DIRK_NONE, ARKODE_DORMAND_PRINCE_7_4_5), "ARKStepSetTableNum");

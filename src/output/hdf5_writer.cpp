@@ -468,6 +468,7 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   const SolverConfig solver = resolved_solver(config);  // what the run uses (integrator auto resolved)
   set_attribute(root, "formulation", std::string(to_string(solver.formulation)));
   set_attribute(root, "integrator", std::string(to_string(solver.integrator)));
+  if (solver.arkode_order) set_attribute(root, "arkode_order", static_cast<long long>(*solver.arkode_order));
   set_attribute(root, "linear_solver", std::string(to_string(config.solver.linear_solver)));
   set_attribute(root, "rtol", config.solver.rtol);
   set_attribute(root, "atol_position", config.solver.position_atol());

@@ -27,6 +27,8 @@ SolverConfig resolved_solver(const CaseConfig& config) {
     s.integrator = sampled_control(config) ? IntegratorKind::arkode : IntegratorKind::ida;
     if (s.integrator == IntegratorKind::arkode) s.formulation = FormulationKind::minimal;
   }
+  if (s.integrator == IntegratorKind::arkode && !s.arkode_order)
+    s.arkode_order = sampled_control(config) ? SolverConfig::kArkodeOrderSampled : SolverConfig::kArkodeOrderContinuous;
   return s;
 }
 

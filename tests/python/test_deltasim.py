@@ -236,11 +236,11 @@ def test_sampled_control_runs_on_arkode_by_default_and_equals_the_cli_to_the_bit
     sampled = {"input.sample_rate": 1000, "simulation.duration": 0.3}
     r = deltasim.run(deltasim.load_case(REPORT_PD, set=sampled))
     assert r.complete, r.summary["failure"]
-    assert r.summary["steps"] <= 1.1 * 300  # one step per 1 ms sample
+    assert r.summary["steps"] <= 2 * 300  # one or two steps per 1 ms sample (more in the start transient)
     mine = tmp_path / "py.h5"
     r.to_hdf5(mine)
     a = deltasim.read(mine).attrs
-    assert a["integrator"] == "arkode" and a["formulation"] == "minimal"
+    assert a["integrator"] == "arkode" and a["formulation"] == "minimal" and a["arkode_order"] == 3
     ida = deltasim.run(deltasim.load_case(REPORT_PD, set=dict(sampled, **{"solver.integrator": "ida"})))
     assert ida.summary["steps"] > 3 * 300
     out = tmp_path / "cli.h5"

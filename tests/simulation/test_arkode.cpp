@@ -47,6 +47,12 @@ TEST(Arkode, SampledTorqueControlTakesOneStepPerSampleAndBeatsIdasRestarts) {
   const RunSummary si = simulate(with({"solver.integrator=ida"}), &ida);
   EXPECT_EQ(resolved_solver(with({})).integrator, IntegratorKind::arkode);  // the default for sampled control
   EXPECT_EQ(resolved_solver(bundled("report-pd.toml")).integrator, IntegratorKind::ida);  // and not otherwise
+  // Order 3 under sampled control (the step is the sample interval), 4 otherwise, unless given.
+  EXPECT_EQ(resolved_solver(with({})).arkode_order, SolverConfig::kArkodeOrderSampled);
+  EXPECT_EQ(resolved_solver(bundled("report-pd.toml", {"solver.integrator=arkode"})).arkode_order,
+            SolverConfig::kArkodeOrderContinuous);
+  EXPECT_EQ(resolved_solver(with({"solver.integrator=arkode", "solver.arkode_order=5"})).arkode_order, 5);
+  EXPECT_FALSE(resolved_solver(bundled("report-pd.toml")).arkode_order.has_value());  // IDA has none
   const RunSummary sa = simulate(with({"solver.integrator=arkode"}), &ark);
   ASSERT_TRUE(si.complete && sa.complete) << si.failure << sa.failure;
   const double samples = 2000;  // 2 s at 1 kHz

@@ -179,6 +179,17 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
       if (std::string(mode) != "position") {
         EXPECT_EQ(J.leftCols(6).lpNorm<Eigen::Infinity>(), 0.0) << mode;
       }
+      // Affine where claimed (ARKODE then takes one Newton iteration per stage): a large step d
+      // in every component moves f_actuator by J d exactly, to rounding.
+      EXPECT_EQ(f->actuator_rhs_is_affine(), std::string(mode) != "position") << mode;
+      if (f->actuator_rhs_is_affine()) {
+        Eigen::VectorXd d(n), yd(n), fd_far(n);
+        for (int k = 0; k < n; ++k) d[k] = 10.0 * u(rng);
+        yd = y + d;
+        ASSERT_TRUE(f->explicit_rhs(t, yd.data(), fd_far.data(), Formulation::RhsPart::actuator));
+        EXPECT_LT((fd_far - act - J * d).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + (J * d).lpNorm<Eigen::Infinity>()))
+            << mode << " trial " << trial;
+      }
     }
   }
 }

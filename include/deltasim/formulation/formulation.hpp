@@ -89,6 +89,9 @@ class Formulation {
                             double* /*power*/ = nullptr) const {
     return false;
   }
+  /// True where f_actuator is affine in y while the switching modes hold: its Jacobian is then
+  /// fixed between switches and one Newton iteration solves an implicit stage.
+  virtual bool actuator_rhs_is_affine() const { return false; }
   /// d f_actuator / dy into J (n x n; the mechanical rows zero).
   virtual void actuator_rhs_jacobian(double /*t*/, const double* /*y*/, Eigen::MatrixXd& /*J*/) const {}
 };

@@ -48,6 +48,9 @@ class MinimalFormulation final : public Formulation {
   bool has_explicit_form() const override { return true; }
   bool explicit_rhs(double t, const double* y, double* ydot, RhsPart part, double* power = nullptr) const override;
   void actuator_rhs_jacobian(double t, const double* y, Eigen::MatrixXd& J) const override;
+  bool actuator_rhs_is_affine() const override {
+    return input_.state_count() > 0 && !input_.state_laws_depend_on_pose() && input_.state_laws_affine_in_states();
+  }
 
  private:
   /// The actuator rows' d/dy (+ cj d/dy') times `sign` into J, from the joint-space partials

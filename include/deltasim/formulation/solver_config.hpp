@@ -31,8 +31,11 @@ struct SolverConfig {
   FormulationKind formulation = FormulationKind::baumgarte;
   IntegratorKind integrator = IntegratorKind::automatic;
   /// ARKODE's method order: explicit 2-8 (5 is Dormand-Prince), additive 3-5 (ARKODE's tables
-  /// of that order). 4 measured cheapest at the cases' accuracy, sampled or not (docs/solver.md).
-  int arkode_order = 4;
+  /// of that order). Unset: resolved_solver() takes 3 for sampled control (one step per sample,
+  /// the step fixed by the sample interval: the fewest stages that pass the error test there win)
+  /// and 4 otherwise, each measured cheapest at the cases' accuracy (docs/solver.md).
+  std::optional<int> arkode_order;
+  static constexpr int kArkodeOrderContinuous = 4, kArkodeOrderSampled = 3;
   LinearSolverKind linear_solver = LinearSolverKind::klu;
   double rtol = 1e-8;
   // Absolute tolerances per group. Unless set they follow rtol (SI units), here in the library,

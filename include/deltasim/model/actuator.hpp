@@ -98,6 +98,10 @@ class Actuator {
   /// without a continuous position loop): f at rest (v = 0) is then the actuator's own stiff
   /// dynamics, and the rest is (df/dv) v, which an additive integrator can take explicitly.
   virtual bool state_laws_depend_on_pose() const { return true; }
+  /// True where f above is affine in x while the switching modes hold (its dF_x/dx is fixed by
+  /// the modes): with state_laws_depend_on_pose() false, one Newton iteration then solves an
+  /// implicit stage of the actuator at rest exactly.
+  virtual bool state_laws_affine_in_states() const { return false; }
   /// dF_x/dy + cj dF_x/dy' added into J at rows [row, row + state_count()).
   virtual void add_state_jacobian(const ActuatorState& /*s*/, double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/,
                                   const double* /*x*/, double /*cj*/, Eigen::MatrixXd& /*J*/, int /*row*/,
@@ -164,6 +168,7 @@ class ActuatorView {
     actuator_->state_residual(*state_, t, q, v, x, xp, r);
   }
   bool state_laws_depend_on_pose() const { return actuator_->state_laws_depend_on_pose(); }
+  bool state_laws_affine_in_states() const { return actuator_->state_laws_affine_in_states(); }
   void add_state_jacobian(double t, const Vec6& q, const Vec6& v, const double* x, double cj, Eigen::MatrixXd& J,
                           int row, ActuatorColumns c) const {
     actuator_->add_state_jacobian(*state_, t, q, v, x, cj, J, row, c);

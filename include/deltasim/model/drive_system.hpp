@@ -48,6 +48,9 @@ class DriveSystem final : public Actuator {
   /// The angles enter only through the continuous position loop's error; the rates through the
   /// back-EMF and its feed-forward, affinely.
   bool state_laws_depend_on_pose() const override { return config_.mode == DriveMode::position && z_position_ >= 0; }
+  /// Motor, PI loops and anti-windup are linear in the currents and integrators; the limits
+  /// enter only as switching modes.
+  bool state_laws_affine_in_states() const override { return true; }
   std::string state_name(int k) const override;
   double state_tolerance(int k, double angle_tolerance) const override;
   void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,

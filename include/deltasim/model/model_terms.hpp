@@ -67,13 +67,19 @@ bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S&
   const S R = sqrt(R2);
   const S beta = atan2(z, x);
   const S gamma = acos(K / R);
-  // Of -beta +- gamma, the root with the larger cos(phi) has the larger radial reach.
-  const double two_pi = 2.0 * 3.14159265358979323846;
-  const double a = std::remainder(value_of(-beta + gamma), two_pi), b = std::remainder(value_of(-beta - gamma), two_pi);
-  if (std::cos(a) >= std::cos(b))
-    phi = -beta + gamma - (value_of(-beta + gamma) - a);
+  // Of -beta +- gamma, the root with the larger cos(phi) has the larger radial reach:
+  // cos(-beta + gamma) - cos(-beta - gamma) = 2 sin(beta) sin(gamma), and sin(gamma) >= 0, so
+  // the sign of sin(beta), that of z, picks it (at z = 0 the two reach equally far).
+  if (value_of(z) >= 0.0)
+    phi = -beta + gamma;
   else
-    phi = -beta - gamma - (value_of(-beta - gamma) - b);
+    phi = -beta - gamma;
+  // Into (-pi, pi]: phi lies in [-2 pi, 2 pi], where one shift by 2 pi (exact) does it.
+  const double pi = 3.14159265358979323846;
+  if (value_of(phi) > pi)
+    phi -= 2.0 * pi;
+  else if (value_of(phi) <= -pi)
+    phi += 2.0 * pi;
   return true;
 }
 
