@@ -80,7 +80,7 @@ void report_pd_sampled(benchmark::State& state, const std::string& rate) {
 }
 
 [[maybe_unused]] const bool registered = [] {
-  for (const char* rtol : {"1e-6", "1e-8", "1e-9", "1e-10"})
+  for (const char* rtol : {"1e-6", "1e-8", "3e-9", "1e-9", "4e-10", "1e-10"})
     for (const char* solver : {"klu", "dense"})
       benchmark::RegisterBenchmark((std::string("report_pd/rtol=") + rtol + "/" + solver).c_str(),
                                    [rtol = std::string(rtol), solver = std::string(solver)](benchmark::State& s) {

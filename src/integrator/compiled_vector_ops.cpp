@@ -190,6 +190,14 @@ int scale_add_multi(int nvec, double* a, N_Vector xv, N_Vector* Y, N_Vector* Z) 
   return 0;
 }
 
+/// Z_i = a X_i + b Y_i for each i: SUNDIALS picks its special case of a and b once for the
+/// array, and they are those of linear_sum, element by element.
+int linear_sum_vector_array(int nvec, double a, N_Vector* X, double b, N_Vector* Y, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  for (int i = 0; i < nvec; ++i) linear_sum(a, X[i], b, Y[i], Z[i]);
+  return 0;
+}
+
 }  // namespace
 
 void use_compiled_vector_ops(N_Vector v) {
@@ -209,6 +217,7 @@ void use_compiled_vector_ops(N_Vector v) {
   ops->nvwsqrsummasklocal = &weighted_square_sum_masked;
   if (ops->nvlinearcombination) ops->nvlinearcombination = &linear_combination;
   if (ops->nvscaleaddmulti) ops->nvscaleaddmulti = &scale_add_multi;
+  if (ops->nvlinearsumvectorarray) ops->nvlinearsumvectorarray = &linear_sum_vector_array;
 }
 
 }  // namespace deltasim::sundials

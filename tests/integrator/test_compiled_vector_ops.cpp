@@ -58,6 +58,28 @@ TEST_F(CompiledVectorOps, LinearSumIsBitIdenticalInEveryCaseAndAliasing) {
     }
 }
 
+TEST_F(CompiledVectorOps, LinearSumVectorArrayIsBitIdenticalInEveryCaseAndAliasing) {
+  for (const auto& [a, b] : kCoefficients)
+    for (int nvec = 1; nvec <= 3; ++nvec)
+      for (int alias = 0; alias < 3; ++alias) {  // Z separate, Z = X, Z = Y (the arrays themselves)
+        std::vector<N_Vector> X1, X2, Y1, Y2, Z1, Z2;
+        for (int i = 0; i < nvec; ++i) {
+          const unsigned k = 40 + 3 * static_cast<unsigned>(i);
+          auto [x1, x2] = twin(k);
+          auto [y1, y2] = twin(k + 1);
+          auto [z1, z2] = twin(k + 2);
+          X1.push_back(x1), X2.push_back(x2), Y1.push_back(y1), Y2.push_back(y2), Z1.push_back(z1), Z2.push_back(z2);
+        }
+        std::vector<N_Vector>& O1 = alias == 1 ? X1 : alias == 2 ? Y1 : Z1;
+        std::vector<N_Vector>& O2 = alias == 1 ? X2 : alias == 2 ? Y2 : Z2;
+        ASSERT_EQ(N_VLinearSumVectorArray(nvec, a, X1.data(), b, Y1.data(), O1.data()), 0);
+        ASSERT_EQ(N_VLinearSumVectorArray(nvec, a, X2.data(), b, Y2.data(), O2.data()), 0);
+        for (int i = 0; i < nvec; ++i)
+          EXPECT_TRUE(same(O1[static_cast<std::size_t>(i)], O2[static_cast<std::size_t>(i)]))
+              << "a " << a << " b " << b << " nvec " << nvec << " alias " << alias << " i " << i;
+      }
+}
+
 TEST_F(CompiledVectorOps, ScaleLinearCombinationAndScaleAddMultiAreBitIdentical) {
   for (double c : {1.0, -1.0, 0.37}) {
     auto [x1, x2] = twin(4);
