@@ -1,5 +1,6 @@
 #include "deltasim/config/toml_bounds.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -200,10 +201,13 @@ std::string read_toml_file(const std::filesystem::path& file, std::string_view w
   const std::string too_large = fmt::format("{}: the {} is larger than 1 MiB, the limit for TOML input", name, what);
   if (static_cast<std::uintmax_t>(st.st_size) > kMaxTomlFileBytes) throw TomlInputError(too_large);
   // Read at most one byte past the limit: a file that grows after fstat (or a /proc file that
-  // reports size 0) is still bounded.
-  std::string text(kMaxTomlFileBytes + 1, '\0');
+  // reports size 0) is still bounded. The buffer starts at the size fstat gave (a megabyte of
+  // zeros was a whole percent of a short run) and doubles should the file have grown.
+  const std::size_t bound = kMaxTomlFileBytes + 1;
+  std::string text(std::min(bound, std::max<std::size_t>(static_cast<std::size_t>(st.st_size) + 1, 4096)), '\0');
   std::size_t size = 0;
-  while (size < text.size()) {
+  while (size < bound) {
+    if (size == text.size()) text.resize(std::min(bound, 2 * text.size()), '\0');
     const ssize_t n = ::read(in.fd, text.data() + size, text.size() - size);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) throw TomlInputError(fmt::format("{}: cannot read the {} ({})", name, what, std::strerror(errno)));

@@ -198,6 +198,14 @@ int linear_sum_vector_array(int nvec, double a, N_Vector* X, double b, N_Vector*
   return 0;
 }
 
+/// Z_i = c_i X_i. SUNDIALS' array kernel has no cases for c_i = 1 or -1, but those products
+/// are exact, so scale's copy and negation give the same numbers.
+int scale_vector_array(int nvec, double* c, N_Vector* X, N_Vector* Z) {
+  if (nvec < 1) return -1;
+  for (int i = 0; i < nvec; ++i) scale(c[i], X[i], Z[i]);
+  return 0;
+}
+
 }  // namespace
 
 void use_compiled_vector_ops(N_Vector v) {
@@ -218,6 +226,7 @@ void use_compiled_vector_ops(N_Vector v) {
   if (ops->nvlinearcombination) ops->nvlinearcombination = &linear_combination;
   if (ops->nvscaleaddmulti) ops->nvscaleaddmulti = &scale_add_multi;
   if (ops->nvlinearsumvectorarray) ops->nvlinearsumvectorarray = &linear_sum_vector_array;
+  if (ops->nvscalevectorarray) ops->nvscalevectorarray = &scale_vector_array;
 }
 
 }  // namespace deltasim::sundials

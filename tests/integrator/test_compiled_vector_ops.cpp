@@ -80,6 +80,27 @@ TEST_F(CompiledVectorOps, LinearSumVectorArrayIsBitIdenticalInEveryCaseAndAliasi
       }
 }
 
+TEST_F(CompiledVectorOps, ScaleVectorArrayIsBitIdenticalInPlaceAndNot) {
+  for (int nvec = 1; nvec <= 4; ++nvec)
+    for (bool in_place : {false, true}) {
+      std::vector<N_Vector> X1, X2, Z1, Z2;
+      std::vector<double> c;
+      for (int i = 0; i < nvec; ++i) {
+        auto [x1, x2] = twin(60 + 2 * static_cast<unsigned>(i));
+        auto [z1, z2] = twin(61 + 2 * static_cast<unsigned>(i));
+        X1.push_back(x1), X2.push_back(x2), Z1.push_back(z1), Z2.push_back(z2);
+        c.push_back(i == 1 ? 1.0 : i == 2 ? -1.0 : 0.41 * (i + 1));  // the exact products too
+      }
+      std::vector<N_Vector>& O1 = in_place ? X1 : Z1;
+      std::vector<N_Vector>& O2 = in_place ? X2 : Z2;
+      ASSERT_EQ(N_VScaleVectorArray(nvec, c.data(), X1.data(), O1.data()), 0);
+      ASSERT_EQ(N_VScaleVectorArray(nvec, c.data(), X2.data(), O2.data()), 0);
+      for (int i = 0; i < nvec; ++i)
+        EXPECT_TRUE(same(O1[static_cast<std::size_t>(i)], O2[static_cast<std::size_t>(i)]))
+            << "nvec " << nvec << " in place " << in_place << " i " << i;
+    }
+}
+
 TEST_F(CompiledVectorOps, ScaleLinearCombinationAndScaleAddMultiAreBitIdentical) {
   for (double c : {1.0, -1.0, 0.37}) {
     auto [x1, x2] = twin(4);
