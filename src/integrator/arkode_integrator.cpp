@@ -51,6 +51,7 @@ struct ArkodeIntegrator::Impl {
   Eigen::MatrixXd actuator_block;     ///< I - gamma J_aa (m x m)
   Eigen::MatrixXd coupling;           ///< J_am (m x offset), empty where the laws are pose-free
   Eigen::PartialPivLU<Eigen::MatrixXd> newton_lu;
+  Eigen::VectorXd newton_rhs;  ///< the actuator block's right-hand side, one solve at a time
   long jacobian_evals = 0, newton_setups = 0;
   long newton_step = -1;     ///< the step count at which df_x/dy was evaluated (-1: renew)
   long newton_conv_fails = 0;
@@ -154,7 +155,8 @@ struct ArkodeIntegrator::Impl {
       const Eigen::Index size = self.n + 1, a = self.offset, m = self.n - self.offset;
       const Eigen::Map<const Eigen::VectorXd> rhs(N_VGetArrayPointer(b), size);
       Eigen::Map<Eigen::VectorXd> out(N_VGetArrayPointer(x), size);
-      Eigen::VectorXd block = rhs.segment(a, m);
+      Eigen::VectorXd& block = self.newton_rhs;  // kept: this runs at every Newton iteration
+      block = rhs.segment(a, m);
       if (self.coupling.size() > 0) block.noalias() += self.newton_gamma * self.coupling * rhs.head(a);
       out = rhs;  // the mechanical components and W
       out.segment(a, m) = self.newton_lu.solve(block);
@@ -302,6 +304,7 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     m.offset = formulation.actuator_offset();
     m.actuator_block = Eigen::MatrixXd::Identity(n - m.offset, n - m.offset);
     m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n - m.offset);
+    m.newton_rhs = Eigen::VectorXd::Zero(n - m.offset);
     m.check(ARKStepSetLinearSolver(mem, ls, nullptr), "ARKStepSetLinearSolver");
     // The stage's f_x follows from its Newton solution: one evaluation less per stage.
     m.check(ARKStepSetDeduceImplicitRhs(mem, SUNTRUE), "ARKStepSetDeduceImplicitRhs");

@@ -275,6 +275,9 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   m.check(IDASetStopTime(mem, t_stop), "IDASetStopTime");
   m.check(IDASetJacFn(mem, &Impl::jacobian_fn), "IDASetJacFn");
   const int roots = formulation.root_count();
+  // Released first: IDARootInit with the count and function it has keeps a reused IDA's last
+  // run's inactive roots (one that ended the run at exactly zero would start this one off).
+  m.check(IDARootInit(mem, 0, nullptr), "IDARootInit");
   m.check(IDARootInit(mem, roots, roots > 0 ? &Impl::root_fn : nullptr), "IDARootInit");
   if (roots > 0) {
     m.check(IDASetNoInactiveRootWarn(mem), "IDASetNoInactiveRootWarn");  // a restart sits on a root

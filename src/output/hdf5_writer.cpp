@@ -299,8 +299,8 @@ void Hdf5File::checkpoint(unsigned long long room) {
   if (impl_->full_disk) throw OutputError(disk_full_message(impl_->path));
   ++impl_->checkpoints;
   flush();
-  impl_->reserve(room);
   impl_->commit();
+  impl_->reserve(room);  // after the commit: truncating the journal frees the room taken for it
 }
 
 bool Hdf5File::crash_safe() const { return impl_->options.crash_safe; }

@@ -9,9 +9,13 @@
 #include <vector>
 
 #include <hdf5.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/recover.hpp"
 #include "command_support.hpp"
 #include "test_support.hpp"
 
@@ -220,6 +224,29 @@ TEST(Hdf5Writer, IdenticalRunsGiveIdenticalBytes) {
   const auto x = bytes(a), y = bytes(b);
   EXPECT_GT(x.size(), 1000u);
   EXPECT_TRUE(x == y) << "run files differ";
+}
+
+TEST(Hdf5Writer, ACheckpointLeavesTheJournalEmptyWithItsRoomTaken) {
+  // The commit empties the journal; the room on disk for the next interval's records is taken
+  // after it (a truncation would free room taken before), so that a full disk shows at the
+  // checkpoint and not inside HDF5's next flush.
+  const std::string path = testing::TempDir() + "/journal-room.h5";
+  {  // where the file system cannot take room ahead (no fallocate), there is nothing to check
+    const std::string probe = testing::TempDir() + "/journal-room.probe";
+    const int fd = ::open(probe.c_str(), O_CREAT | O_TRUNC | O_WRONLY, 0600);
+    ASSERT_GE(fd, 0);
+    const bool can = ::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, 4096) == 0;
+    ::close(fd);
+    std::filesystem::remove(probe);
+    if (!can) GTEST_SKIP() << "fallocate is not supported in " << testing::TempDir();
+  }
+  Hdf5File file(path);
+  file.write_table("extra/values", std::vector<double>(1000, 1.0), 1000, 1, {"t"}, {"s"});
+  file.checkpoint(1 << 16);
+  struct stat st {};
+  ASSERT_EQ(::stat(journal_file(path + ".partial").c_str(), &st), 0);
+  EXPECT_EQ(st.st_size, 0);
+  EXPECT_GE(static_cast<long long>(st.st_blocks) * 512, 128 << 10) << "the journal's room was not kept";
 }
 
 TEST(Hdf5Writer, UnwritablePathIsAnOutputError) {
