@@ -3,8 +3,8 @@
 // Compare them in one run: the machine is shared and noisy. The two-sample variants are the same
 // run with output.interval = duration (the first and the last sample only): against them, the
 // crash-safe run's 2001 samples cost what sampling, diagnostics and the file add to the solve.
-// deflate_only is the part of that no writer can avoid while the bytes stay the same: the
-// chunks of the 2001-sample file through the file's filters (shuffle, deflate level 1), alone.
+// hdf5_crash_safe_deflate is the crash-safe run with output.compression = "deflate" (shuffle and
+// deflate level 1 on every time series); deflate_only is those filters alone on the same chunks.
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -27,6 +27,7 @@ using namespace deltasim;
 const std::string kCase = std::string(DELTASIM_SOURCE_DIR) + "/cases/report-pd.toml";
 
 const std::vector<std::string> kTwoSamples{"output.interval=2"};
+const std::vector<std::string> kDeflate{"output.compression=\"deflate\""};
 
 void no_file(benchmark::State& state, const std::vector<std::string>& overrides) {
   const CaseConfig config = load_case(kCase, overrides);
@@ -129,6 +130,9 @@ void deflate_only(benchmark::State& state) {
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_two_samples",
                                [](benchmark::State& s) { to_hdf5(s, true, kTwoSamples); })
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_deflate",
+                               [](benchmark::State& s) { to_hdf5(s, true, kDeflate); })
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("output/report_pd/deflate_only", deflate_only)->Unit(benchmark::kMillisecond);
   return true;

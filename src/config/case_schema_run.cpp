@@ -1,5 +1,5 @@
 // The schema of the run's sections: [safety] (singularity margins), [simulation] (duration) and
-// [output] (sample interval, checked against the duration).
+// [output] (sample interval, checked against the duration; the time series' compression).
 #include <fmt/format.h>
 
 #include "case_schema.hpp"
@@ -26,6 +26,7 @@ void read_output(Section s, OutputConfig& output, double duration) {
     s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", output.interval), {"simulation.duration"});
   if (duration / output.interval > 1e8)
     s.fail("interval", "gives more than 1e8 samples", {"simulation.duration"});
+  if (auto c = s.choice("compression", name_pairs(kCompressionNames))) output.compression = *c;
   s.finish();
 }
 

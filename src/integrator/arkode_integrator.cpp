@@ -384,6 +384,13 @@ void ArkodeIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd
   yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.dky_rate.get()), m.n);
 }
 
+void ArkodeIntegrator::interpolate_state(double t, Eigen::VectorXd& y) const {
+  Impl& m = *impl_;
+  m.check(ARKStepGetDky(m.mem.get(), t, 0, m.dky.get()), "ARKStepGetDky");
+  m.dky_time = t;
+  y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.dky.get()), m.n);
+}
+
 double ArkodeIntegrator::work(double t) const {
   Impl& m = *impl_;
   if (t != m.dky_time) {

@@ -332,6 +332,12 @@ void IdaIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& y
   yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->scratch_p.get()), m.n);
 }
 
+void IdaIntegrator::interpolate_state(double t, Eigen::VectorXd& y) const {
+  Impl& m = *impl_;
+  m.check(IDAGetDky(m.r->mem.get(), t, 0, m.r->scratch.get()), "IDAGetDky");
+  y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->scratch.get()), m.n);
+}
+
 double IdaIntegrator::work(double t) const {
   Impl& m = *impl_;
   m.check(IDAGetQuadDky(m.r->mem.get(), t, 0, m.r->quad_out.get()), "IDAGetQuadDky");

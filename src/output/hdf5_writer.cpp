@@ -104,7 +104,7 @@ void set_attribute(hid_t loc, const char* name, T value) {
 class Series {
  public:
   Series(hid_t parent, const char* name, std::vector<std::string> columns, std::vector<std::string> units,
-         hid_t mem_type, bool one_dimensional, hsize_t chunk_rows)
+         hid_t mem_type, bool one_dimensional, hsize_t chunk_rows, OutputCompression compression)
       : cols_(columns.size()),
         mem_type_(mem_type),
         rank_(one_dimensional ? 1 : 2),
@@ -114,8 +114,10 @@ class Series {
     Handle space(checked(H5Screate_simple(rank_, dims.data(), max.data()), "H5Screate_simple"), H5Sclose);
     Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
     check(H5Pset_chunk(plist.get(), rank_, chunk.data()), "H5Pset_chunk");
-    check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
-    check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
+    if (compression == OutputCompression::deflate) {
+      check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
+      check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
+    }
     check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
     const hid_t file_type = mem_type == H5T_NATIVE_DOUBLE ? H5T_IEEE_F64LE : H5T_STD_I32LE;
     dataset_ = Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),
@@ -482,6 +484,7 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "platform_radius", config.robot.platform_radius);
   set_attribute(root, "duration", config.simulation.duration);
   set_attribute(root, "output_interval", config.output.interval);
+  set_attribute(root, "output_compression", std::string(name_of(kCompressionNames, config.output.compression)));
 }
 
 namespace {
@@ -542,6 +545,7 @@ struct Hdf5Writer::Impl {
   std::vector<Series> extra;   // add_series()
   std::vector<Handle> extra_groups;
   hsize_t chunk_rows = kMaxChunkRows;
+  OutputCompression compression = OutputCompression::none;
   bool finished = false;
   // A chunk of every series was completed by the last sample: flush before the next one, when
   // the series written beside the samples (add_series) have their rows too.
@@ -607,11 +611,13 @@ struct Hdf5Writer::Impl {
     const double expected = config.simulation.duration / config.output.interval + 1.0;
     const hsize_t R = static_cast<hsize_t>(std::clamp(expected, 16.0, static_cast<double>(kMaxChunkRows)));
     chunk_rows = R;
+    compression = config.output.compression;
     // Names and units from the one table of sample datasets; order as in Impl's enum.
     auto add = [&](hid_t parent, const char* path, hid_t type) {
       const DatasetLayout& d = sample_dataset(path);
       const std::string name = d.path.substr(d.path.rfind('/') + 1);
-      series.emplace_back(parent, name.c_str(), d.columns, d.units, type, d.columns.size() == 1, R);
+      series.emplace_back(parent, name.c_str(), d.columns, d.units, type, d.columns.size() == 1, R,
+                          config.output.compression);
     };
     add(root, "time", D);
     add(state.get(), "state/q", D);
@@ -711,7 +717,8 @@ std::size_t Hdf5Writer::add_series(const std::string& path, const std::vector<st
     parent = m.extra_groups.back().get();
   }
   const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  m.extra.emplace_back(parent, name.c_str(), columns, units, H5T_NATIVE_DOUBLE, columns.size() == 1, m.chunk_rows);
+  m.extra.emplace_back(parent, name.c_str(), columns, units, H5T_NATIVE_DOUBLE, columns.size() == 1, m.chunk_rows,
+                       m.compression);
   return m.extra.size() - 1;
 }
 

@@ -105,8 +105,10 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
   };
 
+  // Most formulations read y alone for a sample: interpolating y' as well would double its cost.
+  const bool needs_rate = formulation.mechanical_state_needs_rate();
   auto emit = [&](double t, int order, double h) {
-    const MechanicalState s = formulation.mechanical_state(t, y.data(), yp.data());
+    const MechanicalState s = formulation.mechanical_state(t, y.data(), needs_rate ? yp.data() : nullptr);
     Sample out;
     out.t = t;
     out.q = s.q;
@@ -201,7 +203,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     double t = t0;
     long steps = 0;
     auto violation_at = [&](double time) {
-      ida.interpolate(time, y, yp);
+      ida.interpolate_state(time, y);
       return singularity_violation(model, config.safety, formulation.mechanical_state(time, y.data(), nullptr).q);
     };
     while (t < t_end) {
@@ -229,7 +231,10 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
         t_valid = hi;
       }
       for (; next <= n_intervals && sample_time(next) <= t_valid; ++next) {
-        ida.interpolate(sample_time(next), y, yp);
+        if (needs_rate)
+          ida.interpolate(sample_time(next), y, yp);
+        else
+          ida.interpolate_state(sample_time(next), y);
         emit(sample_time(next), order, h);
       }
       if (violation) {

@@ -203,6 +203,14 @@ TEST(CaseFile, UnknownEnumValueListsTheChoices) {
   EXPECT_NE(e.find("did you mean \"lumped\"?"), std::string::npos) << e;
 }
 
+TEST(CaseFile, OutputCompressionIsNoneUnlessDeflateIsAsked) {
+  EXPECT_EQ(parse_case(kMinimal, "case.toml").output.compression, OutputCompression::none);
+  EXPECT_EQ(parse_case(kMinimal, "case.toml", {"output.compression=deflate"}).output.compression, OutputCompression::deflate);
+  const std::string e = error_of(std::string(kMinimal) + "[output]\ncompression = \"gzip\"\n");
+  EXPECT_NE(e.find("output.compression"), std::string::npos) << e;
+  EXPECT_NE(e.find("deflate"), std::string::npos) << e;
+}
+
 TEST(CaseFile, UnreachablePoseNamesTheKey) {
   const std::string e = error_of(R"([robot.links]
 upper_arm_mass = 0.103

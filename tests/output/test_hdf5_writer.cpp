@@ -8,6 +8,7 @@
 #include <iterator>
 #include <vector>
 
+#include <fmt/format.h>
 #include <hdf5.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -95,7 +96,8 @@ TEST(Hdf5Writer, RoundTripsEverySample) {
   EXPECT_GT(H5Aexists(q_set, "columns"), 0);
   const hid_t plist = H5Dget_create_plist(q_set);
   EXPECT_EQ(H5Pget_layout(plist), H5D_CHUNKED);
-  EXPECT_GT(H5Pget_nfilters(plist), 0);
+  EXPECT_EQ(H5Pget_nfilters(plist), 0) << "output.compression is none by default";
+  EXPECT_EQ(string_attribute(f, "output_compression"), "none");
   H5Pclose(plist);
   H5Dclose(q_set);
   H5Fclose(f);
@@ -213,17 +215,53 @@ TEST(Hdf5Writer, AbandonedWriterLeavesAnIncompleteFile) {
   H5Fclose(f);
 }
 
+std::vector<char> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+
 TEST(Hdf5Writer, IdenticalRunsGiveIdenticalBytes) {
-  const std::string a = testing::TempDir() + "/same_a.h5", b = testing::TempDir() + "/same_b.h5";
-  run_to(a, {"simulation.duration=0.5"});
-  run_to(b, {"simulation.duration=0.5"});
-  auto bytes = [](const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-  };
-  const auto x = bytes(a), y = bytes(b);
-  EXPECT_GT(x.size(), 1000u);
-  EXPECT_TRUE(x == y) << "run files differ";
+  for (const char* compression : {"none", "deflate"}) {
+    SCOPED_TRACE(compression);
+    const std::string a = testing::TempDir() + "/same_a.h5", b = testing::TempDir() + "/same_b.h5";
+    const std::vector<std::string> overrides{"simulation.duration=0.5", fmt::format("output.compression={}", compression)};
+    run_to(a, overrides);
+    run_to(b, overrides);
+    const auto x = file_bytes(a), y = file_bytes(b);
+    EXPECT_GT(x.size(), 1000u);
+    EXPECT_TRUE(x == y) << "run files differ";
+  }
+}
+
+TEST(Hdf5Writer, DeflateShrinksTheFileAndKeepsEveryValue) {
+  const std::string plain = testing::TempDir() + "/plain.h5", packed = testing::TempDir() + "/packed.h5";
+  run_to(plain, {"simulation.duration=0.5"});
+  run_to(packed, {"simulation.duration=0.5", "output.compression=deflate"});
+  EXPECT_LT(file_bytes(packed).size(), file_bytes(plain).size());
+  const hid_t p = H5Fopen(plain.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), d = H5Fopen(packed.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(p, 0);
+  ASSERT_GE(d, 0);
+  EXPECT_EQ(string_attribute(d, "output_compression"), "deflate");
+  for (const char* name : {"/time", "/state/q", "/state/v", "/state/lambda", "/input/tau", "/diagnostics/energy",
+                           "/solver/step_size"}) {
+    std::vector<hsize_t> dims_p, dims_d;
+    EXPECT_EQ(read_doubles(p, name, dims_p), read_doubles(d, name, dims_d)) << name;  // to the bit
+    EXPECT_EQ(dims_p, dims_d) << name;
+    const hid_t set = H5Dopen2(d, name, H5P_DEFAULT);
+    const hid_t plist = H5Dget_create_plist(set);
+    ASSERT_EQ(H5Pget_nfilters(plist), 2) << name;
+    auto filter = [&](unsigned k) {
+      unsigned flags = 0, config = 0, values[4] = {};
+      std::size_t n = 4;
+      return H5Pget_filter2(plist, k, &flags, &n, values, 0, nullptr, &config);
+    };
+    EXPECT_EQ(filter(0), H5Z_FILTER_SHUFFLE);
+    EXPECT_EQ(filter(1), H5Z_FILTER_DEFLATE);
+    H5Pclose(plist);
+    H5Dclose(set);
+  }
+  H5Fclose(p);
+  H5Fclose(d);
 }
 
 TEST(Hdf5Writer, ACheckpointLeavesTheJournalEmptyWithItsRoomTaken) {

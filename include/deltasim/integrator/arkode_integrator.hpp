@@ -31,6 +31,7 @@ class ArkodeIntegrator final : public Integrator {
   void reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) override;
   void inputs_changed() override;
   void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
+  void interpolate_state(double t, Eigen::VectorXd& y) const override;
   double work(double t) const override;
   int last_order() const override;
   double last_step() const override;

@@ -52,6 +52,7 @@ class IdaIntegrator final : public Integrator {
 
   /// Interpolated y (and y') at t within the last step.
   void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
+  void interpolate_state(double t, Eigen::VectorXd& y) const override;
   /// Interpolated work W(t) = integral of the input power.
   double work(double t) const override;
 

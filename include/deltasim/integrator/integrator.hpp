@@ -64,6 +64,9 @@ class Integrator {
 
   /// Interpolated y (and y') at t within the last step.
   virtual void interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const = 0;
+  /// Interpolated y alone: half of interpolate() where y' is not needed (a sample of a
+  /// formulation whose state needs no rate, a safety check).
+  virtual void interpolate_state(double t, Eigen::VectorXd& y) const = 0;
   /// Interpolated work W(t) = integral of the input power.
   virtual double work(double t) const = 0;
 

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "deltasim/enum_names.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/model/actuation_config.hpp"
 #include "deltasim/model/model.hpp"
@@ -15,8 +16,16 @@ struct SimulationConfig {
   double duration = 1.0;  ///< [s]
 };
 
+/// The time series' filters. Off by default: shuffle and deflate shrink a run's doubles by a
+/// third but cost twice the whole solve of report-pd (docs/bench/output.md); readers undo them
+/// transparently, so a file's consumers see no difference either way.
+enum class OutputCompression { none, deflate };
+inline constexpr EnumNames<OutputCompression, 2> kCompressionNames{{{"none", OutputCompression::none},
+                                                                    {"deflate", OutputCompression::deflate}}};
+
 struct OutputConfig {
   double interval = 1e-3;  ///< sample spacing [s]
+  OutputCompression compression = OutputCompression::none;
 };
 
 struct CaseConfig {
