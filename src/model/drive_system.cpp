@@ -30,7 +30,7 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
   }
   const PositionLoopConfig& p = config.position_loop;
   int n = 0;
-  if (config.mode == DriveMode::voltage || config.mode == DriveMode::position) current_ = n, n += 3;
+  if (drive_has_states(config.mode)) current_ = n, n += 3;
   if (config.mode == DriveMode::position) {
     z_current_ = n, n += 3;
     sample_period_ = p.sample_rate > 0 ? 1.0 / p.sample_rate : 0.0;

@@ -143,6 +143,12 @@ TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
   e = error_of_file(pp, {"solver.formulation=ggl", "solver.integrator=arkode"});
   EXPECT_EQ(e.find("--set solver.formulation=ggl: solver.formulation: solver.integrator = arkode integrates the "
                    "task-space ODE: it needs minimal, not ggl"), 0u) << e;
+  e = error_of_file(pp, {"solver.integrator=arkode", "solver.arkode_order=2"});
+  EXPECT_EQ(e.find("--set solver.arkode_order=2: solver.arkode_order: must be 3 to 5 with drive.mode = position"), 0u)
+      << e;
+  EXPECT_EQ(error_of_file(pp, {"solver.integrator=arkode", "solver.arkode_order=5"}), "");
+  EXPECT_EQ(error_of_file(source_path("cases/report-pd.toml"), {"solver.integrator=arkode", "solver.arkode_order=2"}),
+            "");  // without drive states the explicit methods of order 2 to 8 are there
   e = error_of_file(source_path("cases/report-pd.toml"), {"input.kind=hold"});
   EXPECT_EQ(e.find("--set input.kind=hold: input."), 0u) << e;
   EXPECT_NE(e.find("is not used by input kind hold"), std::string::npos) << e;

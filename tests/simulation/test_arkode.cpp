@@ -117,9 +117,12 @@ TEST(Arkode, NeedsTheTaskSpaceOde) {
   c.solver.formulation = FormulationKind::index1;
   EXPECT_THROW(simulate(c, nullptr), SimulationError);
   EXPECT_THROW(bundled("report-pd.toml", {"solver.integrator=arkode", "solver.arkode_order=9"}), CaseError);
-  // Order 2 is explicit only: the drives' additive methods start at 3.
-  EXPECT_THROW(simulate(bundled("pick-and-place.toml", {"solver.integrator=arkode", "solver.arkode_order=2"}), nullptr),
-               SimulationError);
+  // Order 2 is explicit only: the drives' additive methods start at 3. The case file says so at
+  // its key; a config built in code is refused by the integrator.
+  EXPECT_THROW(bundled("pick-and-place.toml", {"solver.integrator=arkode", "solver.arkode_order=2"}), CaseError);
+  CaseConfig drives = bundled("pick-and-place.toml", {"solver.integrator=arkode"});
+  drives.solver.arkode_order = 2;
+  EXPECT_THROW(simulate(drives, nullptr), SimulationError);
 }
 
 }  // namespace

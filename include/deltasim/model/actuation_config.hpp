@@ -49,6 +49,9 @@ inline constexpr EnumNames<DriveMode, 4> kDriveModeNames{{{"none", DriveMode::no
                                                          {"voltage", DriveMode::voltage},
                                                          {"current", DriveMode::current},
                                                          {"position", DriveMode::position}}};
+/// Whether the drives carry states in the DAE (motor currents, controller integrators): the
+/// voltage and position modes; current mode sets the current and has none.
+inline bool drive_has_states(DriveMode mode) { return mode == DriveMode::voltage || mode == DriveMode::position; }
 enum class SignalKind { constant, step, ramp, sinusoid };
 inline constexpr EnumNames<SignalKind, 4> kSignalKindNames{{{"constant", SignalKind::constant},
                                                            {"step", SignalKind::step},
