@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cerrno>
@@ -109,12 +110,13 @@ class Series {
         mem_type_(mem_type),
         rank_(one_dimensional ? 1 : 2),
         chunk_rows_(chunk_rows),
-        row_bytes_(cols_ * (mem_type == H5T_NATIVE_DOUBLE ? sizeof(double) : sizeof(int))) {
+        row_bytes_(cols_ * (mem_type == H5T_NATIVE_DOUBLE ? sizeof(double) : sizeof(int))),
+        filtered_(compression == OutputCompression::deflate) {
     const std::array<hsize_t, 2> dims{0, cols_}, max{H5S_UNLIMITED, cols_}, chunk{chunk_rows_, cols_};
     Handle space(checked(H5Screate_simple(rank_, dims.data(), max.data()), "H5Screate_simple"), H5Sclose);
     Handle plist(checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
     check(H5Pset_chunk(plist.get(), rank_, chunk.data()), "H5Pset_chunk");
-    if (compression == OutputCompression::deflate) {
+    if (filtered_) {
       check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
       check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
     }
@@ -146,6 +148,16 @@ class Series {
     if (pending_ == 0) return;
     const std::array<hsize_t, 2> size{rows_ + pending_, cols_}, start{rows_, 0}, count{pending_, cols_};
     check(H5Dset_extent(dataset_.get(), size.data()), "H5Dset_extent");
+    if (std::endian::native == std::endian::little && !filtered_) {
+      // The buffer is a whole chunk in the file's (little-endian) types: written as it is, without
+      // HDF5's chunk cache, fill and copy. Rows past the run are zero, HDF5's fill value.
+      std::fill(buffer_.begin() + static_cast<std::ptrdiff_t>(pending_ * row_bytes_), buffer_.end(), 0);
+      check(H5Dwrite_chunk(dataset_.get(), H5P_DEFAULT, 0, start.data(), buffer_.size(), buffer_.data()),
+            "H5Dwrite_chunk");
+      rows_ += pending_;
+      pending_ = 0;
+      return;
+    }
     Handle file_space(checked(H5Dget_space(dataset_.get()), "H5Dget_space"), H5Sclose);
     check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
           "H5Sselect_hyperslab");
@@ -163,6 +175,7 @@ class Series {
   // Bytes per row, fixed at creation: H5T_NATIVE_DOUBLE is a macro that calls H5open(), too dear
   // to evaluate per row.
   std::size_t row_bytes_;
+  bool filtered_;  // shuffle and deflate
   Handle dataset_;
   std::vector<unsigned char> buffer_;  // one chunk: chunk_rows_ rows, the first pending_ in use
   hsize_t rows_ = 0, pending_ = 0;
