@@ -26,8 +26,12 @@ std::string journal_file(const std::string& path) { return journal_path(path); }
 
 RecoveredFile recover_partial(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw OutputError(fmt::format("cannot recover '{}': no such file", path));
-  if (!std::filesystem::is_regular_file(path, ec))
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  // "No such file" only when there is none: a directory we may not search is another reason.
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw OutputError(fmt::format("cannot recover '{}': {}", path, ec.message()));
+  if (!std::filesystem::exists(status)) throw OutputError(fmt::format("cannot recover '{}': no such file", path));
+  if (!std::filesystem::is_regular_file(status))
     throw OutputError(fmt::format("cannot recover '{}': not a regular file", path));
   RecoveredFile result;
   try {

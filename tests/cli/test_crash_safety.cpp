@@ -148,6 +148,10 @@ TEST(CrashSafety, KillNineKeepsTheOldFileAndTheSamplesUpToTheLastCheckpoint) {
   const Result missing = run("recover " + dir + "/no-such.h5.partial");
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.output.find("no such file"), std::string::npos) << missing.output;
+  // A path through a regular file is not "no such file": the file system's own reason is given.
+  const Result through_file = run("recover " + out + "/inside.h5.partial");
+  EXPECT_EQ(through_file.code, 2);
+  EXPECT_NE(through_file.output.find("Not a directory"), std::string::npos) << through_file.output;
   EXPECT_EQ(bytes_of(out), before) << "the file being replaced was touched";
   // A kill inside a checkpoint's flush needs the journal played back (CrashPoints covers every
   // such point); elsewhere the file is whole already.
