@@ -76,6 +76,27 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
 
 namespace {
 
+/// The limit modes after a controller sample at t: each switching function that the sample's
+/// jump carried across zero (from `before`, with the old held output, to its value now) is a
+/// crossing in that direction. Returns whether a mode changed (then the integrator restarts).
+bool switch_at_sample(const Formulation& formulation, const Actuator& actuator, ActuatorState& state, double t,
+                      const Integrator& integrator, const MechanicalState& now, const std::vector<double>& before,
+                      std::vector<ActuatorEvent>& events) {
+  std::vector<double> after(before.size());
+  formulation.roots(t, integrator.current_state(), after.data());
+  std::vector<int> crossed(before.size(), 0);
+  bool any = false;
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    if (before[k] <= 0 && after[k] > 0) crossed[k] = 1;
+    if (before[k] >= 0 && after[k] < 0) crossed[k] = -1;
+    any = any || crossed[k] != 0;
+  }
+  if (!any) return false;
+  const int offset = formulation.actuator_offset();
+  const double* x = offset < formulation.size() ? integrator.current_state() + offset : nullptr;
+  return actuator.switch_modes(state, t, now.q, now.v, x, crossed.data(), events);
+}
+
 RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
                      const std::atomic<bool>* stop) {
   const auto wall_start = std::chrono::steady_clock::now();
@@ -197,6 +218,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   std::size_t next_stop = 0;
   ida.set_stop_time(stops[0]);
 
+  const int roots = formulation.root_count();
+  std::vector<double> roots_before(static_cast<std::size_t>(roots));
   CollapseMonitor collapse(config.solver, t0);
   double t_stopped = NAN;  // where a singularity stopped the run
   try {
@@ -259,7 +282,16 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
           // until the next; IDA continues with its history, ARKODE restarts (a one-step method
           // must not reuse the old input's last stage).
           const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
+          if (roots > 0) formulation.roots(t, ida.current_state(), roots_before.data());
           actuator->sample(actuator_state, t, now.q, now.v, actuator_states(ida.current_state()));
+          // The held output jumps, and a limit's switching function with it: a crossing no
+          // integrator sees (a restarted one starts past it), so the modes are switched here.
+          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida, now, roots_before,
+                                            summary.events)) {
+            ida.interpolate(t, y, yp);
+            ida.reinit(y, yp);
+            ++summary.restarts;
+          }
           ida.set_stop_time(stops[++next_stop]);
           ida.inputs_changed();
         } else {

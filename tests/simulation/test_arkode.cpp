@@ -109,6 +109,39 @@ TEST(Arkode, LocatesTheCurrentLimitLikeIda) {
   }
 }
 
+TEST(Arkode, ALimitAControllerSampleJumpsAcrossSwitchesAtTheSample) {
+  // A weak drive sampled at 1 kHz: near t = 0.2 s arm 1's voltage leaves its limit because the
+  // held current reference jumps at a sample, not because anything crosses within a step. A
+  // restarted ARKODE starts past that crossing: the driver must switch the mode at the sample,
+  // or the arm stays at -20 V and the robot runs off (it once reached a serial singularity).
+  const std::vector<std::string> weak = {"drive.position_loop.sample_rate=1000", "drive.current_loop.current_limit=6",
+                                         "drive.current_loop.voltage_limit=20", "simulation.duration=0.4"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), weak.begin(), weak.end());
+    return bundled("pick-and-place.toml", extra);
+  };
+  Recorder ark, ida;
+  const RunSummary a = simulate(with({"solver.integrator=arkode"}), &ark);
+  const RunSummary i = simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ida);
+  ASSERT_TRUE(a.complete) << a.failure;
+  ASSERT_TRUE(i.complete) << i.failure;
+  EXPECT_LT(phi_error(ark, ida), 1e-4);
+  bool released_at_a_sample = false;
+  for (const ActuatorEvent& e : a.events) {
+    const double samples = e.t * 1000.0;
+    if (e.limit == ActuatorEvent::voltage && !e.engaged && std::abs(samples - std::round(samples)) < 1e-9)
+      released_at_a_sample = true;
+  }
+  EXPECT_TRUE(released_at_a_sample);
+  ASSERT_EQ(a.events.size(), i.events.size());
+  for (std::size_t k = 0; k < a.events.size(); ++k) {
+    EXPECT_EQ(a.events[k].motor, i.events[k].motor) << "event " << k;
+    EXPECT_EQ(a.events[k].limit, i.events[k].limit) << "event " << k;
+    EXPECT_EQ(a.events[k].engaged, i.events[k].engaged) << "event " << k;
+    EXPECT_NEAR(a.events[k].t, i.events[k].t, 1e-4) << "event " << k;
+  }
+}
+
 TEST(Arkode, NeedsTheTaskSpaceOde) {
   // The case file names the conflict at the key; the library refuses a DAE form too.
   EXPECT_THROW(bundled("report-pd.toml", {"solver.integrator=arkode", "solver.formulation=index1"}), CaseError);
