@@ -32,7 +32,7 @@ TorqueInput::TorqueInput(const Model& model, const InputConfig& config, const Tr
     : TorqueInput(model, config, initial_q) {
   if (trajectory.kind != TrajectoryKind::none)
     trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
-  for (int i = 0; i < kNumChains; ++i) initial_hold_[i] = continuous(i, 0.0, initial_q, Vec6::Zero()).value;
+  for (int i = 0; i < kNumChains; ++i) initial_hold_[i] = continuous(nullptr, i, 0.0, initial_q, Vec6::Zero()).value;
   for (const Motor& m : motors_)
     if (m.config.kind == InputKind::tracking && !trajectory_)
       throw std::invalid_argument("input: kind tracking needs a planned trajectory");
@@ -73,17 +73,30 @@ ActuatorState TorqueInput::initial_state() const {
 }
 
 void TorqueInput::sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const {
-  for (int i = 0; i < kNumChains; ++i) s.held_torque[i] = continuous(i, t, q, v).value;
+  for (int i = 0; i < kNumChains; ++i) s.held_torque[i] = continuous(&s, i, t, q, v).value;
 }
 
 MotorTorque TorqueInput::motor(const ActuatorState& s, int i, double t, const Vec6& q, const Vec6& v,
                                const double* /*x*/) const {
   const InputKind kind = motors_[i].config.kind;
   if (sample_period_ > 0 && (kind == InputKind::pd || kind == InputKind::tracking)) return {s.held_torque[i], 0.0, 0.0};
-  return continuous(i, t, q, v);
+  return continuous(&s, i, t, q, v);
 }
 
-MotorTorque TorqueInput::continuous(int i, double t, const Vec6& q, const Vec6& v) const {
+TorqueInput::Phase TorqueInput::phase_at(const ActuatorState* s, int i, double t) const {
+  if (s && s->phase.time[i] == t) return {s->phase.sin[i], s->phase.cos[i]};
+  const MotorInputConfig& c = motors_[i].config;
+  const double omega = 2.0 * std::numbers::pi * c.frequency;
+  const Phase p{std::sin(omega * t + c.phase), std::cos(omega * t + c.phase)};
+  if (s) {
+    s->phase.time[i] = t;
+    s->phase.sin[i] = p.sin;
+    s->phase.cos[i] = p.cos;
+  }
+  return p;
+}
+
+MotorTorque TorqueInput::continuous(const ActuatorState* s, int i, double t, const Vec6& q, const Vec6& v) const {
   const Motor& m = motors_[i];
   const MotorInputConfig& c = m.config;
   const double omega = 2.0 * std::numbers::pi * c.frequency;
@@ -91,11 +104,12 @@ MotorTorque TorqueInput::continuous(int i, double t, const Vec6& q, const Vec6& 
   switch (c.kind) {
     case InputKind::constant: out.value = c.torque; break;
     case InputKind::hold: out.value = m.hold; break;
-    case InputKind::sinusoid: out.value = c.offset + c.amplitude * std::sin(omega * t + c.phase); break;
+    case InputKind::sinusoid: out.value = c.offset + c.amplitude * phase_at(s, i, t).sin; break;
     case InputKind::table: out.value = interpolate_table(c.table_time, c.table_torque, t); break;
     case InputKind::pd: {
-      const double ref = m.offset + c.amplitude * std::sin(omega * t + c.phase);
-      const double ref_rate = c.amplitude * omega * std::cos(omega * t + c.phase);
+      const Phase phase = phase_at(s, i, t);
+      const double ref = m.offset + c.amplitude * phase.sin;
+      const double ref_rate = c.amplitude * omega * phase.cos;
       const double ff = c.feedforward ? m.hold : 0.0;
       out.value = ff + c.kp * (ref - q[kArms + i]) + c.kd * (ref_rate - v[kArms + i]);
       out.d_angle = -c.kp;
@@ -121,14 +135,14 @@ std::vector<double> TorqueInput::breakpoints() const {
   return trajectory_ ? trajectory_->breakpoints() : std::vector<double>{};
 }
 
-double TorqueInput::reference(const ActuatorState& /*s*/, int i, double t) const {
+double TorqueInput::reference(const ActuatorState& s, int i, double t) const {
   const Motor& m = motors_[i];
   if (m.config.kind == InputKind::tracking && trajectory_) {
     const auto phi = inverse_kinematics(*model_, trajectory_->at(t).p);
     return phi ? (*phi)[i] : std::numeric_limits<double>::quiet_NaN();
   }
   if (m.config.kind != InputKind::pd) return std::numeric_limits<double>::quiet_NaN();
-  return m.offset + m.config.amplitude * std::sin(2.0 * std::numbers::pi * m.config.frequency * t + m.config.phase);
+  return m.offset + m.config.amplitude * phase_at(&s, i, t).sin;
 }
 
 }  // namespace deltasim

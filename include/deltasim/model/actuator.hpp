@@ -70,6 +70,14 @@ struct ActuatorState {
     DriveReference value;
   };
   mutable ReferenceCache reference;
+  /// Also a pure cache: sin and cos of each motor's sinusoid phase (omega t + phase) at the last t
+  /// asked, which the residual, the Jacobian and the output ask again at one t.
+  struct PhaseCache {
+    std::array<double, 3> time{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::quiet_NaN()};
+    std::array<double, 3> sin{}, cos{};
+  };
+  mutable PhaseCache phase;
 };
 
 class Actuator {

@@ -45,7 +45,13 @@ class TorqueInput final : public Actuator {
     double hold = 0;  ///< static holding torque used by `hold` and PD feed-forward [N m]
     double offset = 0;
   };
-  MotorTorque continuous(int i, double t, const Vec6& q, const Vec6& v) const;
+  /// The unsampled torque; `s` (may be null) caches the sinusoid's phase.
+  MotorTorque continuous(const ActuatorState* s, int i, double t, const Vec6& q, const Vec6& v) const;
+  struct Phase {
+    double sin, cos;
+  };
+  /// sin and cos of omega t + phase of motor i, through the cache in `s` when there is one.
+  Phase phase_at(const ActuatorState* s, int i, double t) const;
   std::array<Motor, 3> motors_;
   double sample_period_ = 0;
   const Model* model_ = nullptr;
