@@ -59,7 +59,8 @@ bool GglFormulation::residual(double t, const double* y, const double* yp, doubl
   const Eigen::Map<const Vec3> lambda(y + L::lambda), mu(y + L::mu);
   const Mat36 G = constraint_jacobian(model_, q);
   Eigen::Map<Vec6>(r + kRowKinematics) = qp - v - G.transpose() * mu;
-  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda, actuator_.states(y));
+  Eigen::Map<Vec6>(r + kRowDynamics) =
+      dynamics_block(model_, input_, t, q, v, a, lambda, actuator_.states(y), chain_points(model_, q));
   Eigen::Map<Vec3>(r + kRowVelocity) = G * v;
   Eigen::Map<Vec3>(r + kRowPosition) = constraint(model_, q);
   actuator_.residual(t, y, yp, r);

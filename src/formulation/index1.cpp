@@ -77,8 +77,9 @@ bool Index1Formulation::residual(double t, const double* y, const double* yp, do
   const Eigen::Map<const Vec6> q(y + L::q), v(y + L::v), qp(yp + L::q), a(yp + L::v);
   const Eigen::Map<const Vec3> lambda(y + L::lambda);
   Eigen::Map<Vec6>(r + kRowKinematics) = qp - v;
-  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda, actuator_.states(y));
-  Eigen::Map<Vec3>(r + kRowConstraint) = acceleration_block(model_, q, v, a, alpha_, beta_);
+  const ChainPoints chains = chain_points(model_, q);
+  Eigen::Map<Vec6>(r + kRowDynamics) = dynamics_block(model_, input_, t, q, v, a, lambda, actuator_.states(y), chains);
+  Eigen::Map<Vec3>(r + kRowConstraint) = acceleration_block(model_, v, a, alpha_, beta_, chains);
   actuator_.residual(t, y, yp, r);
   for (int k = 0, n = size(); k < n; ++k)
     if (!std::isfinite(r[k])) return false;

@@ -7,10 +7,10 @@
 namespace deltasim {
 
 Vec6 dynamics_block(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
-                    const Vec6& a, const Vec3& lambda, const double* x) {
+                    const Vec6& a, const Vec3& lambda, const double* x, const ChainPoints& chains) {
   Vec6 r = mass_matrix(model, q) * a - passive_force(model, q, v);
   for (int i = 0; i < kNumChains; ++i) {
-    const ChainPoint cp = chain_point(model, q, i);
+    const ChainPoint& cp = chains[i];
     r.segment<3>(kPlatform) -= 2.0 * lambda[i] * cp.d;                                     // G_p^T lambda
     r[kArms + i] -= input.motor(i, t, q, v, x).value - 2.0 * lambda[i] * cp.d.dot(cp.e);  // tau + G_phi lambda
   }
@@ -64,10 +64,11 @@ void add_velocity_constraint_jacobian(const Model& model, const Vec6& q, const V
   }
 }
 
-Vec3 acceleration_block(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha, double beta) {
+Vec3 acceleration_block(const Model& model, const Vec6& v, const Vec6& a, double alpha, double beta,
+                        const ChainPoints& chains) {
   Vec3 r;
   for (int i = 0; i < kNumChains; ++i) {
-    const ChainPoint cp = chain_point(model, q, i);
+    const ChainPoint& cp = chains[i];
     const int arm = kArms + i;
     const double rate = v[arm];
     const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;

@@ -16,6 +16,10 @@ ChainPoint chain_point(const Model& model, const Vec6& q, int i) {
   return chain_point_t<double>(model, q.segment<3>(kPlatform), q[kArms + i], i);
 }
 
+ChainPoints chain_points(const Model& model, const Vec6& q) {
+  return {chain_point(model, q, 0), chain_point(model, q, 1), chain_point(model, q, 2)};
+}
+
 Vec3 constraint(const Model& model, const Vec6& q) {
   Vec3 g;
   for (int i = 0; i < kNumChains; ++i) {

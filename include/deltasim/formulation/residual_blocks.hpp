@@ -8,8 +8,9 @@
 #include <Eigen/Core>
 
 #include "deltasim/formulation/formulation.hpp"
-#include "deltasim/model/model.hpp"
 #include "deltasim/model/actuator.hpp"
+#include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/model.hpp"
 
 namespace deltasim {
 
@@ -18,9 +19,9 @@ struct BlockColumns {
   int q, v, multiplier, x = -1;
 };
 
-/// x: the actuator states (nullptr if it has none).
+/// x: the actuator states (nullptr if it has none); chains: chain_points(model, q).
 Vec6 dynamics_block(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
-                    const Vec6& a, const Vec3& lambda, const double* x);
+                    const Vec6& a, const Vec3& lambda, const double* x, const ChainPoints& chains);
 /// d/dq, d/dv + cj d/da, d/dlambda, d/dx of dynamics_block.
 void add_dynamics_jacobian(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
                            const Vec6& a, const Vec3& lambda, const double* x, double cj, Eigen::MatrixXd& J, int row,
@@ -33,7 +34,8 @@ void add_constraint_force_dq(const Model& model, const Vec6& q, const Vec3& w, E
 void add_velocity_constraint_jacobian(const Model& model, const Vec6& q, const Vec6& v, Eigen::MatrixXd& J, int row,
                                       BlockColumns c, double scale = 1.0);
 
-Vec3 acceleration_block(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha, double beta);
+Vec3 acceleration_block(const Model& model, const Vec6& v, const Vec6& a, double alpha, double beta,
+                        const ChainPoints& chains);
 void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, double alpha,
                                double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
 

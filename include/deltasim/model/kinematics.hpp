@@ -2,6 +2,7 @@
 // Kinematics of the Delta robot in q = (Xp, Yp, Zp, phi1, phi2, phi3): elbows, the loop
 // constraints g(q) = |p - B_i|^2 - L2^2 (report eqs. 54-56), their Jacobian G = dg/dq,
 // the bias term (dG/dt) q', forward and inverse kinematics, and singularity measures.
+#include <array>
 #include <optional>
 
 #include "deltasim/model/model.hpp"
@@ -13,6 +14,10 @@ namespace deltasim {
 using ChainPoint = ChainPointT<double>;
 
 ChainPoint chain_point(const Model& model, const Vec6& q, int i);
+/// The three chains' points at q: one evaluation of their sines and cosines for every block of
+/// a residual that needs them.
+using ChainPoints = std::array<ChainPoint, kNumChains>;
+ChainPoints chain_points(const Model& model, const Vec6& q);
 
 /// Elbow B_i for motor angle phi_i (eq. 5).
 Vec3 elbow_position(const Model& model, int i, double phi);
