@@ -133,7 +133,11 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   case_reader::read_input(root.sub("input"), c.input, base_dir);
   case_reader::read_solver(root.sub("solver"), c.solver);
   // With drive states ARKODE integrates them implicitly: its additive methods have orders 3-5.
-  if (c.solver.arkode_order && drive_has_states(c.drive.mode) && (*c.solver.arkode_order < 3 || *c.solver.arkode_order > 5))
+  // Checked where ARKODE runs (auto takes it for sampled control); elsewhere the key is not read.
+  const bool arkode_runs = c.solver.integrator == IntegratorKind::arkode ||
+                           (c.solver.integrator == IntegratorKind::automatic && sampled_control(c));
+  if (arkode_runs && c.solver.arkode_order && drive_has_states(c.drive.mode) &&
+      (*c.solver.arkode_order < 3 || *c.solver.arkode_order > 5))
     root.sub("solver").fail("arkode_order",
                             fmt::format("must be 3 to 5 with drive.mode = {} (ARKODE's additive methods: the drive's "
                                         "states are implicit), got {}",

@@ -77,6 +77,9 @@ struct IdaIntegrator::Impl {
   int n;
   std::unique_ptr<IdaResources> r;
   double t_stop = 0;
+  // No step since the start or the last restart: IDA holds (y, y') at t and has no history to
+  // interpolate y' from (IDAGetDky refuses k = 1 at order 0).
+  bool fresh = true;
   SolverStats before_reinit;  // counters accumulated before the last IDAReInit
   // A callback's exception is parked here and rethrown after IDA returns (never through C).
   std::exception_ptr pending;
@@ -304,6 +307,7 @@ double IdaIntegrator::step() {
   m.at_root = flag == IDA_ROOT_RETURN;
   if (m.at_root) m.check(IDAGetRootInfo(m.r->mem.get(), m.roots_found.data()), "IDAGetRootInfo");
   t_ = tret;
+  m.fresh = false;
   return tret;
 }
 
@@ -322,10 +326,16 @@ void IdaIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd& yp) 
   NV_Ith_S(m.r->quad.get(), 0) = w;
   m.check(IDAQuadReInit(m.r->mem.get(), m.r->quad.get()), "IDAQuadReInit");
   m.check(IDASetStopTime(m.r->mem.get(), m.t_stop), "IDASetStopTime");
+  m.fresh = true;
 }
 
 void IdaIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
   Impl& m = *impl_;
+  if (m.fresh && t == t_) {
+    y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->y.get()), m.n);
+    yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->yp.get()), m.n);
+    return;
+  }
   m.check(IDAGetDky(m.r->mem.get(), t, 0, m.r->scratch.get()), "IDAGetDky");
   m.check(IDAGetDky(m.r->mem.get(), t, 1, m.r->scratch_p.get()), "IDAGetDky");
   y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.r->scratch.get()), m.n);

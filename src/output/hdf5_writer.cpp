@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -148,6 +149,7 @@ class Series {
     if (pending_ == 0) return;
     const std::array<hsize_t, 2> size{rows_ + pending_, cols_}, start{rows_, 0}, count{pending_, cols_};
     check(H5Dset_extent(dataset_.get(), size.data()), "H5Dset_extent");
+    static_assert(sizeof(int) == 4 && std::numeric_limits<double>::is_iec559, "the file's I32LE and F64LE");
     if (std::endian::native == std::endian::little && !filtered_) {
       // The buffer is a whole chunk in the file's (little-endian) types: written as it is, without
       // HDF5's chunk cache, fill and copy. Rows past the run are zero, HDF5's fill value.

@@ -76,25 +76,44 @@ RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn
 
 namespace {
 
+/// Scratch for the mode check at controller samples, sized once per run.
+struct SampleSwitch {
+  SampleSwitch(int roots, int size)
+      : before(static_cast<std::size_t>(roots)), after(before.size()), crossed(before.size()), residual(size) {}
+  std::vector<double> before, after;  // the switching functions with the old and the new held output
+  std::vector<int> crossed;
+  Eigen::VectorXd residual;
+};
+
 /// The limit modes after a controller sample at t: each switching function that the sample's
 /// jump carried across zero (from `before`, with the old held output, to its value now) is a
 /// crossing in that direction. Returns whether a mode changed (then the integrator restarts).
 bool switch_at_sample(const Formulation& formulation, const Actuator& actuator, ActuatorState& state, double t,
-                      const Integrator& integrator, const MechanicalState& now, const std::vector<double>& before,
+                      const Integrator& integrator, const MechanicalState& now, SampleSwitch& s,
                       std::vector<ActuatorEvent>& events) {
-  std::vector<double> after(before.size());
-  formulation.roots(t, integrator.current_state(), after.data());
-  std::vector<int> crossed(before.size(), 0);
+  formulation.roots(t, integrator.current_state(), s.after.data());
   bool any = false;
-  for (std::size_t k = 0; k < before.size(); ++k) {
-    if (before[k] <= 0 && after[k] > 0) crossed[k] = 1;
-    if (before[k] >= 0 && after[k] < 0) crossed[k] = -1;
-    any = any || crossed[k] != 0;
+  for (std::size_t k = 0; k < s.before.size(); ++k) {
+    s.crossed[k] = 0;
+    if (s.before[k] <= 0 && s.after[k] > 0) s.crossed[k] = 1;
+    if (s.before[k] >= 0 && s.after[k] < 0) s.crossed[k] = -1;
+    any = any || s.crossed[k] != 0;
   }
   if (!any) return false;
   const int offset = formulation.actuator_offset();
   const double* x = offset < formulation.size() ? integrator.current_state() + offset : nullptr;
-  return actuator.switch_modes(state, t, now.q, now.v, x, crossed.data(), events);
+  return actuator.switch_modes(state, t, now.q, now.v, x, s.crossed.data(), events);
+}
+
+/// The actuator states' y' from their own equations at (t, y): their rows are x' - f(t, q, v, x),
+/// so the residual with those rates zero is -f.
+void actuator_rates(const Formulation& formulation, double t, const Eigen::VectorXd& y, Eigen::VectorXd& yp,
+                    Eigen::VectorXd& residual) {
+  const int offset = formulation.actuator_offset(), count = formulation.size() - offset;
+  if (count <= 0) return;
+  yp.segment(offset, count).setZero();
+  formulation.residual(t, y.data(), yp.data(), residual.data());
+  yp.segment(offset, count) = -residual.segment(offset, count);
 }
 
 RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
@@ -219,7 +238,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   ida.set_stop_time(stops[0]);
 
   const int roots = formulation.root_count();
-  std::vector<double> roots_before(static_cast<std::size_t>(roots));
+  SampleSwitch sample_switch(roots, formulation.size());
   CollapseMonitor collapse(config.solver, t0);
   double t_stopped = NAN;  // where a singularity stopped the run
   try {
@@ -265,6 +284,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, h, steps);
+      bool restarted = false;  // then (y, y') are the state the integrator restarted from, at t
       if (ida.at_root()) {
         // A limit engaged or released: switch the drive's equations and restart IDA from the
         // state at the switching time (y and y' are continuous there; only the laws change).
@@ -274,6 +294,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
                                    ida.root_directions().data(), summary.events)) {
           ida.reinit(y, yp);
           ++summary.restarts;
+          restarted = true;
         }
       }
       if (t >= stops[next_stop] && next_stop + 1 < stops.size()) {
@@ -282,24 +303,28 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
           // until the next; IDA continues with its history, ARKODE restarts (a one-step method
           // must not reuse the old input's last stage).
           const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
-          if (roots > 0) formulation.roots(t, ida.current_state(), roots_before.data());
+          if (roots > 0) formulation.roots(t, ida.current_state(), sample_switch.before.data());
           actuator->sample(actuator_state, t, now.q, now.v, actuator_states(ida.current_state()));
-          // The held output jumps, and a limit's switching function with it: a crossing no
-          // integrator sees (a restarted one starts past it), so the modes are switched here.
-          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida, now, roots_before,
+          ida.set_stop_time(stops[++next_stop]);
+          // The held output jumps, and a limit's switching function with it: a crossing that a
+          // restarted ARKODE starts past and IDA would see a step late, so the modes switch here.
+          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida, now, sample_switch,
                                             summary.events)) {
-            ida.interpolate(t, y, yp);
+            if (!restarted) ida.interpolate(t, y, yp);
+            // The voltage jumped with the mode: the states' rates from their new equations.
+            actuator_rates(formulation, t, y, yp, sample_switch.residual);
             ida.reinit(y, yp);
             ++summary.restarts;
+            restarted = true;
+          } else {
+            ida.inputs_changed();
           }
-          ida.set_stop_time(stops[++next_stop]);
-          ida.inputs_changed();
         } else {
           ida.set_stop_time(stops[++next_stop]);
         }
       }
       if (formulation.may_project() && t < t_end) {
-        ida.interpolate(t, y, yp);
+        if (!restarted) ida.interpolate(t, y, yp);  // (IDA has no y' to interpolate right after a restart)
         if (formulation.project(t, y, yp)) {
           ida.reinit(y, yp);
           ++summary.projections;

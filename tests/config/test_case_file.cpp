@@ -147,6 +147,9 @@ TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
   EXPECT_EQ(e.find("--set solver.arkode_order=2: solver.arkode_order: must be 3 to 5 with drive.mode = position"), 0u)
       << e;
   EXPECT_EQ(error_of_file(pp, {"solver.integrator=arkode", "solver.arkode_order=5"}), "");
+  e = error_of_file(pp, {"drive.position_loop.sample_rate=1000", "solver.arkode_order=2"});  // auto takes arkode
+  EXPECT_NE(e.find("must be 3 to 5 with drive.mode = position"), std::string::npos) << e;
+  EXPECT_EQ(error_of_file(pp, {"solver.arkode_order=2"}), "");  // continuous: auto takes IDA, which ignores it
   EXPECT_EQ(error_of_file(source_path("cases/report-pd.toml"), {"solver.integrator=arkode", "solver.arkode_order=2"}),
             "");  // without drive states the explicit methods of order 2 to 8 are there
   e = error_of_file(source_path("cases/report-pd.toml"), {"input.kind=hold"});

@@ -82,6 +82,30 @@ TEST_P(BothSolvers, InterpolatedSolutionAndQuadratureMatchTheExactOnes) {
   EXPECT_GT(s.jacobian_evals, 0);
 }
 
+TEST(IdaIntegrator, RightAfterAStartOrARestartTheStateIsItsOwnInterpolant) {
+  // IDA has no history then (IDAGetDky refuses y' at order 0): a driver that restarts and then
+  // asks for (y, y') at that time (a projection after a switch) gets the restart's values.
+  const Decay f;
+  IdaIntegrator ida(f, tight(LinearSolverKind::klu), 0.0, Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(-1.0, -2.0), 2.0);
+  Eigen::VectorXd y, yp;
+  ida.interpolate(0.0, y, yp);
+  EXPECT_EQ(y, Eigen::Vector2d(1.0, 2.0));
+  EXPECT_EQ(yp, Eigen::Vector2d(-1.0, -2.0));
+  const double t = ida.step();
+  ida.interpolate(t, y, yp);
+  const Eigen::Vector2d y1 = y, yp1 = Eigen::Vector2d(-y[0], -2 * y[0]);
+  ida.reinit(y1, yp1);
+  ida.interpolate(t, y, yp);
+  EXPECT_EQ(y, y1);
+  EXPECT_EQ(yp, yp1);
+  ida.interpolate_state(t, y);
+  EXPECT_EQ(y, y1);
+  EXPECT_NEAR(ida.work(t), 1 - std::exp(-t), 1e-8);
+  const double t2 = ida.step();  // and it goes on from there
+  ida.interpolate(t2, y, yp);
+  EXPECT_NEAR(y[0], std::exp(-t2), 1e-8);
+}
+
 TEST(IdaIntegrator, ExceptionsInCallbacksAreRethrownAfterIdaReturns) {
   const Decay f(Decay::Fault::throws);
   IdaIntegrator ida(f, tight(LinearSolverKind::klu), 0.0, Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(-1.0, -2.0), 2.0);

@@ -3,6 +3,8 @@
 // identical runs.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -224,13 +226,36 @@ TEST(Hdf5Writer, IdenticalRunsGiveIdenticalBytes) {
   for (const char* compression : {"none", "deflate"}) {
     SCOPED_TRACE(compression);
     const std::string a = testing::TempDir() + "/same_a.h5", b = testing::TempDir() + "/same_b.h5";
-    const std::vector<std::string> overrides{"simulation.duration=0.5", fmt::format("output.compression={}", compression)};
+    // 1501 samples: a full chunk of 1024 rows and a last one written part-filled.
+    const std::vector<std::string> overrides{"simulation.duration=1.5", fmt::format("output.compression={}", compression)};
     run_to(a, overrides);
     run_to(b, overrides);
     const auto x = file_bytes(a), y = file_bytes(b);
     EXPECT_GT(x.size(), 1000u);
     EXPECT_TRUE(x == y) << "run files differ";
   }
+}
+
+TEST(Hdf5Writer, AnUncompressedChunkIsWrittenWholeWithZerosPastTheLastSample) {
+  const std::string path = testing::TempDir() + "/chunks.h5";
+  run_to(path, {"simulation.duration=1.5"});  // 1501 samples: chunks of 1024 rows, the second holds 477
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  std::vector<hsize_t> dims;
+  const std::vector<double> q = read_doubles(f, "/state/q", dims);
+  ASSERT_EQ(dims[0], 1501u);
+  const hid_t set = H5Dopen2(f, "/state/q", H5P_DEFAULT);
+  const std::array<hsize_t, 2> offset{1024, 0};
+  hsize_t bytes = 0;
+  ASSERT_GE(H5Dget_chunk_storage_size(set, offset.data(), &bytes), 0);
+  ASSERT_EQ(bytes, 1024u * 6 * sizeof(double));  // the whole chunk, unfiltered
+  std::vector<double> chunk(1024 * 6, -1.0);
+  std::uint32_t filters = 0;
+  ASSERT_GE(H5Dread_chunk(set, H5P_DEFAULT, offset.data(), &filters, chunk.data()), 0);
+  for (std::size_t k = 0; k < 477 * 6; ++k) ASSERT_EQ(chunk[k], q[1024 * 6 + k]) << k;
+  for (std::size_t k = 477 * 6; k < chunk.size(); ++k) ASSERT_EQ(chunk[k], 0.0) << "row " << k / 6 << " past the run";
+  H5Dclose(set);
+  H5Fclose(f);
 }
 
 TEST(Hdf5Writer, DeflateShrinksTheFileAndKeepsEveryValue) {

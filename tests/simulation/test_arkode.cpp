@@ -1,6 +1,7 @@
 // ARKODE on the task-space ODE (solver.integrator = arkode): sampled control at one step per
 // controller sample and more accurate than IDA's restarts, energy conservation on the coasting
 // robot, agreement with IDA, limits located by root finding, and the refusals.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -139,6 +140,34 @@ TEST(Arkode, ALimitAControllerSampleJumpsAcrossSwitchesAtTheSample) {
     EXPECT_EQ(a.events[k].limit, i.events[k].limit) << "event " << k;
     EXPECT_EQ(a.events[k].engaged, i.events[k].engaged) << "event " << k;
     EXPECT_NEAR(a.events[k].t, i.events[k].t, 1e-4) << "event " << k;
+  }
+}
+
+TEST(Arkode, IdaSwitchesAtTheSampleTooAndRestartsFromConsistentRates) {
+  // The same weak drive on IDA's formulations: the switch at a sample restarts IDA with the
+  // drive states' rates of the new mode, and a projecting formulation may project right after
+  // that restart (IDA has no y' to interpolate there).
+  const std::vector<std::string> weak = {"drive.position_loop.sample_rate=1000", "drive.current_loop.current_limit=6",
+                                         "drive.current_loop.voltage_limit=20", "simulation.duration=0.4"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), weak.begin(), weak.end());
+    return bundled("pick-and-place.toml", extra);
+  };
+  Recorder ref;
+  ASSERT_TRUE(simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ref).complete);
+  for (const char* formulation : {"baumgarte", "projection", "index1"}) {
+    SCOPED_TRACE(formulation);
+    Recorder run;
+    const RunSummary r = simulate(with({"solver.integrator=ida", fmt::format("solver.formulation={}", formulation)}), &run);
+    ASSERT_TRUE(r.complete) << r.failure;
+    EXPECT_LT(phi_error(run, ref), 1e-3);
+    EXPECT_GT(r.restarts, 0);
+    bool at_a_sample = false;
+    for (const ActuatorEvent& e : r.events) {
+      const double samples = e.t * 1000.0;
+      at_a_sample = at_a_sample || std::abs(samples - std::round(samples)) < 1e-9;
+    }
+    EXPECT_TRUE(at_a_sample);
   }
 }
 

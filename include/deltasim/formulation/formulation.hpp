@@ -60,9 +60,9 @@ class Formulation {
   /// Power delivered by the inputs (torques and external force) [W]: integrated for the energy balance.
   virtual double input_power(double t, const double* y) const = 0;
   virtual MechanicalState mechanical_state(double t, const double* y, const double* yp) const = 0;
-  /// Whether mechanical_state() needs y' for the multipliers (else it reads y alone, and a
-  /// sample interpolates y only).
-  virtual bool mechanical_state_needs_rate() const { return false; }
+  /// Whether mechanical_state() needs y' for the multipliers; a formulation that reads y alone
+  /// says so, and a sample then interpolates y only.
+  virtual bool mechanical_state_needs_rate() const { return true; }
 
   /// Called after each accepted step: may move (y, y') back onto the constraints and return
   /// true, after which the integrator restarts from them. Most formulations never do.

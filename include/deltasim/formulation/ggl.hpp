@@ -30,6 +30,7 @@ class GglFormulation final : public ConstrainedFormulation {
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
+  bool mechanical_state_needs_rate() const override { return false; }  // lambda is in y
 };
 
 }  // namespace deltasim

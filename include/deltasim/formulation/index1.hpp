@@ -33,6 +33,7 @@ class Index1Formulation final : public ConstrainedFormulation {
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
+  bool mechanical_state_needs_rate() const override { return false; }  // lambda is in y
   bool project(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
   bool may_project() const override { return projecting_; }
 

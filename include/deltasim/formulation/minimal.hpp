@@ -39,7 +39,6 @@ class MinimalFormulation final : public Formulation {
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
-  bool mechanical_state_needs_rate() const override { return true; }  // lambda from the accelerations
 
   int actuator_offset() const override { return MinimalLayout::states; }
   int root_count() const override { return input_.root_count(); }
