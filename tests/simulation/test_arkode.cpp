@@ -110,20 +110,23 @@ TEST(Arkode, LocatesTheCurrentLimitLikeIda) {
   }
 }
 
+/// The default case with a weak drive sampled at 1 kHz, 0.4 s: its voltage limits engage, and
+/// near t = 0.2 s one releases at a controller sample.
+CaseConfig weak_drive(std::vector<std::string> extra) {
+  const std::vector<std::string> weak = {"drive.position_loop.sample_rate=1000", "drive.current_loop.current_limit=6",
+                                         "drive.current_loop.voltage_limit=20", "simulation.duration=0.4"};
+  extra.insert(extra.begin(), weak.begin(), weak.end());
+  return bundled("pick-and-place.toml", extra);
+}
+
 TEST(Arkode, ALimitAControllerSampleJumpsAcrossSwitchesAtTheSample) {
   // A weak drive sampled at 1 kHz: near t = 0.2 s arm 1's voltage leaves its limit because the
   // held current reference jumps at a sample, not because anything crosses within a step. A
   // restarted ARKODE starts past that crossing: the driver must switch the mode at the sample,
   // or the arm stays at -20 V and the robot runs off (it once reached a serial singularity).
-  const std::vector<std::string> weak = {"drive.position_loop.sample_rate=1000", "drive.current_loop.current_limit=6",
-                                         "drive.current_loop.voltage_limit=20", "simulation.duration=0.4"};
-  auto with = [&](std::vector<std::string> extra) {
-    extra.insert(extra.begin(), weak.begin(), weak.end());
-    return bundled("pick-and-place.toml", extra);
-  };
   Recorder ark, ida;
-  const RunSummary a = simulate(with({"solver.integrator=arkode"}), &ark);
-  const RunSummary i = simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ida);
+  const RunSummary a = simulate(weak_drive({"solver.integrator=arkode"}), &ark);
+  const RunSummary i = simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ida);
   ASSERT_TRUE(a.complete) << a.failure;
   ASSERT_TRUE(i.complete) << i.failure;
   EXPECT_LT(phi_error(ark, ida), 1e-4);
@@ -147,18 +150,12 @@ TEST(Arkode, IdaSwitchesAtTheSampleTooAndRestartsFromConsistentRates) {
   // The same weak drive on IDA's formulations: the switch at a sample restarts IDA with the
   // drive states' rates of the new mode, and a projecting formulation may project right after
   // that restart (IDA has no y' to interpolate there).
-  const std::vector<std::string> weak = {"drive.position_loop.sample_rate=1000", "drive.current_loop.current_limit=6",
-                                         "drive.current_loop.voltage_limit=20", "simulation.duration=0.4"};
-  auto with = [&](std::vector<std::string> extra) {
-    extra.insert(extra.begin(), weak.begin(), weak.end());
-    return bundled("pick-and-place.toml", extra);
-  };
   Recorder ref;
-  ASSERT_TRUE(simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ref).complete);
+  ASSERT_TRUE(simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ref).complete);
   for (const char* formulation : {"baumgarte", "projection", "index1"}) {
     SCOPED_TRACE(formulation);
     Recorder run;
-    const RunSummary r = simulate(with({"solver.integrator=ida", fmt::format("solver.formulation={}", formulation)}), &run);
+    const RunSummary r = simulate(weak_drive({"solver.integrator=ida", fmt::format("solver.formulation={}", formulation)}), &run);
     ASSERT_TRUE(r.complete) << r.failure;
     EXPECT_LT(phi_error(run, ref), 1e-3);
     EXPECT_GT(r.restarts, 0);
