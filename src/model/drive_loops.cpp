@@ -11,23 +11,28 @@
 
 namespace deltasim {
 
-DriveSystem::Loop DriveSystem::loop(const ActuatorState& s, int i, double t, double angle, double rate,
-                                    const double* x, const DriveReference& ref) const {
+template <bool kPartials>
+DriveSystem::LoopQuantities<kPartials> DriveSystem::loop_t(const ActuatorState& s, int i, double t, double angle,
+                                                           double rate, const double* x,
+                                                           const DriveReference& ref) const {
+  using Q = Quantity<kPartials>;
   const PositionLoopConfig& p = config_.position_loop;
   const CurrentLoopConfig& c = config_.current_loop;
-  Loop l;
+  LoopQuantities<kPartials> l;
   if (config_.mode == DriveMode::position) {
     if (z_position_ >= 0) {
       l.position_error.value = ref.angle[i] - angle;
-      l.position_error.d[kAngle] = -1.0;
       const double z = x[z_position_ + i];
       const double feedback = p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
       l.current_command.value = feedback / k_torque_[i] + ref.feedforward_current[i];
-      l.current_command.d[kAngle] = -p.kp / k_torque_[i];
-      l.current_command.d[kRate] = -p.kd / k_torque_[i];
-      l.current_command.d[kZPosition] = p.ki / k_torque_[i];
+      if constexpr (kPartials) {
+        l.position_error.d[kAngle] = -1.0;
+        l.current_command.d[kAngle] = -p.kp / k_torque_[i];
+        l.current_command.d[kRate] = -p.kd / k_torque_[i];
+        l.current_command.d[kZPosition] = p.ki / k_torque_[i];
+      }
       l.current_reference = l.current_command;
-      if (s.current_mode[i] != 0) l.current_reference = {s.current_mode[i] * c.current_limit, {}};
+      if (s.current_mode[i] != 0) l.current_reference = Q{s.current_mode[i] * c.current_limit, {}};
     } else {
       l.current_command.value = l.current_reference.value = s.held_reference[i];  // sampled: held
     }
@@ -35,25 +40,32 @@ DriveSystem::Loop DriveSystem::loop(const ActuatorState& s, int i, double t, dou
     const double kp = kp_current_[i], ki = ki_current_[i];
     const double error = l.current_reference.value - x[current_ + i];
     l.voltage_command.value = kp * error + ki * x[z_current_ + i];
-    for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = kp * l.current_reference.d[k];
-    l.voltage_command.d[kCurrent] -= kp;
-    l.voltage_command.d[kZCurrent] += ki;
+    if constexpr (kPartials) {
+      for (int k = 0; k < 5; ++k) l.voltage_command.d[k] = kp * l.current_reference.d[k];
+      l.voltage_command.d[kCurrent] -= kp;
+      l.voltage_command.d[kZCurrent] += ki;
+    }
     if (c.back_emf_feedforward) {
       const double back_emf = back_emf_factor(i);
       l.voltage_command.value += back_emf * rate;
-      l.voltage_command.d[kRate] += back_emf;
+      if constexpr (kPartials) l.voltage_command.d[kRate] += back_emf;
     }
   } else if (config_.mode == DriveMode::voltage) {
     l.voltage_command.value = command(i, t);
   } else {
     l.current_command.value = command(i, t);
-    l.current_reference = {limited(s.current_mode[i], l.current_command.value, c.current_limit), {}};
+    l.current_reference = Q{limited(s.current_mode[i], l.current_command.value, c.current_limit), {}};
     return l;
   }
   l.voltage = l.voltage_command;
-  if (s.voltage_mode[i] != 0) l.voltage = {s.voltage_mode[i] * c.voltage_limit, {}};
+  if (s.voltage_mode[i] != 0) l.voltage = Q{s.voltage_mode[i] * c.voltage_limit, {}};
   return l;
 }
+
+template DriveSystem::Loop DriveSystem::loop_t<true>(const ActuatorState&, int, double, double, double, const double*,
+                                                      const DriveReference&) const;
+template DriveSystem::LoopValues DriveSystem::loop_t<false>(const ActuatorState&, int, double, double, double,
+                                                             const double*, const DriveReference&) const;
 
 void DriveSystem::sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const {
   if (config_.mode != DriveMode::position || z_position_ >= 0) return;

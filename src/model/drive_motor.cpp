@@ -41,7 +41,7 @@ void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q
     const MotorConfig& m = arms_[i].motor;
     const double back_emf = back_emf_factor(i);
     const double angle = q[kArms + i], rate = v[kArms + i];
-    const Loop l = loop(s, i, t, angle, rate, x, ref);
+    const LoopValues l = loop_values(s, i, t, angle, rate, x, ref);
     if (current_ >= 0) {
       const double current = x[current_ + i];
       r[current_ + i] = xp[current_ + i] - (l.voltage.value - m.resistance * current - back_emf * rate) / m.inductance;
@@ -116,7 +116,7 @@ bool DriveSystem::electrical_state(const ActuatorState& s, double t, const Vec6&
   const DriveReference ref = loop_reference(s, t);
   for (int i = 0; i < kNumChains; ++i) {
     const MotorConfig& m = arms_[i].motor;
-    const Loop l = loop(s, i, t, q[kArms + i], v[kArms + i], x, ref);
+    const LoopValues l = loop_values(s, i, t, q[kArms + i], v[kArms + i], x, ref);
     if (current_ >= 0) {
       current[i] = x[current_ + i];
       voltage[i] = l.voltage.value;

@@ -45,7 +45,7 @@ void DriveSystem::roots(const ActuatorState& s, double t, const Vec6& q, const V
   const DriveReference ref = loop_reference(s, t);
   int k = 0;
   for (int i = 0; i < kNumChains; ++i) {
-    const Loop l = loop(s, i, t, q[kArms + i], v[kArms + i], x, ref);
+    const LoopValues l = loop_values(s, i, t, q[kArms + i], v[kArms + i], x, ref);
     if (current_limit_has_roots()) {
       g[k++] = l.current_command.value - c.current_limit;
       g[k++] = l.current_command.value + c.current_limit;

@@ -22,6 +22,7 @@
 //   drive_state.cpp      the run's state: how it starts, the switching functions and the switch;
 //                        consistent x and x' at t0
 #include <array>
+#include <type_traits>
 #include <memory>
 
 #include "deltasim/model/actuation_config.hpp"
@@ -79,22 +80,38 @@ class DriveSystem final : public Actuator {
   const DriveConfig& config() const { return config_; }
 
  private:
-  /// A value with its partials with respect to (phi_i, phi_i', i_i, z_current_i, z_position_i).
-  struct Linear {
+  /// A value with its partials with respect to (phi_i, phi_i', i_i, z_current_i, z_position_i),
+  /// or the value alone where only the residual asks (half the loop's cost there).
+  struct NoPartials {};
+  template <bool kPartials>
+  struct Quantity {
     double value = 0;
-    std::array<double, 5> d{};
+    [[no_unique_address]] std::conditional_t<kPartials, std::array<double, 5>, NoPartials> d{};
   };
   enum Partial { kAngle = 0, kRate, kCurrent, kZCurrent, kZPosition };
   /// The loop quantities of motor i in the modes of `s`.
-  struct Loop {
-    Linear current_command;    ///< position loop output before the limit [A]
-    Linear current_reference;  ///< after the limit [A]
-    Linear voltage_command;    ///< current loop output (or the commanded voltage) before the limit [V]
-    Linear voltage;            ///< after the limit [V]
-    Linear position_error;     ///< phi_ref - phi [rad]
+  template <bool kPartials>
+  struct LoopQuantities {
+    using Q = Quantity<kPartials>;
+    Q current_command;    ///< position loop output before the limit [A]
+    Q current_reference;  ///< after the limit [A]
+    Q voltage_command;    ///< current loop output (or the commanded voltage) before the limit [V]
+    Q voltage;            ///< after the limit [V]
+    Q position_error;     ///< phi_ref - phi [rad]
   };
+  using Loop = LoopQuantities<true>;
+  using LoopValues = LoopQuantities<false>;
+  template <bool kPartials>
+  LoopQuantities<kPartials> loop_t(const ActuatorState& s, int i, double t, double angle, double rate, const double* x,
+                                   const DriveReference& ref) const;
   Loop loop(const ActuatorState& s, int i, double t, double angle, double rate, const double* x,
-            const DriveReference& ref) const;
+            const DriveReference& ref) const {
+    return loop_t<true>(s, i, t, angle, rate, x, ref);
+  }
+  LoopValues loop_values(const ActuatorState& s, int i, double t, double angle, double rate, const double* x,
+                         const DriveReference& ref) const {
+    return loop_t<false>(s, i, t, angle, rate, x, ref);
+  }
   /// What loop() needs of the reference at t: all of it for the continuous position loop; nothing
   /// otherwise (a sampled loop holds its output between samples: its reference, the trajectory's
   /// inverse dynamics, is needed at the samples only).
