@@ -2,8 +2,9 @@
 // (the gear's torque from the motor current, less friction), the motor's electrical equation
 // L di/dt = u - R i - Ke N phi' and the loops' integrator rows with their back-calculation
 // anti-windup, all written as x' - f(t, q, v, x) with the voltage and the current reference of
-// loop() (drive_loops.cpp); their analytic Jacobian and its structure in every mode; and the
-// motor currents and terminal voltages for output. The residual, its Jacobian and the Jacobian's
+// loop_t() (drive_loops.cpp: the values alone, and with their partials for the Jacobian); their
+// analytic Jacobian and its structure in every mode; and the motor currents and terminal
+// voltages for output. The residual, its Jacobian and the Jacobian's
 // structure stand together because they must change together.
 #include "deltasim/model/drive_system.hpp"
 

@@ -22,8 +22,8 @@
 //   drive_state.cpp      the run's state: how it starts, the switching functions and the switch;
 //                        consistent x and x' at t0
 #include <array>
-#include <type_traits>
 #include <memory>
+#include <type_traits>
 
 #include "deltasim/model/actuation_config.hpp"
 #include "deltasim/model/actuator.hpp"
@@ -81,7 +81,8 @@ class DriveSystem final : public Actuator {
 
  private:
   /// A value with its partials with respect to (phi_i, phi_i', i_i, z_current_i, z_position_i),
-  /// or the value alone where only the residual asks (half the loop's cost there).
+  /// or the value alone where no Jacobian is built (the residual, the switching functions, the
+  /// output), which then skips computing and copying the partials.
   struct NoPartials {};
   template <bool kPartials>
   struct Quantity {
@@ -112,7 +113,7 @@ class DriveSystem final : public Actuator {
                          const DriveReference& ref) const {
     return loop_t<false>(s, i, t, angle, rate, x, ref);
   }
-  /// What loop() needs of the reference at t: all of it for the continuous position loop; nothing
+  /// What loop_t() needs of the reference at t: all of it for the continuous position loop; nothing
   /// otherwise (a sampled loop holds its output between samples: its reference, the trajectory's
   /// inverse dynamics, is needed at the samples only).
   DriveReference loop_reference(const ActuatorState& s, double t) const {
