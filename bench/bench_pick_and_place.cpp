@@ -58,6 +58,11 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
       {"formulation=index1", {"solver.formulation=index1"}},
       {"current_limit=8", {"drive.current_loop.current_limit=8"}},
       {"dense", {"solver.linear_solver=dense"}},
+      // The drives' smooth switches (Coulomb friction's tanh, the gear efficiency's change-over
+      // at zero power) taken out one at a time and together: what they cost the solver.
+      {"coulomb=0", {"drive.gearbox.coulomb=0"}},
+      {"efficiency=1", {"drive.gearbox.efficiency=1"}},
+      {"coulomb=0,efficiency=1", {"drive.gearbox.coulomb=0", "drive.gearbox.efficiency=1"}},
   };
   for (const auto& [name, overrides] : variants)
     benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),

@@ -87,11 +87,12 @@ struct SampleSwitch {
 
 /// The limit modes after a controller sample at t: each switching function that the sample's
 /// jump carried across zero (from `before`, with the old held output, to its value now) is a
-/// crossing in that direction. Returns whether a mode changed (then the integrator restarts).
+/// crossing in that direction (y the state at t, x its actuator states or nullptr). Returns whether
+/// a mode changed (then the integrator restarts).
 bool switch_at_sample(const Formulation& formulation, const Actuator& actuator, ActuatorState& state, double t,
-                      const Integrator& integrator, const MechanicalState& now, SampleSwitch& s,
+                      const double* y, const double* x, const MechanicalState& now, SampleSwitch& s,
                       std::vector<ActuatorEvent>& events) {
-  formulation.roots(t, integrator.current_state(), s.after.data());
+  formulation.roots(t, y, s.after.data());
   bool any = false;
   for (std::size_t k = 0; k < s.before.size(); ++k) {
     s.crossed[k] = 0;
@@ -100,8 +101,6 @@ bool switch_at_sample(const Formulation& formulation, const Actuator& actuator, 
     any = any || s.crossed[k] != 0;
   }
   if (!any) return false;
-  const int offset = formulation.actuator_offset();
-  const double* x = offset < formulation.size() ? integrator.current_state() + offset : nullptr;
   return actuator.switch_modes(state, t, now.q, now.v, x, s.crossed.data(), events);
 }
 
@@ -308,8 +307,8 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
           ida.set_stop_time(stops[++next_stop]);
           // The held output jumps, and a limit's switching function with it: a crossing that a
           // restarted ARKODE starts past and IDA would see a step late, so the modes switch here.
-          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida, now, sample_switch,
-                                            summary.events)) {
+          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida.current_state(),
+                                            actuator_states(ida.current_state()), now, sample_switch, summary.events)) {
             if (!restarted) ida.interpolate(t, y, yp);
             // The voltage jumped with the mode: the states' rates from their new equations.
             actuator_rates(formulation, t, y, yp, sample_switch.residual);
