@@ -63,6 +63,10 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
       {"coulomb=0", {"drive.gearbox.coulomb=0"}},
       {"efficiency=1", {"drive.gearbox.efficiency=1"}},
       {"coulomb=0,efficiency=1", {"drive.gearbox.coulomb=0", "drive.gearbox.efficiency=1"}},
+      // A wider change-over of the gear's efficiency: the user's trade of a less sharp gear loss
+      // for speed; and IDA's order capped at 4 (fewer Jacobians, more steps).
+      {"power_smoothing=10", {"drive.gearbox.power_smoothing=10"}},
+      {"max_order=4", {"solver.max_order=4"}},
   };
   for (const auto& [name, overrides] : variants)
     benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),
