@@ -71,7 +71,7 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
   for (const auto& [name, overrides] : variants)
     benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),
                                  [o = overrides](benchmark::State& s) { pick_and_place(s, o); })
-        ->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
   return true;
 }();
 

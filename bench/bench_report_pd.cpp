@@ -86,16 +86,16 @@ void report_pd_sampled(benchmark::State& state, const std::string& rate) {
                                    [rtol = std::string(rtol), solver = std::string(solver)](benchmark::State& s) {
                                      report_pd(s, rtol, solver);
                                    })
-          ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond);
+          ->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond)->UseRealTime();
   for (const char* rate : {"0", "1000"})
     benchmark::RegisterBenchmark((std::string("report_pd/sample_rate=") + rate).c_str(),
                                  [rate = std::string(rate)](benchmark::State& s) { report_pd_sampled(s, rate); })
-        ->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
   for (const char* f : {"index1", "baumgarte", "ggl", "minimal", "projection"})
     benchmark::RegisterBenchmark((std::string("report_pd/formulation=") + f).c_str(),
                                  [f = std::string(f)](benchmark::State& s) { report_pd_formulation(s, f); })
-        ->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
   return true;
 }();
 

@@ -59,7 +59,7 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
         const std::string label = rate > 0 ? std::to_string(static_cast<int>(rate / 1000)) + "kHz" : "continuous";
         benchmark::RegisterBenchmark(("sampled/" + c.name + "/" + label + "/" + integrator).c_str(),
                                      [=](benchmark::State& s) { sampled(s, file, control, integrator, rate); })
-            ->Unit(benchmark::kMillisecond);
+            ->Unit(benchmark::kMillisecond)->UseRealTime();
       }
     // ARKODE's other orders at each sampling rate: the candidates side by side.
     for (double rate : {1000.0, 8000.0})
@@ -70,7 +70,7 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
         const std::string label = std::to_string(static_cast<int>(rate / 1000)) + "kHz/arkode_order" + std::to_string(order);
         benchmark::RegisterBenchmark(("sampled/" + c.name + "/" + label).c_str(),
                                      [=](benchmark::State& s) { sampled(s, file, control, "arkode", rate); })
-            ->Unit(benchmark::kMillisecond);
+            ->Unit(benchmark::kMillisecond)->UseRealTime();
       }
   }
   return true;

@@ -13,7 +13,9 @@ struct PhiRecorder : SampleSink {
   void write(const Sample& s) override { phi.push_back(s.q.tail<3>()); }
 };
 
-/// Real-time factor (simulated seconds per wall second) and IDA's counters of the last run.
+/// Real-time factor (simulated seconds per wall second: a rate counter is per wall second only
+/// where the benchmark is registered with UseRealTime(), which the solver benchmarks are) and
+/// IDA's counters of the last run.
 inline void solver_counters(benchmark::State& state, double duration, const RunSummary& r) {
   state.counters["rtf"] = benchmark::Counter(duration * static_cast<double>(state.iterations()),
                                              benchmark::Counter::kIsRate);
