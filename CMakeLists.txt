@@ -49,7 +49,18 @@ set(DELTASIM_HDF5_LIBRARIES hdf5::hdf5)
 if(DELTASIM_STATIC_DEPS)
   # The static archive needs its filters' libraries.
   list(APPEND DELTASIM_HDF5_LIBRARIES ${DELTASIM_HDF5_FILTER_LIBRARIES} ${CMAKE_DL_LIBS} m)
+  # HDF5 1.14 (Debian 13) registers its S3 driver at start, so its archive needs curl and OpenSSL's
+  # crypto (shared libraries; 1.10 on Debian 12 never pulls that driver in).
+  if(HDF5_VERSION VERSION_GREATER_EQUAL 1.12)
+    list(APPEND DELTASIM_HDF5_LIBRARIES curl crypto)
+  endif()
 endif()
+# The SUNDIALS parts deltasim uses (tests of internals include their headers too: Debian 13's
+# SUNDIALS is built with MPI, and its headers need MPI's).
+set(DELTASIM_SUNDIALS_TARGETS)
+foreach(part idas arkode nvecserial sunmatrixsparse sunmatrixdense sunlinsolklu sunlinsoldense)
+  list(APPEND DELTASIM_SUNDIALS_TARGETS SUNDIALS::${part}_${DELTASIM_SUNDIALS_LINK})
+endforeach()
 find_package(tomlplusplus 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 2 REQUIRED)

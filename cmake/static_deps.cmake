@@ -14,8 +14,14 @@ foreach(lib klu amd colamd btf suitesparseconfig)  # each before what it needs
   target_link_libraries(SUNDIALS::KLU INTERFACE
     "$<IF:${DELTASIM_STATIC_LINK},${DELTASIM_${lib}_STATIC},${DELTASIM_${lib}_SHARED}>")
 endforeach()
-# HDF5's filters (see libhdf5.settings; curl is not needed), by name, not path: the exported
-# package must not carry this machine's paths. szip is libaec's.
+# SuiteSparse 7 (Debian 13) times itself with OpenMP's clock: its static config library needs libgomp.
+file(STRINGS ${DELTASIM_KLU_INCLUDE_DIR}/SuiteSparse_config.h _ss_main REGEX "^#define SUITESPARSE_MAIN_VERSION")
+string(REGEX MATCH "[0-9]+" DELTASIM_SUITESPARSE_MAJOR "${_ss_main}")
+if(DELTASIM_SUITESPARSE_MAJOR GREATER_EQUAL 7)
+  target_link_libraries(SUNDIALS::KLU INTERFACE "$<${DELTASIM_STATIC_LINK}:-lgomp>")
+endif()
+# HDF5's filters (see libhdf5.settings), by name, not path: the exported package must not carry
+# this machine's paths. szip is libaec's. (HDF5 1.14's curl and crypto: CMakeLists.txt.)
 find_library(DELTASIM_SZIP_LIBRARY NAMES sz REQUIRED)
 set(DELTASIM_HDF5_FILTER_LIBRARIES "$<IF:${DELTASIM_STATIC_LINK},-l:libz.a,ZLIB::ZLIB>"
     "$<IF:${DELTASIM_STATIC_LINK},-l:libsz.a;-l:libaec.a,sz>")

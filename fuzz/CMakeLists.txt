@@ -10,3 +10,4 @@ target_link_libraries(deltasim_fuzz_compare PRIVATE deltasim::deltasim ${DELTASI
 target_compile_definitions(deltasim_fuzz_compare PRIVATE DELTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(deltasim_fuzz_compare PRIVATE -fsanitize=fuzzer)
 target_link_options(deltasim_fuzz_compare PRIVATE -fsanitize=fuzzer)
+target_include_directories(deltasim_fuzz_compare PRIVATE ${PROJECT_SOURCE_DIR}/src)  # output/hdf5_visit.hpp

@@ -5,6 +5,8 @@
 
 #include <hdf5.h>
 
+#include "output/hdf5_visit.hpp"
+
 namespace deltasim::fuzz {
 namespace {
 
@@ -47,7 +49,7 @@ RunFileEditor::~RunFileEditor() { H5Fclose(file_); }
 
 std::vector<std::string> RunFileEditor::datasets() const {
   std::vector<std::string> names;
-  H5Ovisit(file_, H5_INDEX_NAME, H5_ITER_NATIVE, collect, &names);
+  deltasim::visit_objects(file_, collect, &names);
   std::sort(names.begin(), names.end());
   return names;
 }

@@ -114,7 +114,8 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "deltasim's C++ library; use the deltasim package, not this module";
   m.attr("version") = kVersion;
 
-  // deltasim.Error is the base of every deliberate error (translators: most derived last).
+  // deltasim.Error is the base of every deliberate error (translators: most derived last; PyErr_SetString
+  // works on pybind11 2.10 and 2.13, whose call operator on py::exception is deprecated).
   static py::exception<Error> error(m, "Error");
   static py::exception<InputError> input_error(m, "InputError", error.ptr());
   static py::exception<CaseError> case_error(m, "CaseError", input_error.ptr());
@@ -126,19 +127,19 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const CaseError& e) {
-      case_error(e.what());
+      PyErr_SetString(case_error.ptr(), e.what());
     } catch (const CompareError& e) {
-      compare_error(e.what());
+      PyErr_SetString(compare_error.ptr(), e.what());
     } catch (const StudyError& e) {
-      study_error(e.what());
+      PyErr_SetString(study_error.ptr(), e.what());
     } catch (const InputError& e) {
-      input_error(e.what());
+      PyErr_SetString(input_error.ptr(), e.what());
     } catch (const OutputError& e) {
-      output_error(e.what());
+      PyErr_SetString(output_error.ptr(), e.what());
     } catch (const SimulationError& e) {
-      simulation_error(e.what());
+      PyErr_SetString(simulation_error.ptr(), e.what());
     } catch (const Error& e) {
-      error(e.what());
+      PyErr_SetString(error.ptr(), e.what());
     }
   });
 

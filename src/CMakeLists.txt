@@ -2,10 +2,6 @@
 # libdeltasim (with HDF5 and SUNDIALS linked statically, for the CLI's start-up time) and into
 # the Python module (Debian's static HDF5 is not position-independent, so the module takes the
 # shared one).
-set(DELTASIM_SUNDIALS_TARGETS)
-foreach(part idas arkode nvecserial sunmatrixsparse sunmatrixdense sunlinsolklu sunlinsoldense)
-  list(APPEND DELTASIM_SUNDIALS_TARGETS SUNDIALS::${part}_${DELTASIM_SUNDIALS_LINK})
-endforeach()
 add_library(deltasim_objects OBJECT
   config/case_file.cpp
   config/case_section.cpp

@@ -33,7 +33,8 @@ add_executable(deltasim_tests
   ${PROJECT_SOURCE_DIR}/fuzz/run_file_edits.cpp)
 target_include_directories(deltasim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz
                            ${PROJECT_SOURCE_DIR}/src)  # src: internal headers under test
-target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} fmt::fmt deltasim_warnings)
+target_link_libraries(deltasim_tests PRIVATE deltasim::deltasim GTest::gtest_main ${DELTASIM_HDF5_LIBRARIES} ${DELTASIM_SUNDIALS_TARGETS}
+                      fmt::fmt deltasim_warnings)
 # Kills a process at its N-th file write (tests/cli/test_crash_points.cpp); never sanitized:
 # it is preloaded into the sanitized executable.
 add_library(deltasim_crash_shim MODULE support/crash_after_writes.c)

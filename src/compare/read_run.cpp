@@ -9,6 +9,7 @@
 
 #include "deltasim/compare/run_data.hpp"
 #include "deltasim/output/hdf5_handle.hpp"
+#include "../output/hdf5_visit.hpp"
 
 namespace deltasim {
 namespace {
@@ -116,7 +117,7 @@ RunData read_run(const std::string& path) {
   try {
     run.time = read_time(f.get(), path);
     Visit v{&run, run.time.size(), ""};
-    const herr_t visited = H5Ovisit(f.get(), H5_INDEX_NAME, H5_ITER_NATIVE, visit_dataset, &v);
+    const herr_t visited = visit_objects(f.get(), visit_dataset, &v);
     if (!v.error.empty()) throw CompareError(v.error);
     if (visited < 0) throw CompareError(fmt::format("{}: cannot list its datasets (the file may be damaged)", path));
     validate_run(run);

@@ -15,17 +15,18 @@
 #include <Eigen/LU>
 
 #include "compiled_vector_ops.hpp"
+#include "sundials_compat.hpp"
 #include "sundials_handles.hpp"
 
 namespace deltasim {
 namespace {
 
 using namespace sundials;
-struct ArkDeleter { void operator()(void* m) const { ARKStepFree(&m); } };
+struct ArkDeleter { void operator()(void* m) const { ARKODE_FN(Free)(&m); } };
 using ArkPtr = std::unique_ptr<void, ArkDeleter>;
 
 std::string flag_name(int flag) {
-  char* name = ARKStepGetReturnFlagName(flag);
+  char* name = ARKODE_FN(GetReturnFlagName)(flag);
   std::string out = name ? name : "ARK_UNKNOWN";
   std::free(name);
   return out;
@@ -125,8 +126,8 @@ struct ArkodeIntegrator::Impl {
     void* user = nullptr;
     long steps = 0, conv_fails = 0;
     void* m = mem.get();
-    if (ARKStepGetNonlinearSystemData(m, &t, &zpred, &z, &fi, &gamma, &sdata, &user) < 0 ||
-        ARKStepGetNumSteps(m, &steps) < 0 || ARKStepGetNumNonlinSolvConvFails(m, &conv_fails) < 0)
+    if (ARKODE_FN(GetNonlinearSystemData)(m, &t, &zpred, &z, &fi, &gamma, &sdata, &user) < 0 ||
+        ARKODE_FN(GetNumSteps)(m, &steps) < 0 || ARKODE_FN(GetNumNonlinSolvConvFails)(m, &conv_fails) < 0)
       return kUnrecoverable;
     const bool renew = newton_step < 0 || steps - newton_step >= kJacobianSteps || conv_fails != newton_conv_fails;
     if (!renew && gamma == newton_gamma) return kOk;
@@ -177,28 +178,22 @@ struct ArkodeIntegrator::Impl {
     });
   }
 
-  static void error_handler(int, const char*, const char* function, char* msg, void* data) noexcept {
-    try {
-      static_cast<Impl*>(data)->last_message = fmt::format("({}: {})", function, msg);
-    } catch (...) {
-    }
-  }
 
   SolverStats raw_stats() const {
     void* m = mem.get();
     SolverStats s;
     long fe = 0, fi = 0;
-    ARKStepGetNumSteps(m, &s.steps);
+    ARKODE_FN(GetNumSteps)(m, &s.steps);
     ARKStepGetNumRhsEvals(m, &fe, &fi);
     s.residual_evals = fe + fi;
     if (additive) {
       s.jacobian_evals = jacobian_evals;
       s.linear_setups = newton_setups;
-      ARKStepGetNumNonlinSolvIters(m, &s.nonlinear_iters);
-      ARKStepGetNumNonlinSolvConvFails(m, &s.nonlinear_conv_fails);
+      ARKODE_FN(GetNumNonlinSolvIters)(m, &s.nonlinear_iters);
+      ARKODE_FN(GetNumNonlinSolvConvFails)(m, &s.nonlinear_conv_fails);
     }
-    ARKStepGetNumErrTestFails(m, &s.error_test_fails);
-    if (!roots_found.empty()) ARKStepGetNumGEvals(m, &s.root_evals);
+    ARKODE_FN(GetNumErrTestFails)(m, &s.error_test_fails);
+    if (!roots_found.empty()) ARKODE_FN(GetNumGEvals)(m, &s.root_evals);
     return s;
   }
 
@@ -213,11 +208,11 @@ struct ArkodeIntegrator::Impl {
       --backoff;
     else if (t_stop > t)
       h = t_stop - t;
-    if (h > 0) check(ARKStepSetInitStep(mem.get(), h), "ARKStepSetInitStep");
+    if (h > 0) check(ARKODE_FN(SetInitStep)(mem.get(), h), "ARKODE SetInitStep");
     proposed_step = 0;
     error_fails_at_reset = before.error_test_fails;
     watch_first_step = true;
-    check(ARKStepReset(mem.get(), t, y.get()), "ARKStepReset");
+    check(ARKODE_FN(Reset)(mem.get(), t, y.get()), "ARKODE Reset");
     if (raw_stats().steps < before.steps) newton_step = -1;  // the counters restarted
     if (raw_stats().steps < before.steps) {  // the reset zeroed the counters: keep them
       banked.steps += before.steps;
@@ -229,13 +224,13 @@ struct ArkodeIntegrator::Impl {
       banked.error_test_fails += before.error_test_fails;
       banked.root_evals += before.root_evals;
     }
-    check(ARKStepSetStopTime(mem.get(), t_stop), "ARKStepSetStopTime");
+    check(ARKODE_FN(SetStopTime)(mem.get(), t_stop), "ARKODE SetStopTime");
     dky_time = NAN;
   }
 
   std::string worst_components() const {
     VectorPtr weights(N_VClone(y.get())), errors(N_VClone(y.get()));
-    if (ARKStepGetErrWeights(mem.get(), weights.get()) < 0 || ARKStepGetEstLocalErrors(mem.get(), errors.get()) < 0)
+    if (ARKODE_FN(GetErrWeights)(mem.get(), weights.get()) < 0 || ARKODE_FN(GetEstLocalErrors)(mem.get(), errors.get()) < 0)
       return "";
     std::vector<std::pair<double, int>> ranked;
     for (int k = 0; k <= n; ++k) ranked.emplace_back(std::abs(NV_Ith_S(weights, k) * NV_Ith_S(errors, k)), k);
@@ -263,7 +258,7 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     throw std::invalid_argument(fmt::format("solver.arkode_order = {}: ARKODE's {} methods have orders {}", m.order,
                                             additive ? "additive" : "explicit", additive ? "3 to 5" : "2 to 8"));
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  if (create_context(&ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   m.context.reset(ctx);
   auto make_vector = [&](int size) {
     VectorPtr v(N_VNew_Serial(size, ctx));
@@ -289,11 +284,11 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
   m.mem.reset(ARKStepCreate(&Impl::explicit_part, additive ? &Impl::implicit_part : nullptr, t0, m.y.get(), ctx));
   if (!m.mem) throw std::runtime_error("ARKStepCreate failed");
   void* mem = m.mem.get();
-  m.check(ARKStepSetErrHandlerFn(mem, &Impl::error_handler, &m), "ARKStepSetErrHandlerFn");
-  m.check(ARKStepSetUserData(mem, &m), "ARKStepSetUserData");
-  m.check(ARKStepSVtolerances(mem, config.rtol, m.atol.get()), "ARKStepSVtolerances");
+  m.check(KEEP_SOLVER_ERRORS(ARKStep, mem, ctx, &m.last_message), "setting the error handler");
+  m.check(ARKODE_FN(SetUserData)(mem, &m), "ARKODE SetUserData");
+  m.check(ARKODE_FN(SVtolerances)(mem, config.rtol, m.atol.get()), "ARKODE SVtolerances");
   if (additive) {
-    m.check(ARKStepSetOrder(mem, m.order), "ARKStepSetOrder");
+    m.check(ARKODE_FN(SetOrder)(mem, m.order), "ARKODE SetOrder");
     m.linear_solver.reset(SUNLinSolNewEmpty(ctx));
     if (!m.linear_solver) throw std::runtime_error("SUNLinSolNewEmpty failed");
     SUNLinearSolver ls = m.linear_solver.get();
@@ -305,23 +300,23 @@ ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverC
     m.actuator_block = Eigen::MatrixXd::Identity(n - m.offset, n - m.offset);
     m.newton_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n - m.offset);
     m.newton_rhs = Eigen::VectorXd::Zero(n - m.offset);
-    m.check(ARKStepSetLinearSolver(mem, ls, nullptr), "ARKStepSetLinearSolver");
+    m.check(ARKODE_FN(SetLinearSolver)(mem, ls, nullptr), "ARKODE SetLinearSolver");
     // The stage's f_x follows from its Newton solution: one evaluation less per stage.
-    m.check(ARKStepSetDeduceImplicitRhs(mem, SUNTRUE), "ARKStepSetDeduceImplicitRhs");
-    if (formulation.actuator_rhs_is_affine()) m.check(ARKStepSetLinear(mem, SUNTRUE), "ARKStepSetLinear");
+    m.check(ARKODE_FN(SetDeduceImplicitRhs)(mem, SUNTRUE), "ARKODE SetDeduceImplicitRhs");
+    if (formulation.actuator_rhs_is_affine()) m.check(ARKODE_FN(SetLinear)(mem, SUNTRUE), "ARKODE SetLinear");
   } else if (m.order == 5) {
     // Dormand-Prince 5(4): fewer error-test failures than ARKODE's default fifth-order table.
     m.check(ARKStepSetTableNum(mem, ARKODE_DIRK_NONE, ARKODE_DORMAND_PRINCE_7_4_5), "ARKStepSetTableNum");
   } else {
-    m.check(ARKStepSetOrder(mem, m.order), "ARKStepSetOrder");
+    m.check(ARKODE_FN(SetOrder)(mem, m.order), "ARKODE SetOrder");
   }
-  if (config.max_step > 0) m.check(ARKStepSetMaxStep(mem, config.max_step), "ARKStepSetMaxStep");
-  if (config.initial_step > 0) m.check(ARKStepSetInitStep(mem, config.initial_step), "ARKStepSetInitStep");
+  if (config.max_step > 0) m.check(ARKODE_FN(SetMaxStep)(mem, config.max_step), "ARKODE SetMaxStep");
+  if (config.initial_step > 0) m.check(ARKODE_FN(SetInitStep)(mem, config.initial_step), "ARKODE SetInitStep");
   m.t_stop = t_stop;
-  m.check(ARKStepSetStopTime(mem, t_stop), "ARKStepSetStopTime");
+  m.check(ARKODE_FN(SetStopTime)(mem, t_stop), "ARKODE SetStopTime");
   if (const int roots = formulation.root_count(); roots > 0) {
-    m.check(ARKStepRootInit(mem, roots, &Impl::root_fn), "ARKStepRootInit");
-    m.check(ARKStepSetNoInactiveRootWarn(mem), "ARKStepSetNoInactiveRootWarn");
+    m.check(ARKODE_FN(RootInit)(mem, roots, &Impl::root_fn), "ARKODE RootInit");
+    m.check(ARKODE_FN(SetNoInactiveRootWarn)(mem), "ARKODE SetNoInactiveRootWarn");
     m.roots_found.assign(static_cast<std::size_t>(roots), 0);
   }
 }
@@ -331,7 +326,7 @@ ArkodeIntegrator::~ArkodeIntegrator() = default;
 double ArkodeIntegrator::step() {
   Impl& m = *impl_;
   double tret = t_;
-  const int flag = ARKStepEvolve(m.mem.get(), m.t_stop, m.y.get(), &tret, ARK_ONE_STEP);
+  const int flag = ARKODE_FN(Evolve)(m.mem.get(), m.t_stop, m.y.get(), &tret, ARK_ONE_STEP);
   if (m.pending) std::rethrow_exception(std::exchange(m.pending, nullptr));
   if (flag < 0) {
     std::string what = fmt::format("ARKODE failed at t = {:.9g} s with {}", tret, flag_name(flag));
@@ -343,13 +338,13 @@ double ArkodeIntegrator::step() {
   if (m.watch_first_step) {
     m.watch_first_step = false;
     long fails = 0;
-    ARKStepGetNumErrTestFails(m.mem.get(), &fails);
+    ARKODE_FN(GetNumErrTestFails)(m.mem.get(), &fails);
     if (fails > m.error_fails_at_reset) m.backoff = 8;
   }
   double proposal = 0;
-  if (ARKStepGetCurrentStep(m.mem.get(), &proposal) == ARK_SUCCESS) m.proposed_step = std::max(m.proposed_step, proposal);
+  if (ARKODE_FN(GetCurrentStep)(m.mem.get(), &proposal) == ARK_SUCCESS) m.proposed_step = std::max(m.proposed_step, proposal);
   m.at_root = flag == ARK_ROOT_RETURN;
-  if (m.at_root) m.check(ARKStepGetRootInfo(m.mem.get(), m.roots_found.data()), "ARKStepGetRootInfo");
+  if (m.at_root) m.check(ARKODE_FN(GetRootInfo)(m.mem.get(), m.roots_found.data()), "ARKODE GetRootInfo");
   m.dky_time = NAN;
   t_ = tret;
   return tret;
@@ -361,7 +356,7 @@ const std::vector<int>& ArkodeIntegrator::root_directions() const { return impl_
 
 void ArkodeIntegrator::set_stop_time(double t) {
   impl_->t_stop = t;
-  impl_->check(ARKStepSetStopTime(impl_->mem.get(), t), "ARKStepSetStopTime");
+  impl_->check(ARKODE_FN(SetStopTime)(impl_->mem.get(), t), "ARKODE SetStopTime");
 }
 
 void ArkodeIntegrator::reinit(const Eigen::VectorXd& y, const Eigen::VectorXd&) {
@@ -377,8 +372,8 @@ void ArkodeIntegrator::inputs_changed() { impl_->reset(t_); }
 
 void ArkodeIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
   Impl& m = *impl_;
-  m.check(ARKStepGetDky(m.mem.get(), t, 0, m.dky.get()), "ARKStepGetDky");
-  m.check(ARKStepGetDky(m.mem.get(), t, 1, m.dky_rate.get()), "ARKStepGetDky");
+  m.check(ARKODE_FN(GetDky)(m.mem.get(), t, 0, m.dky.get()), "ARKODE GetDky");
+  m.check(ARKODE_FN(GetDky)(m.mem.get(), t, 1, m.dky_rate.get()), "ARKODE GetDky");
   m.dky_time = t;
   y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.dky.get()), m.n);
   yp = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.dky_rate.get()), m.n);
@@ -386,7 +381,7 @@ void ArkodeIntegrator::interpolate(double t, Eigen::VectorXd& y, Eigen::VectorXd
 
 void ArkodeIntegrator::interpolate_state(double t, Eigen::VectorXd& y) const {
   Impl& m = *impl_;
-  m.check(ARKStepGetDky(m.mem.get(), t, 0, m.dky.get()), "ARKStepGetDky");
+  m.check(ARKODE_FN(GetDky)(m.mem.get(), t, 0, m.dky.get()), "ARKODE GetDky");
   m.dky_time = t;
   y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(m.dky.get()), m.n);
 }
@@ -394,7 +389,7 @@ void ArkodeIntegrator::interpolate_state(double t, Eigen::VectorXd& y) const {
 double ArkodeIntegrator::work(double t) const {
   Impl& m = *impl_;
   if (t != m.dky_time) {
-    m.check(ARKStepGetDky(m.mem.get(), t, 0, m.dky.get()), "ARKStepGetDky");
+    m.check(ARKODE_FN(GetDky)(m.mem.get(), t, 0, m.dky.get()), "ARKODE GetDky");
     m.dky_time = t;
   }
   return NV_Ith_S(m.dky, m.n);
@@ -404,7 +399,7 @@ int ArkodeIntegrator::last_order() const { return impl_->order; }
 
 double ArkodeIntegrator::last_step() const {
   double h = 0;
-  ARKStepGetLastStep(impl_->mem.get(), &h);
+  ARKODE_FN(GetLastStep)(impl_->mem.get(), &h);
   return h;
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <sundials/sundials_config.h>
+
 namespace deltasim::sundials {
 namespace {
 
@@ -208,7 +210,13 @@ int scale_vector_array(int nvec, double* c, N_Vector* X, N_Vector* Z) {
 
 }  // namespace
 
+bool compiled_vector_ops_apply() {
+  return (SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR == 4) ||
+         (SUNDIALS_VERSION_MAJOR == 7 && SUNDIALS_VERSION_MINOR == 1);
+}
+
 void use_compiled_vector_ops(N_Vector v) {
+  if (!compiled_vector_ops_apply()) return;
   N_Vector_Ops ops = v->ops;
   ops->nvlinearsum = &linear_sum;
   ops->nvconst = &constant;

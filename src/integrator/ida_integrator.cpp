@@ -18,6 +18,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "compiled_vector_ops.hpp"
+#include "sundials_compat.hpp"
 #include "sundials_handles.hpp"
 
 namespace deltasim {
@@ -158,13 +159,6 @@ struct IdaIntegrator::Impl {
     }
   }
 
-  static void error_handler(int, const char*, const char* function, char* msg, void* data) noexcept {
-    auto* self = static_cast<Impl*>(data);
-    try {
-      self->last_ida_message = fmt::format("({}: {})", function, msg);
-    } catch (...) {
-    }
-  }
 
   /// The components with the largest weighted local error estimate, for failure messages.
   std::string worst_components() const {
@@ -192,7 +186,7 @@ std::unique_ptr<IdaResources> make_resources(const Formulation& formulation, con
   r->n = n;
   r->linear_solver_kind = config.linear_solver;
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  if (create_context(&ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   r->context.reset(ctx);
   auto make_vector = [&](int size) {
     VectorPtr v(N_VNew_Serial(size, ctx));
@@ -219,7 +213,7 @@ std::unique_ptr<IdaResources> make_resources(const Formulation& formulation, con
   if (config.linear_solver == LinearSolverKind::klu) {
     r->pattern = formulation.pattern();
     const SparsityPattern& p = r->pattern;
-    r->matrix.reset(SUNSparseMatrix(n, n, p.nonzeros(), CSC_MAT, ctx));
+    r->matrix.reset(SUNSparseMatrix(n, n, static_cast<sunindextype>(p.nonzeros()), CSC_MAT, ctx));
     if (!r->matrix) throw std::runtime_error("SUNSparseMatrix failed");
     r->linear_solver.reset(SUNLinSol_KLU(r->y.get(), r->matrix.get(), ctx));
   } else {
@@ -247,7 +241,7 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
   IdaResources& r = *m.r;
   void* mem = r.mem.get();
   // Everything a run sets, set again on every run: a reused IDA keeps the last run's options.
-  m.check(IDASetErrHandlerFn(mem, &Impl::error_handler, &m), "IDASetErrHandlerFn");
+  m.check(KEEP_SOLVER_ERRORS(IDA, mem, r.context.get(), &m.last_ida_message), "setting the error handler");
   m.check(IDASetUserData(mem, &m), "IDASetUserData");
   if (reuse) {
     std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(r.y.get()));
@@ -258,7 +252,7 @@ IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig&
     // KLU starts again from its symbolic analysis (a refactorisation would keep the last run's
     // pivots, and other numbers).
     if (config.linear_solver == LinearSolverKind::klu)
-      m.check(SUNLinSol_KLUReInit(r.linear_solver.get(), r.matrix.get(), r.pattern.nonzeros(), SUNKLU_REINIT_PARTIAL),
+      m.check(SUNLinSol_KLUReInit(r.linear_solver.get(), r.matrix.get(), static_cast<sunindextype>(r.pattern.nonzeros()), SUNKLU_REINIT_PARTIAL),
               "SUNLinSol_KLUReInit");
   }
   if (config.linear_solver == LinearSolverKind::klu) {

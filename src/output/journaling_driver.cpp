@@ -205,6 +205,10 @@ herr_t truncate(H5FD_t* file, hid_t /*dxpl*/, hbool_t closing) {
 
 H5FD_class_t make_class() {
   H5FD_class_t c{};
+#ifdef H5FD_CLASS_VERSION  // HDF5 1.14 (Debian 13): H5FDregister checks the struct's version; ids below 256 are HDF5's
+  c.version = H5FD_CLASS_VERSION;
+  c.value = static_cast<H5FD_class_value_t>(H5_VFD_RESERVED + 245);
+#endif
   c.name = "deltasim_journaling";
   c.maxaddr = (static_cast<haddr_t>(1) << (8 * sizeof(off_t) - 1)) - 1;
   c.fc_degree = H5F_CLOSE_WEAK;

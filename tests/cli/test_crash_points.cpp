@@ -20,6 +20,7 @@
 #include "command_support.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/output/recover.hpp"
+#include "output/hdf5_visit.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -74,7 +75,7 @@ bool read_everything(const std::string& path, Series& s, long long& samples, dou
     H5Dclose(d);
     return 0;
   };
-  ok = ok && H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, callback, &visit) >= 0 && visit.ok;
+  ok = ok && deltasim::visit_objects(f, callback, &visit) >= 0 && visit.ok;
   H5Fclose(f);
   return ok;
 }

@@ -11,6 +11,7 @@
 #include <sundials/sundials_context.h>
 
 #include "integrator/compiled_vector_ops.hpp"
+#include "integrator/sundials_compat.hpp"
 
 namespace deltasim {
 namespace {
@@ -19,10 +20,13 @@ constexpr int kN = 23;
 
 class CompiledVectorOps : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_EQ(SUNContext_Create(nullptr, &ctx_), 0); }
+  void SetUp() override {
+    if (!sundials::compiled_vector_ops_apply()) GTEST_SKIP() << "this SUNDIALS release keeps its own kernels";
+    ASSERT_EQ(sundials::create_context(&ctx_), 0);
+  }
   void TearDown() override {
     for (N_Vector v : made_) N_VDestroy(v);
-    SUNContext_Free(&ctx_);
+    if (ctx_) SUNContext_Free(&ctx_);
   }
   /// A random vector with the library's kernels (fused ops on) and its twin with ours.
   std::pair<N_Vector, N_Vector> twin(unsigned seed) {

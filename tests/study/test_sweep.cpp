@@ -135,7 +135,7 @@ TEST(Sweep, TheTableDoesNotDependOnThreadsAndHoldsTheRunsOwnFigures) {
   // Run 3 is forearm 0.6 (second value of the slow axis), alpha 0.5.
   const RunResult direct = run_in_memory(load_case(base_case(), {"robot.forearm_length=0.6", "model.alpha=0.5"}));
   const Eigen::MatrixXd tau = direct.dataset("input/tau");
-  const StudyColumn& peak = column(ta, "max_abs_tau");
+  const StudyColumn peak = column(ta, "max_abs_tau");
   for (int j = 0; j < 3; ++j) EXPECT_EQ(peak.values[3 * 3 + j], tau.col(j).cwiseAbs().maxCoeff());
   EXPECT_EQ(column(ta, "steps").values[3], static_cast<double>(direct.summary.stats.steps));
   EXPECT_EQ(column(ta, "parameters/robot.forearm_length").values[3], 0.6);
