@@ -47,8 +47,7 @@ void solver_only(benchmark::State& state, bool fresh_ida) {
   for (auto _ : state)
     for (const CaseConfig& c : configs) {
       if (fresh_ida) release_cached_integrators();
-      MetricsSink metrics;
-      benchmark::DoNotOptimize(metrics.finish(simulate(c, &metrics)));
+      benchmark::DoNotOptimize(metrics_of(simulate(c, nullptr)));
     }
   state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }

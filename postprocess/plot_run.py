@@ -204,10 +204,11 @@ def main(argv=None):
     if not run.complete:
         print(f"warning: {args.run} is incomplete: {run.attrs.get('failure')}", file=sys.stderr)
     path_figure(run, out("platform"))
-    joint_figure(run, "state/q", "motor angles", {"rad"}, out("angles"))
-    joint_figure(run, "state/v", "motor rates", {"rad/s"}, out("rates"))
+    # Angles, rates and torques of the arms (after the gearbox); the motor shafts' own are drive/shaft_*.
+    joint_figure(run, "state/q", "arm angles", {"rad"}, out("angles"))
+    joint_figure(run, "state/v", "arm rates", {"rad/s"}, out("rates"))
     joint_figure(run, "state/v", "platform velocity", {"m/s"}, out("platform_velocity"))
-    series_figure(run, "input/tau", "motor torques", out("torques"))
+    series_figure(run, "input/tau", "arm torques (after the gearbox)", out("torques"))
     series_figure(run, "state/lambda", "Lagrange multipliers", out("multipliers"))
     # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): |g| / (2 L2) is how much forearm i is too long or short
     L2 = float(run.attrs["forearm_length"])
@@ -219,9 +220,10 @@ def main(argv=None):
     series_figure(run, "diagnostics/energy", "energy balance", out("energy"), values=energy - energy[0],
                   columns=["E(t) - E(0), E = T + V - W"])
     solver_figure(run, out("solver"))
-    for name in ("drive/current", "drive/voltage"):
+    for name, title in (("drive/current", "motor current"), ("drive/voltage", "motor voltage"),
+                        ("drive/shaft_torque", "motor shaft torque Kt i"), ("drive/shaft_speed", "motor shaft speed N phi'")):
         if name in run:
-            series_figure(run, name, "motor " + name.split("/")[1], out(name.replace("/", "_")))
+            series_figure(run, name, title, out(name.replace("/", "_")))
     if "reference/q" in run:
         tracking_figure(run, out("tracking"))
     print(f"plots of {args.run} written to {args.output}/")

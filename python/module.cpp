@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "deltasim/app/commands.hpp"
@@ -18,6 +20,7 @@
 #include "deltasim/output/recover.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
+#include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
 
@@ -37,42 +40,19 @@ struct PyRun {
   RunResult result;
 };
 
+/// Every field of run_record.cpp's table, by its one name (per-motor figures as lists).
 py::dict summary_dict(const RunSummary& r) {
   py::dict d;
-  d["complete"] = r.complete;
-  d["failure"] = r.failure;
-  d["t_end"] = r.t_end;
-  d["samples"] = r.samples;
-  d["steps"] = r.stats.steps;
-  d["residual_evals"] = r.stats.residual_evals;
-  d["jacobian_evals"] = r.stats.jacobian_evals;
-  d["linear_setups"] = r.stats.linear_setups;
-  d["nonlinear_iters"] = r.stats.nonlinear_iters;
-  d["nonlinear_conv_fails"] = r.stats.nonlinear_conv_fails;
-  d["error_test_fails"] = r.stats.error_test_fails;
-  d["max_abs_constraint"] = r.max_constraint;
-  d["max_abs_constraint_velocity"] = r.max_constraint_velocity;
-  d["max_abs_energy_error"] = r.max_energy_error;
-  d["projections"] = r.projections;
-  d["max_tracking_error"] = r.max_tracking_error;
-  d["max_settled_tracking_error"] = r.max_settled_tracking_error;
-  d["max_platform_error"] = r.max_platform_error;
-  d["peak_torque"] = r.peak_torque;
-  d["rms_torque"] = std::vector<double>(r.rms_torque.data(), r.rms_torque.data() + 3);
-  d["rms_current"] = std::vector<double>(r.rms_current.data(), r.rms_current.data() + 3);
-  d["peak_current"] = r.peak_current;
-  d["peak_voltage"] = r.peak_voltage;
-  d["electrical_energy"] = r.electrical_energy;
-  d["regenerated_energy"] = r.regenerated_energy;
-  d["peak_regenerative_power"] = r.peak_regenerative_power;
-  d["supply_energy"] = r.supply_energy;
-  d["copper_loss"] = r.copper_loss;
-  d["gear_loss"] = r.gear_loss;
-  d["friction_loss"] = r.friction_loss;
-  d["arm_work"] = r.arm_work;
-  d["switching_events"] = r.events.size();
-  d["restarts"] = r.restarts;
-  d["wall_seconds"] = r.wall_seconds;
+  for (const SummaryField& f : summary_fields())
+    std::visit(
+        [&](const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, Vec3>)
+            d[py::str(std::string(f.name))] = std::vector<double>(v.data(), v.data() + 3);
+          else
+            d[py::str(std::string(f.name))] = v;
+        },
+        f.get(r));
   return d;
 }
 

@@ -53,6 +53,7 @@ add_library(deltasim_objects OBJECT
   simulation/case_warnings.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp
+  simulation/run_record.cpp
   simulation/run_metrics.cpp
   simulation/robot_report.cpp
   simulation/drift_study.cpp

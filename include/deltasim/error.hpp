@@ -8,7 +8,9 @@
 namespace deltasim {
 
 /// Exit codes of the CLI, also carried by the errors.
-enum ExitCode : int { kExitOk = 0, kExitFailed = 1, kExitBadInput = 2 };
+/// kExitInfeasible: the run succeeded but its design does not meet the requirements
+/// (`run --require-feasible`).
+enum ExitCode : int { kExitOk = 0, kExitFailed = 1, kExitBadInput = 2, kExitInfeasible = 3 };
 
 /// Where an input error is: what is known of it (empty fields are unknown).
 struct ErrorPlace {

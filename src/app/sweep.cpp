@@ -34,24 +34,15 @@ RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std:
   RunMetrics out;
   try {
     const CaseConfig config = parse_case(study.base_case_text, study.base_case.string(), point.overrides);
-    MetricsSink metrics;
     RunSummary summary;
     if (kept) {
-      struct Tee final : SampleSink {
-        MetricsSink* m;
-        ResultRecorder r;
-        void write(const Sample& s) override {
-          m->write(s);
-          r.write(s);
-        }
-      } tee;
-      tee.m = &metrics;
-      summary = simulate(config, &tee);
-      *kept = KeptRun{config, RunResult{summary, tee.r.take()}};
+      ResultRecorder recorder;
+      summary = simulate(config, &recorder);
+      *kept = KeptRun{config, RunResult{summary, recorder.take()}};
     } else {
-      summary = simulate(config, &metrics);
+      summary = simulate(config, nullptr);
     }
-    out = metrics.finish(summary);
+    out = metrics_of(summary);
     if (case_has_drives(config)) {
       const DriveMargins dm = drive_margins(config);
       out.torque_margin = dm.torque_margin;

@@ -103,6 +103,21 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
+/// The motors' side and the verdict of a run with drives: what a datasheet is read against.
+std::string sizing_lines(const deltasim::RunSummary& r) {
+  constexpr double kRpm = 60.0 / (2.0 * 3.14159265358979323846);
+  const auto three = [](const deltasim::Vec3& v, double scale = 1.0) {
+    return fmt::format("({:.4g}, {:.4g}, {:.4g})", v[0] * scale, v[1] * scale, v[2] * scale);
+  };
+  return fmt::format(
+      "  motor shafts: torque peak {} N m, rms {} N m; speed peak {} rpm\n"
+      "  margins (limit / need): rated torque {}, peak torque {}, supply line {}, speed {}\n"
+      "  verdict: {}{}",
+      three(r.peak_shaft_torque), three(r.rms_shaft_torque), three(r.peak_shaft_speed, kRpm), three(r.rated_torque_margin),
+      three(r.peak_torque_margin), three(r.supply_margin), three(r.shaft_speed_margin),
+      r.feasible ? "feasible" : "NOT feasible", r.limiting.empty() ? "" : (r.feasible ? "; nearest limit: " : "; limited by ") + r.limiting);
+}
+
 std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, const std::string& out) {
   return fmt::format(
       "{}: {} at t = {:.6g} s: {} steps, {} residual and {} Jacobian evaluations, max |g| {:.2e} m^2, "
@@ -119,7 +134,7 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
                                   ? fmt::format(" ({:.3g} mrad after the first {:g} s)", r.max_settled_tracking_error * 1e3,
                                                 deltasim::kTrackingSettlingTime)
                                   : "";
-  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; peak |tau| {:.4g} N m, "
+  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; arm torque peak {:.4g} N m, "
                               "rms ({:.4g}, {:.4g}, {:.4g}) N m",
                               r.max_tracking_error * 1e3, settled, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0],
                               r.rms_torque[1], r.rms_torque[2]);
@@ -153,7 +168,7 @@ deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std:
 }
 
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
-        const std::string& summary_json) {
+        const std::string& summary_json, bool require_feasible) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::RunSummary summary;
   {
@@ -163,10 +178,18 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   std::cout << summary_line(config, summary, output) << std::endl;
   if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
     std::cout << tracking_line(config, summary) << std::endl;
+  const bool drives = config.drive.mode != deltasim::DriveMode::none;
+  if (drives && summary.complete) std::cout << sizing_lines(summary) << std::endl;
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::run_summary_json(config, summary, output));
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
-  return summary.complete ? kExitOk : kExitFailed;
+  if (!summary.complete) return kExitFailed;
+  if (drives && !summary.feasible) {
+    std::cerr << "deltasim: warning: the design is not feasible for this case: " << summary.limiting
+              << " (docs/sizing.md)\n";
+    if (require_feasible) return deltasim::kExitInfeasible;
+  }
+  return kExitOk;
 }
 
 int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
@@ -365,6 +388,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   run_cmd->add_flag("-q,--quiet", quiet, "No progress display");
   run_cmd->add_option("--summary-json", summary_json, summary_json_help);
+  bool require_feasible = false;
+  run_cmd->add_flag("--require-feasible", require_feasible,
+                    "Exit 3 when the run's design does not meet its requirements and margins (docs/sizing.md)");
 
   CLI::App* info_cmd = app.add_subcommand("info", "Print the resolved robot, home pose, statics and singularity margins");
   info_cmd->add_option("case", case_file, "Case file (TOML)")->required();
@@ -452,7 +478,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run_cmd) return run(case_file, overrides, output, quiet, summary_json);
+    if (*run_cmd) return run(case_file, overrides, output, quiet, summary_json, require_feasible);
     if (*compare_cmd) {
       const bool custom = compare_cmd->count("--relative") + compare_cmd->count("--range") +
                           compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;

@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <type_traits>
+#include <variant>
 
 #include <fmt/format.h>
 
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/simulation/run_record.hpp"
 #include "deltasim/version.hpp"
 
 namespace deltasim::cli {
@@ -75,15 +77,8 @@ Json head(const CaseConfig& config, const char* command, const std::string& outp
   return j;
 }
 
-Json stats(const SolverStats& s) {
-  Json j;
-  j.add("steps", s.steps).add("residual_evals", s.residual_evals).add("jacobian_evals", s.jacobian_evals);
-  j.add("linear_setups", s.linear_setups).add("nonlinear_iters", s.nonlinear_iters);
-  j.add("nonlinear_conv_fails", s.nonlinear_conv_fails).add("error_test_fails", s.error_test_fails);
-  j.add("root_evals", s.root_evals);
-  return j;
-}
-
+/// What `info` and `inverse` give: the needs and margins along the planned trajectory (the robot
+/// report's; a run's own margins are its summary's).
 Json margins(const CaseConfig& config) {
   const DriveMargins m = drive_margins(config);
   Json needs, limits;
@@ -96,16 +91,28 @@ Json margins(const CaseConfig& config) {
   return j;
 }
 
+/// The summary's figures from run_record.cpp's table: the run's own under "run" (the solver's
+/// under "run.solver"), the drives' under "drive".
+void add_value(Json& j, const std::string& key, const FieldValue& value) {
+  std::visit([&](const auto& v) { j.add(key, v); }, value);
+}
+
 Json run_figures(const RunSummary& r) {
-  Json j;
-  j.add("complete", r.complete).add("failure", r.failure).add("t_end", r.t_end).add("samples", r.samples);
-  j.add("solver", stats(r.stats)).add("restarts", r.restarts).add("projections", r.projections);
-  j.add("max_constraint", r.max_constraint).add("max_constraint_velocity", r.max_constraint_velocity);
-  j.add("max_energy_error", r.max_energy_error).add("max_tracking_error", r.max_tracking_error);
-  j.add("max_settled_tracking_error", r.max_settled_tracking_error);
-  j.add("max_platform_error", r.max_platform_error).add("peak_torque", r.peak_torque).add("rms_torque", r.rms_torque);
-  j.add("wall_seconds", r.wall_seconds);
+  Json j, solver;
+  for (const SummaryField& f : summary_fields()) {
+    if (f.when == FieldWhen::drive) continue;
+    add_value(f.place == FieldPlace::solver ? solver : j, std::string(f.name), f.get(r));
+  }
+  j.add("solver", solver);
   return j;
+}
+
+Json drive_figures(const CaseConfig& config, const RunSummary& r) {
+  Json d;
+  for (const SummaryField& f : summary_fields())
+    if (f.when == FieldWhen::drive) add_value(d, std::string(f.name), f.get(r));
+  d.add("regenerative_supply", config.drive.regenerative_supply);
+  return d;
 }
 
 }  // namespace
@@ -113,16 +120,7 @@ Json run_figures(const RunSummary& r) {
 std::string run_summary_json(const CaseConfig& config, const RunSummary& r, const std::string& output) {
   Json j = head(config, "run", output);
   j.add("run", run_figures(r));
-  if (config.drive.mode != DriveMode::none) {
-    Json d;
-    d.add("peak_current", r.peak_current).add("rms_current", r.rms_current).add("peak_voltage", r.peak_voltage);
-    d.add("limit_events", r.events.size()).add("electrical_energy", r.electrical_energy);
-    d.add("supply_energy", r.supply_energy).add("regenerated_energy", r.regenerated_energy);
-    d.add("peak_regenerative_power", r.peak_regenerative_power).add("copper_loss", r.copper_loss);
-    d.add("gear_loss", r.gear_loss).add("friction_loss", r.friction_loss).add("arm_work", r.arm_work);
-    d.add("regenerative_supply", config.drive.regenerative_supply);
-    j.add("drive", d).add("sizing", margins(config));
-  }
+  if (config.drive.mode != DriveMode::none) j.add("drive", drive_figures(config, r));
   return j.str() + "\n";
 }
 

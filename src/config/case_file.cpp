@@ -149,6 +149,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
       root.sub("input").fail("kind", "input kind tracking follows the planned trajectory: add a [trajectory] section");
   case_reader::read_safety(root.sub("safety"), c.safety);
   case_reader::read_simulation(root.sub("simulation"), c.simulation);
+  case_reader::read_requirements(root.sub("requirements"), c.requirements);
   // Checks across sections, once the duration is known.
   if (c.drive.position_loop.sample_rate * c.simulation.duration > 1e8)
     root.sub("drive").sub("position_loop").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",

@@ -39,6 +39,7 @@ void read_trajectory(Section s, TrajectoryConfig& c);
 // case_schema_run.cpp: the margins, the duration, and the sampling (checked against `duration`).
 void read_safety(Section s, SafetyConfig& safety);
 void read_simulation(Section s, SimulationConfig& simulation);
+void read_requirements(Section s, RequirementsConfig& requirements);
 void read_output(Section s, OutputConfig& output, double duration);
 
 }  // namespace deltasim::case_reader

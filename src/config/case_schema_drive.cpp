@@ -65,6 +65,13 @@ void read_drive(Section s, DriveConfig& d) {
     per_arm(t, "rotor_inertia", d.motors, &M::rotor_inertia, Sign::non_negative, 0, 1, "kg m^2");
     per_arm(t, "rated_current", d.motors, &M::rated_current, Sign::positive, 1e-3, kMaxCurrent, "A");
     per_arm(t, "max_speed", d.motors, &M::max_speed, Sign::positive, 1e-2, 1e5, "rad/s");
+    // The envelope: given per arm or defaulted from Kt (DriveConfig::rated_torque, peak_torque).
+    for (auto [key, field] : {std::pair{"rated_torque", &M::rated_torque}, std::pair{"peak_torque", &M::peak_torque}})
+      if (auto v = t.per_motor(key))
+        for (int i = 0; i < 3; ++i) {
+          check(t, key, (*v)[i], Sign::positive, 1e-4, 1e4, "N m", t.arm_prefix(key, i));
+          d.motors[i].*field = (*v)[i];
+        }
     t.finish();
   }
   {
@@ -132,6 +139,23 @@ void read_drive(Section s, DriveConfig& d) {
     non_negative(t, "frequency", c.frequency, 1e5, "Hz");
     c.phase = t.number("phase", c.phase);
     t.finish();
+  }
+  // An envelope that contradicts itself (once the current limit is known for the peak's default).
+  {
+    Section t = s.sub("motor");
+    for (int i = 0; i < 3; ++i) {
+      const MotorConfig& m = d.motors[i];
+      const double rated = d.rated_torque(i), peak = d.peak_torque(i), kt_rated = m.torque_constant * m.rated_current;
+      if (m.rated_torque && rated > 1.1 * kt_rated)
+        t.fail("rated_torque", fmt::format("{}{} N m is more than 10 % above torque_constant x rated_current = {:.4g} N m",
+                                           t.arm_prefix("rated_torque", i), rated, kt_rated),
+               {"drive.motor.torque_constant", "drive.motor.rated_current"});
+      if (peak < rated && (m.rated_torque || m.peak_torque))  // (both defaults: a current limit below the rated current)
+        t.fail(m.peak_torque ? "peak_torque" : "rated_torque",
+               fmt::format("{}peak torque {:.4g} N m is below the rated torque {:.4g} N m{}",
+                           t.arm_prefix(m.peak_torque ? "peak_torque" : "rated_torque", i), peak, rated,
+                           m.peak_torque ? "" : " (the peak defaults to torque_constant x current_loop.current_limit)"));
+    }
   }
   unused("regenerative_supply", driven);
   if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;

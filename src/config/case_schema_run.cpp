@@ -1,5 +1,8 @@
 // The schema of the run's sections: [safety] (singularity margins), [simulation] (duration) and
-// [output] (sample interval, checked against the duration; the time series' compression).
+// [output] (sample interval, checked against the duration; the time series' compression), and
+// [requirements] (what the verdict asks of a run).
+#include <tuple>
+
 #include <fmt/format.h>
 
 #include "case_schema.hpp"
@@ -11,6 +14,20 @@ void read_safety(Section s, SafetyConfig& safety) {
   safety.parallel_margin = s.number("parallel_margin", safety.parallel_margin);
   if (!(safety.serial_margin >= 0 && safety.serial_margin < 1)) s.fail("serial_margin", "must be in [0, 1)");
   if (!(safety.parallel_margin >= 0 && safety.parallel_margin < 1)) s.fail("parallel_margin", "must be in [0, 1)");
+  s.finish();
+}
+
+void read_requirements(Section s, RequirementsConfig& r) {
+  for (auto [key, field, hi, unit] : {std::tuple{"tracking_error", &r.tracking_error, 10.0, "rad"},
+                                      std::tuple{"platform_error", &r.platform_error, 10.0, "m"}}) {
+    if (!s.has(key)) continue;
+    const double x = s.number(key, 0.0);
+    if (!(x > 0)) s.fail(key, fmt::format("must be positive, got {}", x));
+    s.check_range(key, x, 0, hi, unit);
+    *field = x;
+  }
+  r.margin = s.number("margin", r.margin);
+  if (!(r.margin >= 0.1 && r.margin <= 100)) s.fail("margin", fmt::format("must be in [0.1, 100], got {}", r.margin));
   s.finish();
 }
 

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include <fcntl.h>
@@ -21,6 +22,7 @@
 #include "deltasim/output/hdf5_handle.hpp"
 #include "deltasim/output/replacing_file.hpp"
 #include "deltasim/simulation/case.hpp"
+#include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/version.hpp"
 #include "journaling_driver.hpp"
@@ -528,6 +530,8 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.motors[i].*field; });
   }
+  per_arm("motor.rated_torque", [&d](int i) { return d.rated_torque(i); });  // resolved: what the margins used
+  per_arm("motor.peak_torque", [&d](int i) { return d.peak_torque(i); });
   for (const auto& entry :
        {std::pair{"gearbox.ratio", &GearboxConfig::ratio}, {"gearbox.efficiency", &GearboxConfig::efficiency},
         {"gearbox.power_smoothing", &GearboxConfig::power_smoothing}, {"gearbox.viscous", &GearboxConfig::viscous},
@@ -568,7 +572,7 @@ struct Hdf5Writer::Impl {
   long written = 0;
   double last_t = 0, last_full_t = 0;
   // Series that only some runs have, created with their first sample (indices into `extra`).
-  std::optional<std::size_t> current, voltage, reference, acceleration;
+  std::optional<std::size_t> current, voltage, shaft_torque, shaft_speed, reference, acceleration;
   DriveConfig drive;  // written as /drive's attributes, so the energy balance can be redone from the file
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
@@ -699,11 +703,14 @@ void Hdf5Writer::write(const Sample& s) {
   Impl& m = *impl_;
   if (s.drive) {
     if (!m.current) {
-      for (auto [id, path] : {std::pair{&m.current, "drive/current"}, std::pair{&m.voltage, "drive/voltage"}})
+      for (auto [id, path] : {std::pair{&m.current, "drive/current"}, std::pair{&m.voltage, "drive/voltage"},
+                              std::pair{&m.shaft_torque, "drive/shaft_torque"}, std::pair{&m.shaft_speed, "drive/shaft_speed"}})
         *id = add_series(path, sample_dataset(path).columns, sample_dataset(path).units);
     }
     write_series(*m.current, s.current.data());
     write_series(*m.voltage, s.voltage.data());
+    write_series(*m.shaft_torque, s.shaft_torque.data());
+    write_series(*m.shaft_speed, s.shaft_speed.data());
   }
   if (s.tracking) {
     if (!m.reference)
@@ -752,43 +759,18 @@ void Hdf5Writer::finish(const RunSummary& r) {
                                          e.engaged ? 1.0 : 0.0};
       write_series(events, row.data());
     }
-    set_attribute(m.diagnostics.get(), "peak_current", r.peak_current);
-    set_attribute(m.diagnostics.get(), "peak_voltage", r.peak_voltage);
-    set_attribute(m.diagnostics.get(), "electrical_energy", r.electrical_energy);
-    for (auto [name, value] : {std::pair{"regenerated_energy", r.regenerated_energy},
-                               std::pair{"peak_regenerative_power", r.peak_regenerative_power},
-                               std::pair{"supply_energy", r.supply_energy}, std::pair{"copper_loss", r.copper_loss},
-                               std::pair{"gear_loss", r.gear_loss}, std::pair{"friction_loss", r.friction_loss},
-                               std::pair{"arm_work", r.arm_work}})
-      set_attribute(m.diagnostics.get(), name, value);
     write_drive_attributes(m.group.get(), m.drive);
-    set_attribute(m.solver.get(), "switching_events", static_cast<long>(r.events.size()));
-    set_attribute(m.solver.get(), "restarts", r.restarts);
   }
-  if (m.reference) {
-    set_attribute(m.diagnostics.get(), "max_tracking_error", r.max_tracking_error);
-    set_attribute(m.diagnostics.get(), "max_settled_tracking_error", r.max_settled_tracking_error);
-  }
-  set_attribute(m.diagnostics.get(), "peak_torque", r.peak_torque);
-  set_attribute(m.diagnostics.get(), "rms_torque", r.rms_torque);
-  if (m.current) set_attribute(m.diagnostics.get(), "rms_current", r.rms_current);
   m.flush_all();
-  const hid_t solver = m.solver.get();
-  set_attribute(solver, "steps", r.stats.steps);
-  set_attribute(solver, "residual_evals", r.stats.residual_evals);
-  set_attribute(solver, "jacobian_evals", r.stats.jacobian_evals);
-  set_attribute(solver, "linear_setups", r.stats.linear_setups);
-  set_attribute(solver, "nonlinear_iters", r.stats.nonlinear_iters);
-  set_attribute(solver, "nonlinear_conv_fails", r.stats.nonlinear_conv_fails);
-  set_attribute(solver, "error_test_fails", r.stats.error_test_fails);
-  const hid_t diag = m.diagnostics.get();
-  set_attribute(diag, "max_abs_constraint", r.max_constraint);
-  set_attribute(diag, "max_abs_constraint_velocity", r.max_constraint_velocity);
-  set_attribute(diag, "max_abs_energy_error", r.max_energy_error);
-  set_attribute(solver, "projections", r.projections);
+  // The summary's figures, each where run_record.cpp's table places it.
   const hid_t group = m.group.get();
-  set_attribute(group, "t_end", r.t_end);
-  set_attribute(group, "samples", r.samples);
+  for (const SummaryField& f : summary_fields()) {
+    if (!f.in_file || !field_applies(f, m.reference.has_value(), m.current.has_value())) continue;
+    if ((f.name == "feasible" || f.name == "limiting") && !r.drive) continue;  // no verdict (an inverse run's file)
+    const hid_t where = f.place == FieldPlace::solver ? m.solver.get() : f.place == FieldPlace::diagnostics ? m.diagnostics.get() : group;
+    const std::string name(f.name);
+    std::visit([&](const auto& v) { set_attribute(where, name.c_str(), v); }, f.get(r));
+  }
   if (m.at_root) {
     m.file->set_status(r.complete, r.failure);
   } else {

@@ -7,42 +7,34 @@
 
 namespace deltasim {
 
-void MetricsSink::write(const Sample& s) {
-  ++n_;
-  m_.max_abs_tau = m_.max_abs_tau.cwiseMax(s.tau.cwiseAbs());
-  tau2_ += s.tau.cwiseAbs2();
-  if (s.drive) {
-    m_.drive = true;
-    m_.max_abs_current = m_.max_abs_current.cwiseMax(s.current.cwiseAbs());
-    m_.max_abs_voltage = m_.max_abs_voltage.cwiseMax(s.voltage.cwiseAbs());
-    i2_ += s.current.cwiseAbs2();
-  }
-  if (s.tracking) {
-    m_.tracking = true;
-    if (s.t >= kTrackingSettlingTime) {
-      const double e = (s.q.tail<3>() - s.reference.tail<3>()).lpNorm<Eigen::Infinity>();
-      m_.max_tracking_error = std::max(m_.max_tracking_error, e);
-      e2_ += e * e;
-      ++tracked_;
-    }
-  }
-}
-
-RunMetrics MetricsSink::finish(const RunSummary& r) const {
-  RunMetrics m = m_;
+RunMetrics metrics_of(const RunSummary& r) {
+  RunMetrics m;
   m.status = r.complete ? 0 : 1;
   m.message = r.failure;
   m.t_end = r.t_end;
   m.steps = r.stats.steps;
   m.wall_s = r.wall_seconds;
+  m.max_abs_tau = r.max_abs_torque;
+  m.rms_tau = r.rms_torque;
   m.max_constraint = r.max_constraint;
   m.max_energy_error = r.max_energy_error;
+  m.tracking = r.tracking;
+  m.max_tracking_error = r.max_settled_tracking_error;
+  m.rms_tracking_error = r.rms_settled_tracking_error;
+  m.drive = r.drive;
+  m.max_abs_current = r.max_abs_current;
+  m.rms_current = r.rms_current;
+  m.max_abs_voltage = r.max_abs_voltage;
   m.electrical_energy = r.electrical_energy;
   m.limit_events = static_cast<long>(r.events.size());
-  const double n = static_cast<double>(std::max(1L, n_));
-  m.rms_tau = (tau2_ / n).cwiseSqrt();
-  m.rms_current = (i2_ / n).cwiseSqrt();
-  m.rms_tracking_error = tracked_ > 0 ? std::sqrt(e2_ / static_cast<double>(tracked_)) : 0.0;
+  m.peak_shaft_torque = r.peak_shaft_torque;
+  m.rms_shaft_torque = r.rms_shaft_torque;
+  m.peak_shaft_speed = r.peak_shaft_speed;
+  m.rated_torque_margin = r.rated_torque_margin;
+  m.peak_torque_margin = r.peak_torque_margin;
+  m.supply_margin = r.supply_margin;
+  m.shaft_speed_margin = r.shaft_speed_margin;
+  m.feasible = r.feasible ? 1 : 0;
   return m;
 }
 
@@ -98,6 +90,14 @@ constexpr std::array kFields{
     field<&M::current_margin>("current_margin", "1", G::drive),
     field<&M::rms_current_margin>("rms_current_margin", "1", G::drive),
     field<&M::voltage_margin>("voltage_margin", "1", G::drive),
+    field<&M::peak_shaft_torque>("peak_shaft_torque", "N m", G::drive),
+    field<&M::rms_shaft_torque>("rms_shaft_torque", "N m", G::drive),
+    field<&M::peak_shaft_speed>("peak_shaft_speed", "rad/s", G::drive),
+    field<&M::rated_torque_margin>("rated_torque_margin", "1", G::drive),
+    field<&M::peak_torque_margin>("peak_torque_margin", "1", G::drive),
+    field<&M::supply_margin>("supply_margin", "1", G::drive),
+    field<&M::shaft_speed_margin>("shaft_speed_margin", "1", G::drive),
+    field<&M::feasible>("feasible", "1", G::drive),
 };
 
 }  // namespace

@@ -30,6 +30,8 @@ const std::vector<DatasetLayout>& sample_layout() {
       {"solver/step_size", {"h"}, {"s"}, W::always},
       {"drive/current", {"i1", "i2", "i3"}, {"A", "A", "A"}, W::drive},
       {"drive/voltage", {"u1", "u2", "u3"}, {"V", "V", "V"}, W::drive},
+      {"drive/shaft_torque", {"Kt i1", "Kt i2", "Kt i3"}, {"N m", "N m", "N m"}, W::drive},
+      {"drive/shaft_speed", {"w_m1", "w_m2", "w_m3"}, {"rad/s", "rad/s", "rad/s"}, W::drive},
       {"reference/q", kCoordinates, {"m", "m", "m", "rad", "rad", "rad"}, W::tracking},
       {"state/a", kCoordinates, {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"}, W::inverse},
   };
@@ -66,6 +68,8 @@ void sample_row(const Sample& s, const DatasetLayout& d, double* row) {
   else if (p == "solver/step_size") *row = s.step;
   else if (p == "drive/current") copy(s.current, row);
   else if (p == "drive/voltage") copy(s.voltage, row);
+  else if (p == "drive/shaft_torque") copy(s.shaft_torque, row);
+  else if (p == "drive/shaft_speed") copy(s.shaft_speed, row);
   else if (p == "reference/q") copy(s.reference, row);
   else if (p == "state/a") copy(s.acceleration, row);
   else throw std::out_of_range("no sample dataset '" + p + "'");

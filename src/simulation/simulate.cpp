@@ -15,7 +15,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/safety.hpp"
 #include "deltasim/model/torque_input.hpp"
-#include "deltasim/simulation/run_metrics.hpp"
+#include "deltasim/simulation/run_record.hpp"
 
 namespace deltasim {
 namespace {
@@ -136,10 +136,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   Integrator& ida = *integrator;
   RunSummary summary;
   Eigen::VectorXd y = iv.y, yp = iv.yp;
-  double energy0 = 0;
-  DrivePower last_power;
-  Vec3 torque_squares = Vec3::Zero(), current_squares = Vec3::Zero();  // for the RMS figures
-  double last_time = t0;
+  SummaryAccumulator record(record_context(config));
   auto actuator_states = [&](const double* state) {
     return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
   };
@@ -161,55 +158,20 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     out.order = order;
     out.step = h;
     out.drive = input.electrical_state(t, s.q, s.v, actuator_states(y.data()), out.current, out.voltage);
+    if (out.drive)
+      for (int i = 0; i < kNumChains; ++i) {
+        out.shaft_torque[i] = config.drive.motors[i].torque_constant * out.current[i];
+        out.shaft_speed[i] = config.drive.gearboxes[i].ratio * s.v[kArms + i];
+      }
     const Vec3 phi_ref(input.reference(0, t), input.reference(1, t), input.reference(2, t));
     if (phi_ref.allFinite()) {
       if (const auto pose_ref = pose_from_angles(model, phi_ref)) {
         out.tracking = true;
         out.reference = *pose_ref;
-        const double error = (s.q.segment<3>(kArms) - phi_ref).lpNorm<Eigen::Infinity>();
-        summary.max_tracking_error = std::max(summary.max_tracking_error, error);
-        if (t >= kTrackingSettlingTime) summary.max_settled_tracking_error = std::max(summary.max_settled_tracking_error, error);
-        summary.max_platform_error =
-            std::max(summary.max_platform_error, (s.q.head<3>() - pose_ref->head<3>()).norm());
       }
     }
-    summary.peak_torque = std::max(summary.peak_torque, s.tau.lpNorm<Eigen::Infinity>());
-    torque_squares += s.tau.cwiseAbs2();
-    if (out.drive) current_squares += out.current.cwiseAbs2();
-    if (out.drive) {
-      DrivePower power;
-      for (int i = 0; i < kNumChains; ++i) {
-        const DrivePower m = drive_power(config.drive.arm(i), out.current[i], out.voltage[i], s.v[kArms + i]);
-        power.electrical += m.electrical;
-        power.copper += m.copper;
-        power.gear += m.gear;
-        power.friction += m.friction;
-        power.arm += m.arm;
-      }
-      if (summary.samples > 0) {
-        const double half_dt = 0.5 * (t - last_time);
-        summary.electrical_energy += half_dt * (power.electrical + last_power.electrical);
-        summary.regenerated_energy += half_dt * (std::max(0.0, -power.electrical) + std::max(0.0, -last_power.electrical));
-        summary.copper_loss += half_dt * (power.copper + last_power.copper);
-        summary.gear_loss += half_dt * (power.gear + last_power.gear);
-        summary.friction_loss += half_dt * (power.friction + last_power.friction);
-        summary.arm_work += half_dt * (power.arm + last_power.arm);
-      }
-      summary.peak_regenerative_power = std::max(summary.peak_regenerative_power, -power.electrical);
-      summary.supply_energy = config.drive.regenerative_supply ? summary.electrical_energy
-                                                               : summary.electrical_energy + summary.regenerated_energy;
-      last_power = power;
-      last_time = t;
-      summary.peak_current = std::max(summary.peak_current, out.current.lpNorm<Eigen::Infinity>());
-      summary.peak_voltage = std::max(summary.peak_voltage, out.voltage.lpNorm<Eigen::Infinity>());
-    }
-    if (summary.samples == 0) energy0 = out.energy;
-    summary.max_constraint = std::max(summary.max_constraint, out.constraint.lpNorm<Eigen::Infinity>());
-    summary.max_constraint_velocity =
-        std::max(summary.max_constraint_velocity, out.constraint_velocity.lpNorm<Eigen::Infinity>());
-    summary.max_energy_error = std::max(summary.max_energy_error, std::abs(out.energy - energy0));
+    record.add(out);
     if (sink) sink->write(out);
-    ++summary.samples;
   };
 
   // Output grid t_k = k * interval; the last sample sits exactly on t_end.
@@ -347,9 +309,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
   }
   summary.t_end = std::isnan(t_stopped) ? ida.time() : t_stopped;
   summary.stats = ida.stats();
-  const double samples = static_cast<double>(std::max(1L, summary.samples));
-  summary.rms_torque = (torque_squares / samples).cwiseSqrt();
-  summary.rms_current = (current_squares / samples).cwiseSqrt();
+  record.finish(summary);
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }

@@ -35,7 +35,7 @@ TEST(Cli, RunSucceedsAndPrintsASummary) {
 TEST(Cli, TheDefaultCaseReportsTrackingAndTheDrives) {
   const Result r = run("run " + case_path("pick-and-place.toml") + " -o " + out_path("pp.h5"));
   EXPECT_EQ(r.code, 0) << r.output;
-  for (const char* what : {"tracking error max", "mrad at the motors", "peak |tau|", "|i|", "|u|", "J per cycle",
+  for (const char* what : {"tracking error max", "mrad at the motors", "arm torque peak", "motor shafts: torque peak", "verdict: feasible", "|i|", "|u|", "J per cycle",
                            "0 limit events"})
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
   const Result info = run("info " + case_path("pick-and-place.toml"));

@@ -39,11 +39,11 @@ subprocess.run([exe, "run", os.path.join(source, "cases", "pick-and-place.toml")
 drive_plots = os.path.join(work, "drive_plots")
 subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_run.py"), drives, "-o", drive_plots],
                check=True, stdout=subprocess.DEVNULL)
-for name in ("drive_current", "drive_voltage", "tracking"):
+for name in ("drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "tracking"):
     path = os.path.join(drive_plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{name}.png missing or blank")
-expected += ["drive_current", "drive_voltage", "tracking"]
+expected += ["drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "tracking"]
 # The 3D path of the planar pick-and-place (Yp is round-off): the same scale on every axis (box
 # aspect proportional to the axis spans) and the flat Y axis not shrunk to the round-off.
 sys.path.insert(0, os.path.join(source, "postprocess"))

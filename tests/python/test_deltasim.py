@@ -214,12 +214,18 @@ def test_summary_json_holds_every_figure_of_the_run_inverse_info_and_drift(tmp_p
     f = deltasim.read(out)
     diag = f.group_attrs["diagnostics"]
     assert s["run"]["solver"]["steps"] == f.summary["steps"]
-    assert s["run"]["max_energy_error"] == diag["max_abs_energy_error"]
+    assert s["run"]["max_abs_energy_error"] == diag["max_abs_energy_error"]
     assert s["run"]["rms_torque"] == list(diag["rms_torque"])
     assert s["run"]["max_settled_tracking_error"] == diag["max_settled_tracking_error"]
     assert s["drive"]["gear_loss"] == diag["gear_loss"]
     assert s["drive"]["regenerated_energy"] == diag["regenerated_energy"]
-    assert 1.8 < s["sizing"]["margins"]["torque"] < 1.9  # what `deltasim info` prints
+    # The run's own motor side, envelope margins and verdict: in the file, the JSON and Python alike.
+    assert s["drive"]["peak_shaft_torque"] == list(diag["peak_shaft_torque"])
+    assert 1.8 < min(s["drive"]["peak_torque_margin"]) < 1.9
+    assert s["drive"]["feasible"] is True and f.attrs["feasible"] == 1 and f.attrs["limiting"] == s["drive"]["limiting"]
+    r = deltasim.run(deltasim.load_case(pp))
+    assert r.summary["feasible"] and r.summary["limiting"] == s["drive"]["limiting"]
+    assert r.summary["rms_shaft_torque"] == s["drive"]["rms_shaft_torque"]
     for command, extra in (("inverse", ["-o", str(tmp_path / "id.h5")]), ("info", []),
                            ("drift", ["-o", str(tmp_path / "drift.h5"), "--duration", "0.1"])):
         path = tmp_path / f"{command}.json"

@@ -47,7 +47,7 @@ TEST(RunResult, DatasetsAreTheHdf5FilesToTheBit) {
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     ASSERT_GE(f, 0);
     const auto paths = memory.dataset_paths();
-    EXPECT_EQ(paths.size(), std::string(name) == "report-pd.toml" ? 11u : 14u) << name;
+    EXPECT_EQ(paths.size(), std::string(name) == "report-pd.toml" ? 11u : 16u) << name;
     for (const std::string& p : paths) {
       const Eigen::MatrixXd a = memory.dataset(p), b = read_dataset(f, "/" + p);
       ASSERT_EQ(a.rows(), b.rows()) << name << " " << p;

@@ -83,6 +83,10 @@ struct MotorConfig {
   double rotor_inertia = 2.0e-5;  ///< Jm [kg m^2]
   double rated_current = 12.0;    ///< continuous current [A], for margins
   double max_speed = 420.0;       ///< mechanical limit [rad/s] (4000 rpm), for margins
+  /// Continuous (S1) torque [N m]; default Kt times rated_current (0.96 N m).
+  std::optional<double> rated_torque;
+  /// Peak (intermittent) torque [N m]; default Kt times the current loop's current_limit (1.6 N m).
+  std::optional<double> peak_torque;
   bool operator==(const MotorConfig&) const = default;
 };
 
@@ -145,6 +149,11 @@ struct DriveConfig {
   bool regenerative_supply = true;
 
   ArmDriveConfig arm(int i) const { return {motors[i], gearboxes[i]}; }
+  /// Motor i's envelope with its defaults resolved [N m].
+  double rated_torque(int i) const { return motors[i].rated_torque.value_or(motors[i].torque_constant * motors[i].rated_current); }
+  double peak_torque(int i) const {
+    return motors[i].peak_torque.value_or(motors[i].torque_constant * current_loop.current_limit);
+  }
   /// One motor and one gearbox on all three arms.
   bool alike_on_every_arm() const { return arm(1) == arm(0) && arm(2) == arm(0); }
 };

@@ -1,6 +1,7 @@
 #pragma once
 // One simulation case: every layer's settings together, as the case-file compiler (config/)
 // produces them or as code builds them (docs/api.md), plus how long to run and how often to sample.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,13 @@ struct OutputConfig {
   OutputCompression compression = OutputCompression::none;
 };
 
+/// What a run must achieve to be feasible (docs/sizing.md): the verdict of every run with drives.
+struct RequirementsConfig {
+  std::optional<double> tracking_error;  ///< max |phi - phi_ref| after settling [rad]; unset: not required
+  std::optional<double> platform_error;  ///< max |p - p_ref| [m]; unset: not required
+  double margin = 1.0;                   ///< every envelope margin (limit / need) at least this
+};
+
 struct CaseConfig {
   std::string name;       ///< case name (file stem unless given)
   std::string source;     ///< path of the case file
@@ -43,6 +51,7 @@ struct CaseConfig {
   TrajectoryConfig trajectory;
   SimulationConfig simulation;
   OutputConfig output;
+  RequirementsConfig requirements;
 };
 
 

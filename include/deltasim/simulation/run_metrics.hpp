@@ -1,18 +1,16 @@
 #pragma once
-// The figures a design study keeps of each run (docs/studies.md), gathered by a sink as the run
-// goes, so a study needs no sample stored: peak and RMS torque per motor, drift, energy error,
-// tracking error after the settling time, and with drives currents, voltages and energy.
+// The figures a design study keeps of each run (docs/studies.md), read from the run's summary
+// (run_record.hpp), so a study needs no sample stored: peak and RMS torque per motor, drift,
+// energy error, tracking error after the settling time, and with drives currents, voltages,
+// energy, the motor side, the envelope margins and the verdict.
 #include <span>
 #include <string>
 #include <string_view>
 
-#include "deltasim/simulation/simulate.hpp"
+#include "deltasim/simulation/run_record.hpp"
 
 namespace deltasim {
 
-/// Tracking-error figures leave out the first this many seconds: the reference's initial step
-/// (report-pd: 174 mrad at t = 3 ms) is not a tracking error.
-inline constexpr double kTrackingSettlingTime = 0.05;  // [s]
 
 struct RunMetrics {
   int status = 0;            ///< 0 ok, 1 the simulation failed, 2 bad input for this point
@@ -32,6 +30,11 @@ struct RunMetrics {
   long limit_events = 0;
   /// What `info` prints: limit / need along the planned trajectory (DriveMargins).
   double torque_margin = 0, speed_margin = 0, current_margin = 0, rms_current_margin = 0, voltage_margin = 0;
+  /// The run's own motor side and envelope margins per motor, and its verdict (RunSummary).
+  Vec3 peak_shaft_torque = Vec3::Zero(), rms_shaft_torque = Vec3::Zero(), peak_shaft_speed = Vec3::Zero();
+  Vec3 rated_torque_margin = Vec3::Zero(), peak_torque_margin = Vec3::Zero(), supply_margin = Vec3::Zero();
+  Vec3 shaft_speed_margin = Vec3::Zero();
+  long feasible = 0;  ///< 1 when the run meets every requirement (a number: the study table holds numbers)
 };
 
 /// Which figures a run has beyond the common ones.
@@ -63,17 +66,7 @@ std::size_t packed_metrics_size();
 void pack_metrics(const RunMetrics& m, double* out);
 RunMetrics unpack_metrics(const double* in);
 
-class MetricsSink final : public SampleSink {
- public:
-  void write(const Sample& s) override;
-  /// The figures of the finished run.
-  RunMetrics finish(const RunSummary& summary) const;
-
- private:
-  long n_ = 0, tracked_ = 0;
-  RunMetrics m_;
-  Vec3 tau2_ = Vec3::Zero(), i2_ = Vec3::Zero();
-  double e2_ = 0;
-};
+/// The study's figures of a finished run.
+RunMetrics metrics_of(const RunSummary& summary);
 
 }  // namespace deltasim

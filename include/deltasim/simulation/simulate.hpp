@@ -27,6 +27,8 @@ struct Sample {
   double step = 0;           ///< size of that step [s]
   bool drive = false;        ///< drives in the loop: current and voltage are set
   Vec3 current, voltage;     ///< motor currents [A] and terminal voltages [V]
+  Vec3 shaft_torque;         ///< the motors' electromagnetic torque Kt i [N m] (motor side of the gearbox)
+  Vec3 shaft_speed;          ///< the motor shafts' speed N phi' [rad/s]
   bool tracking = false;     ///< a controller follows a reference: reference is set
   Vec6 reference;            ///< reference pose (platform from FK of the reference angles)
   bool inverse = false;      ///< inverse dynamics: acceleration is set
@@ -79,6 +81,26 @@ struct RunSummary {
   /// (integral of max(0, sum u i)) where it cannot take energy back.
   double supply_energy = 0;
   std::vector<ActuatorEvent> events; ///< limits engaged and released, in time order (drives)
+  bool tracking = false;             ///< a controller followed a reference (the tracking figures are set)
+  bool drive = false;                ///< drives in the loop (the drive figures are set)
+  Vec3 max_abs_torque = Vec3::Zero();   ///< per motor max |tau| at the arm [N m]
+  double rms_settled_tracking_error = 0;///< RMS of |phi - phi_ref| from kTrackingSettlingTime on [rad]
+  Vec3 max_abs_current = Vec3::Zero();  ///< per motor [A] (drives)
+  Vec3 max_abs_voltage = Vec3::Zero();  ///< per motor [V] (drives)
+  // The motor side (drives): at the motor shaft, before the gearbox, as a datasheet gives it.
+  Vec3 peak_shaft_torque = Vec3::Zero();///< max |Kt i| [N m]
+  Vec3 rms_shaft_torque = Vec3::Zero(); ///< RMS of Kt i over the samples [N m]
+  Vec3 peak_shaft_speed = Vec3::Zero(); ///< max |N phi'| [rad/s]
+  Vec3 peak_supply_need = Vec3::Zero(); ///< max |R i + Ke w_m|: the steady voltage the operating points need [V]
+  // The motors' envelopes (drives), each limit / need per motor, over every operating point.
+  Vec3 rated_torque_margin = Vec3::Zero();  ///< rated (S1) torque / RMS shaft torque
+  Vec3 peak_torque_margin = Vec3::Zero();   ///< peak torque rating / peak shaft torque
+  Vec3 supply_margin = Vec3::Zero();        ///< supply voltage / peak_supply_need (the voltage-limited line)
+  Vec3 shaft_speed_margin = Vec3::Zero();   ///< max speed / peak shaft speed
+  /// The verdict (run_record.hpp): every requirement met, and what limits the design (the
+  /// margin or requirement nearest to failing, or the one that fails first).
+  bool feasible = false;
+  std::string limiting;
   long restarts = 0;                 ///< IDA restarts after a switching event
   double wall_seconds = 0;
   bool complete = false;

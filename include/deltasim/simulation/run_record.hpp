@@ -1,0 +1,79 @@
+#pragma once
+// The run summary described once. Its figures are gathered from the samples by one accumulator
+// (simulate() and the inverse run feed it; a study reads the summary it fills), and every field
+// is listed in one table with its name, unit, shape and place: the HDF5 writer, --summary-json,
+// the Python module and the CLI read the table, so a new figure is added in RunSummary, the
+// accumulator and the table alone.
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "deltasim/model/drive.hpp"
+#include "deltasim/simulation/simulate.hpp"
+
+namespace deltasim {
+
+/// Tracking-error figures "after settling" leave out the first this many seconds: the reference's
+/// initial step (report-pd: 174 mrad at t = 3 ms) is not a tracking error.
+inline constexpr double kTrackingSettlingTime = 0.05;  // [s]
+
+/// What the summary's figures are gathered against: the drives (motor side, envelope) and the
+/// case's requirements (the verdict).
+struct RecordContext {
+  const DriveConfig* drive = nullptr;  ///< nullptr or mode none: no drives in the loop
+  RequirementsConfig requirements;
+};
+RecordContext record_context(const CaseConfig& config);
+
+/// Gathers the summary's figures from the samples as they come, in time order.
+class SummaryAccumulator {
+ public:
+  explicit SummaryAccumulator(RecordContext context);
+  void add(const Sample& s);
+  /// Writes the gathered figures into `summary` (its solver fields, completion and events are
+  /// the driver's), then the margins against the motors' envelopes and the verdict.
+  void finish(RunSummary& summary) const;
+
+ private:
+  RecordContext context_;
+  RunSummary sums_;  ///< maxima and integrals so far
+  long n_ = 0, settled_ = 0;
+  double energy0_ = 0, last_time_ = 0;
+  DrivePower last_power_;
+  Vec3 tau2_ = Vec3::Zero(), i2_ = Vec3::Zero(), shaft2_ = Vec3::Zero();
+  double settled2_ = 0;
+};
+
+/// The verdict on a finished run: every margin against the required one, the tracking
+/// requirements, the drives' limits. Sets summary.feasible and summary.limiting.
+void judge(const RecordContext& context, RunSummary& summary);
+
+/// The shape of a summary field's value.
+enum class FieldKind { real, per_motor, count, flag, text };
+/// Where a field lives: the HDF5 group of its attribute (run: the run's own group or the root),
+/// and the object of --summary-json it sits in (solver fields under "solver").
+enum class FieldPlace { run, solver, diagnostics };
+/// Which runs have the field (a run without drives has no currents).
+enum class FieldWhen { always, tracking, drive };
+
+using FieldValue = std::variant<double, Vec3, long, bool, std::string>;
+
+struct SummaryField {
+  std::string_view name;  ///< the one name: HDF5 attribute, JSON key, Python key
+  std::string_view unit;
+  FieldKind kind;
+  FieldPlace place;
+  FieldWhen when;
+  bool in_file;           ///< written to the run file (the wall time is not: files stay reproducible)
+  bool printed;           ///< on the CLI's summary lines after a run
+  std::string_view description;
+  FieldValue (*get)(const RunSummary&);
+};
+
+std::span<const SummaryField> summary_fields();
+const SummaryField& summary_field(std::string_view name);  ///< throws std::out_of_range
+/// Whether a run with (tracking, drive) has the field.
+bool field_applies(const SummaryField& f, bool tracking, bool drive);
+
+}  // namespace deltasim

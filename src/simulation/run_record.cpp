@@ -1,0 +1,307 @@
+#include "deltasim/simulation/run_record.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "deltasim/model/drive.hpp"
+
+namespace deltasim {
+
+RecordContext record_context(const CaseConfig& config) {
+  RecordContext c;
+  if (config.drive.mode != DriveMode::none) c.drive = &config.drive;
+  c.requirements = config.requirements;
+  return c;
+}
+
+SummaryAccumulator::SummaryAccumulator(RecordContext context) : context_(std::move(context)) {}
+
+void SummaryAccumulator::add(const Sample& s) {
+  RunSummary& r = sums_;
+  if (s.tracking) {
+    r.tracking = true;
+    const double error = (s.q.tail<3>() - s.reference.tail<3>()).lpNorm<Eigen::Infinity>();
+    r.max_tracking_error = std::max(r.max_tracking_error, error);
+    if (s.t >= kTrackingSettlingTime) {
+      r.max_settled_tracking_error = std::max(r.max_settled_tracking_error, error);
+      settled2_ += error * error;
+      ++settled_;
+    }
+    r.max_platform_error = std::max(r.max_platform_error, (s.q.head<3>() - s.reference.head<3>()).norm());
+  }
+  r.peak_torque = std::max(r.peak_torque, s.tau.lpNorm<Eigen::Infinity>());
+  r.max_abs_torque = r.max_abs_torque.cwiseMax(s.tau.cwiseAbs());
+  tau2_ += s.tau.cwiseAbs2();
+  if (s.drive && context_.drive) {
+    const DriveConfig& d = *context_.drive;
+    r.drive = true;
+    i2_ += s.current.cwiseAbs2();
+    shaft2_ += s.shaft_torque.cwiseAbs2();
+    r.max_abs_current = r.max_abs_current.cwiseMax(s.current.cwiseAbs());
+    r.max_abs_voltage = r.max_abs_voltage.cwiseMax(s.voltage.cwiseAbs());
+    r.peak_shaft_torque = r.peak_shaft_torque.cwiseMax(s.shaft_torque.cwiseAbs());
+    r.peak_shaft_speed = r.peak_shaft_speed.cwiseMax(s.shaft_speed.cwiseAbs());
+    DrivePower power;
+    for (int i = 0; i < kNumChains; ++i) {
+      const MotorConfig& m = d.motors[i];
+      // The steady voltage this operating point needs (inductance aside): the supply's line.
+      r.peak_supply_need[i] = std::max(r.peak_supply_need[i],
+                                       std::abs(m.resistance * s.current[i] + m.back_emf_constant * s.shaft_speed[i]));
+      const DrivePower p = drive_power(d.arm(i), s.current[i], s.voltage[i], s.v[kArms + i]);
+      power.electrical += p.electrical;
+      power.copper += p.copper;
+      power.gear += p.gear;
+      power.friction += p.friction;
+      power.arm += p.arm;
+    }
+    if (n_ > 0) {
+      const double half_dt = 0.5 * (s.t - last_time_);
+      r.electrical_energy += half_dt * (power.electrical + last_power_.electrical);
+      r.regenerated_energy += half_dt * (std::max(0.0, -power.electrical) + std::max(0.0, -last_power_.electrical));
+      r.copper_loss += half_dt * (power.copper + last_power_.copper);
+      r.gear_loss += half_dt * (power.gear + last_power_.gear);
+      r.friction_loss += half_dt * (power.friction + last_power_.friction);
+      r.arm_work += half_dt * (power.arm + last_power_.arm);
+    }
+    r.peak_regenerative_power = std::max(r.peak_regenerative_power, -power.electrical);
+    last_power_ = power;
+    last_time_ = s.t;
+    r.peak_current = std::max(r.peak_current, s.current.lpNorm<Eigen::Infinity>());
+    r.peak_voltage = std::max(r.peak_voltage, s.voltage.lpNorm<Eigen::Infinity>());
+  }
+  if (n_ == 0) energy0_ = s.energy;
+  r.max_constraint = std::max(r.max_constraint, s.constraint.lpNorm<Eigen::Infinity>());
+  r.max_constraint_velocity = std::max(r.max_constraint_velocity, s.constraint_velocity.lpNorm<Eigen::Infinity>());
+  r.max_energy_error = std::max(r.max_energy_error, std::abs(s.energy - energy0_));
+  ++n_;
+}
+
+namespace {
+
+/// limit / need, infinite where nothing is needed.
+double ratio(double limit, double need) { return need > 0 ? limit / need : std::numeric_limits<double>::infinity(); }
+
+}  // namespace
+
+void SummaryAccumulator::finish(RunSummary& summary) const {
+  const RunSummary& s = sums_;
+  RunSummary& r = summary;
+  r.samples = n_;
+  r.tracking = s.tracking;
+  r.drive = s.drive;
+  r.max_tracking_error = s.max_tracking_error;
+  r.max_settled_tracking_error = s.max_settled_tracking_error;
+  r.rms_settled_tracking_error = settled_ > 0 ? std::sqrt(settled2_ / static_cast<double>(settled_)) : 0.0;
+  r.max_platform_error = s.max_platform_error;
+  r.peak_torque = s.peak_torque;
+  r.max_abs_torque = s.max_abs_torque;
+  const double n = static_cast<double>(std::max(1L, n_));
+  r.rms_torque = (tau2_ / n).cwiseSqrt();
+  r.rms_current = (i2_ / n).cwiseSqrt();
+  r.max_constraint = s.max_constraint;
+  r.max_constraint_velocity = s.max_constraint_velocity;
+  r.max_energy_error = s.max_energy_error;
+  for (double RunSummary::*f : {&RunSummary::peak_current, &RunSummary::peak_voltage, &RunSummary::electrical_energy,
+                                &RunSummary::regenerated_energy, &RunSummary::peak_regenerative_power,
+                                &RunSummary::copper_loss, &RunSummary::gear_loss, &RunSummary::friction_loss,
+                                &RunSummary::arm_work})
+    r.*f = s.*f;
+  for (Vec3 RunSummary::*f : {&RunSummary::max_abs_current, &RunSummary::max_abs_voltage, &RunSummary::peak_shaft_torque,
+                              &RunSummary::peak_shaft_speed, &RunSummary::peak_supply_need})
+    r.*f = s.*f;
+  r.rms_shaft_torque = (shaft2_ / n).cwiseSqrt();
+  if (context_.drive) {
+    const DriveConfig& d = *context_.drive;
+    r.supply_energy = d.regenerative_supply ? r.electrical_energy : r.electrical_energy + r.regenerated_energy;
+    for (int i = 0; i < kNumChains; ++i) {
+      r.rated_torque_margin[i] = ratio(d.rated_torque(i), r.rms_shaft_torque[i]);
+      r.peak_torque_margin[i] = ratio(d.peak_torque(i), r.peak_shaft_torque[i]);
+      r.supply_margin[i] = ratio(d.current_loop.voltage_limit, r.peak_supply_need[i]);
+      r.shaft_speed_margin[i] = ratio(d.motors[i].max_speed, r.peak_shaft_speed[i]);
+    }
+  }
+  judge(context_, r);
+}
+
+namespace {
+
+/// One check of the verdict: `value` against `required`, passing when value >= required for a
+/// margin, value <= required for an error; `severity` orders them (above 1 fails).
+struct Check {
+  std::string text;
+  double severity;
+};
+
+}  // namespace
+
+void judge(const RecordContext& context, RunSummary& r) {
+  if (!r.complete) {
+    r.feasible = false;
+    r.limiting = r.failure.empty() ? "the run did not complete" : "the run did not complete: " + r.failure;
+    return;
+  }
+  std::vector<Check> checks;
+  const RequirementsConfig& q = context.requirements;
+  if (r.drive) {
+    const std::array<std::pair<const char*, const Vec3*>, 4> margins{{
+        {"rms_torque", &r.rated_torque_margin},
+        {"peak_torque", &r.peak_torque_margin},
+        {"supply_voltage", &r.supply_margin},
+        {"shaft_speed", &r.shaft_speed_margin},
+    }};
+    static constexpr std::array<const char*, 4> kLimits{"rated", "peak rating", "supply line", "max speed"};
+    for (std::size_t k = 0; k < margins.size(); ++k) {
+      const Vec3& m = *margins[k].second;
+      Vec3::Index motor = 0;
+      const double worst = m.minCoeff(&motor);
+      if (!std::isfinite(worst)) continue;  // nothing needed
+      checks.push_back({fmt::format("{} {:.3g} x {}, motor {}", margins[k].first, 1.0 / worst, kLimits[k], motor + 1),
+                        q.margin / worst});
+    }
+    long engaged = 0;
+    const ActuatorEvent* first = nullptr;
+    for (const ActuatorEvent& e : r.events)
+      if (e.engaged && ++engaged == 1) first = &e;
+    if (first)
+      checks.push_back({fmt::format("{} limit engaged {} times, first motor {} at t = {:.4g} s",
+                                    first->limit == ActuatorEvent::current ? "current" : "voltage", engaged,
+                                    first->motor + 1, first->t),
+                        std::numeric_limits<double>::infinity()});
+  }
+  if (r.tracking && q.tracking_error)
+    checks.push_back({fmt::format("tracking_error {:.3g} rad against {:.3g} rad required", r.max_settled_tracking_error,
+                                  *q.tracking_error),
+                      r.max_settled_tracking_error / *q.tracking_error});
+  if (r.tracking && q.platform_error)
+    checks.push_back({fmt::format("platform_error {:.3g} m against {:.3g} m required", r.max_platform_error,
+                                  *q.platform_error),
+                      r.max_platform_error / *q.platform_error});
+  const auto worst = std::max_element(checks.begin(), checks.end(),
+                                      [](const Check& a, const Check& b) { return a.severity < b.severity; });
+  r.feasible = worst == checks.end() || worst->severity <= 1.0;
+  r.limiting = worst == checks.end() ? "" : worst->text;
+}
+
+namespace {
+
+using K = FieldKind;
+using P = FieldPlace;
+using W = FieldWhen;
+using R = RunSummary;
+
+template <auto Member>
+FieldValue member(const R& r) {
+  const auto& x = r.*Member;
+  using T = std::decay_t<decltype(x)>;
+  if constexpr (std::is_same_v<T, Vec3> || std::is_same_v<T, bool> || std::is_same_v<T, std::string> ||
+                std::is_same_v<T, double>)
+    return x;
+  else
+    return static_cast<long>(x);
+}
+
+template <auto Member>
+constexpr SummaryField field(std::string_view name, std::string_view unit, P place, W when, std::string_view description,
+                             bool printed = false, bool in_file = true) {
+  using T = std::decay_t<decltype(std::declval<R>().*Member)>;
+  const K kind = std::is_same_v<T, Vec3>          ? K::per_motor
+                 : std::is_same_v<T, bool>        ? K::flag
+                 : std::is_same_v<T, std::string> ? K::text
+                 : std::is_same_v<T, double>      ? K::real
+                                                  : K::count;
+  return {name, unit, kind, place, when, in_file, printed, description, &member<Member>};
+}
+
+template <auto Stat>
+FieldValue stat(const R& r) {
+  return static_cast<long>(r.stats.*Stat);
+}
+constexpr SummaryField solver_field(std::string_view name, FieldValue (*get)(const R&), std::string_view description,
+                                    bool printed = false) {
+  return {name, "1", K::count, P::solver, W::always, true, printed, description, get};
+}
+
+FieldValue event_count(const R& r) { return static_cast<long>(r.events.size()); }
+
+const std::array kFields{
+    field<&R::complete>("complete", "", P::run, W::always, "the run reached simulation.duration", true, false),
+    field<&R::failure>("failure", "", P::run, W::always, "why it stopped early (empty when complete)", true, false),
+    field<&R::t_end>("t_end", "s", P::run, W::always, "time reached", true),
+    field<&R::samples>("samples", "1", P::run, W::always, "output samples written"),
+    field<&R::feasible>("feasible", "", P::run, W::drive, "every requirement and margin met (docs/sizing.md)", true),
+    field<&R::limiting>("limiting", "", P::run, W::drive, "the margin or requirement nearest to failing, or failing first", true),
+    solver_field("steps", &stat<&SolverStats::steps>, "integrator steps", true),
+    solver_field("residual_evals", &stat<&SolverStats::residual_evals>, "residual (right-hand side) evaluations", true),
+    solver_field("jacobian_evals", &stat<&SolverStats::jacobian_evals>, "Jacobian evaluations", true),
+    solver_field("linear_setups", &stat<&SolverStats::linear_setups>, "linear solver set-ups (factorisations)"),
+    solver_field("nonlinear_iters", &stat<&SolverStats::nonlinear_iters>, "Newton iterations"),
+    solver_field("nonlinear_conv_fails", &stat<&SolverStats::nonlinear_conv_fails>, "Newton convergence failures"),
+    solver_field("error_test_fails", &stat<&SolverStats::error_test_fails>, "local error test failures"),
+    solver_field("root_evals", &stat<&SolverStats::root_evals>, "switching-function evaluations"),
+    field<&R::projections>("projections", "1", P::solver, W::always, "restarts after projection onto the constraints"),
+    SummaryField{"switching_events", "1", K::count, P::solver, W::drive, true, true, "drive limits engaged or released", &event_count},
+    field<&R::restarts>("restarts", "1", P::solver, W::drive, "integrator restarts after a switching event"),
+    field<&R::max_constraint>("max_abs_constraint", "m^2", P::diagnostics, W::always, "max |g(q)| over the samples", true),
+    field<&R::max_constraint_velocity>("max_abs_constraint_velocity", "m^2/s", P::diagnostics, W::always,
+                                       "max |G(q) v| over the samples"),
+    field<&R::max_energy_error>("max_abs_energy_error", "J", P::diagnostics, W::always, "max |E(t) - E(0)|, E = T + V - W"),
+    field<&R::max_tracking_error>("max_tracking_error", "rad", P::diagnostics, W::tracking, "max |phi - phi_ref|", true),
+    field<&R::max_settled_tracking_error>("max_settled_tracking_error", "rad", P::diagnostics, W::tracking,
+                                          "max |phi - phi_ref| from 0.05 s on", true),
+    field<&R::rms_settled_tracking_error>("rms_settled_tracking_error", "rad", P::diagnostics, W::tracking,
+                                          "RMS of |phi - phi_ref| from 0.05 s on"),
+    field<&R::max_platform_error>("max_platform_error", "m", P::diagnostics, W::tracking, "max |p - p_ref|", true),
+    field<&R::peak_torque>("peak_torque", "N m", P::diagnostics, W::always, "max |tau| at the arms (after the gearbox)", true),
+    field<&R::max_abs_torque>("max_abs_torque", "N m", P::diagnostics, W::always, "per motor max |tau| at the arm"),
+    field<&R::rms_torque>("rms_torque", "N m", P::diagnostics, W::always, "per motor RMS torque at the arm"),
+    field<&R::peak_current>("peak_current", "A", P::diagnostics, W::drive, "max |i|", true),
+    field<&R::max_abs_current>("max_abs_current", "A", P::diagnostics, W::drive, "per motor max |i|"),
+    field<&R::rms_current>("rms_current", "A", P::diagnostics, W::drive, "per motor RMS current"),
+    field<&R::peak_voltage>("peak_voltage", "V", P::diagnostics, W::drive, "max |u|", true),
+    field<&R::max_abs_voltage>("max_abs_voltage", "V", P::diagnostics, W::drive, "per motor max |u|"),
+    field<&R::peak_shaft_torque>("peak_shaft_torque", "N m", P::diagnostics, W::drive, "per motor max |Kt i| at the shaft", true),
+    field<&R::rms_shaft_torque>("rms_shaft_torque", "N m", P::diagnostics, W::drive, "per motor RMS of Kt i", true),
+    field<&R::peak_shaft_speed>("peak_shaft_speed", "rad/s", P::diagnostics, W::drive, "per motor max |N phi'|", true),
+    field<&R::peak_supply_need>("peak_supply_need", "V", P::diagnostics, W::drive,
+                                "per motor max |R i + Ke w_m|: the steady voltage the operating points need"),
+    field<&R::rated_torque_margin>("rated_torque_margin", "1", P::diagnostics, W::drive, "rated torque / RMS shaft torque", true),
+    field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive, "peak torque rating / peak shaft torque", true),
+    field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need", true),
+    field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed", true),
+    field<&R::electrical_energy>("electrical_energy", "J", P::diagnostics, W::drive, "integral of sum u i"),
+    field<&R::supply_energy>("supply_energy", "J", P::diagnostics, W::drive,
+                             "what the supply delivers (net on a regenerative bus, else the drawn part)", true),
+    field<&R::regenerated_energy>("regenerated_energy", "J", P::diagnostics, W::drive, "integral of max(0, -sum u i)", true),
+    field<&R::peak_regenerative_power>("peak_regenerative_power", "W", P::diagnostics, W::drive, "max of -sum u i", true),
+    field<&R::copper_loss>("copper_loss", "J", P::diagnostics, W::drive, "integral of sum R i^2", true),
+    field<&R::gear_loss>("gear_loss", "J", P::diagnostics, W::drive, "integral of the gear losses", true),
+    field<&R::friction_loss>("friction_loss", "J", P::diagnostics, W::drive, "integral of the gearbox friction's power", true),
+    field<&R::arm_work>("arm_work", "J", P::diagnostics, W::drive, "integral of sum tau phi'", true),
+    field<&R::wall_seconds>("wall_seconds", "s", P::run, W::always, "wall time of the run", true, false),
+};
+
+}  // namespace
+
+std::span<const SummaryField> summary_fields() { return kFields; }
+
+const SummaryField& summary_field(std::string_view name) {
+  for (const SummaryField& f : kFields)
+    if (f.name == name) return f;
+  throw std::out_of_range("no summary field '" + std::string(name) + "'");
+}
+
+bool field_applies(const SummaryField& f, bool tracking, bool drive) {
+  switch (f.when) {
+    case FieldWhen::always: return true;
+    case FieldWhen::tracking: return tracking;
+    case FieldWhen::drive: return drive;
+  }
+  return false;
+}
+
+}  // namespace deltasim

@@ -1,0 +1,124 @@
+// The sizing view of a run with drives: the motor side of every sample (Kt i, N phi'), the
+// margins against each motor's envelope recomputed from the samples, the verdict on a run that
+// cannot follow its cycle, the requirements, the envelope's case-file rules, and the one table
+// of the summary's fields that every writer reads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/error.hpp"
+#include "deltasim/simulation/run_record.hpp"
+#include "deltasim/simulation/run_result.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+using test::source_path;
+
+CaseConfig default_case(const std::vector<std::string>& overrides = {}) {
+  return load_case(source_path("cases/pick-and-place.toml"), overrides);
+}
+
+TEST(Sizing, ShaftTorqueIsKtTimesCurrentAndShaftSpeedIsRatioTimesRate) {
+  const CaseConfig c = default_case({"drive.motor.torque_constant=[0.08, 0.09, 0.07]", "drive.gearbox.ratio=[50, 40, 60]"});
+  const RunResult r = run_in_memory(c);
+  ASSERT_TRUE(r.summary.complete) << r.summary.failure;
+  const Eigen::MatrixXd i = r.dataset("drive/current"), torque = r.dataset("drive/shaft_torque");
+  const Eigen::MatrixXd v = r.dataset("state/v"), speed = r.dataset("drive/shaft_speed");
+  ASSERT_EQ(torque.rows(), i.rows());
+  for (Eigen::Index k = 0; k < i.rows(); ++k)
+    for (int m = 0; m < 3; ++m) {
+      EXPECT_EQ(torque(k, m), c.drive.motors[m].torque_constant * i(k, m));
+      EXPECT_EQ(speed(k, m), c.drive.gearboxes[m].ratio * v(k, 3 + m));
+    }
+}
+
+TEST(Sizing, MarginsAreTheEnvelopeAgainstEveryOperatingPoint) {
+  const CaseConfig c = default_case();
+  const RunResult r = run_in_memory(c);
+  ASSERT_TRUE(r.summary.complete) << r.summary.failure;
+  const Eigen::MatrixXd i = r.dataset("drive/current"), torque = r.dataset("drive/shaft_torque");
+  const Eigen::MatrixXd speed = r.dataset("drive/shaft_speed");
+  const RunSummary& s = r.summary;
+  for (int m = 0; m < 3; ++m) {
+    const MotorConfig& motor = c.drive.motors[m];
+    const double rms = std::sqrt(torque.col(m).squaredNorm() / static_cast<double>(torque.rows()));
+    const double peak = torque.col(m).cwiseAbs().maxCoeff(), top_speed = speed.col(m).cwiseAbs().maxCoeff();
+    double need = 0;  // the steady voltage of each point, against the supply's line
+    for (Eigen::Index k = 0; k < i.rows(); ++k)
+      need = std::max(need, std::abs(motor.resistance * i(k, m) + motor.back_emf_constant * speed(k, m)));
+    EXPECT_NEAR(s.rms_shaft_torque[m], rms, 1e-12 * rms);
+    EXPECT_EQ(s.peak_shaft_torque[m], peak);
+    EXPECT_EQ(s.peak_shaft_speed[m], top_speed);
+    EXPECT_NEAR(s.rated_torque_margin[m], motor.torque_constant * motor.rated_current / rms, 1e-12);
+    EXPECT_DOUBLE_EQ(s.peak_torque_margin[m], motor.torque_constant * c.drive.current_loop.current_limit / peak);
+    EXPECT_DOUBLE_EQ(s.supply_margin[m], c.drive.current_loop.voltage_limit / need);
+    EXPECT_DOUBLE_EQ(s.shaft_speed_margin[m], motor.max_speed / top_speed);
+  }
+  // The default cycle is within the default motor's envelope: feasible, and the nearest limit named.
+  EXPECT_TRUE(s.feasible);
+  EXPECT_NE(s.limiting.find("motor"), std::string::npos) << s.limiting;
+}
+
+TEST(Sizing, ACycleTheDrivesCannotFollowIsNotFeasible) {
+  const RunResult r = run_in_memory(default_case({"trajectory.cycle_time=0.15"}));
+  ASSERT_TRUE(r.summary.complete);
+  EXPECT_FALSE(r.summary.feasible);
+  EXPECT_NE(r.summary.limiting.find("limit engaged"), std::string::npos) << r.summary.limiting;
+}
+
+TEST(Sizing, RequirementsAndTheRequiredMarginDecide) {
+  const RunResult tight = run_in_memory(default_case({"requirements.tracking_error=1e-4"}));
+  EXPECT_FALSE(tight.summary.feasible);
+  EXPECT_EQ(tight.summary.limiting.rfind("tracking_error", 0), 0u) << tight.summary.limiting;
+  const RunResult loose = run_in_memory(default_case({"requirements.tracking_error=0.01", "requirements.platform_error=0.01"}));
+  EXPECT_TRUE(loose.summary.feasible) << loose.summary.limiting;
+  // The default case's speed margin is about 1.47: a required margin of 1.5 fails on it.
+  const RunResult margin = run_in_memory(default_case({"requirements.margin=1.5"}));
+  EXPECT_FALSE(margin.summary.feasible);
+  EXPECT_EQ(margin.summary.limiting.rfind("shaft_speed", 0), 0u) << margin.summary.limiting;
+}
+
+TEST(Sizing, AnEnvelopeThatContradictsItselfIsACaseErrorAtItsKey) {
+  auto error_of = [](const std::vector<std::string>& overrides) -> std::string {
+    try {
+      default_case(overrides);
+    } catch (const CaseError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of({"drive.motor.peak_torque=0.5"}).find("drive.motor.peak_torque"), std::string::npos);
+  EXPECT_NE(error_of({"drive.motor.rated_torque=1.2"}).find("drive.motor.rated_torque"), std::string::npos);
+  EXPECT_NE(error_of({"drive.motor.rated_torque=-1"}).find("positive"), std::string::npos);
+  EXPECT_NE(error_of({"requirements.margin=0"}).find("requirements.margin"), std::string::npos);
+  EXPECT_NE(error_of({"requirements.tracking_error=0"}).find("requirements.tracking_error"), std::string::npos);
+  EXPECT_EQ(error_of({"drive.motor.rated_torque=1.0", "drive.motor.peak_torque=[2, 2.5, 3]"}), "");
+}
+
+TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {
+  std::set<std::string_view> names;
+  RunSummary r;
+  for (const SummaryField& f : summary_fields()) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    const FieldValue v = f.get(r);
+    switch (f.kind) {
+      case FieldKind::real: EXPECT_TRUE(std::holds_alternative<double>(v)) << f.name; break;
+      case FieldKind::per_motor: EXPECT_TRUE(std::holds_alternative<Vec3>(v)) << f.name; break;
+      case FieldKind::count: EXPECT_TRUE(std::holds_alternative<long>(v)) << f.name; break;
+      case FieldKind::flag: EXPECT_TRUE(std::holds_alternative<bool>(v)) << f.name; break;
+      case FieldKind::text: EXPECT_TRUE(std::holds_alternative<std::string>(v)) << f.name; break;
+    }
+  }
+  EXPECT_EQ(&summary_field("feasible"), &summary_field("feasible"));
+  EXPECT_THROW(summary_field("no_such_field"), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace deltasim
