@@ -168,6 +168,11 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
     Section s = Section(&doc, "", origin).sub("initial");
     s.fail(c.initial.phi ? "phi" : "position", *problem, {"robot", "model", "safety"});
   }
+  if (auto problem = check_start_within_drive_limits(c)) {
+    const std::string section = "drive.current_loop";
+    Section s = Section(&doc, "", origin).sub("drive").sub("current_loop");
+    s.fail(problem->key.substr(section.size() + 1), problem->message, {"robot", "initial"});
+  }
   if (auto problem = check_planned_trajectory(c)) {
     Section s = Section(&doc, "", origin).sub("trajectory");
     // Named by a key that places the path, if a --set changed one (timing keys do not move

@@ -1,11 +1,17 @@
 #include "deltasim/config/case_validation.hpp"
 
+#include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
 
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/safety.hpp"
 #include "deltasim/model/trajectory.hpp"
 #include "deltasim/model/model.hpp"
+#include "deltasim/model/drive.hpp"
+#include "deltasim/model/statics.hpp"
 
 namespace deltasim {
 
@@ -17,6 +23,43 @@ std::string unit_slip_hint(double value, double lo, double hi, const std::string
   if (unit == "m") return " m: a length in millimetres? lengths are in metres";
   if (unit == "kg") return " kg: a mass in grams? masses are in kilograms";
   return "";
+}
+
+std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& config) {
+  if (config.drive.mode != DriveMode::position) return std::nullopt;
+  Vec3 torque;
+  try {
+    const Model model = build_model(config);
+    torque = static_equilibrium(model, resolve_initial_pose(model, config.initial).q).torque;
+  } catch (const std::exception&) {
+    return std::nullopt;  // the pose's own check says what is wrong
+  }
+  const CurrentLoopConfig& loop = config.drive.current_loop;
+  for (int i = 0; i < 3; ++i) {
+    const double current = std::abs(torque[i]) / torque_per_ampere(config.drive.arm(i));
+    const double voltage = config.drive.motors[i].resistance * current;
+    const bool over_current = current > loop.current_limit, over_voltage = voltage > loop.voltage_limit;
+    if (!over_current && !over_voltage) continue;
+    // A mass typed in grams is the slip that makes a start need 1000 times the current.
+    std::string hint;
+    const RobotConfig& r = config.robot;
+    for (auto [key, mass] : {std::pair{"robot.payload_mass", std::optional<double>(r.payload_mass)},
+                             std::pair{"robot.platform_mass", std::optional<double>(r.platform_mass)},
+                             std::pair{"robot.links.upper_arm_mass", r.links.upper_arm_mass},
+                             std::pair{"robot.links.forearm_mass", r.links.forearm_mass}})
+      if (mass && *mass > 20 && *mass / 1000 <= 20) {
+        hint = fmt::format(" ({} = {:g} kg: a mass in grams? masses are in kilograms)", key, *mass);
+        break;
+      }
+    return KeyedProblem{
+        over_current ? "drive.current_loop.current_limit" : "drive.current_loop.voltage_limit",
+        fmt::format("the start cannot be held: arm {}'s holding torque {:.4g} N m at the initial pose needs {:.4g} A{}, above "
+                    "the {} limit {:.4g} {}{}",
+                    i + 1, torque[i], current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
+                    over_current ? "current" : "voltage", over_current ? loop.current_limit : loop.voltage_limit,
+                    over_current ? "A" : "V", hint)};
+  }
+  return std::nullopt;
 }
 
 std::optional<std::string> check_initial_pose(const CaseConfig& config) {

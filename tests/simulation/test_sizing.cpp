@@ -102,6 +102,27 @@ TEST(Sizing, AnEnvelopeThatContradictsItselfIsACaseErrorAtItsKey) {
   EXPECT_EQ(error_of({"drive.motor.rated_torque=1.0", "drive.motor.peak_torque=[2, 2.5, 3]"}), "");
 }
 
+TEST(Sizing, AStartTheDrivesCannotHoldIsRefusedWithItsCause) {
+  // A payload typed in grams: the holding torque needs far more than the current limit.
+  try {
+    default_case({"robot.payload_mass=500"});
+    FAIL() << "a start needing 6x the current limit was accepted";
+  } catch (const CaseError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cannot be held: arm 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("above the current limit 20 A"), std::string::npos) << m;
+    EXPECT_NE(m.find("a mass in grams?"), std::string::npos) << m;
+  }
+  // A heavy but plausible payload that the limit cannot hold: refused, with no units hint.
+  try {
+    default_case({"robot.payload_mass=5", "drive.current_loop.current_limit=3"});
+    FAIL() << "accepted";
+  } catch (const CaseError& e) {
+    EXPECT_EQ(std::string(e.what()).find("grams"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(default_case({"robot.payload_mass=0.5"}));
+}
+
 TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {
   std::set<std::string_view> names;
   RunSummary r;
