@@ -105,6 +105,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersi
 # The bundled cases and the plotting scripts (with the pure-Python reader they import).
 install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/cases)
 install(PROGRAMS postprocess/plot_run.py postprocess/plot_compare.py postprocess/plot_drift.py postprocess/plot_sweep.py
+                 postprocess/plot_torque_speed.py
                  postprocess/animate.py postprocess/plot_workspace.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/postprocess)
 install(FILES python/deltasim/__init__.py DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/python/deltasim)

@@ -20,6 +20,9 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 import deltasim  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_torque_speed  # noqa: E402
+
 
 # Motors 2 and 3 (and other columns) often coincide under symmetry: each column gets its own
 # colour, dash pattern and sparse markers at staggered samples, so a curve drawn over another
@@ -224,6 +227,8 @@ def main(argv=None):
                         ("drive/shaft_torque", "motor shaft torque Kt i"), ("drive/shaft_speed", "motor shaft speed N phi'")):
         if name in run:
             series_figure(run, name, title, out(name.replace("/", "_")))
+    if "drive/shaft_torque" in run:
+        plot_torque_speed.torque_speed_figure(run, out("torque_speed"))
     if "reference/q" in run:
         tracking_figure(run, out("tracking"))
     print(f"plots of {args.run} written to {args.output}/")

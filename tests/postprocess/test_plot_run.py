@@ -39,11 +39,11 @@ subprocess.run([exe, "run", os.path.join(source, "cases", "pick-and-place.toml")
 drive_plots = os.path.join(work, "drive_plots")
 subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_run.py"), drives, "-o", drive_plots],
                check=True, stdout=subprocess.DEVNULL)
-for name in ("drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "tracking"):
+for name in ("drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "torque_speed", "tracking"):
     path = os.path.join(drive_plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{name}.png missing or blank")
-expected += ["drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "tracking"]
+expected += ["drive_current", "drive_voltage", "drive_shaft_torque", "drive_shaft_speed", "torque_speed", "tracking"]
 # The 3D path of the planar pick-and-place (Yp is round-off): the same scale on every axis (box
 # aspect proportional to the axis spans) and the flat Y axis not shrunk to the round-off.
 sys.path.insert(0, os.path.join(source, "postprocess"))
@@ -56,6 +56,23 @@ if not np.allclose(aspect / aspect[0], spans / spans[0], rtol=1e-6):
     failures.append(f"platform path: box aspect {aspect} is not proportional to the axis spans {spans}")
 if spans[1] < 0.1 * spans[0]:
     failures.append(f"platform path: the flat Y axis spans only {spans[1]:.3g} mm of {spans[0]:.3g} mm")
+# The torque-speed plane: the operating points are the file's (Kt i, N phi'), the star its RMS point,
+# and the regions the motor's rated and peak torque.
+import plot_torque_speed  # noqa: E402
+
+drive_run = plot_run.deltasim.read(drives)
+axes = plot_torque_speed.torque_speed_figure(drive_run, os.path.join(work, "ts_check.png"))
+kt = drive_run.drive_data("motor.torque_constant")
+for m, ax in enumerate(axes):
+    points = [ln for ln in ax.get_lines() if ln.get_label() == "operating points"][0]
+    star = [ln for ln in ax.get_lines() if ln.get_label() == "RMS point"][0]
+    tau = kt[m] * drive_run["drive/current"][:, m]
+    if not np.allclose(points.get_ydata(), tau, rtol=1e-12, atol=0):
+        failures.append(f"torque_speed: motor {m + 1}'s points are not Kt i")
+    if not np.isclose(star.get_ydata()[0], np.sqrt(np.mean(tau ** 2)), rtol=1e-12):
+        failures.append(f"torque_speed: motor {m + 1}'s RMS point is not the RMS of Kt i")
+if plot_torque_speed.main([run, "-o", os.path.join(work, "ts-none")]) != 2:
+    failures.append("plot_torque_speed.py on a run without drives should exit 2")
 drift = os.path.join(work, "drift.h5")
 subprocess.run([exe, "drift", os.path.join(source, "cases", "report-pd.toml"), "-o", drift, "--duration", "0.3"],
                check=True, stdout=subprocess.DEVNULL)
