@@ -65,6 +65,18 @@ void read_drive(Section s, DriveConfig& d) {
     per_arm(t, "rotor_inertia", d.motors, &M::rotor_inertia, Sign::non_negative, 0, 1, "kg m^2");
     per_arm(t, "rated_current", d.motors, &M::rated_current, Sign::positive, 1e-3, kMaxCurrent, "A");
     per_arm(t, "max_speed", d.motors, &M::max_speed, Sign::positive, 1e-2, 1e5, "rad/s");
+    per_arm(t, "winding_thermal_resistance", d.motors, &M::winding_thermal_resistance, Sign::positive, 1e-4, 1e3, "K/W");
+    per_arm(t, "winding_time_constant", d.motors, &M::winding_time_constant, Sign::positive, 1e-3, 1e6, "s");
+    per_arm(t, "housing_thermal_resistance", d.motors, &M::housing_thermal_resistance, Sign::positive, 1e-4, 1e3, "K/W");
+    per_arm(t, "housing_time_constant", d.motors, &M::housing_time_constant, Sign::positive, 1e-3, 1e7, "s");
+    assign_per_arm(t, "resistance_temperature", d.motors, &M::resistance_temperature);
+    assign_per_arm(t, "max_winding_temperature", d.motors, &M::max_winding_temperature);
+    for (int i = 0; i < 3; ++i) {
+      t.check_range("resistance_temperature", d.motors[i].resistance_temperature, -50, 200, "degC",
+                    t.arm_prefix("resistance_temperature", i));
+      t.check_range("max_winding_temperature", d.motors[i].max_winding_temperature, 0, 300, "degC",
+                    t.arm_prefix("max_winding_temperature", i));
+    }
     // The envelope: given per arm or defaulted from Kt (DriveConfig::rated_torque, peak_torque).
     for (auto [key, field] : {std::pair{"rated_torque", &M::rated_torque}, std::pair{"peak_torque", &M::peak_torque}})
       if (auto v = t.per_motor(key))
@@ -157,6 +169,16 @@ void read_drive(Section s, DriveConfig& d) {
                            m.peak_torque ? "" : " (the peak defaults to torque_constant x current_loop.current_limit)"));
     }
   }
+  unused("ambient_temperature", driven);
+  d.ambient_temperature = s.number("ambient_temperature", d.ambient_temperature);
+  s.check_range("ambient_temperature", d.ambient_temperature, -50, 100, "degC");
+  for (int i = 0; i < 3; ++i)
+    if (!(d.motors[i].max_winding_temperature > d.ambient_temperature))
+      s.sub("motor").fail("max_winding_temperature",
+                          fmt::format("{}{} degC is not above drive.ambient_temperature = {} degC",
+                                      s.sub("motor").arm_prefix("max_winding_temperature", i),
+                                      d.motors[i].max_winding_temperature, d.ambient_temperature),
+                          {"drive.ambient_temperature"});
   unused("regenerative_supply", driven);
   if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;
   s.finish();

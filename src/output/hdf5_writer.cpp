@@ -526,7 +526,13 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
        {std::pair{"motor.resistance", &MotorConfig::resistance}, {"motor.inductance", &MotorConfig::inductance},
         {"motor.torque_constant", &MotorConfig::torque_constant}, {"motor.back_emf_constant", &MotorConfig::back_emf_constant},
         {"motor.rotor_inertia", &MotorConfig::rotor_inertia}, {"motor.rated_current", &MotorConfig::rated_current},
-        {"motor.max_speed", &MotorConfig::max_speed}}) {
+        {"motor.max_speed", &MotorConfig::max_speed},
+        {"motor.winding_thermal_resistance", &MotorConfig::winding_thermal_resistance},
+        {"motor.winding_time_constant", &MotorConfig::winding_time_constant},
+        {"motor.housing_thermal_resistance", &MotorConfig::housing_thermal_resistance},
+        {"motor.housing_time_constant", &MotorConfig::housing_time_constant},
+        {"motor.resistance_temperature", &MotorConfig::resistance_temperature},
+        {"motor.max_winding_temperature", &MotorConfig::max_winding_temperature}}) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.motors[i].*field; });
   }
@@ -539,6 +545,7 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.gearboxes[i].*field; });
   }
+  set_attribute(g, "ambient_temperature", d.ambient_temperature);
   set_attribute(g, "current_loop.bandwidth", c.bandwidth);
   per_arm("current_loop.kp", [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
   per_arm("current_loop.ki", [&](int i) { return c.integral_gain(d.motors[i]); });

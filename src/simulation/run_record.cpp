@@ -16,6 +16,9 @@ RecordContext record_context(const CaseConfig& config) {
   RecordContext c;
   if (config.drive.mode != DriveMode::none) c.drive = &config.drive;
   c.requirements = config.requirements;
+  const TrajectoryConfig& tr = config.trajectory;
+  if (tr.kind == TrajectoryKind::pick_and_place && config.simulation.duration >= tr.cycle_time)
+    c.cycle_start = config.simulation.duration - tr.cycle_time;
   return c;
 }
 
@@ -59,6 +62,16 @@ void SummaryAccumulator::add(const Sample& s) {
       power.friction += p.friction;
       power.arm += p.arm;
     }
+    const Vec3 i2 = s.current.cwiseAbs2();
+    if (s.t >= context_.cycle_start - 1e-12) {
+      if (cycle_from_ < 0) {
+        cycle_from_ = s.t;
+      } else {
+        cycle_i2_ += 0.5 * (s.t - cycle_to_) * (i2 + last_i2_);
+      }
+      cycle_to_ = s.t;
+    }
+    last_i2_ = i2;
     if (n_ > 0) {
       const double half_dt = 0.5 * (s.t - last_time_);
       r.electrical_energy += half_dt * (power.electrical + last_power_.electrical);
@@ -123,9 +136,22 @@ void SummaryAccumulator::finish(RunSummary& summary) const {
       r.peak_torque_margin[i] = ratio(d.peak_torque(i), r.peak_shaft_torque[i]);
       r.supply_margin[i] = ratio(d.current_loop.voltage_limit, r.peak_supply_need[i]);
       r.shaft_speed_margin[i] = ratio(d.motors[i].max_speed, r.peak_shaft_speed[i]);
+      // The last cycle's mean square current (the whole run's where the cycle has one sample).
+      const double span = cycle_to_ - cycle_from_;
+      const double mean_i2 = span > 0 ? cycle_i2_[i] / span : r.rms_current[i] * r.rms_current[i];
+      r.steady_state_winding_temperature[i] = steady_state_winding_temperature(d.motors[i], d.ambient_temperature, mean_i2);
     }
   }
   judge(context_, r);
+}
+
+double steady_state_winding_temperature(const MotorConfig& m, double ambient, double mean_square_current) {
+  constexpr double kCopper = 0.00393;  // [1/K]
+  // T - T_amb = k (1 + a (T - T_ref)), k = mean(i^2) R (R_wh + R_ha): linear in T.
+  const double k = mean_square_current * m.resistance * (m.winding_thermal_resistance + m.housing_thermal_resistance);
+  const double denominator = 1.0 - k * kCopper;
+  if (!(denominator > 0)) return std::numeric_limits<double>::infinity();
+  return (ambient + k * (1.0 - kCopper * m.resistance_temperature)) / denominator;
 }
 
 namespace {
@@ -162,6 +188,19 @@ void judge(const RecordContext& context, RunSummary& r) {
       if (!std::isfinite(worst)) continue;  // nothing needed
       checks.push_back({fmt::format("{} {:.3g} x {}, motor {}", margins[k].first, 1.0 / worst, kLimits[k], motor + 1),
                         q.margin / worst});
+    }
+    if (context.drive) {
+      const DriveConfig& d = *context.drive;
+      Vec3 rise = Vec3::Zero();  // the steady rise against the allowed one
+      for (int i = 0; i < kNumChains; ++i)
+        rise[i] = (r.steady_state_winding_temperature[i] - d.ambient_temperature) /
+                  (d.motors[i].max_winding_temperature - d.ambient_temperature);
+      Vec3::Index motor = 0;
+      const double worst = rise.maxCoeff(&motor);
+      checks.push_back({fmt::format("winding_temperature {:.4g} degC at steady state against {:.4g} degC, motor {}",
+                                    r.steady_state_winding_temperature[motor], d.motors[motor].max_winding_temperature,
+                                    motor + 1),
+                        worst});
     }
     long engaged = 0;
     const ActuatorEvent* first = nullptr;
@@ -273,6 +312,9 @@ const std::array kFields{
     field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive, "peak torque rating / peak shaft torque", true),
     field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need", true),
     field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed", true),
+    field<&R::steady_state_winding_temperature>("steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
+                                                "per motor: where the last cycle's mean copper loss balances the thermal network",
+                                                true),
     field<&R::electrical_energy>("electrical_energy", "J", P::diagnostics, W::drive, "integral of sum u i"),
     field<&R::supply_energy>("supply_energy", "J", P::diagnostics, W::drive,
                              "what the supply delivers (net on a regenerative bus, else the drawn part)", true),

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -121,6 +122,46 @@ TEST(Sizing, AStartTheDrivesCannotHoldIsRefusedWithItsCause) {
     EXPECT_EQ(std::string(e.what()).find("grams"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(default_case({"robot.payload_mass=0.5"}));
+}
+
+TEST(Sizing, SteadyWindingTemperatureBalancesTheLastCyclesCopperLoss) {
+  const CaseConfig c = default_case();
+  const RunResult r = run_in_memory(c);
+  const Eigen::MatrixXd t = r.dataset("time"), i = r.dataset("drive/current");
+  const double from = c.simulation.duration - c.trajectory.cycle_time;
+  for (int m = 0; m < 3; ++m) {
+    // The last cycle's mean of i^2 by the trapezoid rule over the file's samples.
+    double integral = 0, start = -1, last = 0;
+    for (Eigen::Index k = 0; k < t.rows(); ++k) {
+      if (t(k, 0) < from - 1e-12) continue;
+      if (start < 0)
+        start = t(k, 0);
+      else
+        integral += 0.5 * (t(k, 0) - last) * (i(k, m) * i(k, m) + i(k - 1, m) * i(k - 1, m));
+      last = t(k, 0);
+    }
+    const double mean_i2 = integral / (last - start);
+    // The balance by fixed-point iteration: T = T_amb + mean(i^2) R(T) (R_wh + R_ha).
+    const MotorConfig& motor = c.drive.motors[m];
+    double temperature = c.drive.ambient_temperature;
+    for (int k = 0; k < 200; ++k)
+      temperature = c.drive.ambient_temperature +
+                    mean_i2 * motor.resistance * (1 + 0.00393 * (temperature - motor.resistance_temperature)) *
+                        (motor.winding_thermal_resistance + motor.housing_thermal_resistance);
+    EXPECT_NEAR(r.summary.steady_state_winding_temperature[m], temperature, 1e-9) << m;
+    EXPECT_GT(temperature, c.drive.ambient_temperature + 1);
+  }
+  // At the rated current the default motor's winding settles just below its class-F limit.
+  MotorConfig motor;
+  const double rated = steady_state_winding_temperature(motor, 25, motor.rated_current * motor.rated_current);
+  EXPECT_GT(rated, 140);
+  EXPECT_LT(rated, motor.max_winding_temperature);
+  // A loss that outgrows the network: runaway.
+  EXPECT_EQ(steady_state_winding_temperature(motor, 25, 1e6), std::numeric_limits<double>::infinity());
+  // A winding limit below the steady temperature fails the verdict, naming the temperature.
+  const RunResult hot = run_in_memory(default_case({"drive.motor.max_winding_temperature=30"}));
+  EXPECT_FALSE(hot.summary.feasible);
+  EXPECT_EQ(hot.summary.limiting.rfind("winding_temperature", 0), 0u) << hot.summary.limiting;
 }
 
 TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {

@@ -87,6 +87,15 @@ struct MotorConfig {
   std::optional<double> rated_torque;
   /// Peak (intermittent) torque [N m]; default Kt times the current loop's current_limit (1.6 N m).
   std::optional<double> peak_torque;
+  // The winding's heat (docs/sizing.md): a two-node network, winding -> housing -> ambient, each
+  // time constant its node's capacity times its resistance onward. The defaults put the default
+  // motor's winding near max_winding_temperature at its rated current, as S1 ratings do.
+  double winding_thermal_resistance = 0.5;  ///< R_wh [K/W]
+  double winding_time_constant = 40.0;      ///< tau_w = C_w R_wh [s]
+  double housing_thermal_resistance = 1.2;  ///< R_ha [K/W]
+  double housing_time_constant = 1800.0;    ///< tau_h = C_h R_ha [s]
+  double resistance_temperature = 25.0;     ///< [degC] at which `resistance` is given
+  double max_winding_temperature = 155.0;   ///< [degC] insulation class F
   bool operator==(const MotorConfig&) const = default;
 };
 
@@ -147,6 +156,7 @@ struct DriveConfig {
   /// The DC bus takes energy back (true), or it cannot (a rectifier supply): the energy the
   /// drives return is then burnt in a braking resistor, and the supply delivers only the drawn part.
   bool regenerative_supply = true;
+  double ambient_temperature = 25.0;  ///< [degC]: the thermal network's ambient (and where it starts)
 
   ArmDriveConfig arm(int i) const { return {motors[i], gearboxes[i]}; }
   /// Motor i's envelope with its defaults resolved [N m].

@@ -23,6 +23,8 @@ inline constexpr double kTrackingSettlingTime = 0.05;  // [s]
 struct RecordContext {
   const DriveConfig* drive = nullptr;  ///< nullptr or mode none: no drives in the loop
   RequirementsConfig requirements;
+  /// The last cycle (the steady-state temperature's copper loss): from here to the run's end [s].
+  double cycle_start = 0;
 };
 RecordContext record_context(const CaseConfig& config);
 
@@ -42,8 +44,16 @@ class SummaryAccumulator {
   double energy0_ = 0, last_time_ = 0;
   DrivePower last_power_;
   Vec3 tau2_ = Vec3::Zero(), i2_ = Vec3::Zero(), shaft2_ = Vec3::Zero();
+  Vec3 cycle_i2_ = Vec3::Zero(), last_i2_ = Vec3::Zero();  ///< integral of i^2 over the last cycle, i^2 of the last sample
+  double cycle_from_ = -1, cycle_to_ = -1;                 ///< the samples of the last cycle seen so far [s]
   double settled2_ = 0;
 };
+
+/// The winding temperature at which the mean copper loss of the cycle, mean(i^2) R(T), balances
+/// the network (the cycle repeated for ever): T = T_amb + mean(i^2) R(T) (R_wh + R_ha) with
+/// R(T) = R (1 + 0.00393 (T - T_ref)), solved in closed form; infinite where the loss outgrows the
+/// network (thermal runaway) [degC].
+double steady_state_winding_temperature(const MotorConfig& motor, double ambient, double mean_square_current);
 
 /// The verdict on a finished run: every margin against the required one, the tracking
 /// requirements, the drives' limits. Sets summary.feasible and summary.limiting.

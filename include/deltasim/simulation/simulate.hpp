@@ -97,6 +97,8 @@ struct RunSummary {
   Vec3 peak_torque_margin = Vec3::Zero();   ///< peak torque rating / peak shaft torque
   Vec3 supply_margin = Vec3::Zero();        ///< supply voltage / peak_supply_need (the voltage-limited line)
   Vec3 shaft_speed_margin = Vec3::Zero();   ///< max speed / peak shaft speed
+  /// The winding temperature of the last cycle repeated for ever (run_record.hpp) [degC]
+  Vec3 steady_state_winding_temperature = Vec3::Zero();
   /// The verdict (run_record.hpp): every requirement met, and what limits the design (the
   /// margin or requirement nearest to failing, or the one that fails first).
   bool feasible = false;
