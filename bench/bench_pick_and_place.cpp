@@ -67,6 +67,8 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
       // for speed; and IDA's order capped at 4 (fewer Jacobians, more steps).
       {"power_smoothing=10", {"drive.gearbox.power_smoothing=10"}},
       {"max_order=4", {"solver.max_order=4"}},
+      // The windings' thermal states in the DAE (six more states, R(T_w) in the loop).
+      {"thermal", {"drive.thermal=true"}},
   };
   for (const auto& [name, overrides] : variants)
     benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),

@@ -30,6 +30,7 @@ add_library(deltasim_objects OBJECT
   model/drive_reference.cpp
   model/drive_loops.cpp
   model/drive_motor.cpp
+  model/drive_thermal.cpp
   model/drive_state.cpp
   model/safety.cpp
   model/reach.cpp

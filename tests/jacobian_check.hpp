@@ -2,6 +2,8 @@
 // The finite-difference check every analytic Jacobian goes through.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -11,15 +13,17 @@
 
 namespace deltasim::test {
 
-/// Every column of dF/dy + cj dF/dy' against a central difference along (e_k, cj e_k), to 2e-6
-/// relative to the column's size. `where` names the state in failure messages.
+/// Every column of dF/dy + cj dF/dy' against a central difference along (e_k, cj e_k), with a step
+/// of 1e-7 relative to the component (at least 1e-7), to 2e-6 relative to the column's size. `where` names the state in failure messages.
 inline void expect_jacobian_matches_central_differences(const Formulation& f, double t, const Eigen::VectorXd& y,
                                                         const Eigen::VectorXd& yp, double cj, const std::string& where) {
   const int n = f.size();
   Eigen::MatrixXd J(n, n);
   f.jacobian(t, y.data(), yp.data(), cj, J);
   for (int k = 0; k < n; ++k) {
-    const double h = 1e-7;
+    // A step relative to the component's size: temperatures of 60 degC (drive.thermal) with a
+    // step of 1e-7 would leave the difference to the round-off of rows whose terms are 1e5.
+    const double h = 1e-7 * std::max(1.0, std::abs(y[k]));
     Eigen::VectorXd ya = y, yb = y, ypa = yp, ypb = yp, ra(n), rb(n);
     ya[k] += h;
     yb[k] -= h;

@@ -179,6 +179,12 @@ void read_drive(Section s, DriveConfig& d) {
                                       s.sub("motor").arm_prefix("max_winding_temperature", i),
                                       d.motors[i].max_winding_temperature, d.ambient_temperature),
                           {"drive.ambient_temperature"});
+  unused("thermal", driven);
+  if (auto b = s.boolean("thermal")) d.thermal = *b;
+  if (d.thermal && !drive_has_states(d.mode))
+    s.fail("thermal", "needs the motor current as a state: drive.mode voltage or position (an ideal current source "
+                      "has no electrical equation for the winding's resistance to enter)",
+           {"drive.mode"});
   unused("regenerative_supply", driven);
   if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;
   s.finish();

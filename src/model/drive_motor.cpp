@@ -45,7 +45,7 @@ void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q
     const LoopValues l = loop_values(s, i, t, angle, rate, x, ref);
     if (current_ >= 0) {
       const double current = x[current_ + i];
-      r[current_ + i] = xp[current_ + i] - (l.voltage.value - m.resistance * current - back_emf * rate) / m.inductance;
+      r[current_ + i] = xp[current_ + i] - (l.voltage.value - resistance(i, x) * current - back_emf * rate) / m.inductance;
     }
     if (z_current_ >= 0) {
       const double error = l.current_reference.value - x[current_ + i];
@@ -56,6 +56,7 @@ void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q
                            aw_position_ * k_torque_[i] * (l.current_reference.value - l.current_command.value);
     }
   }
+  if (temperature_ >= 0) thermal_residual(x, xp, r);
 }
 
 void DriveSystem::add_state_jacobian(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
@@ -76,9 +77,12 @@ void DriveSystem::add_state_jacobian(const ActuatorState& s, double t, const Vec
     if (current_ >= 0) {
       std::array<double, 5> d{};
       for (std::size_t k = 0; k < 5; ++k) d[k] = -l.voltage.d[k] / m.inductance;
-      d[kCurrent] += m.resistance / m.inductance + cj;
+      d[kCurrent] += resistance(i, x) / m.inductance + cj;
       d[kRate] += back_emf / m.inductance;
       add(row + current_ + i, d);
+      if (temperature_ >= 0)  // R(T_w) i: a hotter winding, a larger drop
+        J(row + current_ + i, c.x + temperature_ + i) +=
+            m.resistance * kCopperTemperatureCoefficient * x[current_ + i] / m.inductance;
     }
     if (z_current_ >= 0) {
       std::array<double, 5> d{};
@@ -96,6 +100,7 @@ void DriveSystem::add_state_jacobian(const ActuatorState& s, double t, const Vec
       add(row + z_position_ + i, d);
     }
   }
+  if (temperature_ >= 0) add_thermal_jacobian(x, cj, J, row, c);
 }
 
 void DriveSystem::mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row,
@@ -110,6 +115,7 @@ void DriveSystem::mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen
       for (int col : cols) s(row + group + i, col) = true;
     }
   }
+  if (temperature_ >= 0) mark_thermal_structure(s, row, c);
 }
 
 bool DriveSystem::electrical_state(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,

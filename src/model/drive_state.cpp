@@ -90,6 +90,8 @@ void DriveSystem::initial_states(const ActuatorState& s, double t0, const Vec6& 
                                  double* xp) const {
   const CurrentLoopConfig& c = config_.current_loop;
   const PositionLoopConfig& p = config_.position_loop;
+  if (temperature_ >= 0)  // the windings and housings start at the ambient (rates from the equations below)
+    for (int k = 0; k < 6; ++k) x[temperature_ + k] = config_.ambient_temperature, xp[temperature_ + k] = 0.0;
   if (config_.mode == DriveMode::voltage) {
     for (int i = 0; i < kNumChains; ++i) {
       x[current_ + i] = 0.0;  // a motor switched on at t0
@@ -112,7 +114,7 @@ void DriveSystem::initial_states(const ActuatorState& s, double t0, const Vec6& 
     const double current = std::clamp(z_position_ >= 0 ? command : s.held_reference[i], -c.current_limit, c.current_limit);
     x[current_ + i] = current;
     const double back_emf = back_emf_factor(i) * rate;
-    const double voltage = std::clamp(arms_[i].motor.resistance * current + back_emf, -c.voltage_limit, c.voltage_limit);
+    const double voltage = std::clamp(resistance(i, x) * current + back_emf, -c.voltage_limit, c.voltage_limit);
     const double ki = ki_current_[i];
     x[z_current_ + i] = ki > 0 ? (voltage - (c.back_emf_feedforward ? back_emf : 0.0)) / ki : 0.0;
   }

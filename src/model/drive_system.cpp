@@ -43,6 +43,14 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
     for (int i = 0; i < kNumChains; ++i)
       if (ki_current_[i] > 0 && kp_current_[i] > 0) aw_current_[i] = 1.0 / kp_current_[i];  // T_t = Ti = kp / ki
   }
+  if (config.thermal && current_ >= 0) {
+    temperature_ = n, n += 6;
+    for (int i = 0; i < kNumChains; ++i) {
+      const MotorConfig& m = arms_[i].motor;
+      winding_capacity_[i] = m.winding_time_constant / m.winding_thermal_resistance;
+      housing_capacity_[i] = m.housing_time_constant / m.housing_thermal_resistance;
+    }
+  }
   state_count_ = n;
   if (trajectory.kind != TrajectoryKind::none)
     trajectory_ = std::make_unique<const Trajectory>(model, trajectory, initial_q.head<3>());
@@ -51,6 +59,8 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
 }
 
 std::string DriveSystem::state_name(int k) const {
+  if (temperature_ >= 0 && k >= temperature_)
+    return fmt::format("drive.{}_temperature{}", k - temperature_ < 3 ? "winding" : "housing", (k - temperature_) % 3 + 1);
   if (z_position_ >= 0 && k >= z_position_) return fmt::format("drive.z_position{}", k - z_position_ + 1);
   if (z_current_ >= 0 && k >= z_current_) return fmt::format("drive.z_current{}", k - z_current_ + 1);
   return fmt::format("drive.current{}", k - current_ + 1);
@@ -60,6 +70,8 @@ double DriveSystem::state_tolerance(int k, double angle_tolerance) const {
   // Errors that matter as much as an angle error of angle_tolerance: the torque the position
   // loop makes of that error (kp atol), the current that gives this torque, and the integrator
   // values that give the same loop outputs as their proportional paths.
+  // [K]: 1e-3 K at an angle tolerance of 1e-6 rad, far below what changes a margin.
+  if (temperature_ >= 0 && k >= temperature_) return 1e3 * angle_tolerance;
   const CurrentLoopConfig& c = config_.current_loop;
   const PositionLoopConfig& p = config_.position_loop;
   const bool position = config_.mode == DriveMode::position && p.kp > 0;

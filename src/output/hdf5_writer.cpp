@@ -546,6 +546,7 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
     per_arm(entry.first, [&d, field](int i) { return d.gearboxes[i].*field; });
   }
   set_attribute(g, "ambient_temperature", d.ambient_temperature);
+  set_attribute(g, "thermal", static_cast<long>(d.thermal ? 1 : 0));
   set_attribute(g, "current_loop.bandwidth", c.bandwidth);
   per_arm("current_loop.kp", [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
   per_arm("current_loop.ki", [&](int i) { return c.integral_gain(d.motors[i]); });
@@ -579,7 +580,7 @@ struct Hdf5Writer::Impl {
   long written = 0;
   double last_t = 0, last_full_t = 0;
   // Series that only some runs have, created with their first sample (indices into `extra`).
-  std::optional<std::size_t> current, voltage, shaft_torque, shaft_speed, reference, acceleration;
+  std::optional<std::size_t> current, voltage, shaft_torque, shaft_speed, winding_temperature, reference, acceleration;
   DriveConfig drive;  // written as /drive's attributes, so the energy balance can be redone from the file
 
   enum : std::size_t { kTime, kQ, kV, kLambda, kTau, kConstraint, kConstraintVelocity, kEnergy, kOrder, kStep };
@@ -718,6 +719,13 @@ void Hdf5Writer::write(const Sample& s) {
     write_series(*m.voltage, s.voltage.data());
     write_series(*m.shaft_torque, s.shaft_torque.data());
     write_series(*m.shaft_speed, s.shaft_speed.data());
+  }
+  if (s.thermal) {
+    if (!m.winding_temperature) {
+      const DatasetLayout& d = sample_dataset("drive/winding_temperature");
+      m.winding_temperature = add_series(d.path, d.columns, d.units);
+    }
+    write_series(*m.winding_temperature, s.winding_temperature.data());
   }
   if (s.tracking) {
     if (!m.reference)

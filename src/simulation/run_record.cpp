@@ -49,13 +49,17 @@ void SummaryAccumulator::add(const Sample& s) {
     r.max_abs_voltage = r.max_abs_voltage.cwiseMax(s.voltage.cwiseAbs());
     r.peak_shaft_torque = r.peak_shaft_torque.cwiseMax(s.shaft_torque.cwiseAbs());
     r.peak_shaft_speed = r.peak_shaft_speed.cwiseMax(s.shaft_speed.cwiseAbs());
+    if (s.thermal) r.peak_winding_temperature = r.peak_winding_temperature.cwiseMax(s.winding_temperature);
     DrivePower power;
     for (int i = 0; i < kNumChains; ++i) {
       const MotorConfig& m = d.motors[i];
       // The steady voltage this operating point needs (inductance aside): the supply's line.
+      const double resistance = s.thermal ? winding_resistance(m, s.winding_temperature[i]) : m.resistance;  // hot: less room
       r.peak_supply_need[i] = std::max(r.peak_supply_need[i],
-                                       std::abs(m.resistance * s.current[i] + m.back_emf_constant * s.shaft_speed[i]));
-      const DrivePower p = drive_power(d.arm(i), s.current[i], s.voltage[i], s.v[kArms + i]);
+                                       std::abs(resistance * s.current[i] + m.back_emf_constant * s.shaft_speed[i]));
+      ArmDriveConfig arm = d.arm(i);
+      if (s.thermal) arm.motor.resistance = winding_resistance(arm.motor, s.winding_temperature[i]);  // the hot copper's loss
+      const DrivePower p = drive_power(arm, s.current[i], s.voltage[i], s.v[kArms + i]);
       power.electrical += p.electrical;
       power.copper += p.copper;
       power.gear += p.gear;
@@ -125,7 +129,8 @@ void SummaryAccumulator::finish(RunSummary& summary) const {
                                 &RunSummary::arm_work})
     r.*f = s.*f;
   for (Vec3 RunSummary::*f : {&RunSummary::max_abs_current, &RunSummary::max_abs_voltage, &RunSummary::peak_shaft_torque,
-                              &RunSummary::peak_shaft_speed, &RunSummary::peak_supply_need})
+                              &RunSummary::peak_shaft_speed, &RunSummary::peak_supply_need,
+                              &RunSummary::peak_winding_temperature})
     r.*f = s.*f;
   r.rms_shaft_torque = (shaft2_ / n).cwiseSqrt();
   if (context_.drive) {
@@ -315,6 +320,8 @@ const std::array kFields{
     field<&R::steady_state_winding_temperature>("steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
                                                 "per motor: where the last cycle's mean copper loss balances the thermal network",
                                                 true),
+    field<&R::peak_winding_temperature>("peak_winding_temperature", "degC", P::diagnostics, W::drive,
+                                        "per motor: the hottest winding over the run (drive.thermal; else 0)", true),
     field<&R::electrical_energy>("electrical_energy", "J", P::diagnostics, W::drive, "integral of sum u i"),
     field<&R::supply_energy>("supply_energy", "J", P::diagnostics, W::drive,
                              "what the supply delivers (net on a regenerative bus, else the drawn part)", true),

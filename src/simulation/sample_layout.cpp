@@ -32,6 +32,7 @@ const std::vector<DatasetLayout>& sample_layout() {
       {"drive/voltage", {"u1", "u2", "u3"}, {"V", "V", "V"}, W::drive},
       {"drive/shaft_torque", {"Kt i1", "Kt i2", "Kt i3"}, {"N m", "N m", "N m"}, W::drive},
       {"drive/shaft_speed", {"w_m1", "w_m2", "w_m3"}, {"rad/s", "rad/s", "rad/s"}, W::drive},
+      {"drive/winding_temperature", {"T_w1", "T_w2", "T_w3"}, {"degC", "degC", "degC"}, W::thermal},
       {"reference/q", kCoordinates, {"m", "m", "m", "rad", "rad", "rad"}, W::tracking},
       {"state/a", kCoordinates, {"m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"}, W::inverse},
   };
@@ -50,6 +51,7 @@ bool sample_has(const Sample& s, const DatasetLayout& d) {
     case DatasetLayout::When::drive: return s.drive;
     case DatasetLayout::When::tracking: return s.tracking;
     case DatasetLayout::When::inverse: return s.inverse;
+    case DatasetLayout::When::thermal: return s.thermal;
   }
   return false;
 }
@@ -70,6 +72,7 @@ void sample_row(const Sample& s, const DatasetLayout& d, double* row) {
   else if (p == "drive/voltage") copy(s.voltage, row);
   else if (p == "drive/shaft_torque") copy(s.shaft_torque, row);
   else if (p == "drive/shaft_speed") copy(s.shaft_speed, row);
+  else if (p == "drive/winding_temperature") copy(s.winding_temperature, row);
   else if (p == "reference/q") copy(s.reference, row);
   else if (p == "state/a") copy(s.acceleration, row);
   else throw std::out_of_range("no sample dataset '" + p + "'");

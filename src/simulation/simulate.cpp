@@ -158,6 +158,7 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
     out.order = order;
     out.step = h;
     out.drive = input.electrical_state(t, s.q, s.v, actuator_states(y.data()), out.current, out.voltage);
+    out.thermal = input.winding_temperatures(actuator_states(y.data()), out.winding_temperature);
     if (out.drive)
       for (int i = 0; i < kNumChains; ++i) {
         out.shaft_torque[i] = config.drive.motors[i].torque_constant * out.current[i];

@@ -64,6 +64,10 @@ std::vector<DriveJacobianCase> jacobian_cases() {
                                    "drive.current_loop.back_emf_feedforward=false"}},
       {"position_rod", {"drive.mode=position", "model.variant=rod"}},
       {"position_seed", {"drive.mode=position", "model.variant=seed"}},
+      // The windings' thermal states, with R(T_w) in the electrical rows.
+      {"position_thermal", {"drive.mode=position", "drive.thermal=true", "drive.motor.winding_time_constant=0.3"}},
+      {"voltage_thermal", {"drive.mode=voltage", "drive.thermal=true", "drive.command.kind=sinusoid",
+                           "drive.command.amplitude=30", "drive.command.frequency=3", "drive.ambient_temperature=60"}},
   };
   for (const auto& [name, o] : modes)
     for (FormulationKind f :
@@ -375,7 +379,10 @@ class EnergyBalance : public ::testing::TestWithParam<EnergyCase> {};
 INSTANTIATE_TEST_SUITE_P(Drives, EnergyBalance,
                          ::testing::Values(EnergyCase{"alike", {}},
                                            EnergyCase{"arm2_resistance", {"drive.motor.resistance=[0.35, 0.7, 0.35]"}},
-                                           EnergyCase{"arm2_ratio", {"drive.gearbox.ratio=[50, 60, 50]"}}),
+                                           EnergyCase{"arm2_ratio", {"drive.gearbox.ratio=[50, 60, 50]"}},
+                                           // Windings that heat within the run: R(T_w) in the loop and the loss.
+                                           EnergyCase{"thermal", {"drive.thermal=true", "drive.motor.winding_time_constant=0.5",
+                                                                  "drive.motor.housing_time_constant=5"}}),
                          [](const auto& p) { return p.param.name; });
 
 TEST_P(EnergyBalance, ClosesAndNoSampleCreatesEnergy) {
@@ -413,8 +420,11 @@ TEST_P(EnergyBalance, ClosesAndNoSampleCreatesEnergy) {
   for (std::size_t k = 1; k < rec.samples.size(); ++k) {
     const Sample &a = rec.samples[k - 1], &b = rec.samples[k];
     work += 0.5 * (a.tau.dot(a.v.tail<3>()) + b.tau.dot(b.v.tail<3>())) * (b.t - a.t);
-    for (int i = 0; i < 3; ++i)
-      copper += 0.5 * d.motors[i].resistance * (a.current[i] * a.current[i] + b.current[i] * b.current[i]) * (b.t - a.t);
+    for (int i = 0; i < 3; ++i) {
+      const double ra = a.thermal ? winding_resistance(d.motors[i], a.winding_temperature[i]) : d.motors[i].resistance;
+      const double rb = b.thermal ? winding_resistance(d.motors[i], b.winding_temperature[i]) : d.motors[i].resistance;
+      copper += 0.5 * (ra * a.current[i] * a.current[i] + rb * b.current[i] * b.current[i]) * (b.t - a.t);
+    }
   }
   EXPECT_NEAR(r.arm_work, work, 1e-6);
   EXPECT_NEAR(r.copper_loss, copper, 1e-9 * copper);

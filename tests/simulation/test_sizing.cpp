@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/simulation/run_record.hpp"
@@ -162,6 +164,43 @@ TEST(Sizing, SteadyWindingTemperatureBalancesTheLastCyclesCopperLoss) {
   const RunResult hot = run_in_memory(default_case({"drive.motor.max_winding_temperature=30"}));
   EXPECT_FALSE(hot.summary.feasible);
   EXPECT_EQ(hot.summary.limiting.rfind("winding_temperature", 0), 0u) << hot.summary.limiting;
+}
+
+TEST(Sizing, TheThermalNetworkAtAConstantCurrentFollowsItsClosedForm) {
+  // The report's robot held at rest in position mode: each motor's current is its holding current,
+  // constant, so the network is linear with constant coefficients, T' = A T + b, solved exactly.
+  const CaseConfig c = load_case(source_path("tests/simulation/drive-at-rest.toml"),
+                                 {"drive.mode=position", "drive.thermal=true", "simulation.duration=2", "output.interval=0.01",
+                                  "solver.rtol=1e-9", "drive.motor.winding_time_constant=0.4",
+                                  "drive.motor.housing_time_constant=3", "drive.motor.resistance_temperature=20",
+                                  "drive.ambient_temperature=30"});
+  const RunResult r = run_in_memory(c);
+  ASSERT_TRUE(r.summary.complete) << r.summary.failure;
+  const Eigen::MatrixXd t = r.dataset("time"), i = r.dataset("drive/current"), w = r.dataset("drive/winding_temperature");
+  for (int m = 0; m < 3; ++m) {
+    const MotorConfig& motor = c.drive.motors[m];
+    const double i2 = i(i.rows() - 1, m) * i(i.rows() - 1, m);
+    ASSERT_NEAR(i(0, m), i(i.rows() - 1, m), 1e-6 * std::abs(i(0, m))) << "the holding current should stay constant";
+    const double a = 0.00393, r0 = motor.resistance, g_wh = 1 / motor.winding_thermal_resistance,
+                 g_ha = 1 / motor.housing_thermal_resistance;
+    const double cw = motor.winding_time_constant * g_wh, ch = motor.housing_time_constant * g_ha;
+    Eigen::Matrix2d A;
+    A << (i2 * r0 * a - g_wh) / cw, g_wh / cw, g_wh / ch, -(g_wh + g_ha) / ch;
+    const Eigen::Vector2d b(i2 * r0 * (1 - a * motor.resistance_temperature) / cw, g_ha * c.drive.ambient_temperature / ch);
+    const Eigen::Vector2d steady = -A.inverse() * b, start = Eigen::Vector2d::Constant(c.drive.ambient_temperature);
+    const Eigen::EigenSolver<Eigen::Matrix2d> eig(A);
+    const Eigen::Matrix2d V = eig.eigenvectors().real(), Vinv = V.inverse();
+    const Eigen::Vector2d lambda = eig.eigenvalues().real();
+    double worst = 0;
+    for (Eigen::Index k = 0; k < t.rows(); ++k) {
+      const Eigen::Vector2d exact =
+          steady + V * (lambda * t(k, 0)).array().exp().matrix().asDiagonal() * Vinv * (start - steady);
+      worst = std::max(worst, std::abs(w(k, m) - exact[0]));
+    }
+    EXPECT_LT(worst, 1e-5) << "motor " << m + 1;
+    EXPECT_GT(w(w.rows() - 1, m) - c.drive.ambient_temperature, 0.05) << "the winding should warm visibly";
+    EXPECT_DOUBLE_EQ(r.summary.peak_winding_temperature[m], w.col(m).maxCoeff());
+  }
 }
 
 TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {

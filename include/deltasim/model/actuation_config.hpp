@@ -157,6 +157,9 @@ struct DriveConfig {
   /// drives return is then burnt in a braking resistor, and the supply delivers only the drawn part.
   bool regenerative_supply = true;
   double ambient_temperature = 25.0;  ///< [degC]: the thermal network's ambient (and where it starts)
+  /// The thermal network's temperatures as states of the DAE, the resistance R(T_w) in the motor's
+  /// electrical equation (voltage and position mode): a hot winding draws more voltage.
+  bool thermal = false;
 
   ArmDriveConfig arm(int i) const { return {motors[i], gearboxes[i]}; }
   /// Motor i's envelope with its defaults resolved [N m].

@@ -146,6 +146,8 @@ class Actuator {
     return std::numeric_limits<double>::quiet_NaN();
   }
   /// Motor currents [A] and terminal voltages [V] at the state, for output; false without drives.
+  /// The motors' winding temperatures [degC] where they are states (drive.thermal); false else.
+  virtual bool winding_temperatures(const double* /*x*/, Vec3& /*winding*/) const { return false; }
   virtual bool electrical_state(const ActuatorState& /*s*/, double /*t*/, const Vec6& /*q*/, const Vec6& /*v*/,
                                 const double* /*x*/, Vec3& /*current*/, Vec3& /*voltage*/) const {
     return false;
@@ -197,6 +199,7 @@ class ActuatorView {
   bool electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current, Vec3& voltage) const {
     return actuator_->electrical_state(*state_, t, q, v, x, current, voltage);
   }
+  bool winding_temperatures(const double* x, Vec3& winding) const { return actuator_->winding_temperatures(x, winding); }
 
  private:
   const Actuator* actuator_;

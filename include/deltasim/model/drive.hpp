@@ -51,6 +51,12 @@ struct DrivePower {
 };
 DrivePower drive_power(const ArmDriveConfig& d, double current, double voltage, double rate);
 
+/// The winding's resistance at temperature T: R (1 + 0.00393 (T - T_ref)) [ohm] (copper).
+inline constexpr double kCopperTemperatureCoefficient = 0.00393;  // [1/K]
+inline double winding_resistance(const MotorConfig& m, double temperature) {
+  return m.resistance * (1.0 + kCopperTemperatureCoefficient * (temperature - m.resistance_temperature));
+}
+
 /// N^2 Jm [kg m^2], added to the arm's inertia.
 double reflected_inertia(const ArmDriveConfig& d);
 

@@ -19,6 +19,7 @@
 //   drive_loops.cpp      the loop laws: position PID (continuous and sampled), current PI, limits
 //   drive_motor.cpp      the equations the drives add: the motor's electrical one and the loops'
 //                        integrators, their Jacobian, the torque on the arm, the electrical output
+//   drive_thermal.cpp    the windings' two-node thermal network (drive.thermal): rows, Jacobian, R(T)
 //   drive_state.cpp      the run's state: how it starts, the switching functions and the switch;
 //                        consistent x and x' at t0
 #include <array>
@@ -51,7 +52,7 @@ class DriveSystem final : public Actuator {
   bool state_laws_depend_on_pose() const override { return config_.mode == DriveMode::position && z_position_ >= 0; }
   /// Motor, PI loops and anti-windup are linear in the currents and integrators; the limits
   /// enter only as switching modes.
-  bool state_laws_affine_in_states() const override { return true; }
+  bool state_laws_affine_in_states() const override { return temperature_ < 0; }  // i^2 R(T) is not
   std::string state_name(int k) const override;
   double state_tolerance(int k, double angle_tolerance) const override;
   void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
@@ -76,6 +77,7 @@ class DriveSystem final : public Actuator {
   double reference(const ActuatorState& s, int i, double t) const override;
   bool electrical_state(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current,
                         Vec3& voltage) const override;
+  bool winding_temperatures(const double* x, Vec3& winding) const override;
 
   const DriveConfig& config() const { return config_; }
 
@@ -135,8 +137,17 @@ class DriveSystem final : public Actuator {
   /// feed-forward, gives the current holding the start at `rate` (bumpless start).
   double bumpless_integrator(int i, double rate, double pd, const DriveReference& ref) const;
 
-  // Offsets of the state groups in x (-1: absent).
-  int current_ = -1, z_current_ = -1, z_position_ = -1, state_count_ = 0;
+  /// Motor i's winding resistance [ohm]: at its temperature state with drive.thermal, else R.
+  double resistance(int i, const double* x) const;
+  /// The thermal network's rows (drive_thermal.cpp): C T' = heat in - heat out, per node.
+  void thermal_residual(const double* x, const double* xp, double* r) const;
+  void add_thermal_jacobian(const double* x, double cj, Eigen::MatrixXd& J, int row, ActuatorColumns c) const;
+  void mark_thermal_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row, ActuatorColumns c) const;
+
+  // Offsets of the state groups in x (-1: absent). temperature_: the three windings, then the
+  // three housings [degC] (drive.thermal).
+  int current_ = -1, z_current_ = -1, z_position_ = -1, temperature_ = -1, state_count_ = 0;
+  std::array<double, 3> winding_capacity_{}, housing_capacity_{};  ///< C_w = tau_w / R_wh, C_h = tau_h / R_ha [J/K]
 
   const Model* model_;
   DriveConfig config_;

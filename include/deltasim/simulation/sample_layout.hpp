@@ -12,7 +12,7 @@ namespace deltasim {
 struct DatasetLayout {
   std::string path;  ///< e.g. "state/q"
   std::vector<std::string> columns, units;
-  enum class When { always, drive, tracking, inverse } when = When::always;
+  enum class When { always, drive, tracking, inverse, thermal } when = When::always;
 };
 
 /// Every per-sample dataset, in the order a sample fills them.

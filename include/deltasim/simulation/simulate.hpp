@@ -29,6 +29,8 @@ struct Sample {
   Vec3 current, voltage;     ///< motor currents [A] and terminal voltages [V]
   Vec3 shaft_torque;         ///< the motors' electromagnetic torque Kt i [N m] (motor side of the gearbox)
   Vec3 shaft_speed;          ///< the motor shafts' speed N phi' [rad/s]
+  bool thermal = false;      ///< the windings' temperatures are states (drive.thermal): winding_temperature is set
+  Vec3 winding_temperature;  ///< [degC]
   bool tracking = false;     ///< a controller follows a reference: reference is set
   Vec6 reference;            ///< reference pose (platform from FK of the reference angles)
   bool inverse = false;      ///< inverse dynamics: acceleration is set
@@ -99,6 +101,8 @@ struct RunSummary {
   Vec3 shaft_speed_margin = Vec3::Zero();   ///< max speed / peak shaft speed
   /// The winding temperature of the last cycle repeated for ever (run_record.hpp) [degC]
   Vec3 steady_state_winding_temperature = Vec3::Zero();
+  /// The highest winding temperature over the run, with drive.thermal (else 0) [degC]
+  Vec3 peak_winding_temperature = Vec3::Zero();
   /// The verdict (run_record.hpp): every requirement met, and what limits the design (the
   /// margin or requirement nearest to failing, or the one that fails first).
   bool feasible = false;
