@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """Plot a deltasim design study: each metric against each varied parameter (1-D), heat maps for
-2-D grids, a scatter matrix for random studies; failed points marked with red crosses.
+2-D grids, a scatter matrix for random studies; failed points marked with red crosses (their
+figures are NaN in the file), and for studies with drives the envelope margins first, with a line
+at the required margin, points coloured by the verdict (feasible or not).
 
 usage: /usr/bin/python3 postprocess/plot_sweep.py STUDY.h5 -o DIR [--metrics max_abs_tau ...]
 Writes PNG files into DIR (Agg backend; needs Debian's python3-h5py and python3-matplotlib).
@@ -18,20 +20,46 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 import deltasim  # noqa: E402
 
-DEFAULT_METRICS = ["max_abs_tau", "rms_tau", "max_tracking_error", "rms_tracking_error", "max_abs_current",
+# The envelope margins and the winding first where the study has drives (docs/sizing.md).
+MARGINS = ["rated_torque_margin", "peak_torque_margin", "supply_margin", "shaft_speed_margin"]
+DEFAULT_METRICS = MARGINS + ["steady_state_winding_temperature", "max_abs_tau", "rms_tau", "max_tracking_error", "rms_tracking_error", "max_abs_current",
                    "rms_current", "max_abs_voltage", "electrical_energy", "max_constraint", "steps"]
 
 
-def scalar(values):
-    """A per-run figure: per-motor figures reduce to the largest motor."""
-    return values.max(axis=1) if values.ndim == 2 else values.astype(float)
+def is_margin(name):
+    return name.split("/")[-1] in MARGINS
+
+
+def scalar(values, name=""):
+    """A per-run figure: per-motor figures reduce to the largest motor, margins to the smallest."""
+    if values.ndim == 2:
+        return values.min(axis=1) if is_margin(name) else values.max(axis=1)
+    return values.astype(float)
 
 
 def label(study, name):
     units = study.units(name)
     unit = units[0] if units else ""
-    suffix = " (largest motor)" if study[name].ndim == 2 else ""
+    suffix = (" (smallest motor)" if is_margin(name) else " (largest motor)") if study[name].ndim == 2 else ""
     return f"{name.split('/')[-1]}{suffix} [{unit}]"
+
+
+def required_margin(study):
+    """requirements.margin of the study's base case (1 unless it says otherwise)."""
+    import tomllib
+    try:
+        case = tomllib.loads(study.attrs.get("base_case_text") or "")
+        return float(case.get("requirements", {}).get("margin", 1.0))
+    except (tomllib.TOMLDecodeError, ValueError, TypeError):
+        return 1.0
+
+
+def verdict_colours(study, ok):
+    """Per run: green feasible, orange not feasible, blue where the study has no verdict."""
+    if "runs/feasible" not in study:
+        return np.array(["C0"] * len(ok))
+    feasible = study["runs/feasible"] == 1
+    return np.where(feasible, "tab:green", "tab:orange")
 
 
 def save(fig, out):
@@ -41,17 +69,30 @@ def save(fig, out):
 
 
 def one_d(study, metrics, params, ok, out_dir):
+    colours = verdict_colours(study, ok)
+    verdicts = "runs/feasible" in study
+    margin = required_margin(study)
     for p in params:
         x = study[p]
         fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 2.2 * len(metrics)), sharex=True, squeeze=False)
         for ax, m in zip(axes[:, 0], metrics):
-            y = scalar(study[m])
-            ax.plot(x[ok], y[ok], "o", ms=4)
-            ax.plot(x[~ok], np.zeros(np.count_nonzero(~ok)), "x", color="red", ms=7, label="failed")
+            y = scalar(study[m], m)
+            if verdicts:
+                for colour, name in (("tab:green", "feasible"), ("tab:orange", "not feasible")):
+                    sel = ok & (colours == colour)
+                    ax.plot(x[sel], y[sel], "o", ms=4, color=colour, label=name)
+            else:
+                ax.plot(x[ok], y[ok], "o", ms=4)
+            if is_margin(m):
+                ax.axhline(margin, color="k", lw=0.9, ls="--", label=f"required margin {margin:g}")
+            # Failed runs have no figures (NaN): marked along the bottom of the axes.
+            if np.any(~ok):
+                ax.plot(x[~ok], np.zeros(np.count_nonzero(~ok)), "x", color="red", ms=7, label="failed",
+                        transform=ax.get_xaxis_transform(), clip_on=False)
             ax.set_ylabel(label(study, m), fontsize="small")
             ax.grid(True, alpha=0.3)
         axes[-1, 0].set_xlabel(p.split("/")[-1])
-        if np.any(~ok):
+        if np.any(~ok) or verdicts:
             axes[0, 0].legend(fontsize="small")
         fig.suptitle(f"{study.attrs.get('study_source') or 'sweep'}: against {p.split('/')[-1]}")
         save(fig, os.path.join(out_dir, "vs_" + p.split("/")[-1].replace(".", "_") + ".png"))
@@ -61,7 +102,7 @@ def heat_maps(study, metrics, px, py, ok, out_dir):
     xs, ys = np.unique(study[px]), np.unique(study[py])
     for m in metrics:
         grid = np.full((len(ys), len(xs)), np.nan)
-        y_all = scalar(study[m])
+        y_all = scalar(study[m], m)
         for k in range(len(y_all)):
             i, j = np.searchsorted(ys, study[py][k]), np.searchsorted(xs, study[px][k])
             grid[i, j] = y_all[k] if ok[k] else np.nan
@@ -82,7 +123,7 @@ def scatter_matrix(study, metrics, params, ok, out_dir):
     names = params + metrics
     n = len(names)
     fig, axes = plt.subplots(n, n, figsize=(1.8 * n + 1, 1.8 * n + 1), squeeze=False)
-    data = [scalar(study[v]) if v in metrics else study[v].astype(float) for v in names]
+    data = [scalar(study[v], v) if v in metrics else study[v].astype(float) for v in names]
     for i in range(n):
         for j in range(n):
             ax = axes[i, j]

@@ -60,7 +60,24 @@ RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std:
     out.status = 1;  // a run that cannot start (inconsistent initial values, say)
     out.message = e.what();
   }
+  if (out.status != 0) blank_figures(out);
   return out;
+}
+
+/// The failed points, named with their values and why, and the runs whose design is not
+/// feasible: what the study's summary says (in point order, whatever the threads did).
+void summarize_rows(const StudyRows& rows, const std::vector<StudyPoint>& points, SweepSummary& s) {
+  s.failures.clear();
+  s.infeasible = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (!rows[k]) continue;
+    const RunMetrics& m = *rows[k];
+    if (m.status == 0 && m.drive && m.feasible == 0) ++s.infeasible;
+    if (m.status == 0) continue;
+    std::string where;
+    for (const auto& [key, value] : points[k].values) where += (where.empty() ? "" : ", ") + key + "=" + value;
+    s.failures.push_back(fmt::format("run {} ({}): {}", k, where, m.message));
+  }
 }
 
 /// The varied keys and each point's value of them.
@@ -293,6 +310,7 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
 
   summary.done = done;
   summary.failed = failed;
+  summarize_rows(rows, points, summary);
   const long share = shard.count == 1 ? summary.runs
                                       : static_cast<long>((points.size() + static_cast<std::size_t>(shard.count - 1 - shard.index)) /
                                                           static_cast<std::size_t>(shard.count));
@@ -329,6 +347,7 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
   }
   summary.resumed = summary.done;
   summary.complete = summary.done == summary.runs;
+  summarize_rows(rows, points, summary);
   std::vector<std::filesystem::path> inputs(shards.begin(), shards.end());
   Hdf5File file(output, inputs);
   write_study_attributes(file, study, summary.runs, StudyShard{});

@@ -266,6 +266,18 @@ class SweepProgress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+/// What a study's summary adds after its counts: the failed runs and why (the first few), and how
+/// many designs with drives are not feasible (docs/sizing.md).
+void print_failures_and_verdicts(const deltasim::SweepSummary& s) {
+  constexpr std::size_t kShown = 5;
+  for (std::size_t k = 0; k < std::min(kShown, s.failures.size()); ++k) std::cout << "  failed: " << s.failures[k] << "\n";
+  if (s.failures.size() > kShown)
+    std::cout << fmt::format("  ... and {} more failed runs (runs/status and runs/message in the file)\n",
+                             s.failures.size() - kShown);
+  if (s.infeasible > 0)
+    std::cout << fmt::format("  {} of the completed runs are not feasible designs (runs/feasible = 0)\n", s.infeasible);
+}
+
 int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
           const std::string& output, int threads, bool resume, const std::string& csv, const std::string& shard, bool quiet,
           bool no_wall_time) {
@@ -303,6 +315,7 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   deltasim::cli::mpi_finish();
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
                            s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+  print_failures_and_verdicts(s);
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
 }
@@ -311,6 +324,7 @@ int sweep_merge(const std::vector<std::string>& shards, const std::string& outpu
   const deltasim::SweepSummary s = deltasim::merge_study_files(shards, output, csv);
   std::cout << fmt::format("sweep merge: {} of {} runs from {} shard files, {} failed -> {}{}\n", s.done, s.runs,
                            shards.size(), s.failed, output, s.complete ? "" : " (INCOMPLETE: some runs are in no shard)");
+  print_failures_and_verdicts(s);
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
 }

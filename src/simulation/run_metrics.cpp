@@ -106,6 +106,15 @@ constexpr std::array kFields{
 
 std::span<const MetricField> metric_fields() { return kFields; }
 
+void blank_figures(RunMetrics& m) {
+  const int status = m.status;
+  const double t_end = m.t_end;
+  const std::array<double, 3> nan{NAN, NAN, NAN};
+  for (const MetricField& f : kFields) f.put(m, nan.data());
+  m.status = status;
+  m.t_end = t_end;
+}
+
 bool case_has_drives(const CaseConfig& config) { return config.drive.mode != DriveMode::none; }
 
 bool case_tracks_reference(const CaseConfig& config) {

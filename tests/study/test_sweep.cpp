@@ -247,6 +247,33 @@ TEST(Sweep, FailingPointsAreRecordedAndTheStudyGoesOn) {
   EXPECT_NE(column(t, "message").strings[0].find("max_steps"), std::string::npos);
   EXPECT_NE(column(t, "message").strings[1].find("robot.gravity"), std::string::npos);
   EXPECT_EQ(column(t, "message").strings[2], "");
+  // A failed point has no figures: NaN, not zeros that read as a design's (integers stay 0).
+  const StudyColumn tau = column(t, "rms_tau");
+  for (int row : {0, 1, 3}) EXPECT_TRUE(std::isnan(tau.values[3 * row])) << row;
+  EXPECT_GT(tau.values[3 * 2], 0);
+  // The summary names each failed point with its values and why, in point order.
+  ASSERT_EQ(r.failures.size(), 3u);
+  EXPECT_EQ(r.failures[0].rfind("run 0 (solver.max_steps=20, robot.gravity=9.81): reached solver.max_steps", 0), 0u)
+      << r.failures[0];
+  EXPECT_EQ(r.failures[1].rfind("run 1 (", 0), 0u);
+  EXPECT_EQ(r.failures[2].rfind("run 3 (", 0), 0u);
+}
+
+TEST(Sweep, RunsWithDrivesCarryTheVerdictAndTheSummaryCountsInfeasibleDesigns) {
+  const StudyDefinition s =
+      study_from_arguments(test::source_path("cases/pick-and-place.toml"), {"trajectory.cycle_time=0.15,0.6"});
+  const std::string out = testing::TempDir() + "/verdicts.h5";
+  const SweepSummary r = sweep_to_file(s, out);
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_EQ(r.infeasible, 1);
+  std::string text;
+  const auto t = read_study_columns(out, text);
+  EXPECT_EQ(column(t, "feasible").values, (std::vector<double>{0, 1}));
+  const RunResult direct = run_in_memory(load_case(test::source_path("cases/pick-and-place.toml")));
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_EQ(column(t, "shaft_speed_margin").values[3 + m], direct.summary.shaft_speed_margin[m]);
+    EXPECT_EQ(column(t, "steady_state_winding_temperature").values[3 + m], direct.summary.steady_state_winding_temperature[m]);
+  }
 }
 
 TEST(Sweep, AnInterruptedStudyResumesWithoutRedoingFinishedRuns) {

@@ -35,6 +35,8 @@ struct SweepSummary {
   long runs = 0, done = 0, failed = 0, resumed = 0;
   bool complete = false;  ///< every run finished (ok or failed)
   double wall_seconds = 0;
+  long infeasible = 0;    ///< runs with drives that completed but whose design is not feasible
+  std::vector<std::string> failures;  ///< each failed run: its index, its values and why, in point order
 };
 
 /// Throws StudyError (bad study), OutputError (the study file).

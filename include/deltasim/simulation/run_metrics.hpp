@@ -70,4 +70,8 @@ RunMetrics unpack_metrics(const double* in);
 /// The study's figures of a finished run.
 RunMetrics metrics_of(const RunSummary& summary);
 
+/// A failed point's figures as NaN (integers 0), status, message and t_end kept: a failed run's
+/// partial figures are not the design's.
+void blank_figures(RunMetrics& m);
+
 }  // namespace deltasim
