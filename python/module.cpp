@@ -67,6 +67,7 @@ py::dict inverse_dict(const InverseSummary& s) {
   d["rms_current"] = s.rms_current;
   d["peak_voltage"] = s.peak_voltage;
   d["wall_seconds"] = s.wall_seconds;
+  d["sizing"] = summary_dict(s.sizing);  // the needs' motor side, margins and verdict
   return d;
 }
 

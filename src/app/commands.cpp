@@ -60,11 +60,7 @@ InverseSummary inverse_to_file(const CaseConfig& config, const std::string& outp
     finish_after_error(writer, e);
     throw;
   }
-  RunSummary done;
-  done.complete = true;
-  done.samples = s.samples;
-  done.t_end = s.t_end;
-  writer.finish(done);
+  writer.finish(s.sizing);  // the needs' figures, margins and verdict, as a run file has them
   return s;
 }
 

@@ -27,6 +27,7 @@
 #include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
@@ -199,9 +200,9 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
             const std::string& summary_json) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::inverse);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
-  std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+  std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
-                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}; rms |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}; rms arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "rms |i| = ({:.4g}, {:.4g}, {:.4g}) A, wall {:.1f} ms -> {}\n",
                            config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2],
                            s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.peak_current[0], s.peak_current[1],
@@ -209,6 +210,7 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
                            config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
                            s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1],
                            s.rms_current[2], s.wall_seconds * 1e3, output);
+  std::cout << sizing_lines(s.sizing) << std::endl;  // what the trajectory needs of each motor
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::inverse_summary_json(config, s, output));
   return kExitOk;
@@ -512,6 +514,9 @@ int main(int argc, char** argv) {
     if (*info_cmd) {
       const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
       std::cout << deltasim::robot_report(config);
+      if (config.drive.mode != deltasim::DriveMode::none && config.trajectory.kind != deltasim::TrajectoryKind::none)
+        std::cout << "sizing      along the planned trajectory (inverse dynamics; docs/sizing.md):\n"
+                  << sizing_lines(deltasim::run_inverse(config).sizing) << "\n";
       if (!summary_json.empty()) deltasim::cli::write_summary_json(summary_json, deltasim::cli::info_summary_json(config));
       return kExitOk;
     }

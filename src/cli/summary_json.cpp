@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/output/output_error.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/version.hpp"
@@ -130,13 +131,15 @@ std::string inverse_summary_json(const CaseConfig& config, const InverseSummary&
   f.add("peak_rate", s.peak_rate).add("peak_current", s.peak_current).add("rms_current", s.rms_current);
   f.add("peak_voltage", s.peak_voltage).add("default_drive", config.drive.mode == DriveMode::none);
   f.add("wall_seconds", s.wall_seconds);
-  j.add("inverse", f).add("sizing", margins(config));
+  j.add("inverse", f).add("sizing", margins(config)).add("drive", drive_figures(config, s.sizing));
   return j.str() + "\n";
 }
 
 std::string info_summary_json(const CaseConfig& config) {
   Json j = head(config, "info", "");
   j.add("sizing", margins(config));
+  if (config.drive.mode != DriveMode::none && config.trajectory.kind != TrajectoryKind::none)
+    j.add("drive", drive_figures(config, run_inverse(config).sizing));  // along the planned trajectory
   return j.str() + "\n";
 }
 

@@ -10,6 +10,7 @@
 #include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/trajectory.hpp"
+#include "deltasim/simulation/run_record.hpp"
 
 namespace deltasim {
 
@@ -35,6 +36,9 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
   constexpr double kDt = 1e-6;
 
   InverseSummary summary;
+  RecordContext context = record_context(config);
+  context.drive = &drive;  // the case's drives, or the default drive's data
+  SummaryAccumulator record(context);
   Vec3 current_squares = Vec3::Zero(), torque_squares = Vec3::Zero();
   const double t_end = config.simulation.duration;
   const long n = std::max(1L, std::lround(t_end / config.output.interval));
@@ -65,7 +69,10 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
       const MotorOperatingPoint op = operating_point(drive.arm(i), id->tau[i], id->v[kArms + i], di_dt[i]);
       s.current[i] = op.current;
       s.voltage[i] = op.voltage;
+      s.shaft_torque[i] = drive.motors[i].torque_constant * op.current;
+      s.shaft_speed[i] = drive.gearboxes[i].ratio * id->v[kArms + i];
     }
+    record.add(s);
     summary.peak_current = summary.peak_current.cwiseMax(s.current.cwiseAbs());
     summary.peak_voltage = summary.peak_voltage.cwiseMax(s.voltage.cwiseAbs());
     current_squares += s.current.cwiseAbs2();
@@ -78,7 +85,11 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
   }
   summary.rms_current = (current_squares / static_cast<double>(std::max(1L, summary.samples))).cwiseSqrt();
   summary.rms_torque = (torque_squares / static_cast<double>(std::max(1L, summary.samples))).cwiseSqrt();
+  summary.sizing.complete = true;
+  summary.sizing.t_end = summary.t_end;
+  record.finish(summary.sizing);
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.sizing.wall_seconds = summary.wall_seconds;
   return summary;
 }
 

@@ -15,6 +15,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
@@ -201,6 +202,23 @@ TEST(Sizing, TheThermalNetworkAtAConstantCurrentFollowsItsClosedForm) {
     EXPECT_GT(w(w.rows() - 1, m) - c.drive.ambient_temperature, 0.05) << "the winding should warm visibly";
     EXPECT_DOUBLE_EQ(r.summary.peak_winding_temperature[m], w.col(m).maxCoeff());
   }
+}
+
+TEST(Sizing, InverseDynamicsGivesTheNeedsSizingViewAndAgreesWithTheRunThatFollowsIt) {
+  const CaseConfig c = default_case();
+  const InverseSummary inverse = run_inverse(c);
+  const RunSummary& need = inverse.sizing;
+  const RunSummary run = run_in_memory(c).summary;
+  EXPECT_TRUE(need.complete && need.drive);
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_DOUBLE_EQ(need.peak_shaft_torque[m], c.drive.motors[m].torque_constant * inverse.peak_current[m]);
+    EXPECT_DOUBLE_EQ(need.peak_shaft_speed[m], c.drive.gearboxes[m].ratio * inverse.peak_rate[m]);
+    // The drive tracks the plan to 0.6 mrad: the run's margins are the plan's to a few per cent.
+    EXPECT_NEAR(run.rated_torque_margin[m] / need.rated_torque_margin[m], 1.0, 0.03) << m;
+    EXPECT_NEAR(run.shaft_speed_margin[m] / need.shaft_speed_margin[m], 1.0, 0.03) << m;
+    EXPECT_NEAR(run.steady_state_winding_temperature[m], need.steady_state_winding_temperature[m], 1.0) << m;
+  }
+  EXPECT_EQ(run.feasible, need.feasible);
 }
 
 TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {

@@ -19,6 +19,10 @@ struct InverseSummary {
   Vec3 rms_current = Vec3::Zero();  ///< root mean square of i_i over the samples [A]
   Vec3 peak_voltage = Vec3::Zero(); ///< max |u_i| [V]
   double wall_seconds = 0;
+  /// The sizing view of what the trajectory needs (run_record.hpp): the motor side, the margins
+  /// against each motor's envelope at every sample, the steady winding temperature and the
+  /// verdict, as a forward run with drives has them (without its limits: the needs are unlimited).
+  RunSummary sizing;
 };
 
 /// Throws std::invalid_argument if the case has no trajectory or leaves the workspace. The
