@@ -27,6 +27,7 @@ add_executable(deltasim_tests
   cli/test_cli.cpp
   cli/test_crash_safety.cpp
   cli/test_crash_points.cpp
+  cli/test_exact_inputs.cpp
   fuzz/test_fuzz_regressions.cpp
   fuzz/test_fuzz_compare.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/case_harness.cpp

@@ -14,6 +14,7 @@ See docs/python.md.
 """
 import math
 import os
+import re
 import tempfile
 import tomllib
 
@@ -58,6 +59,17 @@ except ImportError:  # reading only; the library's errors cannot occur without i
         pass
 
 
+_KEY = re.compile(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*")
+
+
+def _checked_key(key):
+    """A dotted case key, or CaseError: text after a key ("model.alpha=0.9 #") would set another
+    value than the one asked for."""
+    if not isinstance(key, str) or not _KEY.fullmatch(key):
+        raise CaseError(f"{key!r} is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha)")
+    return key
+
+
 def _toml_value(value):
     """A Python value as the TOML text a --set argument takes."""
     if isinstance(value, np.generic):
@@ -89,7 +101,7 @@ class Case:
         self._handle = _lib().load_case(self.path, self._arguments())
 
     def _arguments(self):
-        return [f"{k}={_toml_value(v)}" for k, v in self._overrides.items()]
+        return [f"{_checked_key(k)}={_toml_value(v)}" for k, v in self._overrides.items()]
 
     @property
     def name(self):
@@ -128,7 +140,7 @@ class Case:
     def __setitem__(self, key, value):
         overrides = dict(self._overrides)
         overrides[key] = value
-        handle = _lib().load_case(self.path, [f"{k}={_toml_value(v)}" for k, v in overrides.items()])
+        handle = _lib().load_case(self.path, [f"{_checked_key(k)}={_toml_value(v)}" for k, v in overrides.items()])
         self._overrides, self._handle = overrides, handle
 
     def __contains__(self, key):

@@ -174,6 +174,7 @@ deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std:
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
         const std::string& summary_json, bool require_feasible) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
+  deltasim::cli::refuse_summary_path(summary_json, config, output);
   deltasim::RunSummary summary;
   {
     Progress progress(!quiet, config.simulation.duration);
@@ -199,6 +200,7 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
 int inverse(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
             const std::string& summary_json) {
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::inverse);
+  deltasim::cli::refuse_summary_path(summary_json, config, output);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
   std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
                            "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
@@ -220,10 +222,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
           const std::string& formulations, double duration, const std::string& summary_json) {
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
-  try {
-  } catch (const std::invalid_argument&) {
-    // a bad list: drift_to_file says what is wrong with it
-  }
+  deltasim::cli::refuse_summary_path(summary_json, config, output);
   const auto rows = deltasim::drift_to_file(config, formulations, output);
   std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
                            config.simulation.duration, output)
@@ -513,6 +512,7 @@ int main(int argc, char** argv) {
     if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);
     if (*info_cmd) {
       const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
+      deltasim::cli::refuse_summary_path(summary_json, config, "");
       std::cout << deltasim::robot_report(config);
       if (config.drive.mode != deltasim::DriveMode::none && config.trajectory.kind != deltasim::TrajectoryKind::none)
         std::cout << "sizing      along the planned trajectory (inverse dynamics; docs/sizing.md):\n"

@@ -157,6 +157,24 @@ std::string drift_summary_json(const CaseConfig& config, const std::vector<Drift
   return j.str() + "\n";
 }
 
+void refuse_summary_path(const std::string& path, const CaseConfig& config, const std::string& output) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return;
+  const std::vector<std::pair<std::string, const char*>> others = {
+      {config.source, "case file"}, {config.input.table_file, "torque table"}, {output, "output file"},
+      {output.empty() ? "" : output + ".partial", "output's partial file"}};
+  std::error_code ec;
+  const fs::path mine = fs::weakly_canonical(path, ec);
+  for (const auto& [other, what] : others) {
+    if (other.empty()) continue;
+    std::error_code ec2;
+    const bool same_name = !ec && fs::weakly_canonical(other, ec2) == mine && !ec2;
+    const bool same_file = fs::exists(path, ec2) && fs::exists(other, ec2) && fs::equivalent(path, other, ec2);
+    if (same_name || same_file)
+      throw OutputError(fmt::format("--summary-json {}: is the command's {} '{}': choose another name", path, what, other));
+  }
+}
+
 void write_summary_json(const std::string& path, const std::string& text) {
   const std::string partial = path + ".partial";
   {

@@ -15,6 +15,11 @@ std::string inverse_summary_json(const CaseConfig& config, const InverseSummary&
 std::string info_summary_json(const CaseConfig& config);
 std::string drift_summary_json(const CaseConfig& config, const std::vector<DriftRow>& rows, const std::string& output);
 
+/// Refuses (OutputError) a summary path that is the command's case file, its torque table or its
+/// output file (by name, before the output exists, or by identity): checked before the command
+/// runs, so that nothing it computes is lost to the summary.
+void refuse_summary_path(const std::string& path, const CaseConfig& config, const std::string& output);
+
 /// Writes `text` to `path` through `path.partial` and a rename. Throws OutputError.
 void write_summary_json(const std::string& path, const std::string& text);
 

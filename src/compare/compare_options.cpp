@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "../config/toml_number.hpp"
+
 #include "deltasim/compare/run_data.hpp"
 #include "deltasim/config/toml_bounds.hpp"
 
@@ -55,7 +57,7 @@ CompareOptions load_tolerance_file(const std::string& path, CompareOptions base)
         throw CompareError(fmt::format("{}:{}: {}.{}: unknown key (relative, range, absolute, time)", path,
                                        k.source().begin.line, where, key));
       const std::string at = fmt::format("{}:{}: {}.{}", path, node.source().begin.line, where, key);
-      const auto value = node.value<double>();
+      const auto value = toml_number(node);
       if (!value) throw CompareError(at + ": expected a non-negative finite number");
       check_tolerance_value(at, *value);
       *field = *value;

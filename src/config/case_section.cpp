@@ -2,6 +2,7 @@
 // argument), unknown keys with "did you mean", and the edit distance the suggestions rest on.
 // It knows no key of the case format; the schema readers (case_schema_*.cpp) do.
 #include "case_section.hpp"
+#include "toml_number.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -271,7 +272,7 @@ std::string Section::describe(const toml::node& n) {
 
 double Section::to_number(const std::string& key, const toml::node& n, const std::string& which) const {
   if (!n.is_number()) fail(key, fmt::format("{}expected a number, got {}", which, describe(n)));
-  const double x = *n.value<double>();
+  const double x = *toml_number(n);  // (an integer above 2^53 too: toml_number.hpp)
   if (!std::isfinite(x)) fail(key, fmt::format("{}must be finite, got {}", which, x));
   return x;
 }

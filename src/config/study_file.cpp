@@ -1,6 +1,7 @@
 #include "deltasim/config/study_file.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -10,10 +11,31 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "toml_number.hpp"
+
 #include "deltasim/config/toml_bounds.hpp"
 
 namespace deltasim {
 namespace {
+
+/// A dotted case key: names of letters, digits and '_' between dots. A study's keys become
+/// "KEY=VALUE" overrides, so text after a key ("model.alpha=0.9 #") would set another value
+/// than the one the table records.
+bool is_case_key(const std::string& key) {
+  if (key.empty() || key.front() == '.' || key.back() == '.') return false;
+  char previous = '.';
+  for (const char c : key) {
+    const bool name = std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    if (!name && !(c == '.' && previous != '.')) return false;
+    previous = c;
+  }
+  return true;
+}
+
+std::string key_problem(const std::string& key) {
+  return fmt::format("\"{}\" is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha)", key);
+}
+
 
 /// A table of the study file: typed getters and a check that nothing unknown is left.
 class StudyTable {
@@ -39,7 +61,7 @@ class StudyTable {
   std::optional<double> number(const std::string& key) {
     const toml::node* n = get(key);
     if (!n) return std::nullopt;
-    const auto v = n->value<double>();
+    const auto v = toml_number(*n);
     if (!v || !std::isfinite(*v)) fail(key, "expected a finite number");
     return *v;
   }
@@ -112,6 +134,7 @@ StudyAxis read_grid_axis(StudyTable t) {
   t.only({"key", "values", "start", "stop", "num"});
   StudyAxis axis;
   axis.key = t.string("key", true);
+  if (!is_case_key(axis.key)) t.fail("key", key_problem(axis.key));
   if (const toml::array* values = t.array("values", false)) {
     if (t.get("start") || t.get("stop") || t.get("num")) t.fail("values", "give values or start/stop/num, not both");
     for (const toml::node& v : *values) axis.values.push_back(literal(v));
@@ -120,7 +143,10 @@ StudyAxis read_grid_axis(StudyTable t) {
     const long num = t.integer("num").value_or(0);
     if (num < 1 || num > kMaxPoints) t.fail("num", fmt::format("must be 1 to {}", kMaxPoints));
     for (long k = 0; k < num; ++k) {
-      const double x = num == 1 ? start : start + (stop - start) * static_cast<double>(k) / static_cast<double>(num - 1);
+      // start (1 - f) + stop f: the end points exactly (start + (stop - start) f missed stop by an
+      // ulp, which then failed the key's range), and no overflow of stop - start over all doubles.
+      const double f = num == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(num - 1);
+      const double x = k == num - 1 && num > 1 ? stop : start * (1.0 - f) + stop * f;
       axis.values.push_back(fmt::format("{}", x));  // shortest text that reads back as x
     }
   }
@@ -136,6 +162,7 @@ std::vector<StudyAxis> read_zip(StudyTable t) {
   for (const toml::node& k : *keys) {
     if (!k.is_string()) t.fail("keys", "expected an array of key names");
     axes.push_back({std::string(*k.value<std::string>()), {}});
+    if (!is_case_key(axes.back().key)) t.fail("keys", key_problem(axes.back().key));
   }
   if (axes.empty()) t.fail("keys", "needs at least one key");
   for (const toml::node& row : *rows) {
@@ -152,6 +179,7 @@ RandomParameter read_random_parameter(StudyTable t) {
   t.only({"key", "distribution", "low", "high", "mean", "std"});
   RandomParameter p;
   p.key = t.string("key", true);
+  if (!is_case_key(p.key)) t.fail("key", key_problem(p.key));
   const std::string d = t.string("distribution", false);
   if (d.empty() || d == "uniform") {
     p.distribution = RandomParameter::Distribution::uniform;
@@ -302,9 +330,13 @@ StudyDefinition study_from_arguments(const std::filesystem::path& base_case, con
     if (eq == std::string::npos || eq == 0 || eq + 1 == arg.size())
       throw StudyError(fmt::format("--vary {}: expected KEY=V1,V2,...", arg));
     StudyAxis axis{arg.substr(0, eq), {}};
+    if (!is_case_key(axis.key)) throw StudyError(fmt::format("--vary {}: {}", arg, key_problem(axis.key)));
     std::stringstream values(arg.substr(eq + 1));
     for (std::string v; std::getline(values, v, ',');) {
       if (v.empty()) throw StudyError(fmt::format("--vary {}: empty value", arg));
+      // A comment or a line break would end the value the run sees early ("0.9 #=0.5" runs 0.9).
+      if (v.front() != '"' && v.front() != '\'' && v.find_first_of("#\n") != std::string::npos)
+        throw StudyError(fmt::format("--vary {}: the value '{}' holds a comment or a line break", arg, v));
       axis.values.push_back(v);
     }
     s.grid.push_back(axis);

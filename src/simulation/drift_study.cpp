@@ -39,6 +39,9 @@ std::vector<FormulationKind> parse_formulation_list(const std::string& list) {
     if (!kind)
       throw std::invalid_argument(
           fmt::format("unknown formulation '{}' (valid: {})", name, name_list(kFormulationNames)));
+    // One group per formulation in the file: a second 'index1' would collide with the first.
+    if (std::find(out.begin(), out.end(), *kind) != out.end())
+      throw std::invalid_argument(fmt::format("formulation '{}' is listed twice", name));
     out.push_back(*kind);
   }
   if (out.empty())

@@ -280,3 +280,11 @@ def test_a_killed_run_is_recovered_and_read_refuses_a_file_left_mid_checkpoint(t
     assert deltasim.recover(partial)["restored_blocks"] == 0
     assert not os.path.exists(partial + ".journal")
     assert len(deltasim.read(partial).time) == recovered["samples"]
+
+
+def test_a_set_key_is_a_key_and_a_huge_integer_meets_the_keys_range():
+    # Text after a key would set another value than the one asked for (issue 22).
+    with pytest.raises(deltasim.CaseError, match="is not a case key"):
+        deltasim.load_case(REPORT_PD, set={"model.alpha=0.9 #": 0.5})
+    with pytest.raises(deltasim.CaseError, match="must be in"):
+        deltasim.load_case(REPORT_PD, set={"model.alpha": 2 ** 63 - 1})

@@ -1,0 +1,126 @@
+// Issue #22's "exact inputs" and "outputs that destroy inputs" found here: an integer no double
+// holds exactly reaches a key's range check instead of garbage, a grid axis ends exactly on its
+// stop, a study key is a key (no text that sets another value), a formulation listed twice is
+// refused by name, and --summary-json never lands on the command's case, table or output.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "command_support.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/config/study_file.hpp"
+#include "deltasim/error.hpp"
+#include "deltasim/simulation/drift_study.hpp"
+#include "test_support.hpp"
+
+namespace deltasim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::source_path;
+
+std::string case_error(const std::vector<std::string>& overrides) {
+  try {
+    load_case(source_path("cases/pick-and-place.toml"), overrides);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExactInputs, AnIntegerNoDoubleHoldsIsJudgedByTheKeysRangeNotReadAsGarbage) {
+  // 2^53 + 1 and INT64_MAX: toml++ gives no double for them; today's reader took that for 0 or 1e-310.
+  const std::string alpha = case_error({"model.alpha=9007199254740993"});
+  EXPECT_NE(alpha.find("model.alpha"), std::string::npos) << alpha;
+  EXPECT_NE(alpha.find("must be in [0, 1], got 9007199254740992"), std::string::npos) << alpha;
+  const std::string gain = case_error({"drive.position_loop.kp=9223372036854775807"});
+  EXPECT_NE(gain.find("drive.position_loop.kp"), std::string::npos) << gain;
+  EXPECT_NE(gain.find("got 9.223372036854776e+18"), std::string::npos) << gain;
+  // An exactly representable integer is read as its value.
+  EXPECT_EQ(load_case(source_path("cases/pick-and-place.toml"), {"drive.position_loop.kp=900"}).drive.position_loop.kp, 900.0);
+}
+
+std::string study_text(const std::string& body) {
+  return "case = \"" + source_path("cases/report-pd.toml") + "\"\n" + body;
+}
+
+TEST(ExactInputs, AGridAxisEndsExactlyOnItsStop) {
+  const StudyDefinition s = parse_study(study_text("[[grid]]\nkey = \"model.alpha\"\nstart = 0.2\nstop = 1.0\nnum = 4\n"),
+                                        source_path("cases/studies/x.toml"));
+  ASSERT_EQ(s.grid.size(), 1u);
+  ASSERT_EQ(s.grid[0].values.size(), 4u);
+  EXPECT_EQ(s.grid[0].values.front(), "0.2");
+  EXPECT_EQ(s.grid[0].values.back(), "1");  // was 1.0000000000000002, then out of alpha's range
+  // Over the whole double range the points are finite (stop - start overflowed to NaN points).
+  const StudyDefinition wide = parse_study(
+      study_text("[[grid]]\nkey = \"robot.gravity\"\nstart = -1.7e308\nstop = 1.7e308\nnum = 3\n"), source_path("cases/x.toml"));
+  EXPECT_EQ(wide.grid[0].values[1], "0");
+  EXPECT_EQ(wide.grid[0].values[2], "1.7e+308");
+}
+
+TEST(ExactInputs, AStudyKeyIsAKey) {
+  for (const std::string key : {"model.alpha=0.9 #", "", "model..alpha", "model.alpha ", "model.alpha\n"}) {
+    std::ostringstream body;
+    body << "[[grid]]\nkey = \"" << (key == "model.alpha\n" ? std::string("model.alpha\\n") : key) << "\"\nvalues = [0.5]\n";
+    try {
+      parse_study(study_text(body.str()), source_path("cases/x.toml"));
+      ADD_FAILURE() << "accepted the key '" << key << "'";
+    } catch (const StudyError& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a case key"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(study_from_arguments(source_path("cases/report-pd.toml"), {"model.alpha=0.9 #=0.5"}), StudyError);
+  EXPECT_NO_THROW(study_from_arguments(source_path("cases/report-pd.toml"), {"model.alpha=0.3,0.5"}));
+}
+
+TEST(ExactInputs, AFormulationListedTwiceIsRefusedByName) {
+  try {
+    parse_formulation_list("index1,ggl,index1");
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("formulation 'index1' is listed twice"), std::string::npos) << e.what();
+  }
+  const test::CommandResult r =
+      test::run_deltasim("drift " + source_path("cases/report-pd.toml") + " --duration 0.01 --formulations index1,index1 -o " +
+                         testing::TempDir() + "/twice.h5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("listed twice"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("HDF5"), std::string::npos) << r.output;
+}
+
+TEST(ExactInputs, TheSummaryJsonNeverLandsOnTheCommandsCaseOrOutput) {
+  const std::string dir = testing::TempDir() + "/summary-guard";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string case_copy = dir + "/case.toml";
+  fs::copy_file(source_path("cases/report-pd.toml"), case_copy, fs::copy_options::overwrite_existing);
+  const std::string before = [&] {
+    std::ifstream in(case_copy);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  const std::string out = dir + "/out.h5";
+  // Onto the HDF5 output (which does not exist yet): refused before the run, nothing written.
+  test::CommandResult r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out +
+                                             " --summary-json " + out);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("output file"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  // Onto the case file (by another spelling of its path): refused, the case intact.
+  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " + dir +
+                         "/./case.toml");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("case file"), std::string::npos) << r.output;
+  std::ifstream in(case_copy);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), before);
+  // Elsewhere: written.
+  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " + dir +
+                         "/s.json");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/s.json"));
+}
+
+}  // namespace
+}  // namespace deltasim
