@@ -15,6 +15,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/toml_bounds.hpp"
 #include "deltasim/output/recover.hpp"
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/robot_report.hpp"
@@ -248,9 +249,22 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
   if (study.keep_runs && summary.resumed > 0)
     throw StudyError("--resume: a study that keeps every run's result cannot resume (the runs are not stored until the end)");
 
-  // Open the output first: a file that cannot be written fails before hours of work.
+  // Open the output first: a file that cannot be written fails before hours of work. Neither it
+  // nor the CSV may be an input (the study, its base case, the case's torque table) or each other.
   std::vector<std::filesystem::path> inputs{study.base_case};
   if (!study.source.empty()) inputs.emplace_back(study.source);
+  try {
+    const std::string table = parse_case(study.base_case_text, study.base_case.string(), {}).input.table_file;
+    if (!table.empty()) inputs.emplace_back(table);
+  } catch (const Error&) {
+    // the base case's own errors are reported by the runs
+  }
+  if (!options.csv.empty()) {
+    std::vector<std::filesystem::path> taken = inputs;
+    taken.emplace_back(output);
+    taken.emplace_back(output + ".partial");
+    refuse_output_over_inputs(options.csv, taken);
+  }
   Hdf5File file(output, inputs);
   write_study_attributes(file, study, summary.runs, shard);
   StudyTableWriter table(file, layout, rows);  // resumed runs are on disk again from here
@@ -349,6 +363,12 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
   summary.complete = summary.done == summary.runs;
   summarize_rows(rows, points, summary);
   std::vector<std::filesystem::path> inputs(shards.begin(), shards.end());
+  if (!csv.empty()) {
+    std::vector<std::filesystem::path> taken = inputs;
+    taken.emplace_back(output);
+    taken.emplace_back(output + ".partial");
+    refuse_output_over_inputs(csv, taken);
+  }
   Hdf5File file(output, inputs);
   write_study_attributes(file, study, summary.runs, StudyShard{});
   StudyTableWriter table(file, layout, rows);

@@ -122,5 +122,37 @@ TEST(ExactInputs, TheSummaryJsonNeverLandsOnTheCommandsCaseOrOutput) {
   EXPECT_TRUE(fs::exists(dir + "/s.json"));
 }
 
+TEST(ExactInputs, AStudysCsvAndOutputNeverLandOnItsInputsOrEachOther) {
+  const std::string dir = testing::TempDir() + "/sweep-guard";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A base case that reads a torque table.
+  {
+    std::ofstream c(dir + "/case.toml");
+    c << "name = \"table\"\n[robot.links]\nupper_arm_mass = 0.103\nforearm_mass = 0.124\n[initial]\n"
+         "phi = [0.5, 0.5, 0.5]\n[input]\nkind = \"table\"\nfile = \"tau.csv\"\n";
+    std::ofstream t(dir + "/tau.csv");
+    t << "time,tau1,tau2,tau3\n0,1,1,1\n1,1,1,1\n";
+  }
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string table_copy = dir + "/tau.csv", before = bytes(table_copy);
+  const std::string sweep = "sweep --case " + dir + "/case.toml --vary simulation.duration=0.01,0.02 -q ";
+  // -o onto the torque table, --csv onto the case, --csv onto the output: refused, nothing touched.
+  for (const std::string& args : {sweep + "-o " + table_copy, sweep + "-o " + dir + "/s.h5 --csv " + dir + "/case.toml",
+                                  sweep + "-o " + dir + "/s.h5 --csv " + dir + "/./s.h5"}) {
+    const test::CommandResult r = test::run_deltasim(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("is the input"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(bytes(table_copy), before);
+  EXPECT_FALSE(fs::exists(dir + "/s.h5"));
+  const test::CommandResult ok = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --csv " + dir + "/s.csv");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(dir + "/s.csv"));
+}
+
 }  // namespace
 }  // namespace deltasim
