@@ -3,12 +3,14 @@
 // silently skipped or zero-filled dataset would let the comparison pass by accident.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 #include <hdf5.h>
 
 #include "deltasim/compare/run_data.hpp"
 #include "deltasim/output/hdf5_handle.hpp"
+#include "deltasim/output/recover.hpp"
 #include "../output/hdf5_visit.hpp"
 
 namespace deltasim {
@@ -108,6 +110,12 @@ std::vector<double> read_time(hid_t file, const std::string& path) {
 
 RunData read_run(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // A run killed inside a checkpoint: its file is not whole until the journal is played back.
+  std::error_code ec;
+  if (std::filesystem::exists(journal_file(path), ec))
+    throw CompareError(fmt::format("{}: a run killed inside a checkpoint (its journal {} exists): restore it first with "
+                                   "`deltasim recover {}`",
+                                   path, journal_file(path), path));
   const Hdf5Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f.ok()) throw CompareError(fmt::format("{}: cannot open as HDF5", path));
   RunData run;

@@ -13,6 +13,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/study_file.hpp"
 #include "deltasim/error.hpp"
+#include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/drift_study.hpp"
 #include "test_support.hpp"
 
@@ -152,6 +153,24 @@ TEST(ExactInputs, AStudysCsvAndOutputNeverLandOnItsInputsOrEachOther) {
   const test::CommandResult ok = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --csv " + dir + "/s.csv");
   EXPECT_EQ(ok.code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir + "/s.csv"));
+}
+
+TEST(ExactInputs, MessagesNameTheCause) {
+  const std::string dir = testing::TempDir() + "/causes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string run = dir + "/run.h5";
+  ASSERT_EQ(test::run_deltasim("run " + source_path("cases/report-pd.toml") + " -q --set simulation.duration=0.01 -o " + run).code, 0);
+  // `sweep merge` given a run file: not "case: missing required key".
+  test::CommandResult r = test::run_deltasim("sweep merge " + run + " -o " + dir + "/m.h5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a study file"), std::string::npos) << r.output;
+  // `compare` on a partial file whose journal says a checkpoint was cut: recover it first.
+  fs::copy_file(run, dir + "/x.h5.partial");
+  std::ofstream(journal_file(dir + "/x.h5.partial")) << "j";
+  r = test::run_deltasim("compare " + dir + "/x.h5.partial " + run);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("deltasim recover"), std::string::npos) << r.output;
 }
 
 }  // namespace
