@@ -222,7 +222,8 @@ def main(argv=None):
     energy = run["diagnostics/energy"]
     series_figure(run, "diagnostics/energy", "energy balance", out("energy"), values=energy - energy[0],
                   columns=["E(t) - E(0), E = T + V - W"])
-    solver_figure(run, out("solver"))
+    if "state/a" not in run:  # an inverse-dynamics file has no integrator steps
+        solver_figure(run, out("solver"))
     for name, title in (("drive/current", "motor current"), ("drive/voltage", "motor voltage"),
                         ("drive/shaft_torque", "motor shaft torque Kt i"), ("drive/shaft_speed", "motor shaft speed N phi'")):
         if name in run:

@@ -25,9 +25,13 @@ set(package_dir ${PROJECT_BINARY_DIR}/python/deltasim)
 pybind11_add_module(deltasim_python MODULE NO_EXTRAS module.cpp)  # no LTO: a quicker link
 set_target_properties(deltasim_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(deltasim_python PRIVATE deltasim_objects ${DELTASIM_HDF5_SHARED} deltasim_warnings)
-# The pure-Python part beside the module, so that build/python is the package's root.
-add_custom_command(TARGET deltasim_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py ${package_dir}/__init__.py)
+# The pure-Python part beside the module, so that build/python is the package's root; copied
+# again whenever it changes (a POST_BUILD step ran only when the module was relinked).
+add_custom_command(OUTPUT ${package_dir}/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py ${package_dir}/__init__.py
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py)
+add_custom_target(deltasim_python_package ALL DEPENDS ${package_dir}/__init__.py)
+add_dependencies(deltasim_python_package deltasim_python)  # the module's directory first
 
 set(DELTASIM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the deltasim package, relative to the prefix")

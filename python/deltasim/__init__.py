@@ -399,7 +399,19 @@ def read(path):
         raise OutputError(f"'{path}' has an undo journal that is not empty (its writer was killed, or is still "
                           f"writing): deltasim.recover('{path}') (or `deltasim recover`) brings it back to its last "
                           f"checkpoint first")
-    with h5py.File(path, "r") as f:
-        result = _read_group(f, f)
+    import stat
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as e:
+        raise InputError(f"'{path}': cannot read it ({e.strerror})") from None
+    if not stat.S_ISREG(mode):  # a FIFO or a device would block or never end
+        raise InputError(f"'{path}' is not a regular file")
+    try:
+        with h5py.File(path, "r") as f:
+            result = _read_group(f, f)
+    except OSError as e:  # h5py's error for a file that is not HDF5 or is damaged
+        raise InputError(f"'{path}': not a readable HDF5 file ({e})") from None
+    except (KeyError, ValueError, TypeError) as e:
+        raise InputError(f"'{path}': not a deltasim file, or a damaged one ({type(e).__name__}: {e})") from None
     result.path = path
     return result

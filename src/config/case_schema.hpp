@@ -18,6 +18,7 @@ inline constexpr double kMaxStiffness = 1e7;                 // N m/rad
 inline constexpr double kMaxDamping = 1e6;                   // N m s/rad
 inline constexpr double kMaxCurrent = 1e4;                   // A
 inline constexpr double kMaxVoltage = 1e4;                   // V
+inline constexpr double kPi = 3.14159265358979323846;
 
 // case_schema_robot.cpp
 void read_robot(Section s, RobotConfig& r);

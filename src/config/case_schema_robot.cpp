@@ -87,6 +87,8 @@ void read_model(Section s, ModelConfig& m) {
 
 void read_initial(Section s, InitialConfig& initial) {
   initial.phi = s.vec3("phi");
+  // An upper arm's angle is within a half turn of the base plane; 30 there is 30 degrees.
+  if (initial.phi) s.check_range("phi", *initial.phi, -kPi, kPi, "rad");
   initial.position = s.vec3("position");
   initial.phi_rate = s.vec3("phi_rate");
   initial.platform_velocity = s.vec3("platform_velocity");

@@ -16,12 +16,16 @@
 namespace deltasim {
 
 std::string unit_slip_hint(double value, double lo, double hi, const std::string& unit) {
-  // Millimetres for metres and grams for kilograms are the slips a factor of 1000 explains.
-  const double meant = value / 1000.0;
   if (value >= lo && value <= hi) return "";
-  if (!(meant >= lo && meant <= hi)) return "";
-  if (unit == "m") return " m: a length in millimetres? lengths are in metres";
-  if (unit == "kg") return " kg: a mass in grams? masses are in kilograms";
+  // Millimetres for metres and grams for kilograms are the slips a factor of 1000 explains;
+  // degrees for radians, a factor of 180 / pi.
+  const double meant = value / 1000.0;
+  if (meant >= lo && meant <= hi) {
+    if (unit == "m") return " m: a length in millimetres? lengths are in metres";
+    if (unit == "kg") return " kg: a mass in grams? masses are in kilograms";
+  }
+  const double radians = value * 3.14159265358979323846 / 180.0;
+  if (unit == "rad" && radians >= lo && radians <= hi) return " rad: an angle in degrees? angles are in radians";
   return "";
 }
 

@@ -288,3 +288,16 @@ def test_a_set_key_is_a_key_and_a_huge_integer_meets_the_keys_range():
         deltasim.load_case(REPORT_PD, set={"model.alpha=0.9 #": 0.5})
     with pytest.raises(deltasim.CaseError, match="must be in"):
         deltasim.load_case(REPORT_PD, set={"model.alpha": 2 ** 63 - 1})
+
+
+def test_read_raises_deltasim_errors_for_what_is_not_a_deltasim_file(tmp_path):
+    text = tmp_path / "not.h5"
+    text.write_text("not HDF5")
+    with pytest.raises(deltasim.InputError, match="not a readable HDF5 file"):
+        deltasim.read(text)
+    with pytest.raises(deltasim.InputError, match="cannot read it"):
+        deltasim.read(tmp_path / "missing.h5")
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(deltasim.InputError, match="not a regular file"):
+        deltasim.read(fifo)  # refused without blocking
