@@ -40,6 +40,10 @@ TEST(ExactInputs, AnIntegerNoDoubleHoldsIsJudgedByTheKeysRangeNotReadAsGarbage) 
   const std::string gain = case_error({"drive.position_loop.kp=9223372036854775807"});
   EXPECT_NE(gain.find("drive.position_loop.kp"), std::string::npos) << gain;
   EXPECT_NE(gain.find("got 9.223372036854776e+18"), std::string::npos) << gain;
+  // An angle in degrees: out of a half turn, with the hint.
+  const std::string degrees = case_error({"initial.phi=[30, 30, 30]"});
+  EXPECT_NE(degrees.find("initial.phi: must be in"), std::string::npos) << degrees;
+  EXPECT_NE(degrees.find("an angle in degrees?"), std::string::npos) << degrees;
   // An exactly representable integer is read as its value.
   EXPECT_EQ(load_case(source_path("cases/pick-and-place.toml"), {"drive.position_loop.kp=900"}).drive.position_loop.kp, 900.0);
 }
