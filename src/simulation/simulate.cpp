@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <optional>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -115,74 +117,10 @@ void actuator_rates(const Formulation& formulation, double t, const Eigen::Vecto
   yp.segment(offset, count) = -residual.segment(offset, count);
 }
 
-RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
-                     const std::atomic<bool>* stop) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const Model model = build_model(config);
-  const MechanicalPose pose = resolve_initial_pose(model, config.initial);
-  // The actuator is the model's; what changes during the run (limit modes, held controller
-  // outputs) is this run's state, which the formulation and the output see through `input`.
-  const std::unique_ptr<const Actuator> actuator = make_actuator(model, config, pose.q);
-  ActuatorState actuator_state = actuator->initial_state();
-  actuator->sample(actuator_state, 0.0, pose.q, pose.v, nullptr);  // the first controller update, before the initial values
-  const ActuatorView input(*actuator, actuator_state);
-  const SolverConfig solver = resolved_solver(config);
-  const std::unique_ptr<Formulation> formulation_ptr = make_formulation(model, input, solver);
-  const Formulation& formulation = *formulation_ptr;
-  const double t0 = 0.0, t_end = config.simulation.duration;
-  const InitialValues iv = formulation.initial_values(pose, t0);
-
-  const std::unique_ptr<Integrator> integrator = make_integrator(formulation, solver, t0, iv.y, iv.yp, t_end);
-  Integrator& ida = *integrator;
-  RunSummary summary;
-  Eigen::VectorXd y = iv.y, yp = iv.yp;
-  SummaryAccumulator record(record_context(config));
-  auto actuator_states = [&](const double* state) {
-    return input.state_count() > 0 ? state + formulation.actuator_offset() : nullptr;
-  };
-
-  // Most formulations read y alone for a sample: interpolating y' as well would double its cost.
-  const bool needs_rate = formulation.mechanical_state_needs_rate();
-  auto emit = [&](double t, int order, double h) {
-    const MechanicalState s = formulation.mechanical_state(t, y.data(), needs_rate ? yp.data() : nullptr);
-    Sample out;
-    out.t = t;
-    out.q = s.q;
-    out.v = s.v;
-    out.lambda = s.lambda;
-    out.tau = s.tau;
-    const ConstraintResidual residual = constraint_and_velocity(model, s.q, s.v);
-    out.constraint = residual.g;
-    out.constraint_velocity = residual.gv;
-    out.energy = kinetic_energy(model, s.q, s.v) + potential_energy(model, s.q) - (t > t0 ? ida.work(t) : 0.0);
-    out.order = order;
-    out.step = h;
-    out.drive = input.electrical_state(t, s.q, s.v, actuator_states(y.data()), out.current, out.voltage);
-    out.thermal = input.winding_temperatures(actuator_states(y.data()), out.winding_temperature);
-    if (out.drive)
-      for (int i = 0; i < kNumChains; ++i) {
-        out.shaft_torque[i] = config.drive.motors[i].torque_constant * out.current[i];
-        out.shaft_speed[i] = config.drive.gearboxes[i].ratio * s.v[kArms + i];
-      }
-    const Vec3 phi_ref(input.reference(0, t), input.reference(1, t), input.reference(2, t));
-    if (phi_ref.allFinite()) {
-      if (const auto pose_ref = pose_from_angles(model, phi_ref)) {
-        out.tracking = true;
-        out.reference = *pose_ref;
-      }
-    }
-    record.add(out);
-    if (sink) sink->write(out);
-  };
-
-  // Output grid t_k = k * interval; the last sample sits exactly on t_end.
-  const long n_intervals = std::max(1L, std::lround(t_end / config.output.interval));
-  auto sample_time = [&](long k) { return k == n_intervals ? t_end : t0 + static_cast<double>(k) * config.output.interval; };
-  emit(t0, 0, 0.0);
-  long next = 1;
-
-  // Stop at the inputs' kinks (trajectory breakpoints) instead of stepping across them, and at
-  // every controller sample of sampled control, where the held torque changes.
+/// The times the integrator stops at rather than steps across: the inputs' kinks (trajectory
+/// breakpoints) and every controller sample of sampled control, where the held output changes;
+/// the last is t_end.
+std::vector<double> stop_times(const ActuatorView& input, double t0, double t_end) {
   std::vector<double> stops;
   for (double b : input.breakpoints())
     if (b > t0 && b < t_end) stops.push_back(b);
@@ -196,49 +134,208 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
                           [&](double a, double b) { return b - a <= 1e-12 * std::max(1.0, std::abs(t_end)); }),
               stops.end());
   stops.push_back(t_end);
-  std::size_t next_stop = 0;
-  ida.set_stop_time(stops[0]);
+  return stops;
+}
 
-  const int roots = formulation.root_count();
-  SampleSwitch sample_switch(roots, formulation.size());
-  CollapseMonitor collapse(config.solver, t0);
+/// One run: the case's model, actuator, formulation and integrator, the state the samples are
+/// interpolated into, and the summary being gathered. Its steps, in the order run() takes them:
+/// step, find where the samples stay valid (a singularity crossed within the step), write the
+/// samples, switch limit modes at a root, update a sampled controller at its stop, project.
+class Run {
+ public:
+  Run(const CaseConfig& config, SampleSink* sink)
+      : config_(config),
+        sink_(sink),
+        model_(build_model(config)),
+        pose_(resolve_initial_pose(model_, config.initial)),
+        actuator_(make_actuator(model_, config, pose_.q)),
+        actuator_state_(actuator_->initial_state()),
+        input_((actuator_->sample(actuator_state_, 0.0, pose_.q, pose_.v, nullptr), *actuator_), actuator_state_),
+        solver_(resolved_solver(config)),
+        formulation_(make_formulation(model_, input_, solver_)),
+        t_end_(config.simulation.duration),
+        record_(record_context(config)) {
+    // (The first controller update comes before the initial values: the comma above.)
+    const InitialValues iv = formulation_->initial_values(pose_, t0_);
+    integrator_ = make_integrator(*formulation_, solver_, t0_, iv.y, iv.yp, t_end_);
+    y_ = iv.y;
+    yp_ = iv.yp;
+    needs_rate_ = formulation_->mechanical_state_needs_rate();
+  }
+
+  RunSummary run(const ProgressFn& progress, const std::atomic<bool>* stop, std::chrono::steady_clock::time_point start);
+
+ private:
+  const double* actuator_states(const double* state) const {
+    return input_.state_count() > 0 ? state + formulation_->actuator_offset() : nullptr;
+  }
+  /// The sample at t from the state in y_ (and y'_ where the formulation needs it).
+  void emit(double t, int order, double h);
+  /// Where the samples of the step (t_prev, t] stay valid: t, or where the pose first crossed a
+  /// safety margin (bisection on the interpolant); *violation says which.
+  double valid_until(double t_prev, double t, std::optional<std::string>& violation);
+  /// A limit engaged or released at a root: the drive's equations switch and the integrator
+  /// restarts from the state there (y and y' are continuous; only the laws change).
+  bool switch_at_root(double t);
+  /// At a controller sample: the zero-order hold's update, and the modes its jump switches.
+  bool sample_controller(double t, bool restarted);
+  void project(double t, bool restarted);
+
+  const CaseConfig& config_;
+  SampleSink* sink_;
+  const Model model_;
+  const MechanicalPose pose_;
+  // The actuator is the model's; what changes during the run (limit modes, held controller
+  // outputs) is this run's state, which the formulation and the output see through input_.
+  const std::unique_ptr<const Actuator> actuator_;
+  ActuatorState actuator_state_;
+  const ActuatorView input_;
+  const SolverConfig solver_;
+  const std::unique_ptr<Formulation> formulation_;
+  const double t0_ = 0.0, t_end_;
+  std::unique_ptr<Integrator> integrator_;
+  Eigen::VectorXd y_, yp_;
+  bool needs_rate_ = false;  ///< most formulations read y alone for a sample: y' would double its cost
+  RunSummary summary_;
+  SummaryAccumulator record_;
+  std::vector<double> stops_;
+  std::size_t next_stop_ = 0;
+  std::unique_ptr<SampleSwitch> sample_switch_;
+};
+
+void Run::emit(double t, int order, double h) {
+  const Formulation& formulation = *formulation_;
+  const MechanicalState s = formulation.mechanical_state(t, y_.data(), needs_rate_ ? yp_.data() : nullptr);
+  Sample out;
+  out.t = t;
+  out.q = s.q;
+  out.v = s.v;
+  out.lambda = s.lambda;
+  out.tau = s.tau;
+  const ConstraintResidual residual = constraint_and_velocity(model_, s.q, s.v);
+  out.constraint = residual.g;
+  out.constraint_velocity = residual.gv;
+  out.energy = kinetic_energy(model_, s.q, s.v) + potential_energy(model_, s.q) - (t > t0_ ? integrator_->work(t) : 0.0);
+  out.order = order;
+  out.step = h;
+  out.drive = input_.electrical_state(t, s.q, s.v, actuator_states(y_.data()), out.current, out.voltage);
+  out.thermal = input_.winding_temperatures(actuator_states(y_.data()), out.winding_temperature);
+  if (out.drive)
+    for (int i = 0; i < kNumChains; ++i) {
+      out.shaft_torque[i] = config_.drive.motors[i].torque_constant * out.current[i];
+      out.shaft_speed[i] = config_.drive.gearboxes[i].ratio * s.v[kArms + i];
+    }
+  const Vec3 phi_ref(input_.reference(0, t), input_.reference(1, t), input_.reference(2, t));
+  if (phi_ref.allFinite()) {
+    if (const auto pose_ref = pose_from_angles(model_, phi_ref)) {
+      out.tracking = true;
+      out.reference = *pose_ref;
+    }
+  }
+  record_.add(out);
+  if (sink_) sink_->write(out);
+}
+
+double Run::valid_until(double t_prev, double t, std::optional<std::string>& violation) {
+  Integrator& ida = *integrator_;
+  auto violation_at = [&](double time) {
+    ida.interpolate_state(time, y_);
+    return singularity_violation(model_, config_.safety, formulation_->mechanical_state(time, y_.data(), nullptr).q);
+  };
+  violation = singularity_violation(model_, config_.safety, formulation_->mechanical_state(t, ida.current_state(), nullptr).q);
+  if (!violation) return t;
+  double lo = t_prev, hi = t;
+  for (int k = 0; k < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++k) {
+    const double mid = 0.5 * (lo + hi);
+    if (auto v = violation_at(mid)) {
+      hi = mid;
+      violation = v;
+    } else {
+      lo = mid;
+    }
+  }
+  return hi;
+}
+
+bool Run::switch_at_root(double t) {
+  Integrator& ida = *integrator_;
+  if (!ida.at_root()) return false;
+  ida.interpolate(t, y_, yp_);
+  const MechanicalState now = formulation_->mechanical_state(t, y_.data(), nullptr);
+  if (!actuator_->switch_modes(actuator_state_, t, now.q, now.v, actuator_states(y_.data()), ida.root_directions().data(),
+                               summary_.events))
+    return false;
+  ida.reinit(y_, yp_);
+  ++summary_.restarts;
+  return true;
+}
+
+bool Run::sample_controller(double t, bool restarted) {
+  Integrator& ida = *integrator_;
+  const Formulation& formulation = *formulation_;
+  // Zero-order hold: the controller sees the state at the sample and its output holds until the
+  // next; IDA continues with its history, ARKODE restarts (a one-step method must not reuse the
+  // old input's last stage).
+  const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
+  SampleSwitch& sw = *sample_switch_;
+  const bool roots = formulation.root_count() > 0;
+  if (roots) formulation.roots(t, ida.current_state(), sw.before.data());
+  actuator_->sample(actuator_state_, t, now.q, now.v, actuator_states(ida.current_state()));
+  ida.set_stop_time(stops_[++next_stop_]);
+  // The held output jumps, and a limit's switching function with it: a crossing that a restarted
+  // ARKODE starts past and IDA would see a step late, so the modes switch here.
+  if (roots && switch_at_sample(formulation, *actuator_, actuator_state_, t, ida.current_state(),
+                                actuator_states(ida.current_state()), now, sw, summary_.events)) {
+    if (!restarted) ida.interpolate(t, y_, yp_);
+    // The voltage jumped with the mode: the states' rates from their new equations.
+    actuator_rates(formulation, t, y_, yp_, sw.residual);
+    ida.reinit(y_, yp_);
+    ++summary_.restarts;
+    return true;
+  }
+  ida.inputs_changed();
+  return false;
+}
+
+void Run::project(double t, bool restarted) {
+  Integrator& ida = *integrator_;
+  if (!formulation_->may_project() || t >= t_end_) return;
+  if (!restarted) ida.interpolate(t, y_, yp_);  // (IDA has no y' to interpolate right after a restart)
+  if (formulation_->project(t, y_, yp_)) {
+    ida.reinit(y_, yp_);
+    ++summary_.projections;
+  }
+}
+
+RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, std::chrono::steady_clock::time_point start) {
+  Integrator& ida = *integrator_;
+  // Output grid t_k = k * interval; the last sample sits exactly on t_end.
+  const long n_intervals = std::max(1L, std::lround(t_end_ / config_.output.interval));
+  auto sample_time = [&](long k) { return k == n_intervals ? t_end_ : t0_ + static_cast<double>(k) * config_.output.interval; };
+  emit(t0_, 0, 0.0);
+  long next = 1;
+  stops_ = stop_times(input_, t0_, t_end_);
+  ida.set_stop_time(stops_[0]);
+  const bool sampled = input_.sample_period() > 0;
+  sample_switch_ = std::make_unique<SampleSwitch>(formulation_->root_count(), formulation_->size());
+  CollapseMonitor collapse(config_.solver, t0_);
   double t_stopped = NAN;  // where a singularity stopped the run
   try {
-    double t = t0;
+    double t = t0_;
     long steps = 0;
-    auto violation_at = [&](double time) {
-      ida.interpolate_state(time, y);
-      return singularity_violation(model, config.safety, formulation.mechanical_state(time, y.data(), nullptr).q);
-    };
-    while (t < t_end) {
+    while (t < t_end_) {
       const double t_prev = t;
       t = ida.step();
       ++steps;
       const int order = ida.last_order();
       const double h = ida.last_step();
-      // Samples are valid up to t, or up to where the pose first crossed a safety margin in this
-      // step (located by bisection on IDA's interpolant).
-      double t_valid = t;
-      auto violation =
-          singularity_violation(model, config.safety, formulation.mechanical_state(t, ida.current_state(), nullptr).q);
-      if (violation) {
-        double lo = t_prev, hi = t;
-        for (int k = 0; k < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++k) {
-          const double mid = 0.5 * (lo + hi);
-          if (auto v = violation_at(mid)) {
-            hi = mid;
-            violation = v;
-          } else {
-            lo = mid;
-          }
-        }
-        t_valid = hi;
-      }
+      std::optional<std::string> violation;
+      const double t_valid = valid_until(t_prev, t, violation);
       for (; next <= n_intervals && sample_time(next) <= t_valid; ++next) {
-        if (needs_rate)
-          ida.interpolate(sample_time(next), y, yp);
+        if (needs_rate_)
+          ida.interpolate(sample_time(next), y_, yp_);
         else
-          ida.interpolate_state(sample_time(next), y);
+          ida.interpolate_state(sample_time(next), y_);
         emit(sample_time(next), order, h);
       }
       if (violation) {
@@ -246,73 +343,42 @@ RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressF
         throw SingularityError(fmt::format("stopped at t = {:.9g} s: {}", t_valid, *violation));
       }
       collapse.record(t, h, steps);
-      bool restarted = false;  // then (y, y') are the state the integrator restarted from, at t
-      if (ida.at_root()) {
-        // A limit engaged or released: switch the drive's equations and restart IDA from the
-        // state at the switching time (y and y' are continuous there; only the laws change).
-        ida.interpolate(t, y, yp);
-        const MechanicalState now = formulation.mechanical_state(t, y.data(), nullptr);
-        if (actuator->switch_modes(actuator_state, t, now.q, now.v, actuator_states(y.data()),
-                                   ida.root_directions().data(), summary.events)) {
-          ida.reinit(y, yp);
-          ++summary.restarts;
-          restarted = true;
-        }
+      bool restarted = switch_at_root(t);  // then (y, y') are the state the integrator restarted from, at t
+      if (t >= stops_[next_stop_] && next_stop_ + 1 < stops_.size()) {
+        if (sampled)
+          restarted = sample_controller(t, restarted) || restarted;
+        else
+          ida.set_stop_time(stops_[++next_stop_]);
       }
-      if (t >= stops[next_stop] && next_stop + 1 < stops.size()) {
-        if (period > 0) {
-          // Zero-order hold: the controller sees the state at the sample and its output holds
-          // until the next; IDA continues with its history, ARKODE restarts (a one-step method
-          // must not reuse the old input's last stage).
-          const MechanicalState now = formulation.mechanical_state(t, ida.current_state(), nullptr);
-          if (roots > 0) formulation.roots(t, ida.current_state(), sample_switch.before.data());
-          actuator->sample(actuator_state, t, now.q, now.v, actuator_states(ida.current_state()));
-          ida.set_stop_time(stops[++next_stop]);
-          // The held output jumps, and a limit's switching function with it: a crossing that a
-          // restarted ARKODE starts past and IDA would see a step late, so the modes switch here.
-          if (roots > 0 && switch_at_sample(formulation, *actuator, actuator_state, t, ida.current_state(),
-                                            actuator_states(ida.current_state()), now, sample_switch, summary.events)) {
-            if (!restarted) ida.interpolate(t, y, yp);
-            // The voltage jumped with the mode: the states' rates from their new equations.
-            actuator_rates(formulation, t, y, yp, sample_switch.residual);
-            ida.reinit(y, yp);
-            ++summary.restarts;
-            restarted = true;
-          } else {
-            ida.inputs_changed();
-          }
-        } else {
-          ida.set_stop_time(stops[++next_stop]);
-        }
-      }
-      if (formulation.may_project() && t < t_end) {
-        if (!restarted) ida.interpolate(t, y, yp);  // (IDA has no y' to interpolate right after a restart)
-        if (formulation.project(t, y, yp)) {
-          ida.reinit(y, yp);
-          ++summary.projections;
-        }
-      }
+      project(t, restarted);
       // IDA's own step limit counts per IDASolve call, which is one step here.
-      if (steps >= config.solver.max_steps && t < t_end)
-        throw SolverError(fmt::format("reached solver.max_steps = {} at t = {:.9g} s", config.solver.max_steps, t),
+      if (steps >= config_.solver.max_steps && t < t_end_)
+        throw SolverError(fmt::format("reached solver.max_steps = {} at t = {:.9g} s", config_.solver.max_steps, t),
                           "MAX_STEPS", t);
       if (progress && steps % 64 == 0) progress(t, steps, h);
-      if (stop && stop->load() && t < t_end) {
-        summary.failure = fmt::format("interrupted at t = {:.9g} s (signal); samples up to here were kept", t);
+      if (stop && stop->load() && t < t_end_) {
+        summary_.failure = fmt::format("interrupted at t = {:.9g} s (signal); samples up to here were kept", t);
         break;
       }
     }
-    summary.complete = summary.failure.empty();
+    summary_.complete = summary_.failure.empty();
   } catch (const SolverError& e) {
-    summary.failure = e.what();
+    summary_.failure = e.what();
   } catch (const SingularityError& e) {
-    summary.failure = e.what();
+    summary_.failure = e.what();
   }
-  summary.t_end = std::isnan(t_stopped) ? ida.time() : t_stopped;
-  summary.stats = ida.stats();
-  record.finish(summary);
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  return summary;
+  summary_.t_end = std::isnan(t_stopped) ? ida.time() : t_stopped;
+  summary_.stats = ida.stats();
+  record_.finish(summary_);
+  summary_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary_;
+}
+
+RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
+                     const std::atomic<bool>* stop) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Run run(config, sink);
+  return run.run(progress, stop, wall_start);
 }
 
 }  // namespace
