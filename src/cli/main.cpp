@@ -1,6 +1,5 @@
 // deltasim command line: a thin front end over the library.
-// Exit codes: 0 ok, 1 simulation failed, 2 bad input or usage.
-#include "lazy_iostream.hpp"  // first: before anything includes <iostream>
+// Exit codes: 0 ok, 1 simulation failed, 2 bad input or usage, 3 an infeasible design (run --require-feasible).
 
 #include <malloc.h>
 #include <unistd.h>
@@ -14,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <optional>
 #include <sstream>
 
@@ -382,7 +382,6 @@ int main(int argc, char** argv) {
     std::printf("%s\n", version_line().c_str());
     return kExitOk;
   }
-  static const std::ios_base::Init standard_streams;  // std::cout and the others (lazy_iostream.hpp)
   // zlib (HDF5's deflate filter) allocates and frees ~300 KB per chunk it compresses: keep that
   // memory in the process instead of mapping and unmapping it each time (page faults dominated
   // short runs).
