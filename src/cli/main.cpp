@@ -338,13 +338,7 @@ std::string unknown_subcommand(const CLI::App& app, int argc, char** argv) {
   std::vector<std::string> names;
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
   if (std::find(names.begin(), names.end(), word) != names.end()) return "";
-  std::string lower = word;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  // The same closeness as the case file's suggestions: about a third of the word may differ.
-  std::string best;
-  std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
-  for (const std::string& n : names)
-    if (const std::size_t d = deltasim::edit_distance(lower, n); d < best_d) best = n, best_d = d;
+  const std::string best = deltasim::nearest(word, names);  // the case file's rule for suggestions
   return fmt::format("unknown subcommand '{}'{} (valid: {})", word, best.empty() ? "" : fmt::format("; did you mean '{}'?", best),
                      fmt::join(names, ", "));
 }

@@ -28,7 +28,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-namespace case_reader {
 
 namespace {
 
@@ -49,6 +48,8 @@ std::string nearest(const std::string& word, const std::vector<std::string>& cho
   }
   return best;
 }
+
+namespace case_reader {
 
 std::string Origin::argument_for(const std::string& path) const {
   for (std::string p = path;; p = p.substr(0, p.rfind('.'))) {

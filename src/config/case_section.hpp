@@ -14,11 +14,9 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-namespace deltasim::case_reader {
+#include "deltasim/config/case_file.hpp"  // nearest(): the rule for every suggestion
 
-/// The nearest choice, within about a third of the word; case does not count (Forearm_Length is
-/// a near miss of forearm_length). Empty if none is that near.
-std::string nearest(const std::string& word, const std::vector<std::string>& choices);
+namespace deltasim::case_reader {
 
 /// Where keys came from: the case file, or a --set argument.
 struct Origin {

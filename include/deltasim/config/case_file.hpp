@@ -33,4 +33,8 @@ CaseConfig parse_case(const std::string& text, const std::string& source,
 /// Levenshtein distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
 
+/// The nearest choice, within about a third of the word; case does not count (Forearm_Length is
+/// a near miss of forearm_length). Empty if none is that near.
+std::string nearest(const std::string& word, const std::vector<std::string>& choices);
+
 }  // namespace deltasim
