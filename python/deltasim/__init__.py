@@ -331,7 +331,19 @@ def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=Fa
     full grid. Runs on `jobs` threads (0: every core); returns the summary; read(output) gives the
     table (r["runs/max_abs_tau"], r["runs/parameters/<key>"]). wall_time=False leaves out
     runs/wall_s, so that the file is the same to the byte on any machine."""
-    arguments = [f"{k}={','.join(_toml_value(v) for v in values)}" for k, values in (vary or {}).items()]
+    if study is not None and (case is not None or vary):
+        raise StudyError("sweep: give a study file, or case= with vary=, not both (the study file names its own case "
+                         "and axes)")
+    arguments = []
+    for k, values in (vary or {}).items():
+        literals = [_toml_value(v) for v in values]
+        # The values travel as one "KEY=V1,V2" list: a value with a comma in its text (an array,
+        # a string) would split into extra points.
+        for v, text in zip(values, literals):
+            if "," in text:
+                raise StudyError(f"sweep: vary {_checked_key(k)}: the value {v!r} holds a comma; vary it from a "
+                                 f"study file ([[grid]] values = [...]) instead")
+        arguments.append(f"{_checked_key(k)}={','.join(literals)}")
     return _lib().sweep(os.fspath(study or ""), os.fspath(case or ""), arguments, os.fspath(output), int(jobs),
                         bool(resume), os.fspath(csv or ""), bool(wall_time))
 

@@ -301,3 +301,14 @@ def test_read_raises_deltasim_errors_for_what_is_not_a_deltasim_file(tmp_path):
     os.mkfifo(fifo)
     with pytest.raises(deltasim.InputError, match="not a regular file"):
         deltasim.read(fifo)  # refused without blocking
+
+
+def test_sweep_refuses_what_it_would_misread(tmp_path):
+    # A study file with case= or vary= (the CLI refuses it), and values whose text holds a comma.
+    with pytest.raises(deltasim.StudyError, match="not both"):
+        deltasim.sweep(os.path.join(SOURCE, "cases", "studies", "forearm-gear.toml"), case=REPORT_PD,
+                       vary={"model.alpha": [0.3]}, output=tmp_path / "s.h5")
+    with pytest.raises(deltasim.StudyError, match="holds a comma"):
+        deltasim.sweep(case=REPORT_PD, vary={"initial.phi": [[0.1, 0.2, 0.3]]}, output=tmp_path / "s.h5")
+    with pytest.raises(deltasim.CaseError, match="is not a case key"):
+        deltasim.sweep(case=REPORT_PD, vary={"model.alpha=0.9 #": [0.3]}, output=tmp_path / "s.h5")
