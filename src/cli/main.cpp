@@ -507,10 +507,14 @@ int main(int argc, char** argv) {
       const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
       deltasim::cli::refuse_summary_path(summary_json, config, "");
       std::cout << deltasim::robot_report(config);
-      if (config.drive.mode != deltasim::DriveMode::none && config.trajectory.kind != deltasim::TrajectoryKind::none)
+      std::optional<deltasim::RunSummary> plan;  // computed once, for the printout and the JSON
+      if (config.drive.mode != deltasim::DriveMode::none && config.trajectory.kind != deltasim::TrajectoryKind::none) {
+        plan = deltasim::run_inverse(config).sizing;
         std::cout << "sizing      along the planned trajectory (inverse dynamics; docs/sizing.md):\n"
-                  << sizing_lines(deltasim::run_inverse(config).sizing) << "\n";
-      if (!summary_json.empty()) deltasim::cli::write_summary_json(summary_json, deltasim::cli::info_summary_json(config));
+                  << sizing_lines(*plan) << "\n";
+      }
+      if (!summary_json.empty())
+        deltasim::cli::write_summary_json(summary_json, deltasim::cli::info_summary_json(config, plan ? &*plan : nullptr));
       return kExitOk;
     }
   } catch (const deltasim::Error& e) {

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/output/output_error.hpp"
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/robot_report.hpp"
 #include "deltasim/simulation/run_record.hpp"
@@ -101,7 +102,7 @@ void add_value(Json& j, const std::string& key, const FieldValue& value) {
 Json run_figures(const RunSummary& r) {
   Json j, solver;
   for (const SummaryField& f : summary_fields()) {
-    if (f.when == FieldWhen::drive) continue;
+    if (f.when == FieldWhen::drive || f.when == FieldWhen::verdict) continue;
     add_value(f.place == FieldPlace::solver ? solver : j, std::string(f.name), f.get(r));
   }
   j.add("solver", solver);
@@ -111,7 +112,7 @@ Json run_figures(const RunSummary& r) {
 Json drive_figures(const CaseConfig& config, const RunSummary& r) {
   Json d;
   for (const SummaryField& f : summary_fields())
-    if (f.when == FieldWhen::drive) add_value(d, std::string(f.name), f.get(r));
+    if (f.when == FieldWhen::drive || f.when == FieldWhen::verdict) add_value(d, std::string(f.name), f.get(r));
   d.add("regenerative_supply", config.drive.regenerative_supply);
   return d;
 }
@@ -135,11 +136,10 @@ std::string inverse_summary_json(const CaseConfig& config, const InverseSummary&
   return j.str() + "\n";
 }
 
-std::string info_summary_json(const CaseConfig& config) {
+std::string info_summary_json(const CaseConfig& config, const RunSummary* plan) {
   Json j = head(config, "info", "");
   j.add("sizing", margins(config));
-  if (config.drive.mode != DriveMode::none && config.trajectory.kind != TrajectoryKind::none)
-    j.add("drive", drive_figures(config, run_inverse(config).sizing));  // along the planned trajectory
+  if (plan) j.add("drive", drive_figures(config, *plan));  // along the planned trajectory
   return j.str() + "\n";
 }
 
@@ -158,21 +158,13 @@ std::string drift_summary_json(const CaseConfig& config, const std::vector<Drift
 }
 
 void refuse_summary_path(const std::string& path, const CaseConfig& config, const std::string& output) {
-  namespace fs = std::filesystem;
   if (path.empty()) return;
   const std::vector<std::pair<std::string, const char*>> others = {
       {config.source, "case file"}, {config.input.table_file, "torque table"}, {output, "output file"},
       {output.empty() ? "" : output + ".partial", "output's partial file"}};
-  std::error_code ec;
-  const fs::path mine = fs::weakly_canonical(path, ec);
-  for (const auto& [other, what] : others) {
-    if (other.empty()) continue;
-    std::error_code ec2;
-    const bool same_name = !ec && fs::weakly_canonical(other, ec2) == mine && !ec2;
-    const bool same_file = fs::exists(path, ec2) && fs::exists(other, ec2) && fs::equivalent(path, other, ec2);
-    if (same_name || same_file)
+  for (const auto& [other, what] : others)
+    if (!other.empty() && same_path(path, other))
       throw OutputError(fmt::format("--summary-json {}: is the command's {} '{}': choose another name", path, what, other));
-  }
 }
 
 void write_summary_json(const std::string& path, const std::string& text) {

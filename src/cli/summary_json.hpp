@@ -12,7 +12,8 @@ namespace deltasim::cli {
 
 std::string run_summary_json(const CaseConfig& config, const RunSummary& summary, const std::string& output);
 std::string inverse_summary_json(const CaseConfig& config, const InverseSummary& summary, const std::string& output);
-std::string info_summary_json(const CaseConfig& config);
+/// `plan`: the sizing view along the planned trajectory (InverseSummary::sizing), or nullptr.
+std::string info_summary_json(const CaseConfig& config, const RunSummary* plan);
 std::string drift_summary_json(const CaseConfig& config, const std::vector<DriftRow>& rows, const std::string& output);
 
 /// Refuses (OutputError) a summary path that is the command's case file, its torque table or its

@@ -780,8 +780,7 @@ void Hdf5Writer::finish(const RunSummary& r) {
   // The summary's figures, each where run_record.cpp's table places it.
   const hid_t group = m.group.get();
   for (const SummaryField& f : summary_fields()) {
-    if (!f.in_file || !field_applies(f, m.reference.has_value(), m.current.has_value())) continue;
-    if ((f.name == "feasible" || f.name == "limiting") && !r.drive) continue;  // no verdict (an inverse run's file)
+    if (!f.in_file || !field_applies(f, m.reference.has_value(), m.current.has_value(), r.drive)) continue;
     const hid_t where = f.place == FieldPlace::solver ? m.solver.get() : f.place == FieldPlace::diagnostics ? m.diagnostics.get() : group;
     const std::string name(f.name);
     std::visit([&](const auto& v) { set_attribute(where, name.c_str(), v); }, f.get(r));

@@ -38,16 +38,16 @@ std::string disk_full_message(const std::string& target) {
                      target);
 }
 
-/// The same path by name: another spelling of it ("./x", "a/../x"), or a file not made yet.
-bool same_name(const fs::path& a, const fs::path& b) {
-  std::error_code ea, eb;
+bool same_path(const fs::path& a, const fs::path& b) {
+  if (same_file(a, b)) return true;
+  std::error_code ea, eb;  // by name: another spelling ("./x", "a/../x"), or a file not made yet
   const fs::path ca = fs::weakly_canonical(a, ea), cb = fs::weakly_canonical(b, eb);
   return !ea && !eb && ca == cb;
 }
 
 void refuse_output_over_inputs(const fs::path& output, const std::vector<fs::path>& inputs) {
   for (const fs::path& input : inputs)
-    if (!input.empty() && (same_file(output, input) || same_name(output, input)))
+    if (!input.empty() && same_path(output, input))
       throw OutputError(fmt::format("the output file '{}' is the input '{}': choose another output name",
                                     output.string(), input.string()));
 }

@@ -277,8 +277,8 @@ const std::array kFields{
     field<&R::failure>("failure", "", P::run, W::always, "why it stopped early (empty when complete)", true, false),
     field<&R::t_end>("t_end", "s", P::run, W::always, "time reached", true),
     field<&R::samples>("samples", "1", P::run, W::always, "output samples written"),
-    field<&R::feasible>("feasible", "", P::run, W::drive, "every requirement and margin met (docs/sizing.md)", true),
-    field<&R::limiting>("limiting", "", P::run, W::drive, "the margin or requirement nearest to failing, or failing first", true),
+    field<&R::feasible>("feasible", "", P::run, W::verdict, "every requirement and margin met (docs/sizing.md)", true),
+    field<&R::limiting>("limiting", "", P::run, W::verdict, "the margin or requirement nearest to failing, or failing first", true),
     solver_field("steps", &stat<&SolverStats::steps>, "integrator steps", true),
     solver_field("residual_evals", &stat<&SolverStats::residual_evals>, "residual (right-hand side) evaluations", true),
     solver_field("jacobian_evals", &stat<&SolverStats::jacobian_evals>, "Jacobian evaluations", true),
@@ -344,11 +344,12 @@ const SummaryField& summary_field(std::string_view name) {
   throw std::out_of_range("no summary field '" + std::string(name) + "'");
 }
 
-bool field_applies(const SummaryField& f, bool tracking, bool drive) {
+bool field_applies(const SummaryField& f, bool tracking, bool drive, bool judged) {
   switch (f.when) {
     case FieldWhen::always: return true;
     case FieldWhen::tracking: return tracking;
     case FieldWhen::drive: return drive;
+    case FieldWhen::verdict: return drive && judged;
   }
   return false;
 }

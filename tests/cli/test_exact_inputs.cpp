@@ -23,6 +23,11 @@ namespace {
 namespace fs = std::filesystem;
 using test::source_path;
 
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 std::string case_error(const std::vector<std::string>& overrides) {
   try {
     load_case(source_path("cases/pick-and-place.toml"), overrides);
@@ -102,10 +107,7 @@ TEST(ExactInputs, TheSummaryJsonNeverLandsOnTheCommandsCaseOrOutput) {
   fs::create_directories(dir);
   const std::string case_copy = dir + "/case.toml";
   fs::copy_file(source_path("cases/report-pd.toml"), case_copy, fs::copy_options::overwrite_existing);
-  const std::string before = [&] {
-    std::ifstream in(case_copy);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }();
+  const std::string before = file_bytes(case_copy);
   const std::string out = dir + "/out.h5";
   // Onto the HDF5 output (which does not exist yet): refused before the run, nothing written.
   test::CommandResult r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out +
@@ -118,8 +120,7 @@ TEST(ExactInputs, TheSummaryJsonNeverLandsOnTheCommandsCaseOrOutput) {
                          "/./case.toml");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("case file"), std::string::npos) << r.output;
-  std::ifstream in(case_copy);
-  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), before);
+  EXPECT_EQ(file_bytes(case_copy), before);
   // Elsewhere: written.
   r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " + dir +
                          "/s.json");
@@ -139,11 +140,7 @@ TEST(ExactInputs, AStudysCsvAndOutputNeverLandOnItsInputsOrEachOther) {
     std::ofstream t(dir + "/tau.csv");
     t << "time,tau1,tau2,tau3\n0,1,1,1\n1,1,1,1\n";
   }
-  auto bytes = [](const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  const std::string table_copy = dir + "/tau.csv", before = bytes(table_copy);
+  const std::string table_copy = dir + "/tau.csv", before = file_bytes(table_copy);
   const std::string sweep = "sweep --case " + dir + "/case.toml --vary simulation.duration=0.01,0.02 -q ";
   // -o onto the torque table, --csv onto the case, --csv onto the output: refused, nothing touched.
   for (const std::string& args : {sweep + "-o " + table_copy, sweep + "-o " + dir + "/s.h5 --csv " + dir + "/case.toml",
@@ -152,7 +149,7 @@ TEST(ExactInputs, AStudysCsvAndOutputNeverLandOnItsInputsOrEachOther) {
     EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find("is the input"), std::string::npos) << r.output;
   }
-  EXPECT_EQ(bytes(table_copy), before);
+  EXPECT_EQ(file_bytes(table_copy), before);
   EXPECT_FALSE(fs::exists(dir + "/s.h5"));
   const test::CommandResult ok = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --csv " + dir + "/s.csv");
   EXPECT_EQ(ok.code, 0) << ok.output;

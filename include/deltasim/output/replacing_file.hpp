@@ -39,6 +39,10 @@ class ReplacingFile {
 /// Throws OutputError when `output` is one of `inputs` (also through `..`, symlinks or hard links).
 void refuse_output_over_inputs(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs);
 
+/// Whether two paths are one file: by identity (links) or by name (another spelling, or a file
+/// not made yet).
+bool same_path(const std::filesystem::path& a, const std::filesystem::path& b);
+
 /// The message of a write that failed for lack of room, naming the file.
 std::string disk_full_message(const std::string& target);
 /// ENOSPC, EDQUOT or EFBIG (a file-size limit counts as a full disk).

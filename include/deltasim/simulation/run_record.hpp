@@ -64,8 +64,9 @@ enum class FieldKind { real, per_motor, count, flag, text };
 /// Where a field lives: the HDF5 group of its attribute (run: the run's own group or the root),
 /// and the object of --summary-json it sits in (solver fields under "solver").
 enum class FieldPlace { run, solver, diagnostics };
-/// Which runs have the field (a run without drives has no currents).
-enum class FieldWhen { always, tracking, drive };
+/// Which runs have the field (a run without drives has no currents; only a run with drives that
+/// was judged has a verdict, not an inverse run of a case without them).
+enum class FieldWhen { always, tracking, drive, verdict };
 
 using FieldValue = std::variant<double, Vec3, long, bool, std::string>;
 
@@ -83,7 +84,8 @@ struct SummaryField {
 
 std::span<const SummaryField> summary_fields();
 const SummaryField& summary_field(std::string_view name);  ///< throws std::out_of_range
-/// Whether a run with (tracking, drive) has the field.
-bool field_applies(const SummaryField& f, bool tracking, bool drive);
+/// Whether a run with (tracking, drive) has the field; `judged`: the summary has a verdict
+/// (its drives were in the accumulator's record).
+bool field_applies(const SummaryField& f, bool tracking, bool drive, bool judged);
 
 }  // namespace deltasim
