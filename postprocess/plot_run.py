@@ -175,7 +175,8 @@ def solver_figure(run, out):
 
 
 def tracking_figure(run, out):
-    """Tracking error against /reference/q, with the drives' limit events marked."""
+    """Tracking error against /reference/q, with the drives' limit events and the payload's
+    picks and places marked."""
     q, ref = run["state/q"], run["reference/q"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for k, c in enumerate(("phi1", "phi2", "phi3")):
@@ -187,6 +188,12 @@ def tracking_figure(run, out):
             for ax in (a1, a2):
                 ax.axvline(t, color="red", alpha=0.3, lw=0.8)
         a1.plot([], [], color="red", alpha=0.3, label="limit engaged/released")
+    if "payload/events" in run and len(run["payload/events"]):
+        for t, picked in np.atleast_2d(run["payload/events"])[:, :2]:
+            for ax in (a1, a2):
+                ax.axvline(t, color="green" if picked else "purple", ls="--", alpha=0.5, lw=0.8)
+        a1.plot([], [], color="green", ls="--", alpha=0.5, label="payload picked")
+        a1.plot([], [], color="purple", ls="--", alpha=0.5, label="payload placed")
     for ax in (a1, a2):
         ax.grid(True, alpha=0.3)
         outside_legend(ax)

@@ -86,7 +86,8 @@ auto without_gil(F&& f) {
 }
 
 const DatasetLayout& layout_of(const std::string& path) {
-  return path == event_layout().path ? event_layout() : sample_dataset(path);
+  if (path == event_layout().path) return event_layout();
+  return path == payload_event_layout().path ? payload_event_layout() : sample_dataset(path);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ add_executable(deltasim_tests
   simulation/test_inverse.cpp
   simulation/test_drives.cpp
   simulation/test_sizing.cpp
+  simulation/test_payload.cpp
   simulation/test_arkode.cpp
   simulation/test_per_arm_drives.cpp
   simulation/test_run_result.cpp

@@ -59,6 +59,9 @@ except ImportError:  # reading only; the library's errors cannot occur without i
         pass
 
 
+# One row per event, not per sample: never cut to a killed run's `samples` rows.
+_EVENT_TABLES = ("drive/events", "payload/events")
+
 _KEY = re.compile(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*")
 
 
@@ -385,7 +388,7 @@ def _read_group(h5, group):
         n, rows = int(attrs["samples"]), len(datasets["time"])
         if n < rows:
             for name, value in datasets.items():
-                if name != "drive/events" and value.ndim >= 1 and len(value) == rows:
+                if name not in _EVENT_TABLES and value.ndim >= 1 and len(value) == rows:
                     datasets[name] = value[:n]
     # A drift file: one run per group with its own /time.
     for name, obj in group.items():

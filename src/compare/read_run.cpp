@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include "deltasim/compare/run_data.hpp"
+#include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/output/hdf5_handle.hpp"
 #include "deltasim/output/recover.hpp"
 #include "../output/hdf5_visit.hpp"
@@ -82,8 +83,8 @@ void read_series(hid_t root, const std::string& name, Visit& v) {
 herr_t visit_dataset(hid_t root, const char* name, const H5O_info_t* info, void* data) {
   auto* v = static_cast<Visit*>(data);
   const std::string path(name);
-  // /drive/events is E x 5, one row per event: not a time series even when E equals N.
-  if (info->type != H5O_TYPE_DATASET || path == "time" || path == "drive/events") return 0;
+  // An event table has one row per event: not a time series even when it has N rows.
+  if (info->type != H5O_TYPE_DATASET || path == "time" || is_event_table(path)) return 0;
   try {
     read_series(root, path, *v);
   } catch (const std::exception& e) {

@@ -29,6 +29,9 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
   if (auto d = s.vec3("direction")) c.direction = *d;
   c.vertical_fraction = s.number("vertical_fraction", c.vertical_fraction);
   if (auto n = s.integer("cycles")) c.cycles = static_cast<int>(*n);
+  c.dwell_pick = s.number("dwell_pick", c.dwell_pick);
+  c.dwell_place = s.number("dwell_place", c.dwell_place);
+  if (auto b = s.boolean("carry_payload")) c.carry_payload = *b;
   // These checks read the kind and the waypoints too: a --set of one of them is the place.
   const std::vector<std::string> kind = {"trajectory.kind"};
   const std::vector<std::string> targets = {"trajectory.kind", "trajectory.waypoints", "trajectory.waypoints_phi"};
@@ -51,6 +54,19 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
     if (!(c.vertical_fraction > 0 && c.vertical_fraction < 0.5)) s.fail("vertical_fraction", "must be in (0, 0.5)");
     if (c.cycles < 1 || c.cycles > 10000) s.fail("cycles", "must be 1 to 10000");
     if (!(to_vec3(c.direction).norm() > 0)) s.fail("direction", "must not be zero");
+    for (const auto& [key, value] : {std::pair{"dwell_pick", c.dwell_pick}, std::pair{"dwell_place", c.dwell_place}})
+      if (!(value >= 0)) s.fail(key, "must not be negative");
+    if (!(c.dwell_pick + c.dwell_place < c.cycle_time))
+      s.fail(c.dwell_place > 0 ? "dwell_place" : "dwell_pick",
+             fmt::format("the dwells ({:g} s + {:g} s) leave no time to move in a cycle_time of {:g} s: they are part of it",
+                         c.dwell_pick, c.dwell_place, c.cycle_time),
+             {"trajectory.cycle_time"});
+  } else {
+    // Only the cycle has a pick and a place.
+    const std::vector<std::string> kind_key = {"trajectory.kind"};
+    for (const char* key : {"dwell_pick", "dwell_place"})
+      if (s.has(key)) s.fail(key, "only a pick_and_place trajectory has a pick and a place", kind_key);
+    if (c.carry_payload) s.fail("carry_payload", "only a pick_and_place trajectory has a pick and a place", kind_key);
   }
   s.finish();
 }

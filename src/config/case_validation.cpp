@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -29,15 +30,10 @@ std::string unit_slip_hint(double value, double lo, double hi, const std::string
   return "";
 }
 
-std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& config) {
-  if (config.drive.mode != DriveMode::position) return std::nullopt;
-  Vec3 torque;
-  try {
-    const Model model = build_model(config);
-    torque = static_equilibrium(model, resolve_initial_pose(model, config.initial).q).torque;
-  } catch (const std::exception&) {
-    return std::nullopt;  // the pose's own check says what is wrong
-  }
+namespace {
+
+/// The first arm whose holding torque needs more current or voltage than the drive allows.
+std::optional<KeyedProblem> hold_beyond_limits(const CaseConfig& config, const Vec3& torque, const char* moment) {
   const CurrentLoopConfig& loop = config.drive.current_loop;
   for (int i = 0; i < 3; ++i) {
     const double current = std::abs(torque[i]) / torque_per_ampere(config.drive.arm(i));
@@ -57,12 +53,33 @@ std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& co
       }
     return KeyedProblem{
         over_current ? "drive.current_loop.current_limit" : "drive.current_loop.voltage_limit",
-        fmt::format("the start cannot be held: arm {}'s holding torque {:.4g} N m at the initial pose needs {:.4g} A{}, above "
+        fmt::format("{} cannot be held: arm {}'s holding torque {:.4g} N m at the initial pose needs {:.4g} A{}, above "
                     "the {} limit {:.4g} {}{}",
-                    i + 1, torque[i], current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
+                    moment, i + 1, torque[i], current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
                     over_current ? "current" : "voltage", over_current ? loop.current_limit : loop.voltage_limit,
                     over_current ? "A" : "V", hint)};
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& config) {
+  if (config.drive.mode != DriveMode::position) return std::nullopt;
+  // The start, and where the payload is picked later (trajectory.carry_payload) the pick: the
+  // initial pose is the pick point.
+  const bool picked_later = !payload_schedule(config.trajectory).carried_after(0.0);
+  std::vector<std::pair<Vec3, const char*>> holds;
+  try {
+    const Model start = build_model(config);
+    const Vec6 q = resolve_initial_pose(start, config.initial).q;
+    holds.emplace_back(static_equilibrium(start, q).torque, "the start");
+    if (picked_later) holds.emplace_back(static_equilibrium(build_model(config, true), q).torque, "the pick");
+  } catch (const std::exception&) {
+    return std::nullopt;  // the pose's own check says what is wrong
+  }
+  for (const auto& [torque, moment] : holds)
+    if (auto problem = hold_beyond_limits(config, torque, moment)) return problem;
   return std::nullopt;
 }
 

@@ -93,6 +93,10 @@ InitialValues GglFormulation::initial_values(const MechanicalPose& pose, double 
   return joint_initial_values(*this, model_, input_, pose, t0);  // mu = 0 on the constraint manifold
 }
 
+void GglFormulation::restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
+  joint_restart_values(*this, model_, input_, t, y, yp);
+}
+
 double GglFormulation::input_power(double t, const double* y) const {
   return deltasim::input_power(model_, input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v),
                                actuator_.states(y));

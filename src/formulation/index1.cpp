@@ -103,6 +103,10 @@ InitialValues Index1Formulation::initial_values(const MechanicalPose& pose, doub
   return joint_initial_values(*this, model_, input_, pose, t0);
 }
 
+void Index1Formulation::restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
+  joint_restart_values(*this, model_, input_, t, y, yp);
+}
+
 double Index1Formulation::input_power(double t, const double* y) const {
   return deltasim::input_power(model_, input_, t, Eigen::Map<const Vec6>(y + L::q), Eigen::Map<const Vec6>(y + L::v),
                                actuator_.states(y));

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
+#include <fmt/format.h>
 
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/formulation/residual_blocks.hpp"
@@ -191,6 +193,12 @@ InitialValues MinimalFormulation::initial_values(const MechanicalPose& pose, dou
   iv.yp.head<6>() << pose.v.head<3>(), acc.a.head<3>();
   check_initial_values(*this, model_, pose, tau, t0, iv);
   return iv;
+}
+
+void MinimalFormulation::restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
+  // An ODE: y' = f(t, y) with the new model, y as it was.
+  if (!explicit_rhs(t, y.data(), yp.data(), RhsPart::all))
+    throw std::runtime_error(fmt::format("the state at t = {:.9g} s cannot be evaluated after the model changed", t));
 }
 
 double MinimalFormulation::input_power(double t, const double* y) const {

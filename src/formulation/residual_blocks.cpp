@@ -1,5 +1,9 @@
 #include "deltasim/formulation/residual_blocks.hpp"
 
+#include <stdexcept>
+
+#include <fmt/format.h>
+
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -133,6 +137,27 @@ InitialValues joint_initial_values(const Formulation& f, const Model& model, con
   iv.yp.segment<6>(6) = acc.a;
   check_initial_values(f, model, pose, tau, t0, iv);
   return iv;
+}
+
+void joint_restart_values(const Formulation& f, const Model& model, const ActuatorView& input, double t,
+                          Eigen::VectorXd& y, Eigen::VectorXd& yp) {
+  const int x_offset = f.actuator_offset(), states = f.size() - x_offset;
+  const double* x = states > 0 ? y.data() + x_offset : nullptr;
+  const Vec6 q = y.segment<6>(0), v = y.segment<6>(6);
+  const Vec3 tau = input.torques(t, q, v, x);
+  const AccelerationSolution acc = solve_accelerations(model, q, v, tau);
+  y.segment(12, x_offset - 12).setZero();
+  y.segment<3>(12) = acc.lambda;
+  yp.head(x_offset).setZero();
+  yp.segment<6>(0) = v;
+  yp.segment<6>(6) = acc.a;
+  if (states > 0) {
+    // The actuator rows are x' - f(t, q, v, x): their residual at the old x' gives x' = f.
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(f.size());
+    if (!f.residual(t, y.data(), yp.data(), r.data()))
+      throw std::runtime_error(fmt::format("the state at t = {:.9g} s cannot be evaluated after the model changed", t));
+    yp.tail(states) -= r.tail(states);
+  }
 }
 
 }  // namespace deltasim

@@ -58,6 +58,29 @@ bool path_clear(const Model& model, const SafetyConfig& safety, const Trajectory
   return true;
 }
 
+/// The pick-and-place cycle's timing: a pick dwell at the start point, up, across and down to
+/// the place point, the place dwell there, and back; each cycle lasts cycle_time. The Trajectory
+/// and the payload schedule both take their times from here, summed in the same order, so that
+/// a pick or a place falls exactly on a segment's start.
+struct CycleTiming {
+  double lead = 0;                      ///< the first cycle's pick dwell, before any motion [s]
+  std::vector<double> durations, dwell;  ///< per segment, 6 per cycle
+};
+
+CycleTiming cycle_timing(const TrajectoryConfig& config) {
+  CycleTiming out;
+  const double motion = config.cycle_time - config.dwell_pick - config.dwell_place;
+  const double half = motion / 2, vertical = config.vertical_fraction * half;
+  const double horizontal = half - 2 * vertical;
+  out.lead = config.dwell_pick;
+  for (int c = 0; c < config.cycles; ++c) {
+    const double back_home = c + 1 < config.cycles ? config.dwell_pick : 0.0;  // the next cycle's pick
+    for (double d : {vertical, horizontal, vertical, vertical, horizontal, vertical}) out.durations.push_back(d);
+    for (double d : {0.0, 0.0, config.dwell_place, 0.0, 0.0, back_home}) out.dwell.push_back(d);
+  }
+  return out;
+}
+
 }  // namespace
 
 Vec3 motion_profile(const TrajectoryConfig& config, double tau) {
@@ -68,22 +91,60 @@ Vec3 motion_profile(const TrajectoryConfig& config, double tau) {
   return {10 * t3 - 15 * t3 * tau + 6 * t3 * t2, 30 * t2 - 60 * t3 + 30 * t2 * t2, 60 * tau - 180 * t2 + 120 * t3};
 }
 
+PayloadSchedule payload_schedule(const TrajectoryConfig& config) {
+  PayloadSchedule out;
+  if (!config.carry_payload || config.kind != TrajectoryKind::pick_and_place) return out;
+  out.always = false;
+  const CycleTiming timing = cycle_timing(config);
+  double t = timing.lead;
+  for (std::size_t k = 0; k < timing.durations.size(); ++k) {
+    if (k % 6 == 0) out.picks.push_back(t);   // the pick dwell ends: lift off with the payload
+    if (k % 6 == 3) out.places.push_back(t);  // the place dwell ends: rise without it
+    t += timing.durations[k] + timing.dwell[k];
+  }
+  return out;
+}
+
+bool PayloadSchedule::carried_after(double t) const {
+  if (always) return true;
+  for (std::size_t c = 0; c < picks.size(); ++c)
+    if (t >= picks[c] && t < places[c]) return true;
+  return false;
+}
+
+bool PayloadSchedule::carried_at(double t, double t0) const {
+  if (always || t == t0) return carried_after(t);
+  for (std::size_t c = 0; c < picks.size(); ++c)
+    if (t > picks[c] && t <= places[c]) return true;
+  return false;
+}
+
+std::vector<PayloadSchedule::Change> PayloadSchedule::changes(double t0, double t_end) const {
+  std::vector<Change> out;
+  for (std::size_t c = 0; c < picks.size(); ++c) {
+    if (picks[c] > t0 && picks[c] < t_end) out.push_back({picks[c], true});
+    if (places[c] > t0 && places[c] < t_end) out.push_back({places[c], false});
+  }
+  std::sort(out.begin(), out.end(), [](const Change& a, const Change& b) { return a.t < b.t; });
+  return out;
+}
+
 Trajectory::Trajectory(const Model& model, const TrajectoryConfig& config, const Vec3& start) : config_(config) {
   waypoints_.push_back(start);
   std::vector<double> durations, dwell;
+  double t = 0;
   if (config.kind == TrajectoryKind::pick_and_place) {
     if (!(config.cycle_time > 0)) throw std::invalid_argument("trajectory.cycle_time must be positive");
     const Vec3 dir = to_vec3(config.direction).normalized();
     const Vec3 up(0, 0, config.lift);
-    const double half = config.cycle_time / 2, vertical = config.vertical_fraction * half;
-    const double horizontal = half - 2 * vertical;
-    for (int c = 0; c < config.cycles; ++c) {
-      const Vec3 far = start + config.across * dir;
+    const Vec3 far = start + config.across * dir;
+    for (int c = 0; c < config.cycles; ++c)
       for (const Vec3& target : std::array<Vec3, 6>{start + up, far + up, far, far + up, start + up, start})
         waypoints_.push_back(target);
-      for (double d : {vertical, horizontal, vertical, vertical, horizontal, vertical}) durations.push_back(d);
-    }
-    dwell.assign(durations.size(), 0.0);
+    CycleTiming timing = cycle_timing(config);
+    durations = std::move(timing.durations);
+    dwell = std::move(timing.dwell);
+    t = timing.lead;
   } else {
     const bool joint = !config.waypoints_phi.empty();
     const auto& targets = joint ? config.waypoints_phi : config.waypoints;
@@ -103,7 +164,6 @@ Trajectory::Trajectory(const Model& model, const TrajectoryConfig& config, const
     durations = config.durations;
     dwell = config.dwell.empty() ? std::vector<double>(durations.size(), 0.0) : config.dwell;
   }
-  double t = 0;
   for (std::size_t k = 0; k < durations.size(); ++k) {
     segments_.push_back({static_cast<int>(k + 1), t, durations[k], dwell[k]});
     t += durations[k] + dwell[k];
@@ -117,6 +177,7 @@ PathPoint Trajectory::at(double t) const {
     const Vec3& from = waypoints_[s.to - 1];
     const Vec3& to = waypoints_[s.to];
     if (t >= s.t0 + s.T) return {to, Vec3::Zero(), Vec3::Zero()};
+    if (t <= s.t0) return {from, Vec3::Zero(), Vec3::Zero()};  // at rest before it starts (a leading dwell)
     const Vec3 prof = motion_profile(config_, (t - s.t0) / s.T);
     const Vec3 d = to - from;
     return {from + prof[0] * d, prof[1] / s.T * d, prof[2] / (s.T * s.T) * d};

@@ -769,12 +769,13 @@ void Hdf5Writer::finish(const RunSummary& r) {
   if (m.current) {
     const DatasetLayout& layout = event_layout();
     const std::size_t events = add_series(layout.path, layout.columns, layout.units);
-    for (const ActuatorEvent& e : r.events) {
-      const std::array<double, 5> row = {e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side),
-                                         e.engaged ? 1.0 : 0.0};
-      write_series(events, row.data());
-    }
+    for (const ActuatorEvent& e : r.events) write_series(events, event_row(e).data());
     write_drive_attributes(m.group.get(), m.drive);
+  }
+  if (!r.payload_changes.empty()) {
+    const DatasetLayout& layout = payload_event_layout();
+    const std::size_t changes = add_series(layout.path, layout.columns, layout.units);
+    for (const PayloadChange& c : r.payload_changes) write_series(changes, event_row(c).data());
   }
   m.flush_all();
   // The summary's figures, each where run_record.cpp's table places it.

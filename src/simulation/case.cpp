@@ -1,11 +1,18 @@
 #include "deltasim/simulation/case.hpp"
 
 #include "deltasim/model/drive.hpp"
+#include "deltasim/model/trajectory.hpp"
 
 namespace deltasim {
 
 Model build_model(const CaseConfig& config) {
-  Model m = build_model(config.robot, config.model);
+  return build_model(config, payload_schedule(config.trajectory).carried_after(0.0));
+}
+
+Model build_model(const CaseConfig& config, bool carrying) {
+  RobotConfig robot = config.robot;
+  if (!carrying) robot.payload_mass = 0.0;
+  Model m = build_model(robot, config.model);
   // The drives' motors add their inertia to the arms.
   if (config.drive.mode != DriveMode::none)
     for (int i = 0; i < kNumChains; ++i) m.Jr[i] = reflected_inertia(config.drive.arm(i));

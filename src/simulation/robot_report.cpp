@@ -13,6 +13,7 @@
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
+#include "deltasim/model/trajectory.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 
 namespace deltasim {
@@ -148,8 +149,12 @@ std::string robot_report(const CaseConfig& config) {
                    m.variant == Variant::lumped ? fmt::format(" (alpha = {})", num(m.alpha)) : ""));
   line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", num(m.L1), num(m.L2),
                    num(m.rA), num(m.rB), num(m.r)));
-  line(fmt::format("masses      platform mp = {:.6g} kg (payload included), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg",
-                   m.mp, m.m1, m.m2));
+  const bool carried = !payload_schedule(config.trajectory).always;
+  line(fmt::format("masses      platform mp = {:.6g} kg ({}), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg", m.mp,
+                   carried ? fmt::format("at the start; the payload {:.6g} kg from each pick to the next place",
+                                         config.robot.payload_mass)
+                           : "payload included",
+                   m.m1, m.m2));
   const bool same_jr = m.Jr[0] == m.Jr[1] && m.Jr[1] == m.Jr[2];
   line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {} kg m^2",
                    m.I1, m.m2 * m.L1 * m.L1,

@@ -12,18 +12,27 @@ std::vector<std::string> RunResult::dataset_paths() const {
   for (const DatasetLayout& d : sample_layout())
     if (!samples.empty() && sample_has(first, d)) paths.push_back(d.path);
   if (!samples.empty() && first.drive) paths.push_back(event_layout().path);
+  if (!summary.payload_changes.empty()) paths.push_back(payload_event_layout().path);
   return paths;
 }
 
-Eigen::MatrixXd RunResult::dataset(std::string_view path) const {
-  if (path == event_layout().path) {
-    Eigen::MatrixXd m(static_cast<Eigen::Index>(summary.events.size()), 5);
-    for (Eigen::Index k = 0; k < m.rows(); ++k) {
-      const ActuatorEvent& e = summary.events[static_cast<std::size_t>(k)];
-      m.row(k) << e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side), e.engaged ? 1.0 : 0.0;
-    }
-    return m;
+namespace {
+
+template <typename Event>
+Eigen::MatrixXd event_table(const std::vector<Event>& events, const DatasetLayout& layout) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(events.size()), static_cast<Eigen::Index>(layout.columns.size()));
+  for (Eigen::Index k = 0; k < m.rows(); ++k) {
+    const std::vector<double> row = event_row(events[static_cast<std::size_t>(k)]);
+    for (Eigen::Index c = 0; c < m.cols(); ++c) m(k, c) = row[static_cast<std::size_t>(c)];
   }
+  return m;
+}
+
+}  // namespace
+
+Eigen::MatrixXd RunResult::dataset(std::string_view path) const {
+  if (path == event_layout().path) return event_table(summary.events, event_layout());
+  if (path == payload_event_layout().path) return event_table(summary.payload_changes, payload_event_layout());
   const DatasetLayout& d = sample_dataset(path);
   if (!samples.empty() && !sample_has(samples.front(), d))
     throw std::out_of_range("this run has no dataset '" + std::string(path) + "'");

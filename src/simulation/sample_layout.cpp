@@ -84,4 +84,18 @@ const DatasetLayout& event_layout() {
   return events;
 }
 
+const DatasetLayout& payload_event_layout() {
+  static const DatasetLayout events{"payload/events", {"t", "picked", "platform_mass", "energy"}, {"s", "1", "kg", "J"},
+                                    DatasetLayout::When::always};
+  return events;
+}
+
+bool is_event_table(std::string_view path) { return path == event_layout().path || path == payload_event_layout().path; }
+
+std::vector<double> event_row(const ActuatorEvent& e) {
+  return {e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side), e.engaged ? 1.0 : 0.0};
+}
+
+std::vector<double> event_row(const PayloadChange& c) { return {c.t, c.picked ? 1.0 : 0.0, c.platform_mass, c.energy}; }
+
 }  // namespace deltasim

@@ -17,6 +17,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/safety.hpp"
 #include "deltasim/model/torque_input.hpp"
+#include "deltasim/model/trajectory.hpp"
 #include "deltasim/simulation/run_record.hpp"
 
 namespace deltasim {
@@ -118,12 +119,15 @@ void actuator_rates(const Formulation& formulation, double t, const Eigen::Vecto
 }
 
 /// The times the integrator stops at rather than steps across: the inputs' kinks (trajectory
-/// breakpoints) and every controller sample of sampled control, where the held output changes;
-/// the last is t_end.
-std::vector<double> stop_times(const ActuatorView& input, double t0, double t_end) {
+/// breakpoints), the payload's changes and every controller sample of sampled control, where
+/// the held output changes; the last is t_end.
+std::vector<double> stop_times(const ActuatorView& input, const std::vector<PayloadSchedule::Change>& payload, double t0,
+                               double t_end) {
   std::vector<double> stops;
   for (double b : input.breakpoints())
     if (b > t0 && b < t_end) stops.push_back(b);
+  for (const PayloadSchedule::Change& c : payload) stops.push_back(c.t);  // (inside (t0, t_end) already)
+  std::sort(stops.begin(), stops.end());
   const double period = input.sample_period();
   if (period > 0) {
     for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back(t0 + static_cast<double>(k) * period);
@@ -147,6 +151,7 @@ class Run {
       : config_(config),
         sink_(sink),
         model_(build_model(config)),
+        payload_changes_(payload_schedule(config.trajectory).changes(0.0, config.simulation.duration)),
         pose_(resolve_initial_pose(model_, config.initial)),
         actuator_(make_actuator(model_, config, pose_.q)),
         actuator_state_(actuator_->initial_state()),
@@ -179,11 +184,21 @@ class Run {
   bool switch_at_root(double t);
   /// At a controller sample: the zero-order hold's update, and the modes its jump switches.
   bool sample_controller(double t, bool restarted);
+  /// At a pick or a place (trajectory.carry_payload): the model with or without the payload from
+  /// t on, and the integrator restarted from the state there with the new model's multipliers
+  /// and accelerations (q, v and the drives' states are continuous: the payload joins or leaves
+  /// at the platform's velocity).
+  bool change_payload(double t, bool restarted);
   void project(double t, bool restarted);
 
   const CaseConfig& config_;
   SampleSink* sink_;
-  const Model model_;
+  // The one thing a run changes in its model: the payload, at a pick or a place. Everything
+  // that reads the model (formulation, actuator, samples) reads this member.
+  Model model_;
+  const std::vector<PayloadSchedule::Change> payload_changes_;
+  std::size_t next_payload_change_ = 0;
+  double payload_energy_ = 0;  ///< T + V the payload brought in at picks and took out at places [J]
   const MechanicalPose pose_;
   // The actuator is the model's; what changes during the run (limit modes, held controller
   // outputs) is this run's state, which the formulation and the output see through input_.
@@ -215,7 +230,8 @@ void Run::emit(double t, int order, double h) {
   const ConstraintResidual residual = constraint_and_velocity(model_, s.q, s.v);
   out.constraint = residual.g;
   out.constraint_velocity = residual.gv;
-  out.energy = kinetic_energy(model_, s.q, s.v) + potential_energy(model_, s.q) - (t > t0_ ? integrator_->work(t) : 0.0);
+  out.energy = kinetic_energy(model_, s.q, s.v) + potential_energy(model_, s.q) - (t > t0_ ? integrator_->work(t) : 0.0) -
+               payload_energy_;
   out.order = order;
   out.step = h;
   out.drive = input_.electrical_state(t, s.q, s.v, actuator_states(y_.data()), out.current, out.voltage);
@@ -297,6 +313,26 @@ bool Run::sample_controller(double t, bool restarted) {
   return false;
 }
 
+bool Run::change_payload(double t, bool restarted) {
+  if (next_payload_change_ >= payload_changes_.size() ||
+      payload_changes_[next_payload_change_].t > t + 1e-12 * std::max(1.0, std::abs(t)))
+    return false;
+  const PayloadSchedule::Change change = payload_changes_[next_payload_change_++];
+  Integrator& ida = *integrator_;
+  if (!restarted) ida.interpolate(t, y_, yp_);
+  const MechanicalState now = formulation_->mechanical_state(t, y_.data(), nullptr);
+  const double before = kinetic_energy(model_, now.q, now.v) + potential_energy(model_, now.q);
+  model_ = build_model(config_, change.picked);
+  actuator_state_.reference.time = NAN;  // the cached feed-forward is the old model's dynamics
+  formulation_->restart_values(t, y_, yp_);
+  const double energy = kinetic_energy(model_, now.q, now.v) + potential_energy(model_, now.q) - before;
+  payload_energy_ += energy;
+  summary_.payload_changes.push_back({t, change.picked, model_.mp, energy});
+  ida.reinit(y_, yp_);
+  ++summary_.restarts;
+  return true;
+}
+
 void Run::project(double t, bool restarted) {
   Integrator& ida = *integrator_;
   if (!formulation_->may_project() || t >= t_end_) return;
@@ -314,7 +350,7 @@ RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, s
   auto sample_time = [&](long k) { return k == n_intervals ? t_end_ : t0_ + static_cast<double>(k) * config_.output.interval; };
   emit(t0_, 0, 0.0);
   long next = 1;
-  stops_ = stop_times(input_, t0_, t_end_);
+  stops_ = stop_times(input_, payload_changes_, t0_, t_end_);
   ida.set_stop_time(stops_[0]);
   const bool sampled = input_.sample_period() > 0;
   sample_switch_ = std::make_unique<SampleSwitch>(formulation_->root_count(), formulation_->size());
@@ -344,6 +380,7 @@ RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, s
       }
       collapse.record(t, h, steps);
       bool restarted = switch_at_root(t);  // then (y, y') are the state the integrator restarted from, at t
+      restarted = change_payload(t, restarted) || restarted;
       if (t >= stops_[next_stop_] && next_stop_ + 1 < stops_.size()) {
         if (sampled)
           restarted = sample_controller(t, restarted) || restarted;

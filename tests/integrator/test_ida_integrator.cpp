@@ -35,6 +35,10 @@ class Decay final : public Formulation {
   double input_power(double, const double* y) const override { return y[0]; }
   MechanicalState mechanical_state(double, const double*, const double*) const override { return {}; }
   InitialValues initial_values(const MechanicalPose&, double) const override { return {}; }
+  void restart_values(double, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override {
+    y[1] = 2 * y[0];
+    yp[0] = -y[0];
+  }
 
  private:
   static SparsityPattern make_pattern() {

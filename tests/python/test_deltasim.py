@@ -312,3 +312,24 @@ def test_sweep_refuses_what_it_would_misread(tmp_path):
         deltasim.sweep(case=REPORT_PD, vary={"initial.phi": [[0.1, 0.2, 0.3]]}, output=tmp_path / "s.h5")
     with pytest.raises(deltasim.CaseError, match="is not a case key"):
         deltasim.sweep(case=REPORT_PD, vary={"model.alpha=0.9 #": [0.3]}, output=tmp_path / "s.h5")
+
+
+def test_a_payload_picked_and_placed_from_python_is_the_clis_run(tmp_path):
+    pp = os.path.join(SOURCE, "cases", "pick-and-place.toml")
+    keys = {"robot.payload_mass": 0.5, "trajectory.carry_payload": True, "trajectory.dwell_pick": 0.1,
+            "trajectory.dwell_place": 0.1, "trajectory.cycle_time": 0.8, "simulation.duration": 1.6}
+    r = deltasim.run(deltasim.load_case(pp).with_values(keys))
+    assert r.complete, r.summary["failure"]
+    events = r["payload/events"]
+    assert events.shape == (4, 4)
+    assert list(events[:, 1]) == [1, 0, 1, 0]
+    assert list(events[:, 2]) == [1.0, 0.5, 1.0, 0.5]
+    out = tmp_path / "cli.h5"
+    sets = [a for k, v in keys.items() for a in ("--set", f"{k}={'true' if v is True else repr(v)}")]
+    p = cli("run", pp, "-q", "-o", str(out), *sets)
+    assert p.returncode == 0, p.stderr
+    f = deltasim.read(out)
+    assert np.array_equal(f["payload/events"], events)
+    assert np.array_equal(f["state/q"], r["state/q"])
+    inv = deltasim.inverse(deltasim.load_case(pp).with_values(keys))
+    assert np.array_equal(inv["payload/events"][:, 0], events[:, 0])

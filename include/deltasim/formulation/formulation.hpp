@@ -57,6 +57,11 @@ class Formulation {
   /// result does not satisfy F = 0.
   virtual InitialValues initial_values(const MechanicalPose& pose, double t0) const = 0;
 
+  /// The model changed at t (a payload picked or placed) while q, v and the actuator states did
+  /// not: the unknowns that follow from them (multipliers, accelerations, the states' rates) in
+  /// y and y' again, so that the integrator restarts from a consistent state. Throws
+  /// std::runtime_error where the state is not evaluable.
+  virtual void restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const = 0;
   /// Power delivered by the inputs (torques and external force) [W]: integrated for the energy balance.
   virtual double input_power(double t, const double* y) const = 0;
   virtual MechanicalState mechanical_state(double t, const double* y, const double* yp) const = 0;

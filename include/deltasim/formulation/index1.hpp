@@ -31,6 +31,7 @@ class Index1Formulation final : public ConstrainedFormulation {
   bool residual(double t, const double* y, const double* yp, double* r) const override;
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
+  void restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
   bool mechanical_state_needs_rate() const override { return false; }  // lambda is in y

@@ -37,6 +37,7 @@ class MinimalFormulation final : public Formulation {
   void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const override;
   const SparsityPattern& pattern() const override { return pattern_; }
   InitialValues initial_values(const MechanicalPose& pose, double t0) const override;
+  void restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override;
   double input_power(double t, const double* y) const override;
   MechanicalState mechanical_state(double t, const double* y, const double* yp) const override;
 

@@ -53,4 +53,10 @@ MechanicalState joint_state(const ActuatorView& input, double t, const Vec6& q, 
 InitialValues joint_initial_values(const Formulation& f, const Model& model, const ActuatorView& input,
                                    const MechanicalPose& pose, double t0);
 
+/// Formulation::restart_values for the same formulations: the index-1 multipliers and
+/// accelerations from q, v and the actuator states in y (any further multiplier zero), and the
+/// actuator states' rates from their own rows.
+void joint_restart_values(const Formulation& f, const Model& model, const ActuatorView& input, double t,
+                          Eigen::VectorXd& y, Eigen::VectorXd& yp);
+
 }  // namespace deltasim

@@ -191,13 +191,18 @@ struct TrajectoryConfig {
   std::vector<Vec3Config> waypoints_phi;  ///< or joint-space targets [rad] (converted by FK)
   std::vector<double> durations;          ///< motion time of each segment [s]
   std::vector<double> dwell;              ///< rest after each waypoint [s] (default 0)
-  // pick_and_place: up `lift`, across `across` along `direction`, down, and back.
+  // pick_and_place: a pick dwell, up `lift`, across `across` along `direction`, down, the place
+  // dwell, and back; each cycle lasts cycle_time.
   double cycle_time = 0.6;
   double lift = 0.025;
   double across = 0.305;
   Vec3Config direction{1.0, 0.0, 0.0};
-  double vertical_fraction = 0.25;  ///< share of each half cycle spent on each vertical move
+  double vertical_fraction = 0.25;  ///< share of each half of the cycle's motion spent on each vertical move
   int cycles = 1;
+  /// Rest at the pick point before each cycle's motion and at the place point [s]; part of cycle_time.
+  double dwell_pick = 0.0, dwell_place = 0.0;
+  /// robot.payload_mass only from each pick to the next place (else on the platform throughout).
+  bool carry_payload = false;
 };
 
 

@@ -47,6 +47,27 @@ class Trajectory {
   std::vector<Segment> segments_;
 };
 
+/// When the platform carries robot.payload_mass: for the whole run, or with
+/// trajectory.carry_payload, from each pick (the end of a pick dwell) to the next place (the end
+/// of the place dwell). The times are those of the Trajectory's segment starts, bit for bit.
+struct PayloadSchedule {
+  struct Change {
+    double t;      ///< [s]
+    bool picked;   ///< true: the payload joins the platform; false: it is released
+  };
+  bool always = true;                 ///< no schedule: the payload is on the platform throughout
+  std::vector<double> picks, places;  ///< one of each per cycle, ascending
+  /// On the platform just after t (the model the run integrates with from t on).
+  bool carried_after(double t) const;
+  /// As a sample at t sees it: the model up to and including a change (the run samples at the
+  /// change before it applies it), except at the start t0, where the run begins with the
+  /// model just after it.
+  bool carried_at(double t, double t0 = 0.0) const;
+  /// The changes strictly inside (t0, t_end), in time order.
+  std::vector<Change> changes(double t0, double t_end) const;
+};
+PayloadSchedule payload_schedule(const TrajectoryConfig& config);
+
 /// The first waypoint that is unreachable or too close to a singularity, or the first point of
 /// a segment that leaves the workspace or crosses a singularity, described; nothing when the
 /// whole path is safe.

@@ -55,8 +55,11 @@ struct CaseConfig {
 };
 
 
-/// The case's robot (its robot and model settings).
+/// The case's robot (its robot and model settings) at the start: with robot.payload_mass unless
+/// trajectory.carry_payload picks it later.
 Model build_model(const CaseConfig& config);
+/// The case's robot with the payload on the platform or not (trajectory.carry_payload).
+Model build_model(const CaseConfig& config, bool carrying);
 
 /// True when a controller is sampled (a held output jumps at every sample): the position loop of
 /// the drives, or a feedback torque input (pd, tracking) with input.sample_rate.

@@ -27,5 +27,13 @@ void sample_row(const Sample& s, const DatasetLayout& d, double* row);
 /// The switching events of a run with drives: one row each (t, motor 1-3, limit 1 current /
 /// 2 voltage, side +-1, engaged 1 / released 0).
 const DatasetLayout& event_layout();
+/// The payload's changes (trajectory.carry_payload): one row each (t, picked 1 / placed 0, the
+/// platform mass from t on, the T + V the payload brought in).
+const DatasetLayout& payload_event_layout();
+/// One row per event, not one per sample (a reader must not cut them to `samples` rows).
+bool is_event_table(std::string_view path);
+/// The rows of the event tables, in the layouts above.
+std::vector<double> event_row(const ActuatorEvent& e);
+std::vector<double> event_row(const PayloadChange& c);
 
 }  // namespace deltasim

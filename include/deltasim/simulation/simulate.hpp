@@ -52,6 +52,14 @@ class RunSink : public SampleSink {
   virtual void finish(const RunSummary& summary) = 0;
 };
 
+/// A pick or a place (trajectory.carry_payload): the model changed at t.
+struct PayloadChange {
+  double t = 0;              ///< [s]
+  bool picked = true;        ///< true: the payload joined the platform; false: released
+  double platform_mass = 0;  ///< mp from t on [kg]
+  double energy = 0;         ///< T + V the payload brought in (negative: took out) [J]
+};
+
 struct RunSummary {
   SolverStats stats;
   long samples = 0;
@@ -83,6 +91,7 @@ struct RunSummary {
   /// (integral of max(0, sum u i)) where it cannot take energy back.
   double supply_energy = 0;
   std::vector<ActuatorEvent> events; ///< limits engaged and released, in time order (drives)
+  std::vector<PayloadChange> payload_changes;  ///< picks and places (trajectory.carry_payload), in time order
   bool tracking = false;             ///< a controller followed a reference (the tracking figures are set)
   bool drive = false;                ///< drives in the loop (the drive figures are set)
   Vec3 max_abs_torque = Vec3::Zero();   ///< per motor max |tau| at the arm [N m]
