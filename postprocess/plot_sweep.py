@@ -2,7 +2,10 @@
 """Plot a deltasim design study: each metric against each varied parameter (1-D), heat maps for
 2-D grids, a scatter matrix for random studies; failed points marked with red crosses (their
 figures are NaN in the file), and for studies with drives the envelope margins first, with a line
-at the required margin, points coloured by the verdict (feasible or not).
+at the required margin, points coloured by the verdict (feasible or not). A named zip group
+(`[[zip]] name = "motor"`, a label per row) is one series per label, coloured by label, filled
+where feasible and hollow where not; its own keys are not plotted as axes of their own, and a
+study that varies nothing else is plotted against the labels.
 
 usage: /usr/bin/python3 postprocess/plot_sweep.py STUDY.h5 -o DIR [--metrics max_abs_tau ...]
 Writes PNG files into DIR (Agg backend; needs Debian's python3-h5py and python3-matplotlib).
@@ -62,27 +65,75 @@ def verdict_colours(study, ok):
     return np.where(feasible, "tab:green", "tab:orange")
 
 
+def text(values):
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in values]
+
+
+def label_group(study):
+    """The first named zip group (docs/studies.md): its name, each run's label, and the
+    parameters its keys make; (None, None, []) without one."""
+    import tomllib
+    try:
+        definition = tomllib.loads(study.attrs.get("study_text") or "")
+    except tomllib.TOMLDecodeError:  # a --vary study records its arguments, not TOML
+        return None, None, []
+    for z in definition.get("zip", []):
+        name = z.get("name") if isinstance(z, dict) else None
+        if name and f"runs/parameters/{name}" in study:
+            keys = [f"runs/parameters/{k}" for k in z.get("keys", [])]
+            return name, np.array(text(study[f"runs/parameters/{name}"])), keys
+    return None, None, []
+
+
+def plot_series(ax, x, y, ok, colours, verdicts, labels):
+    """Points of one panel: by label where the study has a named group (hollow: not feasible),
+    else by the verdict."""
+    feasible = colours == "tab:green"
+    if labels is not None:
+        for k, name in enumerate(dict.fromkeys(labels)):
+            sel = ok & (labels == name)
+            colour = f"C{k % 10}"
+            ax.plot(x[sel & feasible], y[sel & feasible], "o", ms=5, color=colour, label=name)
+            if verdicts:
+                ax.plot(x[sel & ~feasible], y[sel & ~feasible], "o", ms=5, mfc="none", color=colour,
+                        label=f"{name} (not feasible)" if np.any(sel & ~feasible) else None)
+            elif np.any(sel & ~feasible):
+                ax.plot(x[sel & ~feasible], y[sel & ~feasible], "o", ms=5, color=colour)
+    elif verdicts:
+        for colour, name in (("tab:green", "feasible"), ("tab:orange", "not feasible")):
+            sel = ok & (colours == colour)
+            ax.plot(x[sel], y[sel], "o", ms=4, color=colour, label=name)
+    else:
+        ax.plot(x[ok], y[ok], "o", ms=4)
+
+
 def save(fig, out):
     fig.tight_layout()
+    if fig._suptitle is not None:  # the title in the top 0.5 inch and the axes below it, whatever the height
+        height = fig.get_size_inches()[1]
+        fig._suptitle.set_y(1 - 0.08 / height)
+        fig._suptitle.set_va("top")
+        fig.subplots_adjust(top=1 - 0.5 / height)
     fig.savefig(out, dpi=110)
     plt.close(fig)
 
 
-def one_d(study, metrics, params, ok, out_dir):
+def one_d(study, metrics, params, ok, out_dir, group=(None, None)):
     colours = verdict_colours(study, ok)
     verdicts = "runs/feasible" in study
     margin = required_margin(study)
+    name, labels = group
     for p in params:
-        x = study[p]
+        categorical = p == name
+        if categorical:  # against the labels themselves: one position per label, in study order
+            order = list(dict.fromkeys(labels))
+            x = np.array([order.index(v) for v in labels], dtype=float)
+        else:
+            x = study[p]
         fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 2.2 * len(metrics)), sharex=True, squeeze=False)
         for ax, m in zip(axes[:, 0], metrics):
             y = scalar(study[m], m)
-            if verdicts:
-                for colour, name in (("tab:green", "feasible"), ("tab:orange", "not feasible")):
-                    sel = ok & (colours == colour)
-                    ax.plot(x[sel], y[sel], "o", ms=4, color=colour, label=name)
-            else:
-                ax.plot(x[ok], y[ok], "o", ms=4)
+            plot_series(ax, x, y, ok, colours, verdicts, None if categorical and not verdicts else labels)
             if is_margin(m):
                 ax.axhline(margin, color="k", lw=0.9, ls="--", label=f"required margin {margin:g}")
             # Failed runs have no figures (NaN): marked along the bottom of the axes.
@@ -92,8 +143,10 @@ def one_d(study, metrics, params, ok, out_dir):
             ax.set_ylabel(label(study, m), fontsize="small")
             ax.grid(True, alpha=0.3)
         axes[-1, 0].set_xlabel(p.split("/")[-1])
-        if np.any(~ok) or verdicts:
-            axes[0, 0].legend(fontsize="small")
+        if categorical:
+            axes[-1, 0].set_xticks(range(len(order)), order, rotation=30, ha="right", fontsize="small")
+        if np.any(~ok) or verdicts or labels is not None:
+            axes[0, 0].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.suptitle(f"{study.attrs.get('study_source') or 'sweep'}: against {p.split('/')[-1]}")
         save(fig, os.path.join(out_dir, "vs_" + p.split("/")[-1].replace(".", "_") + ".png"))
 
@@ -155,6 +208,10 @@ def main(argv=None):
     # The numeric parameters that take more than one value (a one-value axis only fixes a key).
     params = sorted(d for d in study.datasets if d.startswith("runs/parameters/") and study[d].dtype.kind == "f"
                     and len(np.unique(study[d])) > 1)
+    # A named zip group's keys are its labels' doing: one series per label, not axes of their own.
+    name, labels, grouped = label_group(study)
+    if name:
+        params = [p for p in params if p not in grouped] or [name]
     if not metrics or not params:
         sys.exit(f"{args.study}: no numeric parameters or metrics to plot")
     ok = (study["runs/status"] == 0) & (study["runs/done"] == 1)
@@ -166,9 +223,10 @@ def main(argv=None):
         first = [m for m in ("runs/max_tracking_error", "runs/max_abs_current", "runs/max_abs_voltage",
                              "runs/max_abs_tau") if m in metrics]
         scatter_matrix(study, (first or metrics)[:4], params, ok, args.output)
-    elif len(params) == 2 and len(np.unique(study[params[0]])) * len(np.unique(study[params[1]])) == len(ok):
+    elif (len(params) == 2 and name not in params
+          and len(np.unique(study[params[0]])) * len(np.unique(study[params[1]])) == len(ok)):
         heat_maps(study, metrics, params[0], params[1], ok, args.output)
-    one_d(study, metrics, params, ok, args.output)
+    one_d(study, metrics, params, ok, args.output, (name, labels))
     print(f"plots of {args.study} written to {args.output}/")
 
 

@@ -76,17 +76,24 @@ void summarize_rows(const StudyRows& rows, const std::vector<StudyPoint>& points
     if (m.status == 0 && m.drive && m.feasible == 0) ++s.infeasible;
     if (m.status == 0) continue;
     std::string where;
+    for (const auto& [name, label] : points[k].labels) where += (where.empty() ? "" : ", ") + name + " " + label;
     for (const auto& [key, value] : points[k].values) where += (where.empty() ? "" : ", ") + key + "=" + value;
     s.failures.push_back(fmt::format("run {} ({}): {}", k, where, m.message));
   }
 }
 
-/// The varied keys and each point's value of them.
+/// The varied keys and each point's value of them, then the named zip groups' labels.
 void add_parameters(StudyTableLayout& layout, const std::vector<std::string>& keys, const std::vector<StudyPoint>& points) {
   layout.parameter_values.resize(keys.size());
   for (std::size_t j = 0; j < keys.size(); ++j) {
     layout.parameter_keys.push_back(points.front().values[j].first);
     for (const StudyPoint& p : points) layout.parameter_values[j].push_back(p.values[j].second);
+  }
+  const std::size_t groups = points.front().labels.size();
+  layout.label_values.resize(groups);
+  for (std::size_t j = 0; j < groups; ++j) {
+    layout.label_names.push_back(points.front().labels[j].first);
+    for (const StudyPoint& p : points) layout.label_values[j].push_back(p.labels[j].second);
   }
 }
 

@@ -154,11 +154,12 @@ StudyAxis read_grid_axis(StudyTable t) {
   return axis;
 }
 
-std::vector<StudyAxis> read_zip(StudyTable t) {
-  t.only({"keys", "values"});
+ZipGroup read_zip(StudyTable t) {
+  t.only({"keys", "values", "name", "labels"});
   const toml::array* keys = t.array("keys", true);
   const toml::array* rows = t.array("values", true);
-  std::vector<StudyAxis> axes;
+  ZipGroup group;
+  std::vector<StudyAxis>& axes = group.axes;
   for (const toml::node& k : *keys) {
     if (!k.is_string()) t.fail("keys", "expected an array of key names");
     axes.push_back({std::string(*k.value<std::string>()), {}});
@@ -172,7 +173,25 @@ std::vector<StudyAxis> read_zip(StudyTable t) {
     for (std::size_t i = 0; i < axes.size(); ++i) axes[i].values.push_back(literal(*r->get(i)));
   }
   if (rows->empty()) t.fail("values", "needs at least one row");
-  return axes;
+  group.name = t.string("name", false);
+  if (const toml::array* labels = t.array("labels", false)) {
+    if (group.name.empty()) t.fail("labels", "labels need a name for the group (name = \"motor\")");
+    for (const toml::node& l : *labels) {
+      if (!l.is_string()) t.fail("labels", "expected an array of strings, one per row");
+      group.labels.emplace_back(*l.value<std::string>());
+    }
+    if (group.labels.size() != rows->size())
+      t.fail("labels", fmt::format("needs one label per row ({}), got {}", rows->size(), group.labels.size()));
+    std::set<std::string> seen;
+    for (const std::string& l : group.labels)
+      if (!seen.insert(l).second) t.fail("labels", fmt::format("\"{}\" labels two rows", l));
+  } else if (!group.name.empty()) {
+    t.fail("name", "a named group needs labels, one per row");
+  }
+  const auto name_char = [](unsigned char c) { return std::isalnum(c) || c == '_'; };
+  if (!std::all_of(group.name.begin(), group.name.end(), name_char))
+    t.fail("name", "a group's name is letters, digits and underscores (it names the study file's column)");
+  return group;
 }
 
 RandomParameter read_random_parameter(StudyTable t) {
@@ -245,7 +264,7 @@ std::vector<std::vector<double>> unit_samples(const StudyDefinition& s) {
 void check_size(const StudyDefinition& s, const std::string& where) {
   double points = 1;
   for (const auto& a : s.grid) points *= static_cast<double>(a.values.size());
-  for (const auto& z : s.zipped) points *= static_cast<double>(z.front().values.size());
+  for (const auto& z : s.zipped) points *= static_cast<double>(z.axes.front().values.size());
   if (s.samples > 0) points *= static_cast<double>(s.samples);
   if (points > kMaxPoints) throw StudyError(fmt::format("{}: the study has {:.3g} points, more than {}", where, points, kMaxPoints));
 }
@@ -317,6 +336,8 @@ StudyDefinition parse_study(const std::string& text, const std::string& source) 
   std::set<std::string> keys;
   for (const std::string& k : varied_keys(s))
     if (!keys.insert(k).second) throw StudyError(fmt::format("{}: {} is varied twice", s.source, k));
+  for (const std::string& n : label_names(s))
+    if (!keys.insert(n).second) throw StudyError(fmt::format("{}: {} names two columns of the study", s.source, n));
   if (keys.empty()) throw StudyError(fmt::format("{}: nothing varies: add [[grid]], [[zip]] or [random]", s.source));
   check_size(s, s.source);
   return s;
@@ -385,16 +406,23 @@ std::vector<std::string> varied_keys(const StudyDefinition& s) {
   std::vector<std::string> keys;
   for (const auto& a : s.grid) keys.push_back(a.key);
   for (const auto& z : s.zipped)
-    for (const auto& a : z) keys.push_back(a.key);
+    for (const auto& a : z.axes) keys.push_back(a.key);
   for (const auto& p : s.random) keys.push_back(p.key);
   return keys;
+}
+
+std::vector<std::string> label_names(const StudyDefinition& s) {
+  std::vector<std::string> names;
+  for (const auto& z : s.zipped)
+    if (!z.name.empty()) names.push_back(z.name);
+  return names;
 }
 
 std::vector<StudyPoint> expand_study(const StudyDefinition& s) {
   // Mixed-radix counter over the grid axes, the zip groups and the samples (last fastest).
   std::vector<std::size_t> radix;
   for (const auto& a : s.grid) radix.push_back(a.values.size());
-  for (const auto& z : s.zipped) radix.push_back(z.front().values.size());
+  for (const auto& z : s.zipped) radix.push_back(z.axes.front().values.size());
   if (s.samples > 0) radix.push_back(static_cast<std::size_t>(s.samples));
   const auto u = unit_samples(s);
   std::vector<StudyPoint> points;
@@ -405,7 +433,8 @@ std::vector<StudyPoint> expand_study(const StudyDefinition& s) {
     std::size_t r = 0;
     for (const auto& a : s.grid) p.values.emplace_back(a.key, a.values[index[r++]]);
     for (const auto& z : s.zipped) {
-      for (const auto& a : z) p.values.emplace_back(a.key, a.values[index[r]]);
+      for (const auto& a : z.axes) p.values.emplace_back(a.key, a.values[index[r]]);
+      if (!z.name.empty()) p.labels.emplace_back(z.name, z.labels[index[r]]);
       ++r;
     }
     if (s.samples > 0) {

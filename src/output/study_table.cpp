@@ -84,6 +84,13 @@ std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const Stu
   }
   for (std::size_t j = 0; j < layout.parameter_keys.size(); ++j)
     t.push_back(parameter_column(layout.parameter_keys[j], layout.parameter_values[j]));
+  for (std::size_t j = 0; j < layout.label_names.size(); ++j) {
+    StudyColumn c;  // text always: a label is a name, even one that reads as a number
+    c.path = "runs/parameters/" + layout.label_names[j];
+    c.text = true;
+    c.strings = layout.label_values[j];
+    t.push_back(std::move(c));
+  }
   return t;
 }
 

@@ -120,7 +120,26 @@ random_h5 = os.path.join(work, "random.h5")
 subprocess.run([exe, "sweep", random_study, "-o", random_h5, "-q"], check=True, stdout=subprocess.DEVNULL)
 subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), random_h5, "-o", sweep_plots],
                check=True, stdout=subprocess.DEVNULL)
-for name in ("map_max_abs_tau", "vs_model_alpha", "vs_solver_max_steps", "scatter_matrix", "vs_robot_platform_mass"):
+# A named zip group: cases/studies/motors.toml (one series per motor against the cycle time), and
+# the same motors alone (against the labels).
+motors_h5 = os.path.join(work, "motors.h5")
+subprocess.run([exe, "sweep", os.path.join(source, "cases", "studies", "motors.toml"), "-o", motors_h5, "-q"], check=True,
+               stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), motors_h5, "-o", sweep_plots],
+               check=True, stdout=subprocess.DEVNULL)
+with open(os.path.join(source, "cases", "studies", "motors.toml")) as f:
+    motors_only = f.read().replace('[[grid]]\nkey = "trajectory.cycle_time"\nvalues = [0.45, 0.6, 0.8, 1.0]\n', "")
+motors_only = motors_only.replace('case = "../pick-and-place.toml"', f'case = "{os.path.join(source, "cases", "pick-and-place.toml")}"')
+if "[[grid]]" in motors_only:
+    failures.append("the motors study's grid was not removed for the labels-only study")
+with open(os.path.join(work, "motors-only.toml"), "w") as f:
+    f.write(motors_only)
+subprocess.run([exe, "sweep", os.path.join(work, "motors-only.toml"), "-o", os.path.join(work, "motors-only.h5"), "-q"],
+               check=True, stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), os.path.join(work, "motors-only.h5"),
+                "-o", sweep_plots], check=True, stdout=subprocess.DEVNULL)
+for name in ("map_max_abs_tau", "vs_model_alpha", "vs_solver_max_steps", "scatter_matrix", "vs_robot_platform_mass",
+             "vs_trajectory_cycle_time", "vs_motor"):
     expected.append(name)
     path = os.path.join(sweep_plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:

@@ -93,6 +93,50 @@ TEST(StudyFile, PointsComeGridFirstAxisSlowestThenZipThenSamples) {
   EXPECT_EQ(points[0].overrides.back(), "d=10");
 }
 
+TEST(StudyFile, ANamedZipGroupLabelsEachRowAndRefusesLabelsThatDoNotFit) {
+  const std::string zip = "[[zip]]\nname = \"motor\"\nlabels = [\"small\", \"400\"]\nkeys = [\"c\", \"d\"]\n"
+                          "values = [[1, 10], [2, 20]]\n";
+  const auto points = expand_study(load_study(write_study("named.toml", study_header() + zip)));
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].labels, (std::vector<std::pair<std::string, std::string>>{{"motor", "small"}}));
+  EXPECT_EQ(points[1].labels.front().second, "400");
+  EXPECT_EQ(points[1].overrides.back(), "d=20");  // a label sets nothing
+  auto error_of = [](const std::string& name, const std::string& text) {
+    try {
+      load_study(write_study(name, study_header() + text));
+    } catch (const StudyError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string rows = "keys = [\"c\"]\nvalues = [[1], [2]]\n";
+  EXPECT_NE(error_of("z1.toml", "[[zip]]\nname = \"m\"\nlabels = [\"a\"]\n" + rows).find("zip.labels: needs one label per row (2), got 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("z2.toml", "[[zip]]\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.labels: labels need a name"),
+            std::string::npos);
+  EXPECT_NE(error_of("z3.toml", "[[zip]]\nname = \"m\"\n" + rows).find("zip.name: a named group needs labels"), std::string::npos);
+  EXPECT_NE(error_of("z4.toml", "[[zip]]\nname = \"m\"\nlabels = [\"a\", \"a\"]\n" + rows).find("\"a\" labels two rows"),
+            std::string::npos);
+  EXPECT_NE(error_of("z5.toml", "[[zip]]\nname = \"a/b\"\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.name"), std::string::npos);
+  EXPECT_NE(error_of("z6.toml", "[[zip]]\nname = \"c\"\nlabels = [\"a\", \"b\"]\n" + rows).find("c names two columns"),
+            std::string::npos);
+}
+
+TEST(Sweep, ANamedZipGroupsLabelsAreATextColumnOfTheTable) {
+  const std::string path = write_study("labelled.toml", study_header() +
+                                                          "[[zip]]\nname = \"gain\"\nlabels = [\"soft\", \"7\"]\n"
+                                                          "keys = [\"input.kp\"]\nvalues = [[20.0], [40.0]]\n");
+  const std::string out = testing::TempDir() + "/labelled.h5";
+  const SweepSummary r = sweep_to_file(load_study(path), out);
+  EXPECT_EQ(r.failed, 0);
+  std::string text;
+  const auto t = read_study_columns(out, text);
+  const StudyColumn& labels = column(t, "parameters/gain");
+  EXPECT_TRUE(labels.text);
+  EXPECT_EQ(labels.strings, (std::vector<std::string>{"soft", "7"}));
+  EXPECT_EQ(column(t, "parameters/input.kp").values, (std::vector<double>{20.0, 40.0}));
+}
+
 TEST(StudyFile, LatinHypercubeSamplesOnePointPerStratumAndSeedsRepeat) {
   const std::string text = study_header() +
                            "[random]\nmethod = \"latin_hypercube\"\nsamples = 50\nseed = 7\n"

@@ -23,6 +23,14 @@ struct StudyAxis {
   std::vector<std::string> values;
 };
 
+/// Axes varied together, one row per point; a named group labels each row ("motor": "small",
+/// "large"), and the study file records the label of each run as the parameter `name`.
+struct ZipGroup {
+  std::string name;                 ///< empty: unnamed
+  std::vector<std::string> labels;  ///< one per row where named
+  std::vector<StudyAxis> axes;      ///< of equal length
+};
+
 /// A random parameter: uniform on [low, high] or normal (mean, std).
 struct RandomParameter {
   std::string key;
@@ -37,7 +45,7 @@ struct StudyDefinition {
   std::string base_case_text;         ///< the base case, read once per study (with_base_case_text)
   std::vector<std::string> fixed;     ///< "key=value" applied to every run
   std::vector<StudyAxis> grid;        ///< full grid over these (the first varies slowest)
-  std::vector<std::vector<StudyAxis>> zipped;  ///< each group: axes of equal length, varied together
+  std::vector<ZipGroup> zipped;       ///< each group's axes varied together
   std::vector<RandomParameter> random;
   long samples = 0;                   ///< random points per grid point
   bool latin_hypercube = false;       ///< stratified samples instead of independent ones
@@ -56,6 +64,7 @@ StudyShard parse_shard(const std::string& text);
 struct StudyPoint {
   std::vector<std::string> overrides;
   std::vector<std::pair<std::string, std::string>> values;  ///< key -> TOML literal
+  std::vector<std::pair<std::string, std::string>> labels;  ///< named zip group -> this row's label
 };
 
 StudyDefinition load_study(const std::filesystem::path& file);
@@ -75,5 +84,7 @@ StudyDefinition study_from_arguments(const std::filesystem::path& base_case, con
 std::vector<StudyPoint> expand_study(const StudyDefinition& study);
 /// The varied keys, in the order the points list them.
 std::vector<std::string> varied_keys(const StudyDefinition& study);
+/// The named zip groups, in the order the points list their labels.
+std::vector<std::string> label_names(const StudyDefinition& study);
 
 }  // namespace deltasim

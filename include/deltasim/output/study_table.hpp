@@ -33,6 +33,9 @@ using StudyRows = std::vector<std::optional<RunMetrics>>;
 struct StudyTableLayout {
   std::vector<std::string> parameter_keys;
   std::vector<std::vector<std::string>> parameter_values;  ///< [key][run]: the TOML text of each value
+  /// Named zip groups (`[[zip]] name`): each run's row label, a text column beside the parameters.
+  std::vector<std::string> label_names;
+  std::vector<std::vector<std::string>> label_values;      ///< [group][run]
   bool tracking = false, drive = false;                     ///< which figure groups it has
   bool wall_time = true;                                    ///< `wall_s` (the only figure that is the machine's)
 };
