@@ -3,9 +3,9 @@
 2-D grids, a scatter matrix for random studies; failed points marked with red crosses (their
 figures are NaN in the file), and for studies with drives the envelope margins first, with a line
 at the required margin, points coloured by the verdict (feasible or not). A named zip group
-(`[[zip]] name = "motor"`, a label per row) is one series per label, coloured by label, filled
-where feasible and hollow where not; its own keys are not plotted as axes of their own, and a
-study that varies nothing else is plotted against the labels.
+(`[[zip]] name = "motor"`, a label per row) is not plotted as axes of its keys: the first named
+group gives one series per label, coloured by label, filled where feasible and hollow where not,
+and every named group is an axis of its labels (the first only where nothing else varies).
 
 usage: /usr/bin/python3 postprocess/plot_sweep.py STUDY.h5 -o DIR [--metrics max_abs_tau ...]
 Writes PNG files into DIR (Agg backend; needs Debian's python3-h5py and python3-matplotlib).
@@ -24,7 +24,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import deltasim  # noqa: E402
 
 # The envelope margins and the winding first where the study has drives (docs/sizing.md).
-MARGINS = ["rated_torque_margin", "peak_torque_margin", "supply_margin", "shaft_speed_margin"]
+MARGINS = ["rated_torque_margin", "peak_torque_margin", "supply_margin", "shaft_speed_margin",
+           "gearbox_rated_torque_margin", "gearbox_peak_torque_margin"]
 DEFAULT_METRICS = MARGINS + ["steady_state_winding_temperature", "max_abs_tau", "rms_tau", "max_tracking_error", "rms_tracking_error", "max_abs_current",
                    "rms_current", "max_abs_voltage", "electrical_energy", "max_constraint", "steps"]
 
@@ -69,20 +70,21 @@ def text(values):
     return [v.decode() if isinstance(v, bytes) else str(v) for v in values]
 
 
-def label_group(study):
-    """The first named zip group (docs/studies.md): its name, each run's label, and the
-    parameters its keys make; (None, None, []) without one."""
+def label_groups(study):
+    """The named zip groups (docs/studies.md), in study order: {name: (each run's label, the
+    parameters its keys make)}."""
     import tomllib
     try:
         definition = tomllib.loads(study.attrs.get("study_text") or "")
     except tomllib.TOMLDecodeError:  # a --vary study records its arguments, not TOML
-        return None, None, []
+        return {}
+    groups = {}
     for z in definition.get("zip", []):
         name = z.get("name") if isinstance(z, dict) else None
         if name and f"runs/parameters/{name}" in study:
             keys = [f"runs/parameters/{k}" for k in z.get("keys", [])]
-            return name, np.array(text(study[f"runs/parameters/{name}"])), keys
-    return None, None, []
+            groups[name] = (np.array(text(study[f"runs/parameters/{name}"])), keys)
+    return groups
 
 
 def plot_series(ax, x, y, ok, colours, verdicts, labels):
@@ -93,7 +95,8 @@ def plot_series(ax, x, y, ok, colours, verdicts, labels):
         for k, name in enumerate(dict.fromkeys(labels)):
             sel = ok & (labels == name)
             colour = f"C{k % 10}"
-            ax.plot(x[sel & feasible], y[sel & feasible], "o", ms=5, color=colour, label=name)
+            if np.any(sel & feasible) or not verdicts:
+                ax.plot(x[sel & feasible], y[sel & feasible], "o", ms=5, color=colour, label=name)
             if verdicts:
                 ax.plot(x[sel & ~feasible], y[sel & ~feasible], "o", ms=5, mfc="none", color=colour,
                         label=f"{name} (not feasible)" if np.any(sel & ~feasible) else None)
@@ -109,7 +112,7 @@ def plot_series(ax, x, y, ok, colours, verdicts, labels):
 
 def save(fig, out):
     fig.tight_layout()
-    if fig._suptitle is not None:  # the title in the top 0.5 inch and the axes below it, whatever the height
+    if getattr(fig, "_suptitle", None) is not None:  # the title in the top 0.5 inch and the axes below it, whatever the height
         height = fig.get_size_inches()[1]
         fig._suptitle.set_y(1 - 0.08 / height)
         fig._suptitle.set_va("top")
@@ -118,16 +121,17 @@ def save(fig, out):
     plt.close(fig)
 
 
-def one_d(study, metrics, params, ok, out_dir, group=(None, None)):
+def one_d(study, metrics, params, ok, out_dir, groups=None):
     colours = verdict_colours(study, ok)
     verdicts = "runs/feasible" in study
     margin = required_margin(study)
-    name, labels = group
+    groups = groups or {}
+    labels = next(iter(groups.values()))[0] if groups else None  # the first named group colours the series
     for p in params:
-        categorical = p == name
-        if categorical:  # against the labels themselves: one position per label, in study order
-            order = list(dict.fromkeys(labels))
-            x = np.array([order.index(v) for v in labels], dtype=float)
+        categorical = p in groups
+        if categorical:  # against a group's labels: one position per label, in study order
+            order = list(dict.fromkeys(groups[p][0]))
+            x = np.array([order.index(v) for v in groups[p][0]], dtype=float)
         else:
             x = study[p]
         fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 2.2 * len(metrics)), sharex=True, squeeze=False)
@@ -204,14 +208,18 @@ def main(argv=None):
     study = deltasim.read(args.study)
     os.makedirs(args.output, exist_ok=True)
     wanted = args.metrics or DEFAULT_METRICS
-    metrics = [f"runs/{m}" for m in wanted if f"runs/{m}" in study]
+    # (A figure no run has, such as a gearbox margin where no gearbox is rated, is all NaN: left out.)
+    metrics = [f"runs/{m}" for m in wanted
+               if f"runs/{m}" in study and np.isfinite(scalar(study[f"runs/{m}"], m)).any()]
     # The numeric parameters that take more than one value (a one-value axis only fixes a key).
     params = sorted(d for d in study.datasets if d.startswith("runs/parameters/") and study[d].dtype.kind == "f"
                     and len(np.unique(study[d])) > 1)
-    # A named zip group's keys are its labels' doing: one series per label, not axes of their own.
-    name, labels, grouped = label_group(study)
-    if name:
-        params = [p for p in params if p not in grouped] or [name]
+    # A named zip group's keys are its labels' doing: not axes of their own, but the labels are.
+    groups = label_groups(study)
+    names = list(groups)
+    if names:
+        grouped = {k for _, keys in groups.values() for k in keys}
+        params = [p for p in params if p not in grouped] + names[1:] or names[:1]
     if not metrics or not params:
         sys.exit(f"{args.study}: no numeric parameters or metrics to plot")
     ok = (study["runs/status"] == 0) & (study["runs/done"] == 1)
@@ -223,10 +231,10 @@ def main(argv=None):
         first = [m for m in ("runs/max_tracking_error", "runs/max_abs_current", "runs/max_abs_voltage",
                              "runs/max_abs_tau") if m in metrics]
         scatter_matrix(study, (first or metrics)[:4], params, ok, args.output)
-    elif (len(params) == 2 and name not in params
+    elif (len(params) == 2 and not set(params) & set(names)
           and len(np.unique(study[params[0]])) * len(np.unique(study[params[1]])) == len(ok)):
         heat_maps(study, metrics, params[0], params[1], ok, args.output)
-    one_d(study, metrics, params, ok, args.output, (name, labels))
+    one_d(study, metrics, params, ok, args.output, groups)
     print(f"plots of {args.study} written to {args.output}/")
 
 

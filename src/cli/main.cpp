@@ -112,11 +112,14 @@ std::string sizing_lines(const deltasim::RunSummary& r) {
   };
   return fmt::format(
       "  motor shafts: torque peak {} N m, rms {} N m; speed peak {} rpm\n"
-      "  margins (limit / need): rated torque {}, peak torque {}, supply line {}, speed {}\n"
+      "  margins (limit / need): rated torque {}, peak torque {}, supply line {}, speed {}{}\n"
       "  winding {}at steady state (the last cycle repeated): {} degC\n"
       "  verdict: {}{}",
       three(r.peak_shaft_torque), three(r.rms_shaft_torque), three(r.peak_shaft_speed, kRpm), three(r.rated_torque_margin),
       three(r.peak_torque_margin), three(r.supply_margin), three(r.shaft_speed_margin),
+      r.gearbox_rated_torque_margin.allFinite() || r.gearbox_peak_torque_margin.allFinite()
+          ? fmt::format("; gearbox rated {}, peak {}", three(r.gearbox_rated_torque_margin), three(r.gearbox_peak_torque_margin))
+          : "",
       r.peak_winding_temperature.maxCoeff() > 0 ? fmt::format("peak over the run {} degC, ", three(r.peak_winding_temperature)) : "",
       three(r.steady_state_winding_temperature),
       r.feasible ? "feasible" : "NOT feasible", r.limiting.empty() ? "" : (r.feasible ? "; nearest limit: " : "; limited by ") + r.limiting);

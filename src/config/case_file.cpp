@@ -164,6 +164,11 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   // must every point of a planned trajectory.
   // The pose and the path follow from several sections' values: one set by --set is reported
   // at its argument.
+  if (c.trajectory.carry_payload && !(c.robot.payload_mass > 0)) {
+    Section s = Section(&doc, "", origin).sub("trajectory");
+    s.fail("carry_payload", "robot.payload_mass is 0: there is nothing to pick (give the payload's mass, or drop carry_payload)",
+           {"robot.payload_mass"});
+  }
   if (auto problem = check_initial_pose(c)) {
     Section s = Section(&doc, "", origin).sub("initial");
     s.fail(c.initial.phi ? "phi" : "position", *problem, {"robot", "model", "safety"});

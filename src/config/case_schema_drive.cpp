@@ -100,6 +100,19 @@ void read_drive(Section s, DriveConfig& d) {
     per_arm(t, "viscous", d.gearboxes, &G::viscous, Sign::non_negative, 0, 1e4, "N m s/rad");
     per_arm(t, "coulomb", d.gearboxes, &G::coulomb, Sign::non_negative, 0, 1e4, "N m");
     per_arm(t, "coulomb_speed", d.gearboxes, &G::coulomb_speed, Sign::positive, 1e-6, 1e3, "rad/s");
+    per_arm(t, "inertia", d.gearboxes, &G::inertia, Sign::non_negative, 0, 1, "kg m^2");
+    for (auto [key, field] : {std::pair{"rated_torque", &G::rated_torque}, std::pair{"peak_torque", &G::peak_torque}})
+      if (auto v = t.per_motor(key))
+        for (int i = 0; i < 3; ++i) {
+          check(t, key, (*v)[i], Sign::positive, 1e-4, 1e6, "N m", t.arm_prefix(key, i));
+          d.gearboxes[i].*field = (*v)[i];
+        }
+    for (int i = 0; i < 3; ++i) {
+      const GearboxConfig& g = d.gearboxes[i];
+      if (g.rated_torque && g.peak_torque && *g.peak_torque < *g.rated_torque)
+        t.fail("peak_torque", fmt::format("{}{} N m is below the rated torque {} N m", t.arm_prefix("peak_torque", i),
+                                          *g.peak_torque, *g.rated_torque));
+    }
     t.finish();
   }
   {

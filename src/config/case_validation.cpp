@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "deltasim/model/trajectory.hpp"
 #include "deltasim/model/model.hpp"
 #include "deltasim/model/drive.hpp"
+#include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 
 namespace deltasim {
@@ -53,9 +55,10 @@ std::optional<KeyedProblem> hold_beyond_limits(const CaseConfig& config, const V
       }
     return KeyedProblem{
         over_current ? "drive.current_loop.current_limit" : "drive.current_loop.voltage_limit",
-        fmt::format("{} cannot be held: arm {}'s holding torque {:.4g} N m at the initial pose needs {:.4g} A{}, above "
+        fmt::format("{} cannot be held: arm {}'s holding torque {:.4g} N m at {} needs {:.4g} A{}, above "
                     "the {} limit {:.4g} {}{}",
-                    moment, i + 1, torque[i], current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
+                    moment, i + 1, torque[i], std::string_view(moment) == "the place" ? "the place point" : "the initial pose",
+                    current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
                     over_current ? "current" : "voltage", over_current ? loop.current_limit : loop.voltage_limit,
                     over_current ? "A" : "V", hint)};
   }
@@ -66,15 +69,24 @@ std::optional<KeyedProblem> hold_beyond_limits(const CaseConfig& config, const V
 
 std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& config) {
   if (config.drive.mode != DriveMode::position) return std::nullopt;
-  // The start, and where the payload is picked later (trajectory.carry_payload) the pick: the
-  // initial pose is the pick point.
-  const bool picked_later = !payload_schedule(config.trajectory).carried_after(0.0);
+  // The start; where the payload is picked later (trajectory.carry_payload), the pick (the
+  // initial pose is the pick point); and the place point with the payload, where the cycle rests
+  // there before the run ends.
+  const TrajectoryConfig& plan = config.trajectory;
+  const double duration = config.simulation.duration;
+  const bool picked_later = !payload_schedule(plan).carried_after(0.0);
   std::vector<std::pair<Vec3, const char*>> holds;
   try {
-    const Model start = build_model(config);
+    const Model start = build_model(config), loaded = build_model(config, true);
     const Vec6 q = resolve_initial_pose(start, config.initial).q;
     holds.emplace_back(static_equilibrium(start, q).torque, "the start");
-    if (picked_later) holds.emplace_back(static_equilibrium(build_model(config, true), q).torque, "the pick");
+    if (picked_later && plan.dwell_pick < duration) holds.emplace_back(static_equilibrium(loaded, q).torque, "the pick");
+    const double at_place = plan.dwell_pick + (plan.cycle_time - plan.dwell_pick - plan.dwell_place) / 2;
+    if (plan.kind == TrajectoryKind::pick_and_place && plan.dwell_place > 0 && at_place < duration) {
+      const Vec3 place = q.head<3>() + plan.across * to_vec3(plan.direction).normalized();
+      if (const auto phi = inverse_kinematics(loaded, place))
+        holds.emplace_back(static_equilibrium(loaded, (Vec6() << place, *phi).finished()).torque, "the place");
+    }
   } catch (const std::exception&) {
     return std::nullopt;  // the pose's own check says what is wrong
   }

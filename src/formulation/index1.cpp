@@ -104,7 +104,7 @@ InitialValues Index1Formulation::initial_values(const MechanicalPose& pose, doub
 }
 
 void Index1Formulation::restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {
-  joint_restart_values(*this, model_, input_, t, y, yp);
+  joint_restart_values(*this, model_, input_, t, y, yp, alpha_, beta_);
 }
 
 double Index1Formulation::input_power(double t, const double* y) const {

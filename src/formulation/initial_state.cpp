@@ -12,7 +12,8 @@
 
 namespace deltasim {
 
-AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau) {
+AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau,
+                                         const Vec3& stabilisation) {
   using Mat9 = Eigen::Matrix<double, 9, 9>;
   using Vec9 = Eigen::Matrix<double, 9, 1>;
   const Mat36 G = constraint_jacobian(model, q);
@@ -23,7 +24,7 @@ AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, cons
   Vec9 b;
   b.head<6>() = passive_force(model, q, v);
   b.segment<3>(kArms) += tau;
-  b.tail<3>() = -constraint_bias(model, q, v);
+  b.tail<3>() = -constraint_bias(model, q, v) - stabilisation;
   const Vec9 x = A.fullPivLu().solve(b);
   return {x.head<6>(), x.tail<3>()};
 }

@@ -140,12 +140,13 @@ InitialValues joint_initial_values(const Formulation& f, const Model& model, con
 }
 
 void joint_restart_values(const Formulation& f, const Model& model, const ActuatorView& input, double t,
-                          Eigen::VectorXd& y, Eigen::VectorXd& yp) {
+                          Eigen::VectorXd& y, Eigen::VectorXd& yp, double alpha, double beta) {
   const int x_offset = f.actuator_offset(), states = f.size() - x_offset;
   const double* x = states > 0 ? y.data() + x_offset : nullptr;
   const Vec6 q = y.segment<6>(0), v = y.segment<6>(6);
   const Vec3 tau = input.torques(t, q, v, x);
-  const AccelerationSolution acc = solve_accelerations(model, q, v, tau);
+  const Vec3 stabilisation = 2 * alpha * (constraint_jacobian(model, q) * v) + beta * beta * constraint(model, q);
+  const AccelerationSolution acc = solve_accelerations(model, q, v, tau, stabilisation);
   y.segment(12, x_offset - 12).setZero();
   y.segment<3>(12) = acc.lambda;
   yp.head(x_offset).setZero();

@@ -83,7 +83,7 @@ DrivePower drive_power(const ArmDriveConfig& d, double current, double voltage, 
 }
 
 double reflected_inertia(const ArmDriveConfig& d) {
-  return d.gearbox.ratio * d.gearbox.ratio * d.motor.rotor_inertia;
+  return d.gearbox.ratio * d.gearbox.ratio * (d.motor.rotor_inertia + d.gearbox.inertia);
 }
 
 MotorOperatingPoint operating_point(const ArmDriveConfig& d, double joint_torque_required, double rate, double di_dt) {

@@ -541,9 +541,16 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
   for (const auto& entry :
        {std::pair{"gearbox.ratio", &GearboxConfig::ratio}, {"gearbox.efficiency", &GearboxConfig::efficiency},
         {"gearbox.power_smoothing", &GearboxConfig::power_smoothing}, {"gearbox.viscous", &GearboxConfig::viscous},
-        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed}}) {
+        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed},
+        {"gearbox.inertia", &GearboxConfig::inertia}}) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.gearboxes[i].*field; });
+  }
+  for (const auto& entry : {std::pair{"gearbox.rated_torque", &GearboxConfig::rated_torque},
+                            {"gearbox.peak_torque", &GearboxConfig::peak_torque}}) {
+    const auto field = entry.second;  // where rated: NaN on an arm whose gearbox is not
+    if (std::any_of(d.gearboxes.begin(), d.gearboxes.end(), [field](const GearboxConfig& box) { return (box.*field).has_value(); }))
+      per_arm(entry.first, [&d, field](int i) { return (d.gearboxes[i].*field).value_or(std::nan("")); });
   }
   set_attribute(g, "ambient_temperature", d.ambient_temperature);
   set_attribute(g, "thermal", static_cast<long>(d.thermal ? 1 : 0));

@@ -98,9 +98,15 @@ std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q
   lines(indent, [&](int i, const std::string& arm) {
     const ArmDriveConfig a = d.arm(i);
     return fmt::format("gearbox{} N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
-                       "N^2 Jm = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m",
-                       arm, a.gearbox.ratio, a.gearbox.efficiency, torque_per_ampere(a), reflected_inertia(a),
-                       a.gearbox.viscous, a.gearbox.coulomb);
+                       "N^2 {} = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m{}",
+                       arm, a.gearbox.ratio, a.gearbox.efficiency, torque_per_ampere(a),
+                       a.gearbox.inertia > 0 ? "(Jm + Jg)" : "Jm", reflected_inertia(a), a.gearbox.viscous,
+                       a.gearbox.coulomb,
+                       a.gearbox.rated_torque || a.gearbox.peak_torque
+                           ? fmt::format("; output rated {} N m, peak {} N m",
+                                         a.gearbox.rated_torque ? fmt::format("{:g}", *a.gearbox.rated_torque) : "-",
+                                         a.gearbox.peak_torque ? fmt::format("{:g}", *a.gearbox.peak_torque) : "-")
+                           : "");
   });
   lines(indent, [&](int i, const std::string& arm) {
     const ArmDriveConfig a = d.arm(i);

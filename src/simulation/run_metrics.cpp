@@ -34,6 +34,8 @@ RunMetrics metrics_of(const RunSummary& r) {
   m.peak_torque_margin = r.peak_torque_margin;
   m.supply_margin = r.supply_margin;
   m.shaft_speed_margin = r.shaft_speed_margin;
+  m.gearbox_rated_torque_margin = r.gearbox_rated_torque_margin;
+  m.gearbox_peak_torque_margin = r.gearbox_peak_torque_margin;
   m.steady_state_winding_temperature = r.steady_state_winding_temperature;
   m.feasible = r.feasible ? 1 : 0;
   return m;
@@ -98,6 +100,8 @@ constexpr std::array kFields{
     field<&M::peak_torque_margin>("peak_torque_margin", "1", G::drive),
     field<&M::supply_margin>("supply_margin", "1", G::drive),
     field<&M::shaft_speed_margin>("shaft_speed_margin", "1", G::drive),
+    field<&M::gearbox_rated_torque_margin>("gearbox_rated_torque_margin", "1", G::drive),
+    field<&M::gearbox_peak_torque_margin>("gearbox_peak_torque_margin", "1", G::drive),
     field<&M::steady_state_winding_temperature>("steady_state_winding_temperature", "degC", G::drive),
     field<&M::feasible>("feasible", "1", G::drive),
 };

@@ -141,6 +141,9 @@ void SummaryAccumulator::finish(RunSummary& summary) const {
       r.peak_torque_margin[i] = ratio(d.peak_torque(i), r.peak_shaft_torque[i]);
       r.supply_margin[i] = ratio(d.current_loop.voltage_limit, r.peak_supply_need[i]);
       r.shaft_speed_margin[i] = ratio(d.motors[i].max_speed, r.peak_shaft_speed[i]);
+      const GearboxConfig& g = d.gearboxes[i];
+      r.gearbox_rated_torque_margin[i] = g.rated_torque ? ratio(*g.rated_torque, r.rms_torque[i]) : NAN;
+      r.gearbox_peak_torque_margin[i] = g.peak_torque ? ratio(*g.peak_torque, r.max_abs_torque[i]) : NAN;
       // The last cycle's mean square current (the whole run's where the cycle has one sample).
       const double span = cycle_to_ - cycle_from_;
       const double mean_i2 = span > 0 ? cycle_i2_[i] / span : r.rms_current[i] * r.rms_current[i];
@@ -179,19 +182,26 @@ void judge(const RecordContext& context, RunSummary& r) {
   std::vector<Check> checks;
   const RequirementsConfig& q = context.requirements;
   if (r.drive) {
-    const std::array<std::pair<const char*, const Vec3*>, 4> margins{{
+    const std::array<std::pair<const char*, const Vec3*>, 6> margins{{
         {"rms_torque", &r.rated_torque_margin},
         {"peak_torque", &r.peak_torque_margin},
         {"supply_voltage", &r.supply_margin},
         {"shaft_speed", &r.shaft_speed_margin},
+        {"gearbox_rms_torque", &r.gearbox_rated_torque_margin},
+        {"gearbox_peak_torque", &r.gearbox_peak_torque_margin},
     }};
-    static constexpr std::array<const char*, 4> kLimits{"rated", "peak rating", "supply line", "max speed"};
+    static constexpr std::array<const char*, 6> kLimits{"rated", "peak rating", "supply line", "max speed",
+                                                        "gearbox rated", "gearbox peak rating"};
     for (std::size_t k = 0; k < margins.size(); ++k) {
+      // The smallest finite margin: infinite where nothing is needed, NaN where nothing is rated.
       const Vec3& m = *margins[k].second;
-      Vec3::Index motor = 0;
-      const double worst = m.minCoeff(&motor);
-      if (!std::isfinite(worst)) continue;  // nothing needed
-      checks.push_back({fmt::format("{} {:.3g} x {}, motor {}", margins[k].first, 1.0 / worst, kLimits[k], motor + 1),
+      int motor = -1;
+      for (int i = 0; i < kNumChains; ++i)
+        if (std::isfinite(m[i]) && (motor < 0 || m[i] < m[motor])) motor = i;
+      if (motor < 0) continue;
+      const double worst = m[motor];
+      checks.push_back({fmt::format("{} {:.3g} x {}, {} {}", margins[k].first, 1.0 / worst, kLimits[k],
+                                    k < 4 ? "motor" : "arm", motor + 1),
                         q.margin / worst});
     }
     if (context.drive) {
@@ -317,6 +327,10 @@ const std::array kFields{
     field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive, "peak torque rating / peak shaft torque", true),
     field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need", true),
     field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed", true),
+    field<&R::gearbox_rated_torque_margin>("gearbox_rated_torque_margin", "1", P::diagnostics, W::drive,
+                                           "gearbox rated output torque / RMS arm torque (NaN: not rated)", true),
+    field<&R::gearbox_peak_torque_margin>("gearbox_peak_torque_margin", "1", P::diagnostics, W::drive,
+                                          "gearbox peak output torque / max |tau| at the arm (NaN: not rated)", true),
     field<&R::steady_state_winding_temperature>("steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
                                                 "per motor: where the last cycle's mean copper loss balances the thermal network",
                                                 true),

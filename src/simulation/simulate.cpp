@@ -118,27 +118,35 @@ void actuator_rates(const Formulation& formulation, double t, const Eigen::Vecto
   yp.segment(offset, count) = -residual.segment(offset, count);
 }
 
-/// The times the integrator stops at rather than steps across: the inputs' kinks (trajectory
-/// breakpoints), the payload's changes and every controller sample of sampled control, where
-/// the held output changes; the last is t_end.
-std::vector<double> stop_times(const ActuatorView& input, const std::vector<PayloadSchedule::Change>& payload, double t0,
-                               double t_end) {
-  std::vector<double> stops;
+/// A time the integrator stops at rather than steps across, and whether a sampled controller
+/// takes a sample there.
+struct Stop {
+  double t;
+  bool sample;
+};
+
+/// The inputs' kinks (trajectory breakpoints), the payload's changes and every controller sample
+/// of sampled control, where the held output changes, in time order; the last is t_end.
+std::vector<Stop> stop_times(const ActuatorView& input, const std::vector<PayloadSchedule::Change>& payload, double t0,
+                             double t_end) {
+  std::vector<Stop> stops;
   for (double b : input.breakpoints())
-    if (b > t0 && b < t_end) stops.push_back(b);
-  for (const PayloadSchedule::Change& c : payload) stops.push_back(c.t);  // (inside (t0, t_end) already)
-  std::sort(stops.begin(), stops.end());
+    if (b > t0 && b < t_end) stops.push_back({b, false});
+  for (const PayloadSchedule::Change& c : payload) stops.push_back({c.t, false});  // (inside (t0, t_end) already)
   const double period = input.sample_period();
-  if (period > 0) {
-    for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back(t0 + static_cast<double>(k) * period);
-    std::sort(stops.begin(), stops.end());
+  if (period > 0)
+    for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back({t0 + static_cast<double>(k) * period, true});
+  std::sort(stops.begin(), stops.end(), [](const Stop& a, const Stop& b) { return a.t < b.t; });
+  // A breakpoint on a controller sample is one stop, a sample (IDA rejects a stop time it already reached).
+  std::vector<Stop> merged;
+  for (const Stop& s : stops) {
+    if (!merged.empty() && s.t - merged.back().t <= 1e-12 * std::max(1.0, std::abs(t_end)))
+      merged.back().sample = merged.back().sample || s.sample;
+    else
+      merged.push_back(s);
   }
-  // A breakpoint on a controller sample is one stop (IDA rejects a stop time it already reached).
-  stops.erase(std::unique(stops.begin(), stops.end(),
-                          [&](double a, double b) { return b - a <= 1e-12 * std::max(1.0, std::abs(t_end)); }),
-              stops.end());
-  stops.push_back(t_end);
-  return stops;
+  merged.push_back({t_end, false});
+  return merged;
 }
 
 /// One run: the case's model, actuator, formulation and integrator, the state the samples are
@@ -213,7 +221,7 @@ class Run {
   bool needs_rate_ = false;  ///< most formulations read y alone for a sample: y' would double its cost
   RunSummary summary_;
   SummaryAccumulator record_;
-  std::vector<double> stops_;
+  std::vector<Stop> stops_;
   std::size_t next_stop_ = 0;
   std::unique_ptr<SampleSwitch> sample_switch_;
 };
@@ -297,7 +305,7 @@ bool Run::sample_controller(double t, bool restarted) {
   const bool roots = formulation.root_count() > 0;
   if (roots) formulation.roots(t, ida.current_state(), sw.before.data());
   actuator_->sample(actuator_state_, t, now.q, now.v, actuator_states(ida.current_state()));
-  ida.set_stop_time(stops_[++next_stop_]);
+  ida.set_stop_time(stops_[++next_stop_].t);
   // The held output jumps, and a limit's switching function with it: a crossing that a restarted
   // ARKODE starts past and IDA would see a step late, so the modes switch here.
   if (roots && switch_at_sample(formulation, *actuator_, actuator_state_, t, ida.current_state(),
@@ -319,12 +327,20 @@ bool Run::change_payload(double t, bool restarted) {
     return false;
   const PayloadSchedule::Change change = payload_changes_[next_payload_change_++];
   Integrator& ida = *integrator_;
+  const Formulation& formulation = *formulation_;
   if (!restarted) ida.interpolate(t, y_, yp_);
-  const MechanicalState now = formulation_->mechanical_state(t, y_.data(), nullptr);
+  SampleSwitch& sw = *sample_switch_;
+  const bool roots = formulation.root_count() > 0;
+  if (roots) formulation.roots(t, y_.data(), sw.before.data());  // the limits' functions with the old model
+  const MechanicalState now = formulation.mechanical_state(t, y_.data(), nullptr);
   const double before = kinetic_energy(model_, now.q, now.v) + potential_energy(model_, now.q);
   model_ = build_model(config_, change.picked);
   actuator_state_.reference.time = NAN;  // the cached feed-forward is the old model's dynamics
-  formulation_->restart_values(t, y_, yp_);
+  // The feed-forward jumps with the model, and a limit's switching function with it: a crossing
+  // the restart would start past, so the modes switch here (as at a controller sample).
+  if (roots) switch_at_sample(formulation, *actuator_, actuator_state_, t, y_.data(), actuator_states(y_.data()), now, sw,
+                              summary_.events);
+  formulation.restart_values(t, y_, yp_);
   const double energy = kinetic_energy(model_, now.q, now.v) + potential_energy(model_, now.q) - before;
   payload_energy_ += energy;
   summary_.payload_changes.push_back({t, change.picked, model_.mp, energy});
@@ -351,8 +367,7 @@ RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, s
   emit(t0_, 0, 0.0);
   long next = 1;
   stops_ = stop_times(input_, payload_changes_, t0_, t_end_);
-  ida.set_stop_time(stops_[0]);
-  const bool sampled = input_.sample_period() > 0;
+  ida.set_stop_time(stops_[0].t);
   sample_switch_ = std::make_unique<SampleSwitch>(formulation_->root_count(), formulation_->size());
   CollapseMonitor collapse(config_.solver, t0_);
   double t_stopped = NAN;  // where a singularity stopped the run
@@ -380,13 +395,13 @@ RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, s
       }
       collapse.record(t, h, steps);
       bool restarted = switch_at_root(t);  // then (y, y') are the state the integrator restarted from, at t
-      restarted = change_payload(t, restarted) || restarted;
-      if (t >= stops_[next_stop_] && next_stop_ + 1 < stops_.size()) {
-        if (sampled)
+      if (t >= stops_[next_stop_].t && next_stop_ + 1 < stops_.size()) {
+        if (stops_[next_stop_].sample)
           restarted = sample_controller(t, restarted) || restarted;
         else
-          ida.set_stop_time(stops_[++next_stop_]);
+          ida.set_stop_time(stops_[++next_stop_].t);
       }
+      restarted = change_payload(t, restarted) || restarted;  // after the sample: the restart sees its held output
       project(t, restarted);
       // IDA's own step limit counts per IDASolve call, which is one step here.
       if (steps >= config_.solver.max_steps && t < t_end_)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -144,6 +145,32 @@ TEST(Payload, EnergyBalanceClosesAcrossTheChanges) {
   EXPECT_LT(r.summary.max_energy_error, 1e-3 * jumps);
 }
 
+TEST(Payload, ALimitTheChangeCarriesAcrossSwitchesAtTheChange) {
+  // 12 kg set down after a 20 ms dwell: motor 1 is still at its current limit braking the load
+  // when it is placed; the need drops below the limit at that instant, so the limit is released
+  // there, not a step later (or never: the next engage would then be on the other side).
+  const CaseConfig c = default_case({"robot.payload_mass=12", "trajectory.carry_payload=true", "trajectory.dwell_pick=0.1",
+                                     "trajectory.dwell_place=0.02", "trajectory.cycle_time=0.8", "trajectory.cycles=1",
+                                     "simulation.duration=0.8"});
+  const RunResult r = run_in_memory(c);
+  ASSERT_TRUE(r.summary.complete) << r.summary.failure;
+  ASSERT_EQ(r.summary.payload_changes.size(), 2u);
+  const double place = r.summary.payload_changes[1].t;
+  bool released_at_place = false;
+  std::array<std::array<int, 2>, 3> engaged{};  // per motor and limit: the side engaged, 0 when free
+  for (const ActuatorEvent& e : r.summary.events) {
+    int& side = engaged[static_cast<std::size_t>(e.motor)][e.limit == ActuatorEvent::current ? 0 : 1];
+    if (e.engaged) {
+      EXPECT_EQ(side, 0) << "motor " << e.motor + 1 << " engaged again at t = " << e.t << " without a release";
+      side = e.side;
+    } else {
+      side = 0;
+      released_at_place = released_at_place || std::abs(e.t - place) < 1e-12;
+    }
+  }
+  EXPECT_TRUE(released_at_place);
+}
+
 TEST(Payload, EveryFormulationGivesTheSameRun) {
   // Continuous computed-torque tracking (no sampling): IDA on every formulation, and ARKODE on the ODE.
   const std::vector<std::string> tracking = {"drive.mode=none", "input.kind=tracking", "input.kp=400", "input.kd=40",
@@ -207,6 +234,12 @@ TEST(Payload, CaseFileRules) {
   // The start is the pick point: a payload the drives cannot hold there is refused before the run.
   EXPECT_NE(error_of(carrying({"robot.payload_mass=30"})).find("the pick cannot be held"), std::string::npos);
   EXPECT_NE(error_of({"robot.payload_mass=30"}).find("the start cannot be held"), std::string::npos);
+  // The place point, where the payload rests longer out over the workspace, needs more.
+  const std::string place = error_of(carrying({"robot.payload_mass=21"}));
+  EXPECT_NE(place.find("the place cannot be held"), std::string::npos) << place;
+  EXPECT_NE(place.find("at the place point"), std::string::npos) << place;
+  EXPECT_NE(error_of({"trajectory.carry_payload=true"}).find("trajectory.carry_payload: robot.payload_mass is 0"),
+            std::string::npos);
   const std::string waypoints = "cases/report-quintic.toml";  // kind = "waypoints"
   for (const std::string key : {"trajectory.carry_payload=true", "trajectory.dwell_pick=0.1"}) {
     try {

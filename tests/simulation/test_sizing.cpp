@@ -241,3 +241,37 @@ TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {
 
 }  // namespace
 }  // namespace deltasim
+
+namespace deltasim {
+namespace {
+
+TEST(Sizing, GearboxRatingsAreJudgedAgainstTheArmTorqueAndItsInertiaIsReflected) {
+  const CaseConfig plain = default_case();
+  const RunResult unrated = run_in_memory(plain);
+  ASSERT_TRUE(unrated.summary.complete);
+  EXPECT_TRUE(unrated.summary.gearbox_rated_torque_margin.array().isNaN().all());  // not rated: not judged
+  const CaseConfig c = default_case({"drive.gearbox.rated_torque=[20, 30, 30]", "drive.gearbox.peak_torque=60"});
+  const RunResult r = run_in_memory(c);
+  ASSERT_TRUE(r.summary.complete);
+  const Vec3 rated(20, 30, 30);
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_EQ(r.summary.gearbox_rated_torque_margin[m], rated[m] / r.summary.rms_torque[m]);
+    EXPECT_EQ(r.summary.gearbox_peak_torque_margin[m], 60.0 / r.summary.max_abs_torque[m]);
+  }
+  // Arm 1's RMS torque (18.6 N m) comes nearest to its gearbox's 20 N m: the nearest limit.
+  EXPECT_NE(r.summary.limiting.find("gearbox_rms_torque"), std::string::npos) << r.summary.limiting;
+  EXPECT_NE(r.summary.limiting.find("arm 1"), std::string::npos) << r.summary.limiting;
+  const RunResult tight = run_in_memory(default_case({"drive.gearbox.rated_torque=15"}));
+  EXPECT_FALSE(tight.summary.feasible);
+  const CaseConfig heavy = default_case({"drive.gearbox.inertia=1e-5"});
+  EXPECT_DOUBLE_EQ(build_model(heavy).Jr[0], 50.0 * 50.0 * (2e-5 + 1e-5));
+  try {
+    default_case({"drive.gearbox.rated_torque=20", "drive.gearbox.peak_torque=10"});
+    ADD_FAILURE() << "a peak rating below the rated one was accepted";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("drive.gearbox.peak_torque"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace deltasim

@@ -13,12 +13,14 @@
 
 namespace deltasim {
 
-/// Accelerations a = q'' and multipliers lambda from [M -G^T; G 0] [a; lambda] = [Q + S tau; -(dG/dt) v].
+/// Accelerations a = q'' and multipliers lambda from [M -G^T; G 0] [a; lambda] = [Q + S tau;
+/// -(dG/dt) v - stabilisation] (Baumgarte's 2 alpha G v + beta^2 g, zero on the constraints).
 struct AccelerationSolution {
   Vec6 a;
   Vec3 lambda;
 };
-AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau);
+AccelerationSolution solve_accelerations(const Model& model, const Vec6& q, const Vec6& v, const Vec3& tau,
+                                         const Vec3& stabilisation = Vec3::Zero());
 
 /// Evaluate F at the initial values, store max |F| and throw std::runtime_error if F or g is not
 /// zero to the expected precision.

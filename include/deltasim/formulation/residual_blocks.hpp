@@ -53,10 +53,11 @@ MechanicalState joint_state(const ActuatorView& input, double t, const Vec6& q, 
 InitialValues joint_initial_values(const Formulation& f, const Model& model, const ActuatorView& input,
                                    const MechanicalPose& pose, double t0);
 
-/// Formulation::restart_values for the same formulations: the index-1 multipliers and
-/// accelerations from q, v and the actuator states in y (any further multiplier zero), and the
-/// actuator states' rates from their own rows.
+/// Formulation::restart_values for the same formulations: the multipliers and accelerations
+/// from q, v and the actuator states in y with the acceleration row's own stabilisation
+/// (Baumgarte's alpha, beta; zero for the others; any further multiplier zero), and the actuator
+/// states' rates from their own rows.
 void joint_restart_values(const Formulation& f, const Model& model, const ActuatorView& input, double t,
-                          Eigen::VectorXd& y, Eigen::VectorXd& yp);
+                          Eigen::VectorXd& y, Eigen::VectorXd& yp, double alpha = 0.0, double beta = 0.0);
 
 }  // namespace deltasim

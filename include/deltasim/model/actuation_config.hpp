@@ -107,6 +107,9 @@ struct GearboxConfig {
   double viscous = 0.05;          ///< b [N m s/rad]
   double coulomb = 0.5;           ///< Tc [N m], smoothed: Tc tanh(phi' / coulomb_speed)
   double coulomb_speed = 0.02;    ///< [rad/s]
+  double inertia = 0.0;           ///< at its input (the motor side) [kg m^2]: reflected to the arm as N^2 with the rotor's
+  /// The output's continuous and peak torque ratings [N m]; unset: not judged.
+  std::optional<double> rated_torque, peak_torque;
   bool operator==(const GearboxConfig&) const = default;
 };
 

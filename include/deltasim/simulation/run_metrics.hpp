@@ -34,6 +34,7 @@ struct RunMetrics {
   Vec3 peak_shaft_torque = Vec3::Zero(), rms_shaft_torque = Vec3::Zero(), peak_shaft_speed = Vec3::Zero();
   Vec3 rated_torque_margin = Vec3::Zero(), peak_torque_margin = Vec3::Zero(), supply_margin = Vec3::Zero();
   Vec3 shaft_speed_margin = Vec3::Zero();
+  Vec3 gearbox_rated_torque_margin = Vec3::Zero(), gearbox_peak_torque_margin = Vec3::Zero();  ///< NaN: not rated
   Vec3 steady_state_winding_temperature = Vec3::Zero();  ///< [degC]
   long feasible = 0;  ///< 1 when the run meets every requirement (a number: the study table holds numbers)
 };

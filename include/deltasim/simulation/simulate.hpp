@@ -4,6 +4,7 @@
 // shapes the step sequence.
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -108,6 +109,9 @@ struct RunSummary {
   Vec3 peak_torque_margin = Vec3::Zero();   ///< peak torque rating / peak shaft torque
   Vec3 supply_margin = Vec3::Zero();        ///< supply voltage / peak_supply_need (the voltage-limited line)
   Vec3 shaft_speed_margin = Vec3::Zero();   ///< max speed / peak shaft speed
+  /// The gearbox's output ratings against the arm torque: rated / RMS, peak / max |tau| (NaN where not rated)
+  Vec3 gearbox_rated_torque_margin = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  Vec3 gearbox_peak_torque_margin = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   /// The winding temperature of the last cycle repeated for ever (run_record.hpp) [degC]
   Vec3 steady_state_winding_temperature = Vec3::Zero();
   /// The highest winding temperature over the run, with drive.thermal (else 0) [degC]
