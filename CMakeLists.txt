@@ -73,6 +73,15 @@ target_compile_options(deltasim_warnings INTERFACE
   $<$<BOOL:${DELTASIM_WERROR}>:-Werror>)
 
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/deltasim/version.hpp @ONLY)
+# The bundled catalogues (cases/catalogs/) compiled in: `deltasim size` needs no data files.
+set(DELTASIM_CATALOG_FILES cases/catalogs/servo-motors.toml cases/catalogs/planetary-gearboxes.toml)
+file(READ cases/catalogs/servo-motors.toml DELTASIM_MOTOR_CATALOG)
+file(READ cases/catalogs/planetary-gearboxes.toml DELTASIM_GEARBOX_CATALOG)
+if(DELTASIM_MOTOR_CATALOG MATCHES "\\)deltasim_catalog" OR DELTASIM_GEARBOX_CATALOG MATCHES "\\)deltasim_catalog")
+  message(FATAL_ERROR "a bundled catalogue holds the raw string's delimiter")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DELTASIM_CATALOG_FILES})
+configure_file(cmake/bundled_catalogs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/bundled_catalogs.cpp @ONLY)
 
 add_subdirectory(src)
 option(DELTASIM_PYTHON "Build the Python module when pybind11 and the Python headers are found" ON)

@@ -80,10 +80,13 @@ def label_groups(study):
         return {}
     groups = {}
     for z in definition.get("zip", []):
-        name = z.get("name") if isinstance(z, dict) else None
-        if name and f"runs/parameters/{name}" in study:
-            keys = [f"runs/parameters/{k}" for k in z.get("keys", [])]
-            groups[name] = (np.array(text(study[f"runs/parameters/{name}"])), keys)
+        if not isinstance(z, dict):
+            continue
+        names = z.get("name") or []
+        keys = [f"runs/parameters/{k}" for k in z.get("keys", [])]
+        for name in [names] if isinstance(names, str) else names:  # one name, or a label of each per row
+            if f"runs/parameters/{name}" in study:
+                groups[name] = (np.array(text(study[f"runs/parameters/{name}"])), keys)
     return groups
 
 

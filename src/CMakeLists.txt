@@ -13,6 +13,8 @@ add_library(deltasim_objects OBJECT
   config/case_schema_run.cpp
   config/torque_table.cpp
   config/study_file.cpp
+  config/catalog.cpp
+  ${PROJECT_BINARY_DIR}/generated/bundled_catalogs.cpp
   config/case_validation.cpp
   config/toml_bounds.cpp
   model/robot_config.cpp
@@ -73,7 +75,9 @@ add_library(deltasim_objects OBJECT
   compare/compare_options.cpp
   compare/compare_runs.cpp
   app/commands.cpp
-  app/sweep.cpp)
+  app/sweep.cpp
+  app/ranking.cpp
+  app/size.cpp)
 set_target_properties(deltasim_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_objects PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

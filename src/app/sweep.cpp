@@ -198,8 +198,9 @@ void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long r
 }
 
 void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows, const std::vector<std::optional<KeptRun>>& kept,
-                  const SweepSummary& summary, const StudyShard& shard, const std::string& csv) {
+                  const SweepSummary& summary, const StudyShard& shard, const std::string& csv, const StudyDefinition& study) {
   table.finish(rows);
+  if (study.size && shard.count == 1) write_ranking(file, *study.size, summary.ranking);  // (a shard's is the merge's)
   for (std::size_t k = 0; k < kept.size(); ++k)
     if (kept[k]) {
       Hdf5Writer writer(file, fmt::format("runs/{}", k), kept[k]->config);
@@ -339,7 +340,11 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
   for (std::size_t k = 0; k < points.size(); ++k)
     if (static_cast<long>(k) % shard.count == shard.index && rows[k]) ++finished_here;
   summary.complete = finished_here == share;
-  finish_study(file, table, rows, kept, summary, shard, options.csv);
+  if (shard.count == 1) {
+    summary.ranking = rank_designs(study, points, rows);
+    summary.nearest = nearest_designs(study, points, rows);
+  }
+  finish_study(file, table, rows, kept, summary, shard, options.csv, study);
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
@@ -385,7 +390,9 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
   Hdf5File file(output, inputs);
   write_study_attributes(file, study, summary.runs, StudyShard{});
   StudyTableWriter table(file, layout, rows);
-  finish_study(file, table, rows, {}, summary, StudyShard{}, csv);
+  summary.ranking = rank_designs(study, points, rows);
+  summary.nearest = nearest_designs(study, points, rows);
+  finish_study(file, table, rows, {}, summary, StudyShard{}, csv, study);
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -21,6 +22,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/app/commands.hpp"
+#include "deltasim/app/size.hpp"
 #include "deltasim/app/sweep.hpp"
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
@@ -282,31 +284,33 @@ void print_failures_and_verdicts(const deltasim::SweepSummary& s) {
     std::cout << fmt::format("  {} of the completed runs are not feasible designs (runs/feasible = 0)\n", s.infeasible);
 }
 
-int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
-          const std::string& output, int threads, bool resume, const std::string& csv, const std::string& shard, bool quiet,
-          bool no_wall_time) {
-  if (!study_file.empty() && (!case_file.empty() || !vary.empty()))
-    throw deltasim::StudyError("sweep: give a study file or --case with --vary, not both");
-  const deltasim::StudyDefinition study =
-      study_file.empty() ? deltasim::study_from_arguments(case_file, vary) : deltasim::load_study(study_file);
-  if (study_file.empty() && case_file.empty()) throw deltasim::StudyError("sweep: --vary needs --case CASE.toml");
+/// What sweep and size share: the study's options from the command line.
+struct StudyRunOptions {
+  int threads = 0;
+  bool resume = false, quiet = false, no_wall_time = false;
+  std::string csv, shard;
+};
+
+/// A study into `output`: in this process's threads, or under mpirun, where rank 0 hands out the
+/// points and writes the file and the other ranks run them (and get nothing back).
+std::optional<deltasim::SweepSummary> run_study(const deltasim::StudyDefinition& study, const std::string& output,
+                                                const StudyRunOptions& o) {
   deltasim::SweepOptions options;
-  options.threads = threads;
-  options.resume = resume;
-  options.csv = csv;
-  options.wall_time = !no_wall_time;
-  if (!shard.empty()) options.shard = deltasim::parse_shard(shard);
+  options.threads = o.threads;
+  options.resume = o.resume;
+  options.csv = o.csv;
+  options.wall_time = !o.no_wall_time;
+  if (!o.shard.empty()) options.shard = deltasim::parse_shard(o.shard);
   options.stop = &g_stop;
   if (deltasim::cli::mpi_ranks() > 1) {
-    // Under mpirun: rank 0 hands out the points and writes the file; the others run them.
     if (deltasim::cli::mpi_rank() != 0) {
       deltasim::cli::mpi_work(study);
       deltasim::cli::mpi_finish();
-      return kExitOk;
+      return std::nullopt;
     }
     options.distributor = deltasim::cli::mpi_distributor();
   }
-  SweepProgress progress(!quiet);
+  SweepProgress progress(!o.quiet);
   options.progress = [&](long d, long t, long f) { progress(d, t, f); };
   deltasim::SweepSummary s;
   try {
@@ -317,11 +321,86 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
     deltasim::cli::mpi_abort(e.exit_code());  // the worker ranks would wait for work forever
   }
   deltasim::cli::mpi_finish();
+  return s;
+}
+
+int sweep(const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
+          const std::string& output, const StudyRunOptions& o) {
+  if (!study_file.empty() && (!case_file.empty() || !vary.empty()))
+    throw deltasim::StudyError("sweep: give a study file or --case with --vary, not both");
+  const deltasim::StudyDefinition study =
+      study_file.empty() ? deltasim::study_from_arguments(case_file, vary) : deltasim::load_study(study_file);
+  if (study_file.empty() && case_file.empty()) throw deltasim::StudyError("sweep: --vary needs --case CASE.toml");
+  const std::optional<deltasim::SweepSummary> result = run_study(study, output, o);
+  if (!result) return kExitOk;  // a worker rank
+  const deltasim::SweepSummary& s = *result;
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
                            s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
   print_failures_and_verdicts(s);
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
+}
+
+/// `--ratios auto` (every ratio offered: none named) or "N1,N2,...".
+std::vector<double> parse_ratios(const std::string& text) {
+  if (text == "auto") return {};
+  std::vector<double> out;
+  std::size_t from = 0;
+  while (from <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', from), text.size());
+    const std::string item = text.substr(from, comma - from);
+    char* end = nullptr;
+    const double r = std::strtod(item.c_str(), &end);
+    if (item.empty() || !end || *end != '\0' || !(r > 0) || !std::isfinite(r))
+      throw deltasim::StudyError(fmt::format("size: --ratios {}: expected auto or positive numbers separated by commas", text));
+    out.push_back(r);
+    from = comma + 1;
+  }
+  return out;
+}
+
+/// One design of a search's ranking, printed.
+std::string design_line(const deltasim::RankedDesign& d, const std::string& objective, bool feasible) {
+  static const std::map<std::string, std::string> kUnits{
+      {"mass", "kg"}, {"price", ""}, {"rotor_inertia", "kg m^2"}, {"temperature", "degC"}, {"margin", ""}};
+  const std::string figure =
+      feasible && objective != "margin" ? fmt::format("{} {:.4g}{}{}, ", objective, d.objective, kUnits.at(objective).empty() ? "" : " ",
+                                                      kUnits.at(objective))
+                                        : "";
+  return fmt::format("{} + {} {:g}:1 (run {}): {}smallest margin {:.3g}; {}", d.motor, d.gearbox, d.ratio, d.run, figure,
+                     d.smallest_margin, d.limiting);
+}
+
+int size(const std::string& case_file, const deltasim::SizeOptions& search, const std::string& output,
+         const StudyRunOptions& o) {
+  const deltasim::StudyDefinition study = deltasim::size_study(case_file, search);
+  const deltasim::SizeSpec& z = *study.size;
+  const long designs = static_cast<long>(z.candidates) - static_cast<long>(z.pruned.size());
+  if (deltasim::cli::mpi_ranks() == 1 || deltasim::cli::mpi_rank() == 0)
+    std::cout << fmt::format("size: {} combinations, {} pruned by their plan's needs before simulating, {} to simulate\n",
+                             z.candidates, z.pruned.size(), designs);
+  const std::optional<deltasim::SweepSummary> result = run_study(study, output, o);
+  if (!result) return kExitOk;  // a worker rank
+  const deltasim::SweepSummary& s = *result;
+  std::cout << fmt::format("size: {} of {} designs simulated ({} resumed), {} failed, {} feasible, wall {:.1f} s -> {}{}\n",
+                           s.done, s.runs, s.resumed, s.failed, s.ranking.size(), s.wall_seconds, output,
+                           s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+  if (!o.shard.empty()) {
+    std::cout << "  a shard: `deltasim sweep merge` combines the shards and ranks the designs\n";
+    return s.complete ? kExitOk : kExitFailed;
+  }
+  if (!s.complete) return kExitFailed;
+  const std::size_t shown = static_cast<std::size_t>(z.top);
+  if (s.ranking.empty()) {
+    std::cout << fmt::format("size: no design is feasible; the nearest{}:\n", s.nearest.empty() ? " (none ran)" : "");
+    for (std::size_t k = 0; k < std::min(shown, s.nearest.size()); ++k)
+      std::cout << fmt::format("  {}\n", design_line(s.nearest[k], z.objective, false));
+    return kExitFailed;
+  }
+  std::cout << fmt::format("best by {} (of {} feasible):\n", z.objective, s.ranking.size());
+  for (std::size_t k = 0; k < std::min(shown, s.ranking.size()); ++k)
+    std::cout << fmt::format("  {}. {}\n", k + 1, design_line(s.ranking[k], z.objective, true));
+  return kExitOk;
 }
 
 int sweep_merge(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {
@@ -453,27 +532,47 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--report", report, "Write time, reference, actual, low, high, violation (.csv or .h5)");
 
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "Run a design study (grid, zipped, random or Latin-hypercube points) into one study file");
-  std::string study_file, sweep_case, sweep_output = "study.h5", sweep_csv;
+  std::string study_file, sweep_case, sweep_output = "study.h5";
   std::vector<std::string> vary;
-  int threads = 0;
-  bool resume = false, no_wall_time = false;
+  StudyRunOptions study_options;
   sweep_cmd->add_option("study", study_file, "Study file (TOML, docs/studies.md)");
   sweep_cmd->add_option("--case", sweep_case, "Base case for a quick grid with --vary");
   sweep_cmd->add_option("--vary", vary, "KEY=V1,V2,...: a grid axis (repeatable: the full grid)");
   sweep_cmd->add_option("-o,--output", sweep_output, "HDF5 study file")->capture_default_str();
-  sweep_cmd->add_option("-j,--jobs", threads, "Threads (default: every core)");
-  sweep_cmd->add_flag("--resume", resume, "Keep the finished runs of an interrupted study file and run the rest");
-  sweep_cmd->add_option("--csv", sweep_csv, "Also write the table as CSV");
-  sweep_cmd->add_flag("-q,--quiet", quiet, "No progress display");
-  sweep_cmd->add_flag("--no-wall-time", no_wall_time, "Leave out /runs/wall_s: the file is then the same to the byte on any machine");
-  std::string shard;
-  sweep_cmd->add_option("--shard", shard, "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
+  // The options a study run takes (sweep and size alike).
+  auto study_run_options = [&study_options](CLI::App* cmd) {
+    cmd->add_option("-j,--jobs", study_options.threads, "Threads (default: every core)");
+    cmd->add_flag("--resume", study_options.resume, "Keep the finished runs of an interrupted study file and run the rest");
+    cmd->add_option("--csv", study_options.csv, "Also write the table as CSV");
+    cmd->add_flag("-q,--quiet", study_options.quiet, "No progress display");
+    cmd->add_flag("--no-wall-time", study_options.no_wall_time,
+                  "Leave out /runs/wall_s: the file is then the same to the byte on any machine");
+    cmd->add_option("--shard", study_options.shard, "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
+  };
+  study_run_options(sweep_cmd);
   CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "Combine the shard files of one study into its study file");
   std::vector<std::string> shard_files;
   std::string merge_output = "study.h5", merge_csv;
   merge_cmd->add_option("shards", shard_files, "Shard files (from --shard I/N)")->required();
   merge_cmd->add_option("-o,--output", merge_output, "HDF5 study file")->capture_default_str();
   merge_cmd->add_option("--csv", merge_csv, "Also write the table as CSV");
+
+  CLI::App* size_cmd = app.add_subcommand(
+      "size", "Choose the motor, gearbox and ratio from catalogues: prune by the plan, simulate the rest, rank (docs/sizing.md)");
+  std::string size_case, size_output = "size.h5", size_ratios = "auto";
+  std::vector<std::string> size_vary;
+  deltasim::SizeOptions search;
+  bool no_prune = false;
+  size_cmd->add_option("case", size_case, "Case file with drives and a trajectory")->required();
+  size_cmd->add_option("--motors", search.motors, "Motor catalogue (TOML [[motor]]; default: the bundled one)");
+  size_cmd->add_option("--gearboxes", search.gearboxes, "Gearbox catalogue (TOML [[gearbox]]; default: the bundled one)");
+  size_cmd->add_option("--ratios", size_ratios, "auto (every ratio each gearbox offers) or N1,N2,...")->capture_default_str();
+  size_cmd->add_option("--vary", size_vary, "KEY=V1,V2,...: every design at each point of this grid (repeatable)");
+  size_cmd->add_option("--objective", search.objective, "mass, price, rotor_inertia, temperature or margin")->capture_default_str();
+  size_cmd->add_option("--top", search.top, "Designs printed")->capture_default_str();
+  size_cmd->add_flag("--no-prune", no_prune, "Simulate every combination, also those whose plan already fails");
+  size_cmd->add_option("-o,--output", size_output, "HDF5 size file (a study file with /ranking)")->capture_default_str();
+  study_run_options(size_cmd);
 
   CLI::App* recover_cmd = app.add_subcommand(
       "recover", "Bring a killed run's OUT.partial back to its last checkpoint (plays back OUT.partial.journal)");
@@ -505,7 +604,14 @@ int main(int argc, char** argv) {
     if (*drift_cmd) return drift(case_file, overrides, drift_output, formulations, duration, summary_json);
     if (*recover_cmd) return recover(recover_files);
     if (*merge_cmd) return sweep_merge(shard_files, merge_output, merge_csv);
-    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, threads, resume, sweep_csv, shard, quiet, no_wall_time);
+    if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, study_options);
+    if (*size_cmd) {
+      search.vary = size_vary;
+      search.prune = !no_prune;
+      search.threads = study_options.threads;
+      search.ratios = parse_ratios(size_ratios);
+      return size(size_case, search, size_output, study_options);
+    }
     if (*info_cmd) {
       const deltasim::CaseConfig config = deltasim::load_case(case_file, overrides);
       deltasim::cli::refuse_summary_path(summary_json, config, "");

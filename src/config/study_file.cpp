@@ -173,25 +173,85 @@ ZipGroup read_zip(StudyTable t) {
     for (std::size_t i = 0; i < axes.size(); ++i) axes[i].values.push_back(literal(*r->get(i)));
   }
   if (rows->empty()) t.fail("values", "needs at least one row");
-  group.name = t.string("name", false);
+  if (const toml::node* name = t.get("name")) {
+    // One name, or several (a label of each per row).
+    if (name->is_string()) group.names.emplace_back(*name->value<std::string>());
+    else if (const toml::array* names = name->as_array())
+      for (const toml::node& n : *names) {
+        if (!n.is_string()) t.fail("name", "expected a name or an array of names");
+        group.names.emplace_back(*n.value<std::string>());
+      }
+    else
+      t.fail("name", "expected a name or an array of names");
+    const auto name_char = [](unsigned char c) { return std::isalnum(c) || c == '_'; };
+    for (const std::string& n : group.names)
+      if (n.empty() || !std::all_of(n.begin(), n.end(), name_char))
+        t.fail("name", fmt::format("\"{}\": a group's name is letters, digits and underscores (it names the study file's column)", n));
+    if (group.names.empty()) t.fail("name", "needs at least one name");
+  }
+  const std::size_t names = group.names.size();
   if (const toml::array* labels = t.array("labels", false)) {
-    if (group.name.empty()) t.fail("labels", "labels need a name for the group (name = \"motor\")");
+    if (names == 0) t.fail("labels", "labels need a name for the group (name = \"motor\")");
+    const std::string one_row = names == 1 ? "a string" : fmt::format("an array of {} strings (one per name)", names);
     for (const toml::node& l : *labels) {
-      if (!l.is_string()) t.fail("labels", "expected an array of strings, one per row");
-      group.labels.emplace_back(*l.value<std::string>());
+      std::vector<std::string> row;
+      if (l.is_string() && names == 1) row.emplace_back(*l.value<std::string>());
+      else if (const toml::array* a = l.as_array(); a && a->size() == names)
+        for (const toml::node& x : *a) {
+          if (!x.is_string()) t.fail("labels", fmt::format("each row's label is {}", one_row));
+          row.emplace_back(*x.value<std::string>());
+        }
+      else
+        t.fail("labels", fmt::format("each row's label is {}", one_row));
+      group.labels.push_back(std::move(row));
     }
     if (group.labels.size() != rows->size())
       t.fail("labels", fmt::format("needs one label per row ({}), got {}", rows->size(), group.labels.size()));
-    std::set<std::string> seen;
-    for (const std::string& l : group.labels)
-      if (!seen.insert(l).second) t.fail("labels", fmt::format("\"{}\" labels two rows", l));
-  } else if (!group.name.empty()) {
+  } else if (names > 0) {
     t.fail("name", "a named group needs labels, one per row");
   }
-  const auto name_char = [](unsigned char c) { return std::isalnum(c) || c == '_'; };
-  if (!std::all_of(group.name.begin(), group.name.end(), name_char))
-    t.fail("name", "a group's name is letters, digits and underscores (it names the study file's column)");
   return group;
+}
+
+std::vector<double> number_array(StudyTable& t, const std::string& key, std::size_t rows) {
+  std::vector<double> out;
+  const toml::array* a = t.array(key, false);
+  if (!a) return out;
+  for (const toml::node& n : *a) {
+    const auto v = toml_number(n);
+    if (!v) t.fail(key, "expected an array of numbers, one per design");
+    out.push_back(*v);  // (nan: not known, e.g. a price the catalogue does not give)
+  }
+  if (out.size() != rows) t.fail(key, fmt::format("needs one number per design ({}), got {}", rows, out.size()));
+  return out;
+}
+
+SizeSpec read_size(StudyTable t, const StudyDefinition& s) {
+  t.only({"objective", "top", "mass", "price", "rotor_inertia", "candidates", "pruned"});
+  if (s.zipped.empty() || !s.grid.empty() || s.samples > 0)
+    t.fail("", "a sizing search is one [[zip]] group of designs (its rows), nothing else varied");
+  SizeSpec z;
+  const std::string objective = t.string("objective", false);
+  if (!objective.empty()) z.objective = objective;
+  if (std::find(kSizeObjectives.begin(), kSizeObjectives.end(), z.objective) == kSizeObjectives.end())
+    t.fail("objective", fmt::format("unknown value \"{}\" (valid: {})", z.objective, fmt::join(kSizeObjectives, ", ")));
+  z.top = t.integer("top").value_or(z.top);
+  if (z.top < 1) t.fail("top", "must be at least 1");
+  const std::size_t rows = s.zipped.front().axes.front().values.size();
+  z.mass = number_array(t, "mass", rows);
+  z.price = number_array(t, "price", rows);
+  z.rotor_inertia = number_array(t, "rotor_inertia", rows);
+  if (z.objective == "price" && (z.price.empty() || std::any_of(z.price.begin(), z.price.end(), [](double p) { return std::isnan(p); })))
+    t.fail("objective", "price: the catalogues do not give every design's price");
+  if ((z.objective == "mass" && z.mass.empty()) || (z.objective == "rotor_inertia" && z.rotor_inertia.empty()))
+    t.fail("objective", fmt::format("{}: needs {} (one per design)", z.objective, z.objective));
+  z.candidates = t.integer("candidates").value_or(static_cast<long>(rows));
+  if (const toml::array* p = t.array("pruned", false))
+    for (const toml::node& n : *p) {
+      if (!n.is_string()) t.fail("pruned", "expected an array of strings");
+      z.pruned.emplace_back(*n.value<std::string>());
+    }
+  return z;
 }
 
 RandomParameter read_random_parameter(StudyTable t) {
@@ -290,7 +350,7 @@ StudyDefinition parse_study(const std::string& text, const std::string& source) 
                                  e.description()));
   }
   StudyTable root(doc, "", s.source);
-  root.only({"case", "keep_runs", "set", "grid", "zip", "random"});
+  root.only({"case", "keep_runs", "set", "grid", "zip", "random", "size"});
   const std::string base = root.string("case", true);
   s.base_case = file.parent_path() / base;
   if (const toml::node* k = root.get("keep_runs")) {
@@ -332,6 +392,10 @@ StudyDefinition parse_study(const std::string& text, const std::string& source) 
       s.random.push_back(read_random_parameter(StudyTable(*p.as_table(), "random.parameter", s.source)));
     }
     if (s.random.empty()) t.fail("parameter", "needs at least one [[random.parameter]]");
+  }
+  if (const toml::node* z = root.get("size")) {
+    if (!z->is_table()) root.fail("size", "expected a [size] table");
+    s.size = read_size(StudyTable(*z->as_table(), "size", s.source), s);
   }
   std::set<std::string> keys;
   for (const std::string& k : varied_keys(s))
@@ -413,8 +477,7 @@ std::vector<std::string> varied_keys(const StudyDefinition& s) {
 
 std::vector<std::string> label_names(const StudyDefinition& s) {
   std::vector<std::string> names;
-  for (const auto& z : s.zipped)
-    if (!z.name.empty()) names.push_back(z.name);
+  for (const auto& z : s.zipped) names.insert(names.end(), z.names.begin(), z.names.end());
   return names;
 }
 
@@ -434,7 +497,7 @@ std::vector<StudyPoint> expand_study(const StudyDefinition& s) {
     for (const auto& a : s.grid) p.values.emplace_back(a.key, a.values[index[r++]]);
     for (const auto& z : s.zipped) {
       for (const auto& a : z.axes) p.values.emplace_back(a.key, a.values[index[r]]);
-      if (!z.name.empty()) p.labels.emplace_back(z.name, z.labels[index[r]]);
+      for (std::size_t j = 0; j < z.names.size(); ++j) p.labels.emplace_back(z.names[j], z.labels[index[r]][j]);
       ++r;
     }
     if (s.samples > 0) {

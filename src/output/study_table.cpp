@@ -81,6 +81,13 @@ std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const Stu
     message.text = true;
     for (const auto& r : rows) message.strings.push_back(r ? r->message : "not run");
     t.push_back(std::move(message));
+    if (layout.drive) {  // the verdict's words beside its number
+      StudyColumn limiting;
+      limiting.path = "runs/limiting";
+      limiting.text = true;
+      for (const auto& r : rows) limiting.strings.push_back(r ? r->limiting : "");
+      t.push_back(std::move(limiting));
+    }
   }
   for (std::size_t j = 0; j < layout.parameter_keys.size(); ++j)
     t.push_back(parameter_column(layout.parameter_keys[j], layout.parameter_values[j]));
@@ -135,6 +142,7 @@ StudyRows study_rows_from_columns(const std::vector<StudyColumn>& columns, std::
   if (!done || done->text || done->values.size() != runs)
     throw OutputError(fmt::format("'{}' does not hold this study's runs", path));
   const StudyColumn* message = find("message");
+  const StudyColumn* limiting = find("limiting");
   StudyRows rows(runs);
   for (std::size_t k = 0; k < runs; ++k) {
     if (done->values[k] != 1) continue;
@@ -147,6 +155,7 @@ StudyRows study_rows_from_columns(const std::vector<StudyColumn>& columns, std::
     const StudyColumn* current = find("max_abs_current");
     m.drive = current && current->values.size() == 3 * runs && !std::isnan(current->values[3 * k]);
     if (message && message->text && message->strings.size() == runs) m.message = message->strings[k];
+    if (limiting && limiting->text && limiting->strings.size() == runs) m.limiting = limiting->strings[k];
     rows[k] = std::move(m);
   }
   return rows;

@@ -11,6 +11,7 @@ RunMetrics metrics_of(const RunSummary& r) {
   RunMetrics m;
   m.status = r.complete ? 0 : 1;
   m.message = r.failure;
+  m.limiting = r.limiting;
   m.t_end = r.t_end;
   m.steps = r.stats.steps;
   m.wall_s = r.wall_seconds;

@@ -115,8 +115,13 @@ TEST(StudyFile, ANamedZipGroupLabelsEachRowAndRefusesLabelsThatDoNotFit) {
   EXPECT_NE(error_of("z2.toml", "[[zip]]\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.labels: labels need a name"),
             std::string::npos);
   EXPECT_NE(error_of("z3.toml", "[[zip]]\nname = \"m\"\n" + rows).find("zip.name: a named group needs labels"), std::string::npos);
-  EXPECT_NE(error_of("z4.toml", "[[zip]]\nname = \"m\"\nlabels = [\"a\", \"a\"]\n" + rows).find("\"a\" labels two rows"),
+  EXPECT_NE(error_of("z4.toml", "[[zip]]\nname = [\"m\", \"n\"]\nlabels = [\"a\", \"b\"]\n" + rows)
+                .find("each row's label is an array of 2 strings"),
             std::string::npos);
+  // Several names: a label of each per row.
+  const auto two = expand_study(load_study(write_study(
+      "named2.toml", study_header() + "[[zip]]\nname = [\"m\", \"n\"]\nlabels = [[\"a\", \"x\"], [\"a\", \"y\"]]\n" + rows)));
+  EXPECT_EQ(two[1].labels, (std::vector<std::pair<std::string, std::string>>{{"m", "a"}, {"n", "y"}}));
   EXPECT_NE(error_of("z5.toml", "[[zip]]\nname = \"a/b\"\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.name"), std::string::npos);
   EXPECT_NE(error_of("z6.toml", "[[zip]]\nname = \"c\"\nlabels = [\"a\", \"b\"]\n" + rows).find("c names two columns"),
             std::string::npos);

@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 
+#include "deltasim/app/ranking.hpp"
 #include "deltasim/config/study_file.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
@@ -37,6 +38,8 @@ struct SweepSummary {
   double wall_seconds = 0;
   long infeasible = 0;    ///< runs with drives that completed but whose design is not feasible
   std::vector<std::string> failures;  ///< each failed run: its index, its values and why, in point order
+  std::vector<RankedDesign> ranking;  ///< a sizing search's feasible designs, best first (ranking.hpp)
+  std::vector<RankedDesign> nearest;  ///< and those that ran but are not feasible, nearest first
 };
 
 /// Throws StudyError (bad study), OutputError (the study file).

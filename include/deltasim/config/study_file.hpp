@@ -3,8 +3,10 @@
 // or Latin-hypercube samples over any case key), read from a study file or from --vary
 // arguments, expanded into the study's points in a fixed order. Errors name the file, line and
 // key (StudyError, exit 2).
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,11 +26,12 @@ struct StudyAxis {
 };
 
 /// Axes varied together, one row per point; a named group labels each row ("motor": "small",
-/// "large"), and the study file records the label of each run as the parameter `name`.
+/// "large"; or several names, "motor" and "gearbox", a label of each per row), and the study
+/// file records each run's labels as the parameters of those names.
 struct ZipGroup {
-  std::string name;                 ///< empty: unnamed
-  std::vector<std::string> labels;  ///< one per row where named
-  std::vector<StudyAxis> axes;      ///< of equal length
+  std::vector<std::string> names;               ///< empty: unnamed
+  std::vector<std::vector<std::string>> labels;  ///< [row][name]
+  std::vector<StudyAxis> axes;                  ///< of equal length
 };
 
 /// A random parameter: uniform on [low, high] or normal (mean, std).
@@ -37,6 +40,18 @@ struct RandomParameter {
   enum class Distribution { uniform, normal } distribution = Distribution::uniform;
   double low = 0, high = 0, mean = 0, std = 0;
 };
+
+/// What `deltasim size` adds to a study (docs/sizing.md): the first zip group's rows are the
+/// designs; how to rank the feasible ones, each row's catalogue figures, and what was pruned.
+struct SizeSpec {
+  std::string objective = "mass";  ///< mass, price, rotor_inertia, temperature, margin
+  long top = 5;                    ///< designs printed
+  std::vector<double> mass, price, rotor_inertia;  ///< per design row: 3 motors and 3 gearboxes [kg]; [EUR]; Jm [kg m^2]
+  long candidates = 0;             ///< combinations considered, pruned ones included
+  std::vector<std::string> pruned; ///< each pruned combination and why
+};
+
+inline constexpr std::array<const char*, 5> kSizeObjectives{"mass", "price", "rotor_inertia", "temperature", "margin"};
 
 struct StudyDefinition {
   std::string source;                 ///< the study file ("" for --vary)
@@ -51,6 +66,7 @@ struct StudyDefinition {
   bool latin_hypercube = false;       ///< stratified samples instead of independent ones
   std::uint64_t seed = 1;
   bool keep_runs = false;             ///< also store each run's full result under /runs/<k>
+  std::optional<SizeSpec> size;       ///< a sizing search ([size]): the study file gets /ranking
 };
 
 /// A batch job's share of a study: the points k with k % count == index.

@@ -15,6 +15,7 @@ namespace deltasim {
 struct RunMetrics {
   int status = 0;            ///< 0 ok, 1 the simulation failed, 2 bad input for this point
   std::string message;       ///< why it failed; empty when ok
+  std::string limiting;      ///< the verdict's nearest or failing limit (drives; RunSummary::limiting)
   double t_end = 0;          ///< [s]
   long steps = 0;
   double wall_s = 0;

@@ -1,0 +1,272 @@
+#include "deltasim/app/size.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "deltasim/app/ranking.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/config/catalog.hpp"
+#include "deltasim/config/toml_bounds.hpp"
+#include "deltasim/simulation/inverse_run.hpp"
+
+namespace deltasim {
+namespace {
+
+/// One combination of the search: a motor, a gearbox at one of its ratios, a --vary point.
+struct Candidate {
+  const CatalogEntry* motor;
+  const CatalogEntry* gearbox;
+  double ratio;
+  std::vector<std::pair<std::string, std::string>> varied;  ///< key -> TOML literal
+  std::vector<std::string> overrides() const {
+    std::vector<std::string> o = motor->overrides();
+    for (std::string& s : gearbox->overrides()) o.push_back(std::move(s));
+    o.push_back(fmt::format("drive.gearbox.ratio={}", ratio));
+    for (const auto& [key, value] : varied) o.push_back(key + "=" + value);
+    return o;
+  }
+  std::string describe() const {
+    std::string out = fmt::format("{} + {} {:g}:1", motor->name, gearbox->name, ratio);
+    for (const auto& [key, value] : varied) out += fmt::format(", {}={}", key, value);
+    return out;
+  }
+};
+
+Catalog read_catalog(const std::string& file, bool motors) {
+  Catalog c = file.empty() ? (motors ? bundled_motor_catalog() : bundled_gearbox_catalog()) : load_catalog(file);
+  if ((motors ? c.motors : c.gearboxes).empty())
+    throw CatalogError(fmt::format("{}: no [[{}]] entries", c.source, motors ? "motor" : "gearbox"));
+  return c;
+}
+
+/// Each entry against the base case's own ranges and rules, named by its file, line and name.
+void check_entries(const std::vector<CatalogEntry>& entries, const char* kind, const Catalog& catalog,
+                   const std::string& case_text, const std::string& case_name) {
+  for (const CatalogEntry& e : entries) {
+    try {
+      (void)parse_case(case_text, case_name, e.overrides());
+    } catch (const CaseError& error) {
+      throw CatalogError(fmt::format("{}:{}: {} '{}': {}", catalog.source, e.line, kind, e.name, error.what()));
+    }
+  }
+}
+
+/// The keys a design sets, in order: every entry's, so that every row of the zip group has each.
+/// A key some entries leave out takes the base case's value there.
+std::vector<std::string> design_keys(const Catalog& motors, const Catalog& gearboxes, const std::vector<std::string>& vary) {
+  std::vector<std::string> keys;
+  auto add = [&](const std::string& k) {
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  };
+  for (const CatalogEntry& e : motors.motors)
+    for (const auto& [k, v] : e.keys) add(k);
+  for (const CatalogEntry& e : gearboxes.gearboxes)
+    for (const auto& [k, v] : e.keys) add(k);
+  add("drive.gearbox.ratio");
+  for (const std::string& k : vary) add(k);
+  return keys;
+}
+
+/// The base case's value of one of the keys an entry may leave out, as a TOML literal.
+std::string base_value(const CaseConfig& c, const std::string& key) {
+  const DriveConfig& d = c.drive;
+  auto per_arm = [](auto get) {
+    const double a = get(0), b = get(1), x = get(2);
+    return a == b && b == x ? fmt::format("{}", a) : fmt::format("[{}, {}, {}]", a, b, x);
+  };
+  if (key == "drive.current_loop.current_limit") return fmt::format("{}", d.current_loop.current_limit);
+  if (key == "drive.motor.resistance_temperature") return per_arm([&](int i) { return d.motors[i].resistance_temperature; });
+  if (key == "drive.gearbox.coulomb_speed") return per_arm([&](int i) { return d.gearboxes[i].coulomb_speed; });
+  if (key == "drive.gearbox.power_smoothing") return per_arm([&](int i) { return d.gearboxes[i].power_smoothing; });
+  throw CatalogError(fmt::format("{}: required of every catalogue entry", key));
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (ch == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string toml_number_literal(double x) {
+  if (std::isnan(x)) return "nan";
+  return fmt::format("{}", x);
+}
+
+/// Why the plan's needs rule a design out before simulating, or nothing.
+std::optional<std::string> prune_reason(const std::string& case_text, const std::string& case_name, const Candidate& c) {
+  try {
+    const CaseConfig config = parse_case(case_text, case_name, c.overrides());
+    const InverseSummary plan = run_inverse(config, nullptr);
+    const RunSummary& s = plan.sizing;
+    const double required = config.requirements.margin;
+    RunMetrics m;
+    m.rated_torque_margin = s.rated_torque_margin;
+    m.peak_torque_margin = s.peak_torque_margin;
+    m.supply_margin = s.supply_margin;
+    m.shaft_speed_margin = s.shaft_speed_margin;
+    m.gearbox_rated_torque_margin = s.gearbox_rated_torque_margin;
+    m.gearbox_peak_torque_margin = s.gearbox_peak_torque_margin;
+    const double least = smallest_margin(m);
+    if (least < kPruneShare * required)
+      return fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), s.limiting);
+    return std::nullopt;
+  } catch (const InputError& e) {
+    return fmt::format("{}: {}", c.describe(), e.what());  // a start it cannot hold, say
+  } catch (const std::exception& e) {
+    return fmt::format("{}: {}", c.describe(), e.what());
+  }
+}
+
+}  // namespace
+
+StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOptions& options) {
+  const std::string case_text = read_toml_file_as<CaseError>(case_file, "case file");
+  const std::string case_name = case_file.string();
+  const CaseConfig base = parse_case(case_text, case_name, {});
+  if (base.drive.mode != DriveMode::position)
+    throw StudyError(fmt::format("size: {} has no drives in the loop: a search sizes drives ([drive] mode = \"position\")",
+                                 case_name));
+  if (base.trajectory.kind == TrajectoryKind::none)
+    throw StudyError(fmt::format("size: {} plans no [trajectory]: a search sizes the drives for a cycle", case_name));
+  if (std::find(kSizeObjectives.begin(), kSizeObjectives.end(), options.objective) == kSizeObjectives.end())
+    throw StudyError(fmt::format("size: --objective {}: unknown (valid: {})", options.objective, fmt::join(kSizeObjectives, ", ")));
+  if (options.top < 1) throw StudyError("size: --top must be at least 1");
+  const Catalog motors = read_catalog(options.motors, true);
+  const Catalog gearboxes = read_catalog(options.gearboxes, false);
+  if (options.objective == "price") {
+    for (const auto* list : {&motors.motors, &gearboxes.gearboxes})
+      for (const CatalogEntry& e : *list)
+        if (!e.price)
+          throw CatalogError(fmt::format("{}:{}: '{}' has no price: --objective price needs every entry's",
+                                         list == &motors.motors ? motors.source : gearboxes.source, e.line, e.name));
+  }
+  check_entries(motors.motors, "motor", motors, case_text, case_name);
+  check_entries(gearboxes.gearboxes, "gearbox", gearboxes, case_text, case_name);
+  for (double r : options.ratios) {
+    const bool offered = std::any_of(gearboxes.gearboxes.begin(), gearboxes.gearboxes.end(), [r](const CatalogEntry& g) {
+      return std::find(g.ratios.begin(), g.ratios.end(), r) != g.ratios.end();
+    });
+    if (!offered) throw CatalogError(fmt::format("size: --ratios {:g}: no gearbox of {} offers it", r, gearboxes.source));
+  }
+
+  // The --vary points, as a sweep would expand them.
+  std::vector<std::vector<std::pair<std::string, std::string>>> vary_points{{}};
+  std::vector<std::string> vary_keys;
+  if (!options.vary.empty()) {
+    const StudyDefinition grid = study_from_arguments(case_file, options.vary);
+    vary_keys = varied_keys(grid);
+    vary_points.clear();
+    for (const StudyPoint& p : expand_study(grid)) vary_points.push_back(p.values);
+  }
+  std::vector<Candidate> candidates;
+  double count = 0;
+  for (const CatalogEntry& g : gearboxes.gearboxes)
+    for (double r : g.ratios)
+      if (options.ratios.empty() || std::find(options.ratios.begin(), options.ratios.end(), r) != options.ratios.end())
+        count += static_cast<double>(motors.motors.size() * vary_points.size());
+  if (count > static_cast<double>(kMaxSizeCombinations))
+    throw StudyError(fmt::format("size: {:.0f} combinations, more than {}: narrow the catalogues, --ratios or --vary", count,
+                                 kMaxSizeCombinations));
+  for (const CatalogEntry& m : motors.motors)
+    for (const CatalogEntry& g : gearboxes.gearboxes)
+      for (double r : g.ratios) {
+        if (!options.ratios.empty() && std::find(options.ratios.begin(), options.ratios.end(), r) == options.ratios.end())
+          continue;
+        for (const auto& v : vary_points) candidates.push_back({&m, &g, r, v});
+      }
+
+  // Pruning: the plan's needs of every combination (inverse dynamics, a few ms each), in threads.
+  std::vector<std::optional<std::string>> pruned(candidates.size());
+  if (options.prune) {
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t i; (i = next++) < candidates.size();) pruned[i] = prune_reason(case_text, case_name, candidates[i]);
+    };
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t threads = std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores,
+                                                        1, std::max<std::size_t>(1, candidates.size()));
+    std::vector<std::thread> pool;
+    for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+  }
+  std::vector<const Candidate*> survivors;
+  std::vector<std::string> reasons;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (pruned[i]) reasons.push_back(*pruned[i]);
+    else survivors.push_back(&candidates[i]);
+  }
+  if (survivors.empty()) {
+    std::string shown;
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, reasons.size()); ++i) shown += "\n  " + reasons[i];
+    throw StudyError(fmt::format("size: every one of the {} combinations is ruled out by its plan's needs before simulating "
+                                 "(--no-prune runs them anyway):{}",
+                                 candidates.size(), shown));
+  }
+
+  // The study file text: one zip group whose rows are the designs.
+  const std::vector<std::string> keys = design_keys(motors, gearboxes, vary_keys);
+  std::string text = fmt::format("# deltasim size: {} with the motors of {} and the gearboxes of {}\n",
+                                 case_name, motors.source, gearboxes.source);
+  text += "case = " + toml_string(std::filesystem::absolute(case_file).lexically_normal().string()) + "\n\n[[zip]]\n";
+  text += "name = [\"motor\", \"gearbox\"]\nkeys = [";
+  for (std::size_t k = 0; k < keys.size(); ++k) text += (k ? ", " : "") + toml_string(keys[k]);
+  text += "]\nlabels = [\n";
+  for (const Candidate* c : survivors) text += fmt::format("  [{}, {}],\n", toml_string(c->motor->name), toml_string(c->gearbox->name));
+  text += "]\nvalues = [\n";
+  for (const Candidate* c : survivors) {
+    text += "  [";
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      std::string value;
+      for (const CatalogEntry* e : {c->motor, c->gearbox})
+        for (const auto& [key, x] : e->keys)
+          if (key == keys[k]) value = toml_number_literal(x);
+      if (keys[k] == "drive.gearbox.ratio") value = toml_number_literal(c->ratio);
+      for (const auto& [key, literal] : c->varied)
+        if (key == keys[k]) value = literal;
+      if (value.empty()) value = base_value(base, keys[k]);
+      text += (k ? ", " : "") + value;
+    }
+    text += "],\n";
+  }
+  text += "]\n\n[size]\n";
+  text += fmt::format("objective = {}\ntop = {}\ncandidates = {}\n", toml_string(options.objective), options.top,
+                      candidates.size());
+  auto per_design = [&](const char* name, auto figure) {
+    text += std::string(name) + " = [";
+    for (std::size_t i = 0; i < survivors.size(); ++i) text += (i ? ", " : "") + toml_number_literal(figure(*survivors[i]));
+    text += "]\n";
+  };
+  // Per design: three motors and three gearboxes.
+  per_design("mass", [](const Candidate& c) { return 3 * (c.motor->mass + c.gearbox->mass); });
+  per_design("price", [](const Candidate& c) {
+    return c.motor->price && c.gearbox->price ? 3 * (*c.motor->price + *c.gearbox->price) : std::nan("");
+  });
+  per_design("rotor_inertia", [](const Candidate& c) { return c.motor->rotor_inertia; });
+  text += "pruned = [\n";
+  for (const std::string& r : reasons) text += "  " + toml_string(r) + ",\n";
+  text += "]\n";
+  StudyDefinition study = parse_study(text, case_name + " (deltasim size)");
+  study.base_case_text = case_text;
+  return study;
+}
+
+SweepSummary size_to_file(const std::filesystem::path& case_file, const SizeOptions& options, const std::string& output,
+                          const SweepOptions& sweep) {
+  return sweep_to_file(size_study(case_file, options), output, sweep);
+}
+
+}  // namespace deltasim
