@@ -22,6 +22,7 @@ add_executable(deltasim_tests
   workspace/test_workspace_map.cpp
   config/test_case_file.cpp
   study/test_sweep.cpp
+  study/test_size.cpp
   output/test_hdf5_writer.cpp
   compare/test_compare.cpp
   compare/test_compare_files.cpp

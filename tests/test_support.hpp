@@ -1,8 +1,12 @@
 #pragma once
 // Shared helpers for the tests: the report's robot and random states.
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -12,6 +16,19 @@
 namespace deltasim::test {
 
 inline std::string source_path(const std::string& relative) { return std::string(DELTASIM_SOURCE_DIR) + "/" + relative; }
+
+/// `text` written to NAME in the tests' temporary folder; returns its path.
+inline std::string temp_file(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// A file's bytes ("" when it cannot be read).
+inline std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 /// The report's robot with its rounded masses (m1 = 0.103 kg, m2 = 0.124 kg).
 inline RobotConfig report_robot() {

@@ -52,7 +52,12 @@ void check_entries(const std::vector<CatalogEntry>& entries, const char* kind, c
     try {
       (void)parse_case(case_text, case_name, e.overrides());
     } catch (const CaseError& error) {
-      throw CatalogError(fmt::format("{}:{}: {} '{}': {}", catalog.source, e.line, kind, e.name, error.what()));
+      // At the line of the key the case's rule names, where it names one of the entry's.
+      const std::string what = error.what();
+      int line = e.line;
+      for (std::size_t k = 0; k < e.keys.size(); ++k)
+        if (what.find("--set " + e.keys[k].first + "=") != std::string::npos) line = e.key_lines[k];
+      throw CatalogError(fmt::format("{}:{}: {} '{}': {}", catalog.source, line, kind, e.name, what));
     }
   }
 }
@@ -105,8 +110,14 @@ std::string toml_number_literal(double x) {
   return fmt::format("{}", x);
 }
 
-/// Why the plan's needs rule a design out before simulating, or nothing.
-std::optional<std::string> prune_reason(const std::string& case_text, const std::string& case_name, const Candidate& c) {
+/// What the plan of one combination says before simulating: why it is ruled out (nothing: it
+/// is simulated), and its smallest margin (for the nearest designs where every one is).
+struct PlanVerdict {
+  std::optional<std::string> reason;
+  double margin = -std::numeric_limits<double>::infinity();
+};
+
+PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_name, const Candidate& c) {
   try {
     const CaseConfig config = parse_case(case_text, case_name, c.overrides());
     const InverseSummary plan = run_inverse(config, nullptr);
@@ -121,12 +132,10 @@ std::optional<std::string> prune_reason(const std::string& case_text, const std:
     m.gearbox_peak_torque_margin = s.gearbox_peak_torque_margin;
     const double least = smallest_margin(m);
     if (least < kPruneShare * required)
-      return fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), s.limiting);
-    return std::nullopt;
-  } catch (const InputError& e) {
-    return fmt::format("{}: {}", c.describe(), e.what());  // a start it cannot hold, say
+      return {fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), s.limiting), least};
+    return {std::nullopt, least};
   } catch (const std::exception& e) {
-    return fmt::format("{}: {}", c.describe(), e.what());
+    return {fmt::format("{}: {}", c.describe(), e.what()), -std::numeric_limits<double>::infinity()};  // a start it cannot hold
   }
 }
 
@@ -189,11 +198,11 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
       }
 
   // Pruning: the plan's needs of every combination (inverse dynamics, a few ms each), in threads.
-  std::vector<std::optional<std::string>> pruned(candidates.size());
+  std::vector<PlanVerdict> plans(candidates.size());
   if (options.prune) {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i; (i = next++) < candidates.size();) pruned[i] = prune_reason(case_text, case_name, candidates[i]);
+      for (std::size_t i; (i = next++) < candidates.size();) plans[i] = plan_verdict(case_text, case_name, candidates[i]);
     };
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t threads = std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores,
@@ -206,15 +215,21 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   std::vector<const Candidate*> survivors;
   std::vector<std::string> reasons;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (pruned[i]) reasons.push_back(*pruned[i]);
+    if (plans[i].reason) reasons.push_back(*plans[i].reason);
     else survivors.push_back(&candidates[i]);
   }
   if (survivors.empty()) {
+    // No feasible design (exit 1): the nearest by their plan's smallest margin, and what limits each.
+    std::vector<std::size_t> order(candidates.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return plans[a].margin > plans[b].margin; });
     std::string shown;
-    for (std::size_t i = 0; i < std::min<std::size_t>(5, reasons.size()); ++i) shown += "\n  " + reasons[i];
-    throw StudyError(fmt::format("size: every one of the {} combinations is ruled out by its plan's needs before simulating "
-                                 "(--no-prune runs them anyway):{}",
-                                 candidates.size(), shown));
+    for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(options.top), order.size()); ++i)
+      shown += "\n  " + *plans[order[i]].reason;
+    throw Error(fmt::format("size: no design is feasible: every one of the {} combinations fails by its plan's needs, before "
+                            "simulating (--no-prune runs them anyway); the nearest:{}",
+                            candidates.size(), shown),
+                kExitFailed);
   }
 
   // The study file text: one zip group whose rows are the designs.

@@ -101,7 +101,11 @@ PointDistributor mpi_distributor() {
         [](void* c, const double* packed, const char* message, int length) {
           long index = 0;
           RunMetrics m = unpack(packed, index);
-          m.message.assign(message, static_cast<std::size_t>(length));
+          // The texts: the message, then after a NUL the verdict's limiting (mpi_work).
+          const std::string texts(message, static_cast<std::size_t>(length));
+          const std::size_t split = texts.find('\0');
+          m.message = texts.substr(0, split);
+          if (split != std::string::npos) m.limiting = texts.substr(split + 1);
           (*static_cast<Context*>(c)->done)(static_cast<std::size_t>(index), std::move(m));
         },
         &context);
@@ -126,6 +130,8 @@ void mpi_work(const StudyDefinition& study) {
           m.status = 2, m.message = fmt::format("no point {} in this study", index);
         pack(index, m, packed);
         *message = m.message;
+        message->push_back('\0');
+        *message += m.limiting;
       },
       &context);
 }

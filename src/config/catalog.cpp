@@ -90,6 +90,10 @@ class EntryReader {
         fail(std::string(k.str()), fmt::format("unknown key (valid: {})", fmt::join(extra, ", ")));
   }
   const toml::node* get(const std::string& key) const { return t_.get(key); }
+  int line_of(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    return static_cast<int>(n ? n->source().begin.line : t_.source().begin.line);
+  }
 
  private:
   const toml::table& t_;
@@ -111,9 +115,15 @@ CatalogEntry read_entry(const toml::table& t, const std::string& source, const s
   if (!(e.mass >= 0)) r.fail("mass", "must not be negative [kg]");
   e.price = r.number("price", false);
   if (e.price && !(*e.price >= 0)) r.fail("price", "must not be negative");
-  for (const auto& [key, case_key] : keys.required) e.keys.emplace_back(case_key, *r.number(key, true));
+  for (const auto& [key, case_key] : keys.required) {
+    e.keys.emplace_back(case_key, *r.number(key, true));
+    e.key_lines.push_back(r.line_of(key));
+  }
   for (const auto& [key, case_key] : keys.optional)
-    if (auto v = r.number(key, false)) e.keys.emplace_back(case_key, *v);
+    if (auto v = r.number(key, false)) {
+      e.keys.emplace_back(case_key, *v);
+      e.key_lines.push_back(r.line_of(key));
+    }
   for (const auto& [key, value] : e.keys)
     if (key == (gearbox ? "drive.gearbox.inertia" : "drive.motor.rotor_inertia")) e.rotor_inertia = value;
   if (gearbox) {

@@ -171,7 +171,7 @@ TEST(Cli, AMisspeltSubcommandSuggestsTheNearest) {
   r = run("frobnicate");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.output.find("did you mean"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("(valid: run, info, drift, inverse, workspace, compare, sweep, recover)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(valid: run, info, drift, inverse, workspace, compare, sweep, size, recover)"), std::string::npos) << r.output;
   EXPECT_EQ(run("run").code, 2);  // other usage errors as before
   EXPECT_NE(run("run").output.find("case is required"), std::string::npos) << run("run").output;
 }

@@ -199,10 +199,7 @@ TEST(Payload, EveryFormulationGivesTheSameRun) {
 
 TEST(Payload, InverseDynamicsFollowsTheSameSchedule) {
   const CaseConfig c = default_case(carrying());
-  struct Keep final : SampleSink {
-    std::vector<Sample> samples;
-    void write(const Sample& s) override { samples.push_back(s); }
-  } keep;
+  test::Recorder keep;
   const InverseSummary s = run_inverse(c, &keep);
   const Model with = build_model(c, true), without = build_model(c, false);
   ASSERT_EQ(s.sizing.payload_changes.size(), 4u);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `mpirun -n 2 deltasim sweep` writes the study file one process writes, to the byte (without
+# `mpirun -n 2 deltasim sweep` (and `size`) writes the study file one process writes, to the byte (without
 # /runs/wall_s, the machine's time); so does a shard run under mpirun. With wall_s the tables agree.
 set -euo pipefail
 exe=$1 source_dir=$2 work=$3
@@ -15,4 +15,9 @@ cmp "$work/shard-single.h5" "$work/shard-mpi.h5"
 "$exe" sweep "$study" -q -j 2 -o "$work/timed.h5" >/dev/null
 timeout 300 "${mpirun[@]}" "$exe" sweep "$study" -q -o "$work/timed-mpi.h5" >/dev/null
 h5diff --exclude-path /runs/wall_s "$work/timed.h5" "$work/timed-mpi.h5"
-echo "mpirun -n 2 sweep equals the single-process study file"
+# A sizing search likewise: the ranking and the pruned designs too.
+pp="$source_dir/cases/pick-and-place.toml"
+"$exe" size "$pp" -q -j 1 --no-wall-time --ratios 25,40 -o "$work/size-single.h5" >/dev/null
+timeout 300 "${mpirun[@]}" "$exe" size "$pp" -q --no-wall-time --ratios 25,40 -o "$work/size-mpi.h5" >/dev/null
+cmp "$work/size-single.h5" "$work/size-mpi.h5"
+echo "mpirun -n 2 sweep and size equal the single-process study files"

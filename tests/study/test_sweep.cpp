@@ -31,16 +31,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string write_study(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+std::string write_study(const std::string& name, const std::string& text) { return test::temp_file(name, text); }
 
-std::string bytes_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+std::string bytes_of(const std::string& path) { return test::file_bytes(path); }
 
 std::string base_case() { return test::source_path("cases/report-pd.toml"); }
 

@@ -29,6 +29,7 @@ struct CatalogEntry {
   std::vector<double> ratios;    ///< gearboxes: those offered
   /// The case keys it sets ("drive.motor.resistance", ...) with their values, in file order.
   std::vector<std::pair<std::string, double>> keys;
+  std::vector<int> key_lines;    ///< the line of each of keys
   /// keys as --set arguments ("drive.motor.resistance=0.29").
   std::vector<std::string> overrides() const;
 };
