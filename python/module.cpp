@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "deltasim/app/commands.hpp"
+#include "deltasim/app/size.hpp"
 #include "deltasim/app/sweep.hpp"
+#include "deltasim/config/catalog.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
@@ -218,6 +220,62 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("study_file"), py::arg("case_file"), py::arg("vary"), py::arg("output"), py::arg("threads"),
       py::arg("resume"), py::arg("csv"), py::arg("wall_time"));
+
+  m.def(
+      "size",
+      [](const std::string& case_file, const SizeOptions& search, const std::string& output, int threads, bool resume,
+         bool wall_time) {
+        SweepOptions options;
+        options.threads = threads;
+        options.resume = resume;
+        options.wall_time = wall_time;
+        const SweepSummary s = without_gil([&] { return size_to_file(case_file, search, output, options); });
+        py::dict d;
+        d["runs"] = s.runs;
+        d["done"] = s.done;
+        d["failed"] = s.failed;
+        d["resumed"] = s.resumed;
+        d["complete"] = s.complete;
+        d["feasible"] = s.ranking.size();
+        d["wall_seconds"] = s.wall_seconds;
+        return d;
+      },
+      py::arg("case_file"), py::arg("search"), py::arg("output"), py::arg("threads"), py::arg("resume"),
+      py::arg("wall_time"));
+
+  py::class_<SizeOptions>(m, "SizeOptions")
+      .def(py::init<>())
+      .def_readwrite("motors", &SizeOptions::motors)
+      .def_readwrite("gearboxes", &SizeOptions::gearboxes)
+      .def_readwrite("ratios", &SizeOptions::ratios)
+      .def_readwrite("vary", &SizeOptions::vary)
+      .def_readwrite("set", &SizeOptions::set)
+      .def_readwrite("objective", &SizeOptions::objective)
+      .def_readwrite("top", &SizeOptions::top)
+      .def_readwrite("prune", &SizeOptions::prune)
+      .def_readwrite("threads", &SizeOptions::threads);
+
+  m.def(
+      "read_catalog",
+      [](const std::string& path, bool motors) {
+        const Catalog c = path.empty() ? (motors ? bundled_motor_catalog() : bundled_gearbox_catalog()) : load_catalog(path);
+        py::list out;
+        for (const CatalogEntry& e : motors ? c.motors : c.gearboxes) {
+          py::dict d;
+          d["name"] = e.name;
+          d["mass"] = e.mass;
+          d["price"] = e.price ? py::cast(*e.price) : py::none();
+          d["rotor_inertia"] = e.rotor_inertia;
+          if (!motors) d["ratios"] = e.ratios;
+          py::dict keys;
+          for (const auto& [key, value] : e.keys) keys[py::str(key)] = value;
+          d["keys"] = keys;
+          d["line"] = e.line;
+          out.append(d);
+        }
+        return py::make_tuple(c.source, out);
+      },
+      py::arg("path"), py::arg("motors"));
 
   m.def(
       "recover",

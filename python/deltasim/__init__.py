@@ -20,8 +20,8 @@ import tomllib
 
 import numpy as np
 
-__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep",
-           "read", "recover",
+__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
+           "read", "read_catalog", "recover",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
 
@@ -349,6 +349,48 @@ def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=Fa
         arguments.append(f"{_checked_key(k)}={','.join(literals)}")
     return _lib().sweep(os.fspath(study or ""), os.fspath(case or ""), arguments, os.fspath(output), int(jobs),
                         bool(resume), os.fspath(csv or ""), bool(wall_time))
+
+
+def size(case, output="size.h5", motors=None, gearboxes=None, ratios=None, vary=None, objective="mass", top=5,
+         prune=True, jobs=0, resume=False, wall_time=True):
+    """Choose the motor, gearbox and ratio (deltasim size; docs/sizing.md): every motor of the
+    `motors` catalogue with every gearbox and ratio of `gearboxes` (None: the bundled ones), at
+    each point of `vary` = {key: [values]}, pruned by the plan's needs, the rest simulated with
+    drives in the loop on `jobs` threads. `case` is a case file or a Case (its values apply to
+    every design). Returns read(output): r["ranking/motor"], r["ranking/gearbox"],
+    r["ranking/ratio"], r["ranking/objective"], r["ranking/smallest_margin"], r["ranking/limiting"]
+    (the feasible designs, best first by `objective`), r["runs/..."] for every design simulated,
+    r["pruned"] (each pruned one and why)."""
+    search = _lib().SizeOptions()
+    search.motors = os.fspath(motors or "")
+    search.gearboxes = os.fspath(gearboxes or "")
+    search.ratios = [float(r) for r in (ratios or [])]
+    search.objective = str(objective)
+    search.top = int(top)
+    search.prune = bool(prune)
+    search.threads = int(jobs)
+    arguments = []
+    for k, values in (vary or {}).items():
+        literals = [_toml_value(v) for v in values]
+        if any("," in text for text in literals):
+            raise StudyError(f"size: vary {_checked_key(k)}: a value holds a comma (it would split into extra points)")
+        arguments.append(f"{_checked_key(k)}={','.join(literals)}")
+    search.vary = arguments
+    path = case
+    if isinstance(case, Case):
+        path, search.set = case.path, case._arguments()
+    _lib().size(os.fspath(path), search, os.fspath(output), int(jobs), bool(resume), bool(wall_time))
+    return read(output)
+
+
+def read_catalog(path=None, kind="motor"):
+    """A catalogue's entries of one kind ("motor" or "gearbox"; path None: the bundled one), each a
+    dict: name, mass, price (None if not given), rotor_inertia (a gearbox's input inertia),
+    ratios (gearboxes), keys (the case keys it sets, {key: value}) and line."""
+    if kind not in ("motor", "gearbox"):
+        raise InputError(f"read_catalog: kind {kind!r}: 'motor' or 'gearbox'")
+    source, entries = _lib().read_catalog(os.fspath(path or ""), kind == "motor")
+    return entries
 
 
 # ----------------------------------------------------------------------------- reading files

@@ -26,6 +26,13 @@ std::string label_of(const StudyPoint& p, const std::string& name) {
   return "";
 }
 
+std::vector<std::pair<std::string, std::string>> varied_of(const StudyPoint& p, const SizeSpec& z) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [key, value] : p.values)
+    if (std::find(z.varied.begin(), z.varied.end(), key) != z.varied.end()) out.emplace_back(key, value);
+  return out;
+}
+
 double ratio_of(const StudyPoint& p) {
   for (const auto& [key, value] : p.values)
     if (key == "drive.gearbox.ratio") return std::stod(value);
@@ -47,6 +54,7 @@ std::vector<RankedDesign> rank_designs(const StudyDefinition& study, const std::
     d.motor = label_of(points[k], "motor");
     d.gearbox = label_of(points[k], "gearbox");
     d.ratio = ratio_of(points[k]);
+    d.varied = varied_of(points[k], z);
     d.smallest_margin = smallest_margin(m);
     d.limiting = m.limiting;
     if (z.objective == "mass") d.objective = z.mass.at(k);
@@ -76,6 +84,7 @@ std::vector<RankedDesign> nearest_designs(const StudyDefinition& study, const st
     d.motor = label_of(points[k], "motor");
     d.gearbox = label_of(points[k], "gearbox");
     d.ratio = ratio_of(points[k]);
+    d.varied = varied_of(points[k], *study.size);
     d.smallest_margin = smallest_margin(*rows[k]);
     d.objective = d.smallest_margin;
     d.limiting = rows[k]->limiting;

@@ -47,10 +47,12 @@ Catalog read_catalog(const std::string& file, bool motors) {
 
 /// Each entry against the base case's own ranges and rules, named by its file, line and name.
 void check_entries(const std::vector<CatalogEntry>& entries, const char* kind, const Catalog& catalog,
-                   const std::string& case_text, const std::string& case_name) {
+                   const std::string& case_text, const std::string& case_name, const std::vector<std::string>& set) {
   for (const CatalogEntry& e : entries) {
     try {
-      (void)parse_case(case_text, case_name, e.overrides());
+      std::vector<std::string> o = set;
+      for (std::string& x : e.overrides()) o.push_back(std::move(x));
+      (void)parse_case(case_text, case_name, o);
     } catch (const CaseError& error) {
       // At the line of the key the case's rule names, where it names one of the entry's.
       const std::string what = error.what();
@@ -117,9 +119,12 @@ struct PlanVerdict {
   double margin = -std::numeric_limits<double>::infinity();
 };
 
-PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_name, const Candidate& c) {
+PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_name, const std::vector<std::string>& set,
+                         const Candidate& c) {
   try {
-    const CaseConfig config = parse_case(case_text, case_name, c.overrides());
+    std::vector<std::string> o = set;
+    for (std::string& x : c.overrides()) o.push_back(std::move(x));
+    const CaseConfig config = parse_case(case_text, case_name, o);
     const InverseSummary plan = run_inverse(config, nullptr);
     const RunSummary& s = plan.sizing;
     const double required = config.requirements.margin;
@@ -144,7 +149,7 @@ PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_n
 StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOptions& options) {
   const std::string case_text = read_toml_file_as<CaseError>(case_file, "case file");
   const std::string case_name = case_file.string();
-  const CaseConfig base = parse_case(case_text, case_name, {});
+  const CaseConfig base = parse_case(case_text, case_name, options.set);
   if (base.drive.mode != DriveMode::position)
     throw StudyError(fmt::format("size: {} has no drives in the loop: a search sizes drives ([drive] mode = \"position\")",
                                  case_name));
@@ -162,8 +167,8 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
           throw CatalogError(fmt::format("{}:{}: '{}' has no price: --objective price needs every entry's",
                                          list == &motors.motors ? motors.source : gearboxes.source, e.line, e.name));
   }
-  check_entries(motors.motors, "motor", motors, case_text, case_name);
-  check_entries(gearboxes.gearboxes, "gearbox", gearboxes, case_text, case_name);
+  check_entries(motors.motors, "motor", motors, case_text, case_name, options.set);
+  check_entries(gearboxes.gearboxes, "gearbox", gearboxes, case_text, case_name, options.set);
   for (double r : options.ratios) {
     const bool offered = std::any_of(gearboxes.gearboxes.begin(), gearboxes.gearboxes.end(), [r](const CatalogEntry& g) {
       return std::find(g.ratios.begin(), g.ratios.end(), r) != g.ratios.end();
@@ -202,7 +207,7 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   if (options.prune) {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i; (i = next++) < candidates.size();) plans[i] = plan_verdict(case_text, case_name, candidates[i]);
+      for (std::size_t i; (i = next++) < candidates.size();) plans[i] = plan_verdict(case_text, case_name, options.set, candidates[i]);
     };
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t threads = std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores,
@@ -236,7 +241,16 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   const std::vector<std::string> keys = design_keys(motors, gearboxes, vary_keys);
   std::string text = fmt::format("# deltasim size: {} with the motors of {} and the gearboxes of {}\n",
                                  case_name, motors.source, gearboxes.source);
-  text += "case = " + toml_string(std::filesystem::absolute(case_file).lexically_normal().string()) + "\n\n[[zip]]\n";
+  text += "case = " + toml_string(std::filesystem::absolute(case_file).lexically_normal().string()) + "\n";
+  if (!options.set.empty()) {
+    text += "\n[set]\n";
+    for (const std::string& o : options.set) {
+      const std::size_t eq = o.find('=');
+      if (eq == std::string::npos || eq == 0) throw StudyError(fmt::format("size: --set {}: expected KEY=VALUE", o));
+      text += o.substr(0, eq) + " = " + o.substr(eq + 1) + "\n";
+    }
+  }
+  text += "\n[[zip]]\n";
   text += "name = [\"motor\", \"gearbox\"]\nkeys = [";
   for (std::size_t k = 0; k < keys.size(); ++k) text += (k ? ", " : "") + toml_string(keys[k]);
   text += "]\nlabels = [\n";
@@ -271,7 +285,9 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
     return c.motor->price && c.gearbox->price ? 3 * (*c.motor->price + *c.gearbox->price) : std::nan("");
   });
   per_design("rotor_inertia", [](const Candidate& c) { return c.motor->rotor_inertia; });
-  text += "pruned = [\n";
+  text += "varied = [";
+  for (std::size_t k = 0; k < vary_keys.size(); ++k) text += (k ? ", " : "") + toml_string(vary_keys[k]);
+  text += "]\npruned = [\n";
   for (const std::string& r : reasons) text += "  " + toml_string(r) + ",\n";
   text += "]\n";
   StudyDefinition study = parse_study(text, case_name + " (deltasim size)");

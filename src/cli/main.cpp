@@ -367,7 +367,9 @@ std::string design_line(const deltasim::RankedDesign& d, const std::string& obje
       feasible && objective != "margin" ? fmt::format("{} {:.4g}{}{}, ", objective, d.objective, kUnits.at(objective).empty() ? "" : " ",
                                                       kUnits.at(objective))
                                         : "";
-  return fmt::format("{} + {} {:g}:1 (run {}): {}smallest margin {:.3g}; {}", d.motor, d.gearbox, d.ratio, d.run, figure,
+  std::string at;
+  for (const auto& [key, value] : d.varied) at += fmt::format(", {}={}", key, value);
+  return fmt::format("{} + {} {:g}:1{} (run {}): {}smallest margin {:.3g}; {}", d.motor, d.gearbox, d.ratio, at, d.run, figure,
                      d.smallest_margin, d.limiting);
 }
 
@@ -568,6 +570,8 @@ int main(int argc, char** argv) {
   size_cmd->add_option("--gearboxes", search.gearboxes, "Gearbox catalogue (TOML [[gearbox]]; default: the bundled one)");
   size_cmd->add_option("--ratios", size_ratios, "auto (every ratio each gearbox offers) or N1,N2,...")->capture_default_str();
   size_cmd->add_option("--vary", size_vary, "KEY=V1,V2,...: every design at each point of this grid (repeatable)");
+  std::vector<std::string> size_set;
+  size_cmd->add_option("--set", size_set, "KEY=VALUE: a case value for every design (repeatable)");
   size_cmd->add_option("--objective", search.objective, "mass, price, rotor_inertia, temperature or margin")->capture_default_str();
   size_cmd->add_option("--top", search.top, "Designs printed")->capture_default_str();
   size_cmd->add_flag("--no-prune", no_prune, "Simulate every combination, also those whose plan already fails");
@@ -607,6 +611,7 @@ int main(int argc, char** argv) {
     if (*sweep_cmd) return sweep(study_file, sweep_case, vary, sweep_output, study_options);
     if (*size_cmd) {
       search.vary = size_vary;
+      search.set = size_set;
       search.prune = !no_prune;
       search.threads = study_options.threads;
       search.ratios = parse_ratios(size_ratios);

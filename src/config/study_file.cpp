@@ -227,7 +227,7 @@ std::vector<double> number_array(StudyTable& t, const std::string& key, std::siz
 }
 
 SizeSpec read_size(StudyTable t, const StudyDefinition& s) {
-  t.only({"objective", "top", "mass", "price", "rotor_inertia", "candidates", "pruned"});
+  t.only({"objective", "top", "mass", "price", "rotor_inertia", "candidates", "pruned", "varied"});
   if (s.zipped.empty() || !s.grid.empty() || s.samples > 0)
     t.fail("", "a sizing search is one [[zip]] group of designs (its rows), nothing else varied");
   SizeSpec z;
@@ -246,11 +246,12 @@ SizeSpec read_size(StudyTable t, const StudyDefinition& s) {
   if ((z.objective == "mass" && z.mass.empty()) || (z.objective == "rotor_inertia" && z.rotor_inertia.empty()))
     t.fail("objective", fmt::format("{}: needs {} (one per design)", z.objective, z.objective));
   z.candidates = t.integer("candidates").value_or(static_cast<long>(rows));
-  if (const toml::array* p = t.array("pruned", false))
-    for (const toml::node& n : *p) {
-      if (!n.is_string()) t.fail("pruned", "expected an array of strings");
-      z.pruned.emplace_back(*n.value<std::string>());
-    }
+  for (auto [key, into] : {std::pair{"pruned", &z.pruned}, std::pair{"varied", &z.varied}})
+    if (const toml::array* p = t.array(key, false))
+      for (const toml::node& n : *p) {
+        if (!n.is_string()) t.fail(key, "expected an array of strings");
+        into->emplace_back(*n.value<std::string>());
+      }
   return z;
 }
 

@@ -138,8 +138,14 @@ subprocess.run([exe, "sweep", os.path.join(work, "motors-only.toml"), "-o", os.p
                check=True, stdout=subprocess.DEVNULL)
 subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"), os.path.join(work, "motors-only.h5"),
                 "-o", sweep_plots], check=True, stdout=subprocess.DEVNULL)
+# A sizing search: the region per motor, the Pareto front and the best design's torque-speed plane.
+size_h5 = os.path.join(work, "size.h5")
+subprocess.run([exe, "size", os.path.join(source, "cases", "pick-and-place.toml"), "--ratios", "25,40", "-o", size_h5, "-q"],
+               check=True, stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_size.py"), size_h5, "-o", sweep_plots,
+                "--deltasim", exe], check=True, stdout=subprocess.DEVNULL)
 for name in ("map_max_abs_tau", "vs_model_alpha", "vs_solver_max_steps", "scatter_matrix", "vs_robot_platform_mass",
-             "vs_trajectory_cycle_time", "vs_motor"):
+             "vs_trajectory_cycle_time", "vs_motor", "size_region", "size_pareto", "size_best_torque_speed"):
     expected.append(name)
     path = os.path.join(sweep_plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:

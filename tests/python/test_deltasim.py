@@ -333,3 +333,22 @@ def test_a_payload_picked_and_placed_from_python_is_the_clis_run(tmp_path):
     assert np.array_equal(f["state/q"], r["state/q"])
     inv = deltasim.inverse(deltasim.load_case(pp).with_values(keys))
     assert np.array_equal(inv["payload/events"][:, 0], events[:, 0])
+
+
+def test_size_from_python_ranks_as_the_cli_does_and_catalogues_read(tmp_path):
+    pp = os.path.join(SOURCE, "cases", "pick-and-place.toml")
+    r = deltasim.size(deltasim.load_case(pp), output=tmp_path / "py.h5", ratios=[25, 40], wall_time=False)
+    p = cli("size", pp, "-q", "--ratios", "25,40", "--no-wall-time", "-o", str(tmp_path / "cli.h5"))
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "py.h5").read_bytes() == (tmp_path / "cli.h5").read_bytes()
+    best = r["ranking/motor"][0], r["ranking/gearbox"][0], r["ranking/ratio"][0]
+    assert f"1. {best[0]} + {best[1]} {best[2]:g}:1" in p.stdout
+    assert np.all(np.diff(r["ranking/objective"]) >= 0)  # best (lightest) first
+    assert r.attrs["candidates"] == 5 * 4 * 2 and r.attrs["pruned_designs"] == len(r["pruned"])
+    motors = deltasim.read_catalog(kind="motor")
+    assert [m["name"] for m in motors] == ["LV100", "LV200", "LV400", "LV750", "LV1000"]
+    assert motors[2]["keys"]["drive.motor.torque_constant"] == 0.085
+    gears = deltasim.read_catalog(kind="gearbox")
+    assert gears[1]["ratios"][0] == 5 and gears[1]["keys"]["drive.gearbox.rated_torque"] == 40
+    with pytest.raises(deltasim.InputError, match="no gearbox .* offers it"):
+        deltasim.size(pp, output=tmp_path / "bad.h5", ratios=[7])

@@ -18,6 +18,7 @@ struct RankedDesign {
   std::size_t run = 0;            ///< its row in /runs
   std::string motor, gearbox;     ///< catalogue names
   double ratio = 0;
+  std::vector<std::pair<std::string, std::string>> varied;  ///< the --vary keys' values (TOML literals)
   double objective = 0;           ///< in the objective's unit (kg, EUR, kg m^2, degC; margin: 1)
   double smallest_margin = 0;     ///< the least of its envelope margins over every motor
   std::string limiting;           ///< the verdict's nearest limit

@@ -16,6 +16,7 @@ struct SizeOptions {
   std::string motors, gearboxes;   ///< catalogue files; empty: the bundled ones
   std::vector<double> ratios;      ///< only these (each offered by some gearbox); empty: all offered
   std::vector<std::string> vary;   ///< KEY=V1,V2,...: every design at each point of their grid
+  std::vector<std::string> set;    ///< KEY=VALUE applied to the case for every design (as --set)
   std::string objective = "mass";  ///< kSizeObjectives
   long top = 5;
   bool prune = true;               ///< false: simulate every combination

@@ -49,6 +49,7 @@ struct SizeSpec {
   std::vector<double> mass, price, rotor_inertia;  ///< per design row: 3 motors and 3 gearboxes [kg]; [EUR]; Jm [kg m^2]
   long candidates = 0;             ///< combinations considered, pruned ones included
   std::vector<std::string> pruned; ///< each pruned combination and why
+  std::vector<std::string> varied; ///< the --vary keys among the designs' keys
 };
 
 inline constexpr std::array<const char*, 5> kSizeObjectives{"mass", "price", "rotor_inertia", "temperature", "margin"};
