@@ -58,6 +58,19 @@ py::dict summary_dict(const RunSummary& r) {
   return d;
 }
 
+/// A study's counts (sweep and size); `feasible`: the designs ranked by a sizing search.
+py::dict sweep_dict(const SweepSummary& s) {
+  py::dict d;
+  d["runs"] = s.runs;
+  d["done"] = s.done;
+  d["failed"] = s.failed;
+  d["resumed"] = s.resumed;
+  d["complete"] = s.complete;
+  d["feasible"] = s.ranking.size();
+  d["wall_seconds"] = s.wall_seconds;
+  return d;
+}
+
 py::dict inverse_dict(const InverseSummary& s) {
   py::dict d;
   d["samples"] = s.samples;
@@ -208,15 +221,7 @@ PYBIND11_MODULE(_core, m) {
         options.resume = resume;
         options.csv = csv;
         options.wall_time = wall_time;
-        const SweepSummary s = without_gil([&] { return sweep_to_file(study, output, options); });
-        py::dict d;
-        d["runs"] = s.runs;
-        d["done"] = s.done;
-        d["failed"] = s.failed;
-        d["resumed"] = s.resumed;
-        d["complete"] = s.complete;
-        d["wall_seconds"] = s.wall_seconds;
-        return d;
+        return sweep_dict(without_gil([&] { return sweep_to_file(study, output, options); }));
       },
       py::arg("study_file"), py::arg("case_file"), py::arg("vary"), py::arg("output"), py::arg("threads"),
       py::arg("resume"), py::arg("csv"), py::arg("wall_time"));
@@ -229,16 +234,7 @@ PYBIND11_MODULE(_core, m) {
         options.threads = threads;
         options.resume = resume;
         options.wall_time = wall_time;
-        const SweepSummary s = without_gil([&] { return size_to_file(case_file, search, output, options); });
-        py::dict d;
-        d["runs"] = s.runs;
-        d["done"] = s.done;
-        d["failed"] = s.failed;
-        d["resumed"] = s.resumed;
-        d["complete"] = s.complete;
-        d["feasible"] = s.ranking.size();
-        d["wall_seconds"] = s.wall_seconds;
-        return d;
+        return sweep_dict(without_gil([&] { return size_to_file(case_file, search, output, options); }));
       },
       py::arg("case_file"), py::arg("search"), py::arg("output"), py::arg("threads"), py::arg("resume"),
       py::arg("wall_time"));
