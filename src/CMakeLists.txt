@@ -7,6 +7,7 @@ add_library(deltasim_objects OBJECT
   config/case_section.cpp
   config/case_schema_robot.cpp
   config/case_schema_drive.cpp
+  config/case_schema_catalog.cpp
   config/case_schema_input.cpp
   config/case_schema_solver.cpp
   config/case_schema_trajectory.cpp

@@ -126,6 +126,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   case_reader::read_robot(root.sub("robot"), c.robot);
   case_reader::read_model(root.sub("model"), c.model);
   case_reader::read_initial(root.sub("initial"), c.initial);
+  case_reader::name_catalog_entries(doc, origin, base_dir);
   case_reader::read_drive(root.sub("drive"), c.drive);
   if (c.drive.mode != DriveMode::none && doc.contains("input"))
     root.sub("input").fail("", fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",

@@ -28,6 +28,10 @@ void read_initial(Section s, InitialConfig& initial);
 // case_schema_drive.cpp
 void read_drive(Section s, DriveConfig& d);
 
+// case_schema_catalog.cpp: drive.motor.catalog and drive.gearbox.catalog, the named entries'
+// keys written into `doc` (before read_drive); `base_dir` resolves drive.catalog_file.
+void name_catalog_entries(toml::table& doc, Origin& origin, const std::filesystem::path& base_dir);
+
 // case_schema_input.cpp: `base_dir` resolves a relative torque-table path.
 void read_input(Section s, InputConfig& in, const std::filesystem::path& base_dir);
 

@@ -44,6 +44,7 @@ void read_drive(Section s, DriveConfig& d) {
     assign_per_arm(t, key, arms, field);
     for (int i = 0; i < 3; ++i) check(t, key, arms[i].*field, sign, lo, hi, unit, t.arm_prefix(key, i));
   };
+  (void)s.string("catalog_file");  // (its entries were written in by name_catalog_entries)
   const char* mode_name = to_string(d.mode);
   // A sub-table the mode does not use is an error rather than silently ignored.
   auto unused = [&](const std::string& key, bool used) {
@@ -58,6 +59,7 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("motor");
     using M = MotorConfig;
+    (void)t.per_motor_string("catalog");
     per_arm(t, "resistance", d.motors, &M::resistance, Sign::positive, 1e-4, 1e3, "ohm");
     per_arm(t, "inductance", d.motors, &M::inductance, Sign::positive, 1e-7, 1, "H");
     per_arm(t, "torque_constant", d.motors, &M::torque_constant, Sign::positive, 1e-4, 100, "N m/A");
@@ -89,6 +91,7 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("gearbox");
     using G = GearboxConfig;
+    (void)t.per_motor_string("catalog");
     per_arm(t, "ratio", d.gearboxes, &G::ratio, Sign::positive, 1e-2, 1e4, "");
     assign_per_arm(t, "efficiency", d.gearboxes, &G::efficiency);
     for (int i = 0; i < 3; ++i)

@@ -90,6 +90,38 @@ TEST(Catalog, BadEntriesAreNamedByFileLineAndName) {
   }
 }
 
+TEST(Catalog, ACaseNamesEntriesInsteadOfTheirNumbers) {
+  const Catalog motors = bundled_motor_catalog(), gearboxes = bundled_gearbox_catalog();
+  std::vector<std::string> numbers = motors.motor("LV400")->overrides();
+  for (const std::string& x : gearboxes.gearbox("PG60")->overrides()) numbers.push_back(x);
+  const CaseConfig by_numbers = load_case(default_case(), numbers);
+  const CaseConfig by_name = load_case(default_case(), {"drive.motor.catalog=LV400", "drive.gearbox.catalog=PG60"});
+  EXPECT_EQ(by_name.drive.motors, by_numbers.drive.motors);
+  EXPECT_EQ(by_name.drive.gearboxes, by_numbers.drive.gearboxes);
+  EXPECT_EQ(by_name.drive.current_loop.current_limit, by_numbers.drive.current_loop.current_limit);
+  EXPECT_EQ(run_in_memory(by_name).summary.stats.steps, run_in_memory(by_numbers).summary.stats.steps);
+  // One's own file, relative to the case; and the mistakes, each at its key.
+  const std::string own = temp_file("own-motors.toml", motors.text);
+  std::ifstream in(default_case());
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string with_file = temp_file("named.toml", text + "\n[drive.motor]\ncatalog = \"LV750\"\n");
+  EXPECT_EQ(load_case(with_file, {"drive.catalog_file=\"own-motors.toml\""}).drive.motors[0].torque_constant, 0.11);
+  auto error_of_case = [](const std::vector<std::string>& o) {
+    try {
+      load_case(default_case(), o);
+    } catch (const CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of_case({"drive.motor.catalog=LV401"}).find("no motor named \"LV401\""), std::string::npos);
+  EXPECT_NE(error_of_case({"drive.motor.catalog=LV400", "drive.motor.resistance=0.3"}).find("given with drive.motor.catalog"),
+            std::string::npos);
+  EXPECT_NE(error_of_case({"drive.catalog_file=\"none.toml\""}).find("names no entry"), std::string::npos);
+  EXPECT_NE(error_of_case({"drive.motor.catalog=LV400", "drive.catalog_file=\"missing.toml\""}).find("drive.catalog_file"),
+            std::string::npos);
+}
+
 TEST(Size, OptionsTheCataloguesCannotMeetAreRefused) {
   SizeOptions o;
   o.ratios = {7};
