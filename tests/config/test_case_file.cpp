@@ -113,7 +113,7 @@ TEST(CaseFile, DidYouMeanAtEveryLevel) {
   EXPECT_NE(e.find("drive.motr: unknown key; did you mean 'drive.motor'?"), std::string::npos) << e;
   // Nothing near: the table's keys instead of a guess.
   e = error_of(kMinimal, {"drive.mode=position", "drive.motor.Kt=0.2"});
-  EXPECT_NE(e.find("drive.motor.Kt: unknown key (drive.motor has: back_emf_constant, housing_thermal_resistance, "
+  EXPECT_NE(e.find("drive.motor.Kt: unknown key (drive.motor has: back_emf_constant, catalog, housing_thermal_resistance, "
                    "housing_time_constant, inductance, max_speed, max_winding_temperature, peak_torque, rated_current, "
                    "rated_torque, resistance, resistance_temperature, rotor_inertia, torque_constant, "
                    "winding_thermal_resistance, winding_time_constant)"),
