@@ -71,7 +71,7 @@ std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string&
   } catch (const std::invalid_argument& e) {
     throw CaseError(std::string("--formulations: ") + e.what());
   }
-  Hdf5File file(output, {config.source, config.input.table_file});
+  Hdf5File file(output, input_paths(config));
   write_case_attributes(file.id(), config);
   std::vector<DriftRow> rows;
   try {
@@ -92,7 +92,7 @@ std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string&
 
 WorkspaceMap workspace_to_file(const CaseConfig& config, const WorkspaceGrid& grid, const std::string& output) {
   const WorkspaceMap map = workspace_map(build_model(config), config.safety, grid);
-  Hdf5File file(output, {config.source, config.input.table_file});
+  Hdf5File file(output, input_paths(config));
   write_workspace(file, config, map);
   file.set_status(true, "");
   file.close();

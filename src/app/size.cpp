@@ -1,6 +1,7 @@
 #include "deltasim/app/size.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include "deltasim/app/ranking.hpp"
 #include "deltasim/config/case_file.hpp"
@@ -37,6 +39,16 @@ struct Candidate {
     return out;
   }
 };
+
+/// Whether the case file gives `dotted` (a catalogue name, say).
+bool case_names(const std::string& case_text, const std::string& dotted) {
+  try {
+    const toml::table doc = toml::parse(case_text);
+    return doc.at_path(dotted).node() != nullptr;
+  } catch (const toml::parse_error&) {
+    return false;  // (parse_case reported it already)
+  }
+}
 
 Catalog read_catalog(const std::string& file, bool motors) {
   Catalog c = file.empty() ? (motors ? bundled_motor_catalog() : bundled_gearbox_catalog()) : load_catalog(file);
@@ -112,6 +124,25 @@ std::string toml_number_literal(double x) {
   return fmt::format("{}", x);
 }
 
+/// The smallest of a run's envelope margins, named: "shaft_speed_margin 0.83, motor 1".
+std::string least_margin_text(const RunMetrics& m) {
+  const std::array<std::pair<const char*, const Vec3*>, 6> margins{{{"rated_torque_margin", &m.rated_torque_margin},
+                                                                   {"peak_torque_margin", &m.peak_torque_margin},
+                                                                   {"supply_margin", &m.supply_margin},
+                                                                   {"shaft_speed_margin", &m.shaft_speed_margin},
+                                                                   {"gearbox_rated_torque_margin", &m.gearbox_rated_torque_margin},
+                                                                   {"gearbox_peak_torque_margin", &m.gearbox_peak_torque_margin}}};
+  std::string out;
+  double least = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < margins.size(); ++k)
+    for (int i = 0; i < 3; ++i)
+      if (const double x = (*margins[k].second)[i]; std::isfinite(x) && x < least) {
+        least = x;
+        out = fmt::format("{} {:.3g}, {} {}", margins[k].first, x, k < 4 ? "motor" : "arm", i + 1);
+      }
+  return out;
+}
+
 /// What the plan of one combination says before simulating: why it is ruled out (nothing: it
 /// is simulated), and its smallest margin (for the nearest designs where every one is).
 struct PlanVerdict {
@@ -137,7 +168,7 @@ PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_n
     m.gearbox_peak_torque_margin = s.gearbox_peak_torque_margin;
     const double least = smallest_margin(m);
     if (least < kPruneShare * required)
-      return {fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), s.limiting), least};
+      return {fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), least_margin_text(m)), least};
     return {std::nullopt, least};
   } catch (const std::exception& e) {
     return {fmt::format("{}: {}", c.describe(), e.what()), -std::numeric_limits<double>::infinity()};  // a start it cannot hold
@@ -167,6 +198,20 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
           throw CatalogError(fmt::format("{}:{}: '{}' has no price: --objective price needs every entry's",
                                          list == &motors.motors ? motors.source : gearboxes.source, e.line, e.name));
   }
+  // The search chooses what the catalogues set: a --set or --vary of one of those keys, or a
+  // case that names an entry, would be overridden by every design or override it.
+  const std::vector<std::string> chosen = design_keys(motors, gearboxes, {});
+  auto key_of = [](const std::string& arg) { return arg.substr(0, arg.find('=')); };
+  for (const auto& [what, args] : {std::pair{"--set", &options.set}, std::pair{"--vary", &options.vary}})
+    for (const std::string& a : *args)
+      if (std::find(chosen.begin(), chosen.end(), key_of(a)) != chosen.end())
+        throw StudyError(fmt::format("size: {} {}: the search sets {} for each design (from the catalogues)", what, a, key_of(a)));
+  for (const char* named : {"drive.motor.catalog", "drive.gearbox.catalog"}) {
+    const bool in_set = std::any_of(options.set.begin(), options.set.end(), [&](const std::string& a) { return key_of(a) == named; });
+    if (in_set || case_names(case_text, named))
+      throw StudyError(fmt::format("size: {} names {}: the search chooses the {}; remove it", in_set ? "--set" : case_name, named,
+                                   std::string(named) == "drive.motor.catalog" ? "motor" : "gearbox"));
+  }
   check_entries(motors.motors, "motor", motors, case_text, case_name, options.set);
   check_entries(gearboxes.gearboxes, "gearbox", gearboxes, case_text, case_name, options.set);
   for (double r : options.ratios) {
@@ -183,7 +228,17 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
     const StudyDefinition grid = study_from_arguments(case_file, options.vary);
     vary_keys = varied_keys(grid);
     vary_points.clear();
-    for (const StudyPoint& p : expand_study(grid)) vary_points.push_back(p.values);
+    for (const StudyPoint& p : expand_study(grid)) {
+      // Each point is a case of its own: a bad value is bad input, not a design the plan rules out.
+      std::vector<std::string> o = options.set;
+      for (const auto& [key, value] : p.values) o.push_back(key + "=" + value);
+      try {
+        (void)parse_case(case_text, case_name, o);
+      } catch (const CaseError& e) {
+        throw StudyError(fmt::format("size: --vary: {}", e.what()));
+      }
+      vary_points.push_back(p.values);
+    }
   }
   std::vector<Candidate> candidates;
   double count = 0;
@@ -243,12 +298,17 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
                                  case_name, motors.source, gearboxes.source);
   text += "case = " + toml_string(std::filesystem::absolute(case_file).lexically_normal().string()) + "\n";
   if (!options.set.empty()) {
-    text += "\n[set]\n";
+    // As --set applies them: the last value of a key given twice.
+    std::vector<std::pair<std::string, std::string>> set;
     for (const std::string& o : options.set) {
       const std::size_t eq = o.find('=');
       if (eq == std::string::npos || eq == 0) throw StudyError(fmt::format("size: --set {}: expected KEY=VALUE", o));
-      text += o.substr(0, eq) + " = " + o.substr(eq + 1) + "\n";
+      const std::string key = o.substr(0, eq);
+      set.erase(std::remove_if(set.begin(), set.end(), [&](const auto& kv) { return kv.first == key; }), set.end());
+      set.emplace_back(key, o.substr(eq + 1));
     }
+    text += "\n[set]\n";
+    for (const auto& [key, value] : set) text += key + " = " + value + "\n";
   }
   text += "\n[[zip]]\n";
   text += "name = [\"motor\", \"gearbox\"]\nkeys = [";
@@ -272,8 +332,8 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
     text += "],\n";
   }
   text += "]\n\n[size]\n";
-  text += fmt::format("objective = {}\ntop = {}\ncandidates = {}\n", toml_string(options.objective), options.top,
-                      candidates.size());
+  // (--top only chooses what is printed: not part of the search, so --resume takes another.)
+  text += fmt::format("objective = {}\ncandidates = {}\n", toml_string(options.objective), candidates.size());
   auto per_design = [&](const char* name, auto figure) {
     text += std::string(name) + " = [";
     for (std::size_t i = 0; i < survivors.size(); ++i) text += (i ? ", " : "") + toml_number_literal(figure(*survivors[i]));
@@ -292,6 +352,8 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   text += "]\n";
   StudyDefinition study = parse_study(text, case_name + " (deltasim size)");
   study.base_case_text = case_text;
+  for (const std::string& f : {options.motors, options.gearboxes})
+    if (!f.empty()) study.inputs.emplace_back(f);
   return study;
 }
 

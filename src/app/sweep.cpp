@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -166,12 +167,37 @@ void write_csv(const std::string& path, const std::vector<StudyColumn>& t, std::
   if (!out) throw OutputError(fmt::format("writing the CSV file '{}' failed", path));
 }
 
-/// The finished runs of an earlier file of this study (done = 1), for --resume and merge.
-void resume_from(const std::string& path, const StudyDefinition& study, StudyRows& rows) {
+/// The files the base case reads besides itself (a torque table, a catalogue), each with a
+/// digest of its bytes, one per line: a study resumes only on the same inputs.
+std::string input_files_digest(const StudyDefinition& study) {
+  std::vector<std::string> files;
+  try {
+    files = parse_case(study.base_case_text, study.base_case.string(), study.fixed).files;
+  } catch (const Error&) {
+    return "";  // the base case's own errors are reported by the runs
+  }
+  std::string out;
+  for (const std::string& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    std::uint64_t h = 14695981039346656037ULL;  // FNV-1a
+    for (char c; in.get(c);) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+    out += fmt::format("{}\t{:016x}\n", f, h);
+  }
+  return out;
+}
+
+/// The finished runs of an earlier file of this study (done = 1), for --resume and merge; its
+/// input files must be `inputs` (input_files_digest: today's for --resume, the first shard's
+/// for a merge, which may run where the shards' paths do not exist).
+void resume_from(const std::string& path, const StudyDefinition& study, const std::string& inputs, StudyRows& rows) {
   std::string text;
   const std::vector<StudyColumn> old = read_study_columns(path, text);
   if (text != study.text || read_study_attribute(path, "base_case_text") != study.base_case_text)
     throw StudyError(fmt::format("'{}' was made by another study definition (--resume: remove it or choose another output)", path));
+  if (const std::string then = read_study_attribute(path, "input_files"); then != inputs)
+    throw StudyError(fmt::format("'{}' was made with other input files: a file the base case reads has changed since ({}) "
+                                 "(--resume: remove it or choose another output)",
+                                 path, then.empty() ? "none recorded" : then.substr(0, then.find('\t'))));
   StudyRows earlier;
   try {
     earlier = study_rows_from_columns(old, rows.size(), path);
@@ -184,12 +210,14 @@ void resume_from(const std::string& path, const StudyDefinition& study, StudyRow
 
 /// Root attributes that are known when the study starts (so the file's layout does not depend
 /// on how far it got).
-void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long runs, const StudyShard& shard) {
+void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long runs, const StudyShard& shard,
+                            const std::string& inputs) {
   file.set_root_attribute("program", "deltasim sweep");
   file.set_root_attribute("study_source", study.source);
   file.set_root_attribute("study_text", study.text);
   file.set_root_attribute("base_case", study.base_case.string());
   file.set_root_attribute("base_case_text", study.base_case_text);
+  file.set_root_attribute("input_files", inputs);
   file.set_root_attribute("runs", runs);
   file.set_root_attribute("failed", 0LL);
   if (shard.count > 1) file.set_root_attribute("shard", fmt::format("{}/{}", shard.index, shard.count));
@@ -237,6 +265,7 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
   std::vector<std::optional<KeptRun>> kept(study.keep_runs ? points.size() : 0);
   SweepSummary summary;
   summary.runs = static_cast<long>(points.size());
+  const std::string inputs_digest = input_files_digest(study);
   if (options.resume) {
     // The finished study, and what a killed one checkpointed (its `.partial`).
     std::error_code ec;
@@ -250,7 +279,7 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
             continue;
           }
         }
-        resume_from(path, study, rows);
+        resume_from(path, study, inputs_digest, rows);
       }
     for (const auto& r : rows) summary.resumed += r ? 1 : 0;
   }
@@ -261,9 +290,10 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
   // nor the CSV may be an input (the study, its base case, the case's torque table) or each other.
   std::vector<std::filesystem::path> inputs{study.base_case};
   if (!study.source.empty()) inputs.emplace_back(study.source);
+  inputs.insert(inputs.end(), study.inputs.begin(), study.inputs.end());
   try {
-    const std::string table = parse_case(study.base_case_text, study.base_case.string(), {}).input.table_file;
-    if (!table.empty()) inputs.emplace_back(table);
+    for (const std::string& f : parse_case(study.base_case_text, study.base_case.string(), study.fixed).files)
+      inputs.emplace_back(f);
   } catch (const Error&) {
     // the base case's own errors are reported by the runs
   }
@@ -274,7 +304,7 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
     refuse_output_over_inputs(options.csv, taken);
   }
   Hdf5File file(output, inputs);
-  write_study_attributes(file, study, summary.runs, shard);
+  write_study_attributes(file, study, summary.runs, shard, inputs_digest);
   StudyTableWriter table(file, layout, rows);  // resumed runs are on disk again from here
 
   std::mutex mutex;  // guards rows, kept, the counters' report and the file
@@ -368,7 +398,8 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
   study.base_case_text = read_study_attribute(shards.front(), "base_case_text");  // as the runs saw it
   const std::vector<StudyPoint> points = expand_study(study);
   StudyRows rows(points.size());
-  for (const std::string& shard : shards) resume_from(shard, study, rows);
+  const std::string inputs_digest = read_study_attribute(shards.front(), "input_files");
+  for (const std::string& shard : shards) resume_from(shard, study, inputs_digest, rows);
   std::string ignored;
   const StudyTableLayout layout = layout_of(read_study_columns(shards.front(), ignored), study, points);
   SweepSummary summary;
@@ -388,7 +419,7 @@ SweepSummary merge_study_files(const std::vector<std::string>& shards, const std
     refuse_output_over_inputs(csv, taken);
   }
   Hdf5File file(output, inputs);
-  write_study_attributes(file, study, summary.runs, StudyShard{});
+  write_study_attributes(file, study, summary.runs, StudyShard{}, inputs_digest);
   StudyTableWriter table(file, layout, rows);
   summary.ranking = rank_designs(study, points, rows);
   summary.nearest = nearest_designs(study, points, rows);

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -349,9 +350,9 @@ std::vector<double> parse_ratios(const std::string& text) {
   while (from <= text.size()) {
     const std::size_t comma = std::min(text.find(',', from), text.size());
     const std::string item = text.substr(from, comma - from);
-    char* end = nullptr;
-    const double r = std::strtod(item.c_str(), &end);
-    if (item.empty() || !end || *end != '\0' || !(r > 0) || !std::isfinite(r))
+    double r = 0;  // from_chars: no leading space, no hexadecimal, the whole item
+    const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), r);
+    if (item.empty() || error != std::errc() || end != item.data() + item.size() || !(r > 0) || !std::isfinite(r))
       throw deltasim::StudyError(fmt::format("size: --ratios {}: expected auto or positive numbers separated by commas", text));
     out.push_back(r);
     from = comma + 1;
@@ -384,15 +385,21 @@ int size(const std::string& case_file, const deltasim::SizeOptions& search, cons
   const std::optional<deltasim::SweepSummary> result = run_study(study, output, o);
   if (!result) return kExitOk;  // a worker rank
   const deltasim::SweepSummary& s = *result;
+  if (!o.shard.empty()) {
+    std::cout << fmt::format("size: shard {}: {} of {} designs simulated, {} failed -> {}{}\n"
+                             "  `deltasim sweep merge` combines the shards and ranks the designs\n",
+                             o.shard, s.done, s.runs, s.failed, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+    return s.complete ? kExitOk : kExitFailed;
+  }
   std::cout << fmt::format("size: {} of {} designs simulated ({} resumed), {} failed, {} feasible, wall {:.1f} s -> {}{}\n",
                            s.done, s.runs, s.resumed, s.failed, s.ranking.size(), s.wall_seconds, output,
                            s.complete ? "" : " (INCOMPLETE: --resume completes it)");
-  if (!o.shard.empty()) {
-    std::cout << "  a shard: `deltasim sweep merge` combines the shards and ranks the designs\n";
-    return s.complete ? kExitOk : kExitFailed;
-  }
+  // Designs that could not be simulated (a solver failure, say) are in no ranking: named, and exit 1.
+  deltasim::SweepSummary failures_only = s;
+  failures_only.infeasible = 0;  // (the ranking says which are feasible)
+  print_failures_and_verdicts(failures_only);
   if (!s.complete) return kExitFailed;
-  const std::size_t shown = static_cast<std::size_t>(z.top);
+  const std::size_t shown = static_cast<std::size_t>(search.top);
   if (s.ranking.empty()) {
     std::cout << fmt::format("size: no design is feasible; the nearest{}:\n", s.nearest.empty() ? " (none ran)" : "");
     for (std::size_t k = 0; k < std::min(shown, s.nearest.size()); ++k)
@@ -402,7 +409,7 @@ int size(const std::string& case_file, const deltasim::SizeOptions& search, cons
   std::cout << fmt::format("best by {} (of {} feasible):\n", z.objective, s.ranking.size());
   for (std::size_t k = 0; k < std::min(shown, s.ranking.size()); ++k)
     std::cout << fmt::format("  {}. {}\n", k + 1, design_line(s.ranking[k], z.objective, true));
-  return kExitOk;
+  return s.failed == 0 ? kExitOk : kExitFailed;
 }
 
 int sweep_merge(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {

@@ -159,9 +159,9 @@ std::string drift_summary_json(const CaseConfig& config, const std::vector<Drift
 
 void refuse_summary_path(const std::string& path, const CaseConfig& config, const std::string& output) {
   if (path.empty()) return;
-  const std::vector<std::pair<std::string, const char*>> others = {
-      {config.source, "case file"}, {config.input.table_file, "torque table"}, {output, "output file"},
-      {output.empty() ? "" : output + ".partial", "output's partial file"}};
+  std::vector<std::pair<std::string, const char*>> others = {
+      {config.source, "case file"}, {output, "output file"}, {output.empty() ? "" : output + ".partial", "output's partial file"}};
+  for (const std::string& f : config.files) others.emplace_back(f, "input file (torque table, catalogue)");
   for (const auto& [other, what] : others)
     if (!other.empty() && same_path(path, other))
       throw OutputError(fmt::format("--summary-json {}: is the command's {} '{}': choose another name", path, what, other));

@@ -126,12 +126,14 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   case_reader::read_robot(root.sub("robot"), c.robot);
   case_reader::read_model(root.sub("model"), c.model);
   case_reader::read_initial(root.sub("initial"), c.initial);
-  case_reader::name_catalog_entries(doc, origin, base_dir);
+  if (std::string catalog = case_reader::name_catalog_entries(doc, origin, base_dir); !catalog.empty())
+    c.files.push_back(std::move(catalog));
   case_reader::read_drive(root.sub("drive"), c.drive);
   if (c.drive.mode != DriveMode::none && doc.contains("input"))
     root.sub("input").fail("", fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",
                                            to_string(c.drive.mode)), {"drive.mode"});
   case_reader::read_input(root.sub("input"), c.input, base_dir);
+  if (!c.input.table_file.empty()) c.files.push_back(c.input.table_file);
   case_reader::read_solver(root.sub("solver"), c.solver);
   // With drive states ARKODE integrates them implicitly: its additive methods have orders 3-5.
   // Checked where ARKODE runs (auto takes it for sampled control); elsewhere the key is not read.

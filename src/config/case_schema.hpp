@@ -30,7 +30,8 @@ void read_drive(Section s, DriveConfig& d);
 
 // case_schema_catalog.cpp: drive.motor.catalog and drive.gearbox.catalog, the named entries'
 // keys written into `doc` (before read_drive); `base_dir` resolves drive.catalog_file.
-void name_catalog_entries(toml::table& doc, Origin& origin, const std::filesystem::path& base_dir);
+/// Returns the catalogue file read (empty: the bundled ones, or none).
+std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::filesystem::path& base_dir);
 
 // case_schema_input.cpp: `base_dir` resolves a relative torque-table path.
 void read_input(Section s, InputConfig& in, const std::filesystem::path& base_dir);

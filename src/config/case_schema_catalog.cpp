@@ -28,19 +28,20 @@ toml::table& table_at(toml::table& doc, const std::vector<std::string>& path) {
 
 }  // namespace
 
-void name_catalog_entries(toml::table& doc, Origin& origin, const std::filesystem::path& base_dir) {
+std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::filesystem::path& base_dir) {
   Section drive = Section(&doc, "", origin).sub("drive");
   Section motor = drive.sub("motor"), gearbox = drive.sub("gearbox");
   const auto motors = motor.per_motor_string("catalog"), gearboxes = gearbox.per_motor_string("catalog");
   const auto file = drive.string("catalog_file");
   if (!motors && !gearboxes) {
     if (file) drive.fail("catalog_file", "names no entry: give drive.motor.catalog or drive.gearbox.catalog");
-    return;
+    return "";
   }
   Catalog catalog;
+  std::filesystem::path p;
   try {
     if (file) {
-      std::filesystem::path p(*file);
+      p = *file;
       if (p.is_relative()) p = base_dir / p;
       catalog = load_catalog(p);
     } else {
@@ -98,6 +99,7 @@ void name_catalog_entries(toml::table& doc, Origin& origin, const std::filesyste
       origin.overrides.emplace(key, brought_by);  // an error in it is reported at the name that brought it
     }
   }
+  return p.string();
 }
 
 }  // namespace deltasim::case_reader

@@ -70,6 +70,8 @@ class EntryReader {
     if (!n) fail("", "missing required key name");
     if (!n->is_string() || n->value<std::string>()->empty()) fail("name", "expected a non-empty string");
     name_ = *n->value<std::string>();
+    if (std::any_of(name_.begin(), name_.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; }))
+      fail("name", "a name holds no control characters (tabs, line breaks)");
     return name_;
   }
   std::optional<double> number(const std::string& key, bool required) {
@@ -112,9 +114,9 @@ CatalogEntry read_entry(const toml::table& t, const std::string& source, const s
   r.only(keys, gearbox ? std::vector<std::string>{"name", "mass", "price", "ratios"}
                        : std::vector<std::string>{"name", "mass", "price"});
   e.mass = *r.number("mass", true);
-  if (!(e.mass >= 0)) r.fail("mass", "must not be negative [kg]");
+  if (!(e.mass >= 0 && e.mass <= 1e4)) r.fail("mass", fmt::format("must be in [0, 1e4] kg, got {}", e.mass));
   e.price = r.number("price", false);
-  if (e.price && !(*e.price >= 0)) r.fail("price", "must not be negative");
+  if (e.price && !(*e.price >= 0 && *e.price <= 1e9)) r.fail("price", fmt::format("must be in [0, 1e9], got {}", *e.price));
   for (const auto& [key, case_key] : keys.required) {
     e.keys.emplace_back(case_key, *r.number(key, true));
     e.key_lines.push_back(r.line_of(key));

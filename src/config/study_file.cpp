@@ -130,7 +130,9 @@ void flatten(const toml::table& t, const std::string& prefix, std::vector<std::s
 
 constexpr long kMaxPoints = 10'000'000;
 
-StudyAxis read_grid_axis(StudyTable t) {
+/// `points`: the product of the axes read before this one, so that an axis that would take the
+/// study over kMaxPoints is refused before its values are made (three axes of 1e7 took 2 GB).
+StudyAxis read_grid_axis(StudyTable t, double points) {
   t.only({"key", "values", "start", "stop", "num"});
   StudyAxis axis;
   axis.key = t.string("key", true);
@@ -142,6 +144,8 @@ StudyAxis read_grid_axis(StudyTable t) {
     const double start = t.required_number("start"), stop = t.required_number("stop");
     const long num = t.integer("num").value_or(0);
     if (num < 1 || num > kMaxPoints) t.fail("num", fmt::format("must be 1 to {}", kMaxPoints));
+    if (points * static_cast<double>(num) > static_cast<double>(kMaxPoints))
+      t.fail("num", fmt::format("the grid would have {:.3g} points, more than {}", points * static_cast<double>(num), kMaxPoints));
     for (long k = 0; k < num; ++k) {
       // start (1 - f) + stop f: the end points exactly (start + (stop - start) f missed stop by an
       // ulp, which then failed the key's range), and no overflow of stop - start over all doubles.
@@ -374,7 +378,11 @@ StudyDefinition parse_study(const std::string& text, const std::string& source) 
     }
     return out;
   };
-  for (const toml::table* t : tables("grid")) s.grid.push_back(read_grid_axis(StudyTable(*t, "grid", s.source)));
+  double grid_points = 1;
+  for (const toml::table* t : tables("grid")) {
+    s.grid.push_back(read_grid_axis(StudyTable(*t, "grid", s.source), grid_points));
+    grid_points *= static_cast<double>(s.grid.back().values.size());
+  }
   for (const toml::table* t : tables("zip")) s.zipped.push_back(read_zip(StudyTable(*t, "zip", s.source)));
   if (const toml::node* r = root.get("random")) {
     if (!r->is_table()) root.fail("random", "expected a [random] table");

@@ -671,10 +671,7 @@ struct Hdf5Writer::Impl {
 
 Hdf5Writer::Hdf5Writer(const std::string& path, const CaseConfig& config, Hdf5Options options)
     : impl_(std::make_unique<Impl>()) {
-  std::vector<std::filesystem::path> inputs;
-  if (!config.source.empty()) inputs.emplace_back(config.source);
-  if (!config.input.table_file.empty()) inputs.emplace_back(config.input.table_file);
-  impl_->owned = std::make_unique<Hdf5File>(path, inputs, options);
+  impl_->owned = std::make_unique<Hdf5File>(path, input_paths(config), options);
   impl_->file = impl_->owned.get();
   impl_->open("", config);
 }

@@ -5,6 +5,13 @@
 
 namespace deltasim {
 
+std::vector<std::filesystem::path> input_paths(const CaseConfig& config) {
+  std::vector<std::filesystem::path> out;
+  if (!config.source.empty()) out.emplace_back(config.source);
+  for (const std::string& f : config.files) out.emplace_back(f);
+  return out;
+}
+
 Model build_model(const CaseConfig& config) {
   return build_model(config, payload_schedule(config.trajectory).carried_after(0.0));
 }

@@ -154,6 +154,15 @@ TEST(ExactInputs, AStudysCsvAndOutputNeverLandOnItsInputsOrEachOther) {
   const test::CommandResult ok = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --csv " + dir + "/s.csv");
   EXPECT_EQ(ok.code, 0) << ok.output;
   EXPECT_TRUE(fs::exists(dir + "/s.csv"));
+  // --resume on the same inputs takes the finished runs; after the torque table changed it refuses.
+  const test::CommandResult same = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --resume");
+  EXPECT_EQ(same.code, 0) << same.output;
+  EXPECT_NE(same.output.find("(2 resumed)"), std::string::npos) << same.output;
+  std::ofstream(table_copy) << "time,tau1,tau2,tau3\n0,2,2,2\n1,2,2,2\n";
+  const test::CommandResult changed = test::run_deltasim(sweep + "-o " + dir + "/s.h5 --resume");
+  EXPECT_EQ(changed.code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("a file the base case reads has changed since"), std::string::npos) << changed.output;
+  EXPECT_NE(changed.output.find("tau.csv"), std::string::npos) << changed.output;
 }
 
 TEST(ExactInputs, MessagesNameTheCause) {

@@ -142,6 +142,28 @@ TEST(Size, OptionsTheCataloguesCannotMeetAreRefused) {
   EXPECT_THROW(size_study(test::source_path("cases/report-pd.toml"), SizeOptions{}), StudyError);  // no drives
 }
 
+TEST(Size, WhatTheSearchChoosesOrReadsIsNeitherOverriddenNorOverwritten) {
+  const std::string size = "size " + default_case() + " -q -o " + testing::TempDir() + "/guard.h5 ";
+  for (const auto& [args, words] : std::vector<std::pair<std::string, std::string>>{
+           {"--set drive.motor.resistance=5", "the search sets drive.motor.resistance for each design"},
+           {"--vary drive.gearbox.ratio=10,50", "the search sets drive.gearbox.ratio for each design"},
+           {"--set drive.motor.catalog=LV400", "the search chooses the motor"},
+           {"--vary robot.platform_mass=0.5,-1", "size: --vary: --set robot.platform_mass=-1: robot.platform_mass: must be positive"},
+           {"--ratios 0x32", "expected auto or positive numbers"}}) {
+    const test::CommandResult r = test::run_deltasim(size + args + (args.find("--ratios") == 0 ? "" : " --ratios 50"));
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(words), std::string::npos) << args << "\n" << r.output;
+  }
+  // The catalogues are inputs: -o and --csv never replace them.
+  const std::string motors = temp_file("guarded-motors.toml", bundled_motor_catalog().text);
+  for (const std::string& args : {"--motors " + motors + " -o " + motors, "--motors " + motors + " --csv " + motors}) {
+    const test::CommandResult r = test::run_deltasim("size " + default_case() + " -q --ratios 50 " + args +
+                                                     (args.find("--csv") != std::string::npos ? " -o " + testing::TempDir() + "/g2.h5" : ""));
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(file_bytes(motors), bundled_motor_catalog().text) << args;
+  }
+}
+
 TEST(Size, TheBestDesignIsTheBruteForceLoopsBest) {
   // Three motors on one gearbox at three ratios: the search against every combination run alone.
   SizeOptions o;

@@ -63,6 +63,16 @@ TEST(StudyFile, ErrorsNameTheFileLineAndKey) {
   const std::string twice = write_study(
       "bad4.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvalues = [0.3]\n[[grid]]\nkey = \"model.alpha\"\nvalues = [0.4]\n");
   EXPECT_THROW(load_study(twice), StudyError);
+  // An axis that takes the grid over the limit is refused before its values are made.
+  const std::string huge = write_study("bad5.toml", study_header() +
+                                                        "[[grid]]\nkey = \"model.alpha\"\nstart = 0.1\nstop = 0.9\nnum = 10000\n"
+                                                        "[[grid]]\nkey = \"robot.platform_mass\"\nstart = 0.4\nstop = 0.6\nnum = 10000\n");
+  try {
+    load_study(huge);
+    ADD_FAILURE();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad5.toml:13: grid.num: the grid would have 1e+08 points"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha"}), StudyError);
   EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha=0.3,,0.4"}), StudyError);
 }

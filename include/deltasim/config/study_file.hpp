@@ -68,6 +68,7 @@ struct StudyDefinition {
   std::uint64_t seed = 1;
   bool keep_runs = false;             ///< also store each run's full result under /runs/<k>
   std::optional<SizeSpec> size;       ///< a sizing search ([size]): the study file gets /ranking
+  std::vector<std::filesystem::path> inputs;  ///< other files it read (catalogues): no output may replace them
 };
 
 /// A batch job's share of a study: the points k with k % count == index.

@@ -1,6 +1,7 @@
 #pragma once
 // One simulation case: every layer's settings together, as the case-file compiler (config/)
 // produces them or as code builds them (docs/api.md), plus how long to run and how often to sample.
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ struct CaseConfig {
   std::string source;     ///< path of the case file
   std::string text;       ///< full case text, stored in the output
   std::vector<std::string> overrides;  ///< --set arguments applied, in order
+  std::vector<std::string> files;      ///< the other files it reads (a torque table, a catalogue), resolved
   RobotConfig robot;
   ModelConfig model;
   InitialConfig initial;
@@ -54,6 +56,9 @@ struct CaseConfig {
   RequirementsConfig requirements;
 };
 
+
+/// The case file and every other file it reads: what no output may replace.
+std::vector<std::filesystem::path> input_paths(const CaseConfig& config);
 
 /// The case's robot (its robot and model settings) at the start: with robot.payload_mass unless
 /// trajectory.carry_payload picks it later.
