@@ -33,6 +33,9 @@ std::vector<std::pair<std::string, std::string>> varied_of(const StudyPoint& p, 
   return out;
 }
 
+/// NaN (nothing known) orders below every number, so that the sorts' order is total.
+double ordered(double x) { return std::isnan(x) ? -std::numeric_limits<double>::infinity() : x; }
+
 double ratio_of(const StudyPoint& p) {
   for (const auto& [key, value] : p.values)
     if (key == "drive.gearbox.ratio") return std::stod(value);
@@ -64,11 +67,14 @@ std::vector<RankedDesign> rank_designs(const StudyDefinition& study, const std::
     else d.objective = d.smallest_margin;
     out.push_back(std::move(d));
   }
-  // Smaller is better, but for the margin; then the larger margin, then the earlier row.
+  // Smaller is better, but for the margin; then the larger margin, then the earlier row (a total
+  // order: std::sort, whose result does not depend on the order it was given).
   const bool larger = z.objective == "margin";
-  std::stable_sort(out.begin(), out.end(), [larger](const RankedDesign& a, const RankedDesign& b) {
-    if (a.objective != b.objective) return larger ? a.objective > b.objective : a.objective < b.objective;
-    return a.smallest_margin > b.smallest_margin;
+  std::sort(out.begin(), out.end(), [larger](const RankedDesign& a, const RankedDesign& b) {
+    const double oa = ordered(a.objective), ob = ordered(b.objective);
+    if (oa != ob) return larger ? oa > ob : oa < ob;
+    const double ma = ordered(a.smallest_margin), mb = ordered(b.smallest_margin);
+    return ma != mb ? ma > mb : a.run < b.run;
   });
   return out;
 }
@@ -90,8 +96,10 @@ std::vector<RankedDesign> nearest_designs(const StudyDefinition& study, const st
     d.limiting = rows[k]->limiting;
     out.push_back(std::move(d));
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const RankedDesign& a, const RankedDesign& b) { return a.smallest_margin > b.smallest_margin; });
+  std::sort(out.begin(), out.end(), [](const RankedDesign& a, const RankedDesign& b) {
+    const double ma = ordered(a.smallest_margin), mb = ordered(b.smallest_margin);
+    return ma != mb ? ma > mb : a.run < b.run;
+  });
   return out;
 }
 

@@ -282,7 +282,9 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
     // No feasible design (exit 1): the nearest by their plan's smallest margin, and what limits each.
     std::vector<std::size_t> order(candidates.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return plans[a].margin > plans[b].margin; });
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return plans[a].margin != plans[b].margin ? plans[a].margin > plans[b].margin : a < b;
+    });
     std::string shown;
     for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(options.top), order.size()); ++i)
       shown += "\n  " + *plans[order[i]].reason;

@@ -16,12 +16,16 @@
 namespace deltasim::case_reader {
 namespace {
 
-/// The table at `path` (dotted) in `doc`, made where missing.
-toml::table& table_at(toml::table& doc, const std::vector<std::string>& path) {
+/// The table at `path` (dotted) in `doc`, made where missing; a value where a table belongs is
+/// an error at it.
+toml::table& table_at(toml::table& doc, const std::vector<std::string>& path, const Origin& origin) {
   toml::table* t = &doc;
+  std::string at;
   for (const std::string& part : path) {
     if (!t->contains(part)) t->insert_or_assign(part, toml::table{});
+    if (!t->get(part)->is_table()) Section(t, at, origin).fail(part, "expected a table (a catalogue entry sets keys in it)");
     t = t->get(part)->as_table();
+    at = at.empty() ? part : at + "." + part;
   }
   return *t;
 }
@@ -84,7 +88,7 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
       }
       const std::string leaf = parts.back();
       parts.pop_back();
-      toml::table& t = table_at(doc, parts);
+      toml::table& t = table_at(doc, parts, origin);
       if (t.contains(leaf))
         Section(&t, key.substr(0, key.rfind('.')), origin)
             .fail(leaf, fmt::format("given with drive.{}.catalog, whose entry sets it: give one of them", kind));
