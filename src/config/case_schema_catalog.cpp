@@ -71,7 +71,8 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
       }
     }
     const std::string brought_by = fmt::format("drive.{}.catalog = \"{}\" ({}:{})", kind, arm[0]->name, catalog.source, arm[0]->line);
-    for (const auto& [key, value] : arm[0]->keys) {
+    for (const auto& entry_key : arm[0]->keys) {
+      const std::string& key = entry_key.first;  // (a structured binding cannot be captured in C++20)
       // One value for every arm, or one per arm where the arms' entries differ.
       std::array<double, 3> v{};
       for (int i = 0; i < 3; ++i) {
