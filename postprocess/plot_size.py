@@ -114,7 +114,8 @@ def best_overrides(size):
     keys = definition["zip"][0]["keys"]
     for key in keys:
         value = size[f"runs/parameters/{key}"][run]
-        out.append(f"{key}={value!r}" if isinstance(value, (float, np.floating)) else f"{key}={value}")
+        # (a Python float's repr: NumPy 2 writes np.float64(...) for its own)
+        out.append(f"{key}={float(value)!r}" if isinstance(value, (float, np.floating)) else f"{key}={value}")
     return out
 
 

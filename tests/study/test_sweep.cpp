@@ -139,7 +139,7 @@ TEST(Sweep, ANamedZipGroupsLabelsAreATextColumnOfTheTable) {
   EXPECT_EQ(r.failed, 0);
   std::string text;
   const auto t = read_study_columns(out, text);
-  const StudyColumn& labels = column(t, "parameters/gain");
+  const StudyColumn labels = column(t, "parameters/gain");  // (a copy: GCC 14 sees a dangling reference)
   EXPECT_TRUE(labels.text);
   EXPECT_EQ(labels.strings, (std::vector<std::string>{"soft", "7"}));
   EXPECT_EQ(column(t, "parameters/input.kp").values, (std::vector<double>{20.0, 40.0}));
