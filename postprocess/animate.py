@@ -22,15 +22,23 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import deltasim  # noqa: E402
 
 
-def robot_points(q, L1, rA, rB):
-    """Shoulders A_i, elbows B_i, platform corners D_i for one pose (report eq. 5 convention)."""
-    theta = 2 * np.pi * np.arange(3) / 3
+def per_chain(attrs, name, default=None):
+    """A geometry attribute as one value per chain (the file has a scalar where the chains agree)."""
+    value = attrs.get(name, default)
+    return np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
+
+
+def robot_points(q, L1, rA, rB, theta=None):
+    """Shoulders A_i, elbows B_i, platform corners D_i for one pose (report eq. 5 convention); the
+    lengths and radii are one per chain (or one for all), theta the chains' angles on the base."""
+    theta = 2 * np.pi * np.arange(3) / 3 if theta is None else np.asarray(theta, dtype=float)
+    L1, rA, rB = (np.broadcast_to(np.asarray(x, dtype=float), (3,)) for x in (L1, rA, rB))
     u = np.stack([np.cos(theta), np.sin(theta), np.zeros(3)], axis=1)
     p, phi = q[:3], q[3:]
-    A = rA * u
+    A = rA[:, None] * u
     B = (rA + L1 * np.cos(phi))[:, None] * u
     B[:, 2] = -L1 * np.sin(phi)
-    D = p + rB * u
+    D = p + rB[:, None] * u
     return A, B, D
 
 
@@ -53,14 +61,15 @@ def main(argv=None):
     parser.add_argument("--dpi", type=float, default=80.0)
     args = parser.parse_args(argv)
     run = deltasim.read(args.run)
-    L1 = float(run.attrs["upper_arm_length"])
-    rA, rB = float(run.attrs["base_radius"]), float(run.attrs["platform_radius"])
+    L1 = per_chain(run.attrs, "upper_arm_length")
+    rA, rB = per_chain(run.attrs, "base_radius"), per_chain(run.attrs, "platform_radius")
+    theta = per_chain(run.attrs, "chain_angles", 2 * np.pi * np.arange(3) / 3)  # (files before chain_angles)
     q, t = run["state/q"], run.time
     frames = frame_indices(t, args.fps, args.speed, args.min_frames, args.max_frames)
     ref = run["reference/q"][:, :3] if "reference/q" in run else None
 
     # Limits around everything the robot sweeps, the same scale on every axis (a true picture).
-    pts = np.vstack([np.vstack(robot_points(q[k], L1, rA, rB)) for k in frames])
+    pts = np.vstack([np.vstack(robot_points(q[k], L1, rA, rB, theta)) for k in frames])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     half = 0.55 * (hi - lo).max()
     mid = 0.5 * (lo + hi)
@@ -88,7 +97,7 @@ def main(argv=None):
     title = ax.set_title("")
 
     def draw(k):
-        A, B, D = robot_points(q[k], L1, rA, rB)
+        A, B, D = robot_points(q[k], L1, rA, rB, theta)
         ring = lambda P: np.vstack([P, P[:1]])  # noqa: E731
         for line, pts in ((base, ring(A)), (platform, ring(D))):
             line.set_data(pts[:, 0], pts[:, 1])
@@ -98,7 +107,7 @@ def main(argv=None):
             arms[i].set_3d_properties([A[i, 2], B[i, 2]])
             forearms[i].set_data([B[i, 0], D[i, 0]], [B[i, 1], D[i, 1]])
             forearms[i].set_3d_properties([B[i, 2], D[i, 2]])
-            names[i].set_position_3d(B[i] + 0.04 * half * (B[i] - A[i]) / L1)  # just past the elbow
+            names[i].set_position_3d(B[i] + 0.04 * half * (B[i] - A[i]) / L1[i])  # just past the elbow
         path.set_data(q[: k + 1, 0], q[: k + 1, 1])
         path.set_3d_properties(q[: k + 1, 2])
         title.set_text(f"{run.label}\nt = {t[k]:.3f} s")

@@ -34,7 +34,7 @@ def main(argv=None):
     with h5py.File(args.drift, "r") as f:
         table = f["drift_table"][()]
         case = _text(f.attrs.get("case_name", "?"))
-        L2 = float(f.attrs["forearm_length"])
+        L2 = float(np.min(f.attrs["forearm_length"]))  # the shortest forearm (one per chain, or one for all)
         names = [_text(n) for n in table["formulation"]]
         curves = {}
         for name in names:

@@ -220,8 +220,9 @@ def main(argv=None):
     joint_figure(run, "state/v", "platform velocity", {"m/s"}, out("platform_velocity"))
     series_figure(run, "input/tau", "arm torques (after the gearbox)", out("torques"))
     series_figure(run, "state/lambda", "Lagrange multipliers", out("multipliers"))
-    # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): |g| / (2 L2) is how much forearm i is too long or short
-    L2 = float(run.attrs["forearm_length"])
+    # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): |g| / (2 L2) is how much forearm i is too long or
+    # short (one axis for all: the shortest forearm's, the largest length error)
+    L2 = float(np.min(run.attrs["forearm_length"]))
     series_figure(run, "diagnostics/constraint", "position constraint drift g(q)", out("drift_position"),
                   semilog=True, absolute=True, secondary=("forearm length error |g| / (2 L2) [mm]", 1e3 / (2 * L2)))
     series_figure(run, "diagnostics/constraint_velocity", "velocity constraint drift G v",

@@ -42,6 +42,25 @@ inline Model report_model(Variant variant, double alpha = 0.5) {
   return build_model(report_robot(), ModelConfig{variant, alpha});
 }
 
+/// A Delta as built, not as drawn: every chain with its own lengths, radii, direction on the
+/// base and link masses (a few per cent apart, the direction by a few degrees).
+inline RobotConfig asymmetric_robot() {
+  RobotConfig r;
+  r.upper_arm_length = PerChain(0.5, 0.515, 0.49);
+  r.forearm_length = PerChain(0.6, 0.62, 0.585);
+  r.base_radius = PerChain(0.1, 0.108, 0.095);
+  r.platform_radius = PerChain(0.05, 0.046, 0.054);
+  r.chain_angles = PerChain(0.03, 2.0943951023931953 - 0.05, 4.1887902047863905 + 0.04);
+  r.links.upper_arm_mass = PerChain(0.103, 0.11, 0.098);
+  r.links.forearm_mass = PerChain(0.124, 0.13, 0.119);
+  r.links.upper_arm_inertia = PerChain(0.0086, 0.0095, 0.0079);
+  return r;
+}
+
+inline Model asymmetric_model(Variant variant, double alpha = 0.5) {
+  return build_model(asymmetric_robot(), ModelConfig{variant, alpha});
+}
+
 /// Motor angles well inside the workspace.
 inline Vec3 random_angles(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-0.2, 1.1);

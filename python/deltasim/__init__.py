@@ -62,14 +62,15 @@ except ImportError:  # reading only; the library's errors cannot occur without i
 # One row per event, not per sample: never cut to a killed run's `samples` rows.
 _EVENT_TABLES = ("drive/events", "payload/events")
 
-_KEY = re.compile(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*")
+_KEY = re.compile(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*(\[[012]\])?")  # [i]: one chain's or arm's element
 
 
 def _checked_key(key):
     """A dotted case key, or CaseError: text after a key ("model.alpha=0.9 #") would set another
     value than the one asked for."""
     if not isinstance(key, str) or not _KEY.fullmatch(key):
-        raise CaseError(f"{key!r} is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha)")
+        raise CaseError(f"{key!r} is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha, "
+                        "or one chain's element, e.g. robot.forearm_length[2])")
     return key
 
 
@@ -135,6 +136,10 @@ class Case:
     def __getitem__(self, key):
         if key in self._overrides:
             return self._overrides[key]
+        element = re.fullmatch(r"(.*)\[([012])\]", key)
+        if element:  # one chain's or arm's value: of the whole key's array, or its one number
+            whole = self[element.group(1)]
+            return whole[int(element.group(2))] if isinstance(whole, list) else whole
         try:
             return self._file_value(key)
         except _Missing:

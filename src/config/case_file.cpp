@@ -63,7 +63,23 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
                                   c == '\n' ? "a newline" : c == '\r' ? "a carriage return" : c == '\t' ? "a tab" : "a control character"));
   const auto eq = arg.find('=');
   if (eq == std::string::npos || eq == 0) throw CaseError(fmt::format("{}: expected KEY.PATH=VALUE", where));
-  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
+  std::string path = arg.substr(0, eq);
+  const std::string value = arg.substr(eq + 1);
+  // KEY[i]: one element of a key with a value per chain or arm (applied by its reader).
+  std::optional<int> element;
+  if (path.back() == ']') {
+    const std::size_t open = path.rfind('[');
+    const bool valid = open != std::string::npos && open > 0 && path[open - 1] != '.' && open + 3 == path.size() &&
+                       path[open + 1] >= '0' && path[open + 1] <= '2';
+    if (!valid)
+      throw CaseError(fmt::format("{}: '{}': one element of a key is KEY[0], KEY[1] or KEY[2] (chain or arm 1, 2 or 3)",
+                                  where, shown(path)));
+    element = path[open + 1] - '0';
+    path.resize(open);
+  }
+  if (path.find_first_of("[]") != std::string::npos)
+    throw CaseError(fmt::format("{}: '{}': brackets only at the end, for one element (KEY[0], KEY[1], KEY[2])", where,
+                                shown(arg.substr(0, eq))));
   // Split by hand: getline would drop a trailing empty part ("solver." would read as "solver").
   std::vector<std::string> parts;
   for (std::size_t begin = 0;;) {
@@ -90,9 +106,21 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
   origin.overrides[path] = where;
   origin.override_order.push_back(path);
   toml::table parsed;
+  bool bare = false;
   try {
     parsed = toml::parse(text);
   } catch (const toml::parse_error&) {
+    bare = true;
+  }
+  if (element) {
+    if (bare) parsed.insert_or_assign("v", value);
+    if (parsed["v"].is_table() || parsed["v"].is_array())
+      throw CaseError(fmt::format("{}: one element takes one value", where));
+    origin.elements[path].push_back({*element, std::move(parsed), where});
+    return;
+  }
+  origin.elements.erase(path);  // the whole key replaces any element set before it
+  if (bare) {
     t->insert_or_assign(parts.back(), value);  // a bare word: a string
     return;
   }
@@ -105,7 +133,7 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
 }  // namespace
 
 CaseConfig parse_case(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
-  Origin origin{source, {}, {}, {}};
+  Origin origin{source, {}, {}, {}, {}, {}};
   if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
@@ -162,6 +190,17 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
                            {"simulation.duration"});
   case_reader::read_output(root.sub("output"), c.output, c.simulation.duration);
   root.finish();
+  for (const auto& [path, elements] : origin.elements) {
+    if (origin.elements_read.count(path)) continue;
+    std::vector<std::string> known(origin.known.begin(), origin.known.end());
+    const std::string near = nearest(path, known);
+    // A key problem, as an unknown key is: every point of a study varying it would fail.
+    throw UnknownCaseKey(origin.known.count(path)
+                        ? fmt::format("{}: {}: takes one value, not one per chain or arm: set it without [{}]",
+                                      elements.front().where, path, elements.front().index)
+                        : fmt::format("{}: {}: unknown key{}", elements.front().where, path,
+                                      near.empty() ? "" : fmt::format("; did you mean '{}'?", near)));
+  }
 
   // Checks that need the model: the pose must assemble and stay clear of singularities, and so
   // must every point of a planned trajectory.

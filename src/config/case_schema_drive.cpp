@@ -36,7 +36,7 @@ void read_drive(Section s, DriveConfig& d) {
   };
   // Motor and gearbox numbers: one for all three arms, or an array of one per arm.
   auto assign_per_arm = [](Section& t, const std::string& key, auto& arms, auto field) {
-    if (auto v = t.per_motor(key))
+    if (auto v = t.per_motor(key, std::array<double, 3>{arms[0].*field, arms[1].*field, arms[2].*field}))
       for (int i = 0; i < 3; ++i) arms[i].*field = (*v)[i];
   };
   auto per_arm = [&](Section& t, const std::string& key, auto& arms, auto field, Sign sign, double lo, double hi,
@@ -156,9 +156,9 @@ void read_drive(Section s, DriveConfig& d) {
     SignalConfig& c = d.command;
     if (auto k = t.choice("kind", name_pairs(kSignalKindNames)))
       c.kind = *k;
-    if (auto v = t.per_motor("value")) c.value = *v;
-    if (auto v = t.per_motor("slope")) c.slope = *v;
-    if (auto v = t.per_motor("amplitude")) c.amplitude = *v;
+    if (auto v = t.per_motor("value", c.value)) c.value = *v;
+    if (auto v = t.per_motor("slope", c.slope)) c.slope = *v;
+    if (auto v = t.per_motor("amplitude", c.amplitude)) c.amplitude = *v;
     // Volts or amperes, by mode: the larger of the two ranges.
     t.check_range("value", c.value, -kMaxVoltage, kMaxVoltage, "(V or A)");
     t.check_range("slope", c.slope, -1e8, 1e8, "(V/s or A/s)");

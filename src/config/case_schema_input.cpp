@@ -36,7 +36,7 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
     if (!read) s.fail(key, fmt::format("is not used by input kind {}", kind_names[0]), {"input.kind"});
   }
   auto assign = [&](const std::string& key, double MotorInputConfig::*field) {
-    if (auto v = s.per_motor(key))
+    if (auto v = s.per_motor(key, std::array<double, 3>{in.motors[0].*field, in.motors[1].*field, in.motors[2].*field}))
       for (int i = 0; i < 3; ++i) in.motors[i].*field = (*v)[i];
   };
   assign("torque", &MotorInputConfig::torque);

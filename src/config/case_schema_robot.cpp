@@ -12,21 +12,30 @@ void read_robot(Section s, RobotConfig& r) {
     if (!(x > 0)) s.fail(key, fmt::format("must be positive, got {}", x));
     return x;
   };
-  r.upper_arm_length = positive("upper_arm_length", r.upper_arm_length);
-  r.forearm_length = positive("forearm_length", r.forearm_length);
-  r.base_radius = positive("base_radius", r.base_radius);
-  r.platform_radius = s.number("platform_radius", r.platform_radius);
-  if (!(r.platform_radius >= 0)) s.fail("platform_radius", "must not be negative");
+  // Geometry: one number for the three chains, or one per chain.
+  enum class Sign { above_zero, non_negative, any };
+  auto per_chain = [&](Section& t, const std::string& key, PerChain& field, Sign sign, double lo, double hi,
+                       const char* unit) {
+    if (auto v = t.per_motor(key, field)) field = *v;
+    for (int i = 0; i < 3; ++i) {
+      const std::string which = t.arm_prefix(key, i);
+      if (sign == Sign::above_zero && !(field[i] > 0)) t.fail(key, fmt::format("{}must be positive, got {}", which, field[i]));
+      if (sign == Sign::non_negative && !(field[i] >= 0)) t.fail(key, fmt::format("{}must not be negative", which));
+      t.check_range(key, field[i], lo, hi, unit, which);
+    }
+  };
+  per_chain(s, "upper_arm_length", r.upper_arm_length, Sign::above_zero, kMinLength, kMaxLength, "m");
+  per_chain(s, "forearm_length", r.forearm_length, Sign::above_zero, kMinLength, kMaxLength, "m");
+  per_chain(s, "base_radius", r.base_radius, Sign::above_zero, kMinLength, kMaxLength, "m");
+  per_chain(s, "platform_radius", r.platform_radius, Sign::non_negative, 0, kMaxLength, "m");
+  // A chain's direction: a full turn either way (a value in degrees, 120, is out of it).
+  per_chain(s, "chain_angles", r.chain_angles, Sign::any, -2 * kPi, 2 * kPi, "rad");
   r.platform_mass = positive("platform_mass", r.platform_mass);
   r.payload_mass = s.number("payload_mass", r.payload_mass);
   if (!(r.payload_mass >= 0)) s.fail("payload_mass", "must not be negative");
   r.gravity = s.number("gravity", r.gravity);
   if (!(r.gravity >= 0)) s.fail("gravity", "must not be negative (it acts along -Z)");
   if (auto f = s.vec3("external_force")) r.external_force = *f;
-  s.check_range("upper_arm_length", r.upper_arm_length, kMinLength, kMaxLength, "m");
-  s.check_range("forearm_length", r.forearm_length, kMinLength, kMaxLength, "m");
-  s.check_range("base_radius", r.base_radius, kMinLength, kMaxLength, "m");
-  s.check_range("platform_radius", r.platform_radius, 0, kMaxLength, "m");
   s.check_range("platform_mass", r.platform_mass, kMinMass, kMaxMass, "kg");
   s.check_range("payload_mass", r.payload_mass, 0, kMaxMass, "kg");
   s.check_range("gravity", r.gravity, 0, 100, "m/s^2");
@@ -39,21 +48,29 @@ void read_robot(Section s, RobotConfig& r) {
     if (x && !(*x > 0)) l.fail(key, fmt::format("must be positive, got {}", *x));
     return x;
   };
-  k.upper_arm_mass = optional_positive("upper_arm_mass");
-  k.forearm_mass = optional_positive("forearm_mass");
+  // The links' masses and inertia: one number for the three chains, or one per chain.
+  auto optional_per_chain = [&](const std::string& key, double lo, double hi, const char* unit) {
+    std::optional<PerChain> v;
+    if (auto x = l.per_motor(key)) v = PerChain(*x);
+    if (v)
+      for (int i = 0; i < 3; ++i) {
+        if (!((*v)[i] > 0)) l.fail(key, fmt::format("{}must be positive, got {}", l.arm_prefix(key, i), (*v)[i]));
+        l.check_range(key, (*v)[i], lo, hi, unit, l.arm_prefix(key, i));
+      }
+    return v;
+  };
+  k.upper_arm_mass = optional_per_chain("upper_arm_mass", kMinMass, kMaxMass, "kg");
+  k.forearm_mass = optional_per_chain("forearm_mass", kMinMass, kMaxMass, "kg");
   k.width = optional_positive("width");
   k.thickness = optional_positive("thickness");
   k.density = optional_positive("density");
-  k.upper_arm_inertia = optional_positive("upper_arm_inertia");
+  k.upper_arm_inertia = optional_per_chain("upper_arm_inertia", 1e-10, 1e5, "kg m^2");
   auto in_range = [&](const std::string& key, const std::optional<double>& x, double lo, double hi, const char* unit) {
     if (x) l.check_range(key, *x, lo, hi, unit);
   };
-  in_range("upper_arm_mass", k.upper_arm_mass, kMinMass, kMaxMass, "kg");
-  in_range("forearm_mass", k.forearm_mass, kMinMass, kMaxMass, "kg");
   in_range("width", k.width, 1e-4, 1, "m");
   in_range("thickness", k.thickness, 1e-4, 1, "m");
   in_range("density", k.density, 1, 1e5, "kg/m^3");
-  in_range("upper_arm_inertia", k.upper_arm_inertia, 1e-10, 1e5, "kg m^2");
   const bool direct = k.upper_arm_mass || k.forearm_mass;
   const bool geometric = k.width || k.thickness || k.density;
   if (direct && geometric)
@@ -68,10 +85,11 @@ void read_robot(Section s, RobotConfig& r) {
   if (!direct && !geometric) l.fail("", "give upper_arm_mass and forearm_mass, or width, thickness and density");
   if (geometric) {  // the masses of eq. 77 must be in the range given masses have
     const double section = *k.width * *k.thickness * *k.density;
-    for (const double m : {section * r.upper_arm_length, section * r.forearm_length})
-      if (!(m >= kMinMass && m <= kMaxMass))
-        l.fail("density", fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg", m,
-                                      kMinMass, kMaxMass));
+    for (int i = 0; i < 3; ++i)
+      for (const double m : {section * r.upper_arm_length[i], section * r.forearm_length[i]})
+        if (!(m >= kMinMass && m <= kMaxMass))
+          l.fail("density", fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg",
+                                        m, kMinMass, kMaxMass));
   }
   l.finish();
   s.finish();

@@ -158,24 +158,41 @@ std::optional<std::vector<std::array<double, 3>>> Section::vec3_list(const std::
   return out;
 }
 
-std::optional<std::array<double, 3>> Section::per_motor(const std::string& key) {
-  if (!has(key)) return std::nullopt;
-  const toml::node& n = *table_->get(key);
-  const toml::array* a = n.as_array();
-  if (!a) {
-    const double x = to_number(key, n);
-    return std::array<double, 3>{x, x, x};
+std::optional<std::array<double, 3>> Section::per_motor(const std::string& key,
+                                                        std::optional<std::array<double, 3>> fallback) {
+  std::optional<std::array<double, 3>> out;
+  if (has(key)) {
+    const toml::node& n = *table_->get(key);
+    if (const toml::array* a = n.as_array()) {
+      if (a->size() != 3)
+        fail(key, fmt::format("expected a number or an array of 3 numbers (one per {}), got an array of {}", unit_name(),
+                              a->size()));
+      out.emplace();
+      for (std::size_t i = 0; i < 3; ++i) (*out)[i] = to_number(key, *a->get(i), arm_prefix(key, static_cast<int>(i)));
+    } else {
+      const double x = to_number(key, n);
+      out = std::array<double, 3>{x, x, x};
+    }
   }
-  if (a->size() != 3)
-    fail(key, fmt::format("expected a number or an array of 3 numbers (one per arm), got an array of {}", a->size()));
-  std::array<double, 3> out{};
-  for (std::size_t i = 0; i < 3; ++i) out[i] = to_number(key, *a->get(i), arm_prefix(key, static_cast<int>(i)));
+  const auto elements = origin_.elements.find(join(key));
+  if (elements == origin_.elements.end()) return out;
+  origin_.elements_read.insert(join(key));
+  if (!out) out = fallback;
+  if (!out)
+    throw CaseError(fmt::format("{}: {}: has no default to change one element of: give the key's three values", 
+                                elements->second.front().where, join(key)));
+  for (const Origin::Element& e : elements->second)
+    (*out)[e.index] = to_number(key, *e.value.get("v"), fmt::format("{} {}: ", unit_name(), e.index + 1));
   return out;
 }
 
+const char* Section::unit_name() const { return path_.starts_with("robot") ? "chain" : "arm"; }
+
 std::string Section::arm_prefix(const std::string& key, int i) const {
   const toml::node* n = table_ ? table_->get(key) : nullptr;
-  return n && n->is_array() ? fmt::format("arm {}: ", i + 1) : "";
+  const bool per_element = n && n->is_array();
+  const bool element_set = origin_.elements.count(join(key)) > 0;
+  return per_element || element_set ? fmt::format("{} {}: ", unit_name(), i + 1) : "";
 }
 
 std::optional<std::array<std::string, 3>> Section::per_motor_string(const std::string& key) {

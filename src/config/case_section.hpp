@@ -26,6 +26,16 @@ struct Origin {
   /// Every dotted key the reader has asked for so far: the vocabulary for "did you mean".
   mutable std::set<std::string> known;
 
+  /// `--set KEY[i]=VALUE`: element i of a key that takes one value per chain or arm, applied by
+  /// the reader over the file's value (or the default), so that a key absent from the file works.
+  struct Element {
+    int index;
+    toml::table value;  ///< "v = VALUE"
+    std::string where;  ///< the --set argument
+  };
+  std::map<std::string, std::vector<Element>> elements;  // dotted path -> in the order given
+  mutable std::set<std::string> elements_read;           // the paths a reader applied
+
   /// The --set argument that set `path`, a table above it or a key below it; empty if none.
   std::string argument_for(const std::string& path) const;
 
@@ -84,8 +94,11 @@ class Section {
   /// An array of [x, y, z] arrays.
   std::optional<std::vector<std::array<double, 3>>> vec3_list(const std::string& key);
 
-  /// A number for all three arms (motors), or an array of one number per arm.
-  std::optional<std::array<double, 3>> per_motor(const std::string& key);
+  /// A number for all three arms (chains), or an array of one number per arm, with any
+  /// `--set KEY[i]=VALUE` applied over it; where the key is absent, over `fallback` (the
+  /// default), and with no fallback such an element is an error.
+  std::optional<std::array<double, 3>> per_motor(const std::string& key,
+                                                 std::optional<std::array<double, 3>> fallback = std::nullopt);
 
   /// "arm 2: " where `key` holds one value per arm, to name the arm in a message; else "".
   std::string arm_prefix(const std::string& key, int i) const;
@@ -103,6 +116,9 @@ class Section {
 
   /// Reject keys nobody asked for.
   void finish() const;
+
+  /// What one of three values belongs to: "chain" in [robot], else "arm".
+  const char* unit_name() const;
 
   std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const std::string& path() const { return path_; }

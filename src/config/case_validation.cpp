@@ -1,5 +1,6 @@
 #include "deltasim/config/case_validation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string_view>
@@ -45,10 +46,13 @@ std::optional<KeyedProblem> hold_beyond_limits(const CaseConfig& config, const V
     // A mass typed in grams is the slip that makes a start need 1000 times the current.
     std::string hint;
     const RobotConfig& r = config.robot;
+    auto heaviest = [](const std::optional<PerChain>& m) {
+      return m ? std::optional<double>(std::max({(*m)[0], (*m)[1], (*m)[2]})) : std::nullopt;
+    };
     for (auto [key, mass] : {std::pair{"robot.payload_mass", std::optional<double>(r.payload_mass)},
                              std::pair{"robot.platform_mass", std::optional<double>(r.platform_mass)},
-                             std::pair{"robot.links.upper_arm_mass", r.links.upper_arm_mass},
-                             std::pair{"robot.links.forearm_mass", r.links.forearm_mass}})
+                             std::pair{"robot.links.upper_arm_mass", heaviest(r.links.upper_arm_mass)},
+                             std::pair{"robot.links.forearm_mass", heaviest(r.links.forearm_mass)}})
       if (mass && *mass > 20 && *mass / 1000 <= 20) {
         hint = fmt::format(" ({} = {:g} kg: a mass in grams? masses are in kilograms)", key, *mass);
         break;

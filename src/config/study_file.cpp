@@ -18,10 +18,13 @@
 namespace deltasim {
 namespace {
 
-/// A dotted case key: names of letters, digits and '_' between dots. A study's keys become
-/// "KEY=VALUE" overrides, so text after a key ("model.alpha=0.9 #") would set another value
-/// than the one the table records.
-bool is_case_key(const std::string& key) {
+/// A dotted case key: names of letters, digits and '_' between dots, and at the end [0], [1] or
+/// [2] for one chain's or arm's element. A study's keys become "KEY=VALUE" overrides, so text
+/// after a key ("model.alpha=0.9 #") would set another value than the one the table records.
+bool is_case_key(std::string key) {
+  if (key.size() > 3 && key[key.size() - 3] == '[' && key.back() == ']' && key[key.size() - 2] >= '0' &&
+      key[key.size() - 2] <= '2')
+    key.resize(key.size() - 3);
   if (key.empty() || key.front() == '.' || key.back() == '.') return false;
   char previous = '.';
   for (const char c : key) {
@@ -33,7 +36,9 @@ bool is_case_key(const std::string& key) {
 }
 
 std::string key_problem(const std::string& key) {
-  return fmt::format("\"{}\" is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha)", key);
+  return fmt::format("\"{}\" is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha, or "
+                     "one chain's element, e.g. robot.forearm_length[2])",
+                     key);
 }
 
 

@@ -38,7 +38,7 @@ void check_initial_values(const Formulation& f, const Model& model, const Mechan
   // Scale of the dynamic rows: the largest generalised force present.
   const double scale =
       1.0 + passive_force(model, pose.q, pose.v).lpNorm<Eigen::Infinity>() + tau.lpNorm<Eigen::Infinity>();
-  if (!(iv.residual_norm <= 1e-9 * scale) || !(g <= 1e-10 * model.L2 * model.L2))
+  if (!(iv.residual_norm <= 1e-9 * scale) || !(g <= 1e-10 * shortest_forearm(model) * shortest_forearm(model)))
     throw std::runtime_error(fmt::format(
         "inconsistent initial values: residual {:.3e}, |g| {:.3e} m^2 (the pose may be singular)", iv.residual_norm, g));
 }
@@ -59,7 +59,7 @@ std::vector<GenericSample> generic_samples(const Model& model) {
     if (const auto q = pose_from_angles(model, phi)) {
       s.q = *q;
     } else if (attempt >= 200) {
-      s.q << 0.1 * unit(rng), 0.1 * unit(rng), -model.L1 - 0.5 * model.L2 + 0.1 * unit(rng), phi;
+      s.q << 0.1 * unit(rng), 0.1 * unit(rng), -model.chains[0].L1 - 0.5 * model.chains[0].L2 + 0.1 * unit(rng), phi;
     } else {
       continue;
     }

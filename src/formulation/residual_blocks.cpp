@@ -76,7 +76,7 @@ Vec3 acceleration_block(const Model& model, const Vec6& v, const Vec6& a, double
     const int arm = kArms + i;
     const double rate = v[arm];
     const Vec3 w = v.segment<3>(kPlatform) - cp.e * rate;
-    const double g = cp.d.squaredNorm() - model.L2 * model.L2;
+    const double g = cp.d.squaredNorm() - model.chains[i].L2 * model.chains[i].L2;
     const double gv = 2.0 * cp.d.dot(w);
     r[i] = 2.0 * cp.d.dot(a.segment<3>(kPlatform) - cp.e * a[arm]) + 2.0 * w.squaredNorm() -
            2.0 * cp.d.dot(cp.f) * rate * rate + 2.0 * alpha * gv + beta * beta * g;

@@ -8,8 +8,9 @@
 namespace deltasim {
 
 Vec3 elbow_position(const Model& model, int i, double phi) {
-  const double radial = model.r + model.L1 * std::cos(phi);
-  return {radial * model.cos_theta[i], radial * model.sin_theta[i], -model.L1 * std::sin(phi)};
+  const Chain& c = model.chains[i];
+  const double radial = c.r + c.L1 * std::cos(phi);
+  return {radial * c.cos_theta, radial * c.sin_theta, -c.L1 * std::sin(phi)};
 }
 
 ChainPoint chain_point(const Model& model, const Vec6& q, int i) {
@@ -24,7 +25,7 @@ Vec3 constraint(const Model& model, const Vec6& q) {
   Vec3 g;
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint cp = chain_point(model, q, i);
-    g[i] = cp.d.squaredNorm() - model.L2 * model.L2;
+    g[i] = cp.d.squaredNorm() - model.chains[i].L2 * model.chains[i].L2;
   }
   return g;
 }
@@ -45,7 +46,7 @@ ConstraintResidual constraint_and_velocity(const Model& model, const Vec6& q, co
   Mat36 G = Mat36::Zero();
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint cp = chain_point(model, q, i);
-    r.g[i] = cp.d.squaredNorm() - model.L2 * model.L2;
+    r.g[i] = cp.d.squaredNorm() - model.chains[i].L2 * model.chains[i].L2;
     G.block<1, 3>(i, kPlatform) = 2.0 * cp.d.transpose();
     G(i, kArms + i) = -2.0 * cp.d.dot(cp.e);
   }
@@ -65,7 +66,7 @@ Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v) {
 }
 
 std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
-  // Trilateration with equal radii L2 in a frame spanned by the three elbows.
+  // Trilateration (spheres of radius L2_i about the elbows) in a frame spanned by the three elbows.
   const Vec3 c1 = elbow_position(model, 0, phi[0]);
   const Vec3 c2 = elbow_position(model, 1, phi[1]);
   const Vec3 c3 = elbow_position(model, 2, phi[2]);
@@ -78,9 +79,12 @@ std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
   if (!(j > 1e-12)) return std::nullopt;  // elbows collinear
   ey /= j;
   const Vec3 ez = ex.cross(ey);
-  const double x = d / 2.0;
-  const double y = (i * i + j * j - 2.0 * i * x) / (2.0 * j);
-  const double z2 = model.L2 * model.L2 - x * x - y * y;
+  const double R1 = model.chains[0].L2, R2 = model.chains[1].L2, R3 = model.chains[2].L2;
+  // The terms in R1^2 - R2^2 and R1^2 - R3^2 vanish for equal forearms, leaving the symmetric
+  // robot's numbers as they were.
+  const double x = d / 2.0 + (R1 * R1 - R2 * R2) / (2.0 * d);
+  const double y = (R1 * R1 - R3 * R3 + i * i + j * j - 2.0 * i * x) / (2.0 * j);
+  const double z2 = R1 * R1 - x * x - y * y;
   if (!(z2 >= 0.0)) return std::nullopt;
   const double z = std::sqrt(z2);
   const Vec3 a = c1 + x * ex + y * ey + z * ez;
@@ -108,10 +112,10 @@ SingularityMeasures singularity_measures(const Model& model, const Vec6& q) {
   Mat3 D;
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint cp = chain_point(model, q, i);
-    s.serial[i] = std::abs(cp.d.dot(cp.e)) / (model.L1 * model.L2);
+    s.serial[i] = std::abs(cp.d.dot(cp.e)) / (model.chains[i].L1 * model.chains[i].L2);
     D.col(i) = cp.d;
   }
-  s.parallel = std::abs(D.determinant()) / (model.L2 * model.L2 * model.L2);
+  s.parallel = std::abs(D.determinant()) / (model.chains[0].L2 * model.chains[1].L2 * model.chains[2].L2);
   return s;
 }
 

@@ -54,8 +54,8 @@ std::optional<Vec3> assembly_angles(const Model& model, const Vec3& p) {
 }
 
 std::optional<HeightRange> reachable_height_range(const Model& model, double x, double y) {
-  // No point is farther below the base than the arm and forearm stretched in line.
-  const double bottom = -(model.L1 + model.L2);
+  // No point is farther below the base than the longest arm and forearm stretched in line.
+  const double bottom = -longest_reach(model);
   const double step = -bottom / kHeightScanSteps;
   std::optional<int> first, last;
   for (int k = 0; k < kHeightScanSteps; ++k) {  // z = 0 (the base plane) is never reached

@@ -41,7 +41,7 @@ constexpr int kBudget = 4000;           // pieces bounded before leaving the seg
 /// What a piece must clear: R^2 - K^2 per chain (reach, and the serial measure, which is
 /// sqrt(R^2 - K^2) / L2 on the elbow-out branch) and |det(d1, d2, d3)|.
 struct Limits {
-  double h_min;    // [m^2]
+  std::array<double, 3> h_min;  // per chain [m^2]
   double det_min;  // [m^3]
 };
 
@@ -51,21 +51,22 @@ struct Limits {
 /// corners p0 and p1; false if the chain may not reach some point of it or the measure may fail.
 bool bound_forearm(const Model& m, const Limits& lim, int i, const Vec3& p0, const Vec3& p1,
                    const std::array<Interval, 3>& world, std::array<Interval, 3>& d) {
-  const double ct = m.cos_theta[i], st = m.sin_theta[i];
+  const Chain& c = m.chains[i];
+  const double ct = c.cos_theta, st = c.sin_theta, L1 = c.L1, L2 = c.L2;
   // The chain's plane coordinates are linear in p: over the straight piece, their ends bound them.
-  const Interval x = hull(p0.x() * ct + p0.y() * st - m.r, p1.x() * ct + p1.y() * st - m.r, kWiden);
+  const Interval x = hull(p0.x() * ct + p0.y() * st - c.r, p1.x() * ct + p1.y() * st - c.r, kWiden);
   const Interval y = hull(-p0.x() * st + p0.y() * ct, -p1.x() * st + p1.y() * ct, kWiden);
   const Interval& z = world[2];
   const double side = z.hi < -kWiden ? -1.0 : 1.0;  // z.lo > kWiden is checked by the caller otherwise
   const Interval R2 = sqr(x) + sqr(z);
-  const Interval K = (0.5 / m.L1) * (R2 + sqr(y) + (m.L1 * m.L1 - m.L2 * m.L2));
+  const Interval K = (0.5 / L1) * (R2 + sqr(y) + (L1 * L1 - L2 * L2));
   const Interval h = R2 - sqr(K);
-  if (!(h.lo >= lim.h_min)) return false;
+  if (!(h.lo >= lim.h_min[i])) return false;
   const Interval S = sqrt_of_positive(h);
-  const Interval c = cosine_range(divide_by_positive(x * K + side * (z * S), R2));
-  const Interval s = cosine_range(divide_by_positive(side * (S * x) - K * z, R2));
-  const Interval radial = (m.L1 * c) + m.r;
-  d = {world[0] - ct * radial, world[1] - st * radial, world[2] + m.L1 * s};
+  const Interval cos_phi = cosine_range(divide_by_positive(x * K + side * (z * S), R2));
+  const Interval sin_phi = cosine_range(divide_by_positive(side * (S * x) - K * z, R2));
+  const Interval radial = (L1 * cos_phi) + c.r;
+  d = {world[0] - ct * radial, world[1] - st * radial, world[2] + L1 * sin_phi};
   return true;
 }
 
@@ -87,12 +88,14 @@ bool piece_clear(const Model& m, const Limits& lim, const Vec3& p0, const Vec3& 
 
 bool segment_clear(const Model& model, const SafetyConfig& safety, const Vec3& a, const Vec3& b) {
   // No reachable point lies farther out than this; beyond it (or at NaN) there is nothing to show.
-  const double reach = model.L1 + model.L2 + std::abs(model.r);
+  double reach = 0.0;
+  for (const Chain& c : model.chains) reach = std::max(reach, c.L1 + c.L2 + std::abs(c.r));
   if (!(std::max(a.norm(), b.norm()) <= 2 * reach)) return false;
-  const double L2 = model.L2;
   const double serial = std::max(safety.serial_margin, 0.0) + kMeasureSlack;
-  const Limits lim{serial * serial * L2 * L2, (std::max(safety.parallel_margin, 0.0) + kMeasureSlack) * L2 * L2 * L2};
-  if (!(lim.h_min > 0 && lim.det_min > 0)) return false;  // a NaN margin
+  const auto& c = model.chains;
+  Limits lim{{}, (std::max(safety.parallel_margin, 0.0) + kMeasureSlack) * c[0].L2 * c[1].L2 * c[2].L2};
+  for (int i = 0; i < kNumChains; ++i) lim.h_min[i] = serial * serial * c[i].L2 * c[i].L2;
+  if (!(lim.h_min[0] > 0 && lim.h_min[1] > 0 && lim.h_min[2] > 0 && lim.det_min > 0)) return false;  // a NaN margin
   // Depth first, halving the pieces that cannot be shown clear: the stack holds one waiting
   // sibling per level.
   struct Piece {

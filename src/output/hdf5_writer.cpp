@@ -495,10 +495,16 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   set_attribute(root, "atol_velocity", config.solver.velocity_atol());
   set_attribute(root, "atol_multiplier", config.solver.multiplier_atol());
   set_attribute(root, "multipliers_in_error_test", static_cast<long long>(config.solver.multipliers_in_error_test));
-  set_attribute(root, "upper_arm_length", config.robot.upper_arm_length);  // geometry, for animations
-  set_attribute(root, "forearm_length", config.robot.forearm_length);
-  set_attribute(root, "base_radius", config.robot.base_radius);
-  set_attribute(root, "platform_radius", config.robot.platform_radius);
+  // Geometry, for animations: a scalar where the three chains agree, else one value per chain.
+  const RobotConfig& robot = config.robot;
+  for (const auto& [name, value] : {std::pair{"upper_arm_length", &robot.upper_arm_length},
+                                    {"forearm_length", &robot.forearm_length}, {"base_radius", &robot.base_radius},
+                                    {"platform_radius", &robot.platform_radius}, {"chain_angles", &robot.chain_angles}}) {
+    if (value->uniform())
+      set_attribute(root, name, (*value)[0]);
+    else
+      set_attribute(root, name, to_vec3(*value));
+  }
   set_attribute(root, "duration", config.simulation.duration);
   set_attribute(root, "output_interval", config.output.interval);
   set_attribute(root, "output_compression", std::string(name_of(kCompressionNames, config.output.compression)));

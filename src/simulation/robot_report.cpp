@@ -31,6 +31,17 @@ std::string vec(double a, double b, double c) {
   return fmt::format("({}, {}, {})", num(clean(a)), num(clean(b)), num(clean(c)));
 }
 
+/// One figure of the chains at six digits: a number when they agree, else (chain 1, chain 2, chain 3).
+template <typename Figure>
+std::string per_chain(const Model& m, Figure figure) {
+  const auto& c = m.chains;
+  const double a = figure(c[0]), b = figure(c[1]), d = figure(c[2]);
+  return a == b && b == d ? fmt::format("{:.6g}", a) : fmt::format("({:.6g}, {:.6g}, {:.6g})", a, b, d);
+}
+std::string per_chain(const Model& m, double Chain::*field) {
+  return per_chain(m, [field](const Chain& c) { return c.*field; });
+}
+
 DriveMargins drive_margins_at(const CaseConfig& config, const Model& m, const Vec6& q) {
   const DriveConfig& d = config.drive;
   Vec3 torque, rate = Vec3::Zero(), current, rms, voltage;
@@ -153,17 +164,23 @@ std::string robot_report(const CaseConfig& config) {
   line(fmt::format("case        {} ({})", config.name, config.source));
   line(fmt::format("variant     {}{}", to_string(m.variant),
                    m.variant == Variant::lumped ? fmt::format(" (alpha = {})", num(m.alpha)) : ""));
-  line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", num(m.L1), num(m.L2),
-                   num(m.rA), num(m.rB), num(m.r)));
+  line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", per_chain(m, &Chain::L1),
+                   per_chain(m, &Chain::L2), per_chain(m, &Chain::rA), per_chain(m, &Chain::rB), per_chain(m, &Chain::r)));
+  if (!m.symmetric) {
+    constexpr double kDegree = 180.0 / 3.14159265358979323846;
+    line(fmt::format("            chains at theta = ({:.6g}, {:.6g}, {:.6g}) deg on the base; where the chains differ,"
+                     " figures are (chain 1, chain 2, chain 3)",
+                     m.chains[0].theta * kDegree, m.chains[1].theta * kDegree, m.chains[2].theta * kDegree));
+  }
   const bool carried = !payload_schedule(config.trajectory).always;
-  line(fmt::format("masses      platform mp = {:.6g} kg ({}), upper arm m1 = {:.6g} kg, forearm m2 = {:.6g} kg", m.mp,
+  line(fmt::format("masses      platform mp = {:.6g} kg ({}), upper arm m1 = {} kg, forearm m2 = {} kg", m.mp,
                    carried ? fmt::format("at the start; the payload {:.6g} kg from each pick to the next place",
                                          config.robot.payload_mass)
                            : "payload included",
-                   m.m1, m.m2));
+                   per_chain(m, &Chain::m1), per_chain(m, &Chain::m2)));
   const bool same_jr = m.Jr[0] == m.Jr[1] && m.Jr[1] == m.Jr[2];
-  line(fmt::format("inertias    I1 = {:.6g} kg m^2 (upper arm about the motor axis), m2 L1^2 = {:.6g} kg m^2, Jr = {} kg m^2",
-                   m.I1, m.m2 * m.L1 * m.L1,
+  line(fmt::format("inertias    I1 = {} kg m^2 (upper arm about the motor axis), m2 L1^2 = {} kg m^2, Jr = {} kg m^2",
+                   per_chain(m, &Chain::I1), per_chain(m, [](const Chain& c) { return c.m2 * c.L1 * c.L1; }),
                    same_jr ? fmt::format("{:.6g}", m.Jr[0]) : fmt::format("({:.6g}, {:.6g}, {:.6g})", m.Jr[0], m.Jr[1], m.Jr[2])));
   const Mat6 M = mass_matrix(m, q);
   line(fmt::format("mass matrix diag(M) = ({:.6g}, {:.6g}, {:.6g}; {:.6g}, {:.6g}, {:.6g})", M(0, 0), M(1, 1), M(2, 2),

@@ -29,15 +29,30 @@ double condition_number(const Mat3& J) {
 }  // namespace
 
 WorkspaceBox workspace_box(const Model& model) {
-  const double reach = model.L1 + model.L2;
-  const double radial = model.r + reach;
-  // A forearm end is at most L2 from its chain's vertical plane through the axis; the three
-  // planes at theta_i = 0, 2pi/3, 4pi/3 bound a hexagon: |x| <= 2 L2 / sqrt(3), |y| <= L2.
-  const double half_x = std::min(radial, 2.0 * model.L2 / std::sqrt(3.0));
-  const double half_y = std::min(radial, model.L2);
   WorkspaceBox box;
-  box.lower = Vec3(-half_x, -half_y, -reach);
-  box.upper = Vec3(half_x, half_y, 0.0);
+  if (model.symmetric) {
+    const Chain& c = model.chains[0];
+    const double reach = c.L1 + c.L2;
+    const double radial = c.r + reach;
+    // A forearm end is at most L2 from its chain's vertical plane through the axis; the three
+    // planes at theta_i = 0, 2pi/3, 4pi/3 bound a hexagon: |x| <= 2 L2 / sqrt(3), |y| <= L2.
+    const double half_x = std::min(radial, 2.0 * c.L2 / std::sqrt(3.0));
+    const double half_y = std::min(radial, c.L2);
+    box.lower = Vec3(-half_x, -half_y, -reach);
+    box.upper = Vec3(half_x, half_y, 0.0);
+    return box;
+  }
+  // Any other robot: p lies within L1_i + L2_i of the point at r_i on chain i's ray (the
+  // shoulder with the platform offset folded in), so in the intersection of the three balls' boxes.
+  box.lower = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  box.upper = Vec3::Constant(std::numeric_limits<double>::infinity());
+  for (const Chain& c : model.chains) {
+    const Vec3 centre(c.r * c.cos_theta, c.r * c.sin_theta, 0.0);
+    const double reach = c.L1 + c.L2;
+    box.lower = box.lower.cwiseMax(centre - Vec3::Constant(reach));
+    box.upper = box.upper.cwiseMin(centre + Vec3::Constant(reach));
+  }
+  box.upper.z() = 0.0;
   return box;
 }
 

@@ -37,8 +37,8 @@ TEST(CaseFile, BundledReportPdIsTheReportScenario) {
   EXPECT_EQ(c.name, "report-pd");
   EXPECT_EQ(c.model.variant, Variant::lumped);
   EXPECT_EQ(c.model.alpha, 0.5);
-  EXPECT_EQ(*c.robot.links.upper_arm_mass, 0.103);
-  EXPECT_EQ(*c.robot.links.forearm_mass, 0.124);
+  EXPECT_EQ(*c.robot.links.upper_arm_mass, PerChain(0.103));
+  EXPECT_EQ(*c.robot.links.forearm_mass, PerChain(0.124));
   EXPECT_EQ(c.solver.rtol, 1e-8);
   EXPECT_EQ(c.simulation.duration, 2.0);
   EXPECT_EQ(c.output.interval, 1e-3);
@@ -54,7 +54,7 @@ TEST(CaseFile, BundledReportPdIsTheReportScenario) {
 
 TEST(CaseFile, DefaultsApplyToOmittedKeys) {
   const CaseConfig c = parse_case(kMinimal, "case.toml");
-  EXPECT_EQ(c.robot.upper_arm_length, 0.5);
+  EXPECT_EQ(c.robot.upper_arm_length, PerChain(0.5));
   EXPECT_EQ(c.solver.linear_solver, LinearSolverKind::klu);
   EXPECT_EQ(c.solver.angle_atol(), c.solver.rtol);
   EXPECT_FALSE(c.solver.multipliers_in_error_test);
@@ -72,7 +72,7 @@ TEST(CaseFile, SetOverridesPublicKeys) {
   EXPECT_EQ(c.solver.rtol, 1e-10);
   EXPECT_EQ(c.simulation.duration, 0.5);
   EXPECT_EQ(c.output.interval, 0.01);
-  EXPECT_EQ(*c.robot.links.forearm_mass, 0.2);
+  EXPECT_EQ(*c.robot.links.forearm_mass, PerChain(0.2));
   EXPECT_EQ(c.overrides.size(), 8u);
 }
 

@@ -63,8 +63,8 @@ struct Fixture {
   ActuatorState state;
   SolverConfig solver;
   std::unique_ptr<Formulation> formulation;
-  Fixture(Variant v, FormulationKind kind)
-      : model(test::report_model(v)),
+  Fixture(Variant v, FormulationKind kind, bool asymmetric = false)
+      : model(asymmetric ? test::asymmetric_model(v) : test::report_model(v)),
         home(*pose_from_angles(model, Vec3(0.5, 0.5, 0.5))),
         input(model, pd_input(), home),
         state(input.initial_state()),
@@ -95,19 +95,26 @@ struct Fixture {
   }
 };
 
-using Case = std::tuple<FormulationKind, Variant>;
-class EveryFormulation : public ::testing::TestWithParam<Case> {};
+/// (formulation, variant, a robot whose chains all differ)
+using Case = std::tuple<FormulationKind, Variant, bool>;
+class EveryFormulation : public ::testing::TestWithParam<Case> {
+ protected:
+  static Fixture fixture() {
+    return Fixture(std::get<1>(GetParam()), std::get<0>(GetParam()), std::get<2>(GetParam()));
+  }
+};
 INSTANTIATE_TEST_SUITE_P(
     All, EveryFormulation,
     ::testing::Combine(::testing::Values(FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl,
                                          FormulationKind::minimal, FormulationKind::projection),
-                       ::testing::Values(Variant::seed, Variant::lumped, Variant::rod)),
+                       ::testing::Values(Variant::seed, Variant::lumped, Variant::rod), ::testing::Bool()),
     [](const auto& p) {
-      return std::string(to_string(std::get<0>(p.param))) + "_" + to_string(std::get<1>(p.param));
+      return std::string(to_string(std::get<0>(p.param))) + "_" + to_string(std::get<1>(p.param)) +
+             (std::get<2>(p.param) ? "_asymmetric" : "");
     });
 
 TEST_P(EveryFormulation, JacobianMatchesCentralDifferences) {
-  const Fixture f(std::get<1>(GetParam()), std::get<0>(GetParam()));
+  const Fixture f = fixture();
   std::mt19937 rng(11);
   for (int trial = 0; trial < 12; ++trial) {
     const auto [y, yp] = f.random_state(rng);
@@ -118,7 +125,7 @@ TEST_P(EveryFormulation, JacobianMatchesCentralDifferences) {
 }
 
 TEST_P(EveryFormulation, NonzerosStayInsideThePattern) {
-  const Fixture f(std::get<1>(GetParam()), std::get<0>(GetParam()));
+  const Fixture f = fixture();
   std::mt19937 rng(12);
   const SparsityPattern& p = f.formulation->pattern();
   const int n = f.formulation->size();
@@ -137,14 +144,16 @@ TEST_P(EveryFormulation, NonzerosStayInsideThePattern) {
         }
   }
   if (std::get<0>(GetParam()) == FormulationKind::index1) {
-    // 78 structural nonzeros for the diagonal mass matrix (76: chain 1 lies in the XZ plane, so
-    // its elbow moves with no Y component), 16 more for rod's coupling.
-    EXPECT_EQ(p.nonzeros(), std::get<1>(GetParam()) == Variant::rod ? 92 : 76);
+    // 78 structural nonzeros for the diagonal mass matrix, 18 more for rod's coupling; 2 fewer of
+    // each when chain 1 lies in the XZ plane, as in the symmetric robot (its elbow moves with no Y
+    // component).
+    const int in_plane = std::get<2>(GetParam()) ? 0 : 2;
+    EXPECT_EQ(p.nonzeros(), (std::get<1>(GetParam()) == Variant::rod ? 96 : 78) - (std::get<1>(GetParam()) == Variant::rod ? 2 * in_plane : in_plane));
   }
 }
 
 TEST_P(EveryFormulation, InitialValuesSatisfyEveryRow) {
-  const Fixture f(std::get<1>(GetParam()), std::get<0>(GetParam()));
+  const Fixture f = fixture();
   const MechanicalPose pose{f.home, velocity_from_platform(f.model, f.home, Vec3(0.2, 0.1, 0.0))};
   const InitialValues iv = f.formulation->initial_values(pose, 0.0);
   Eigen::VectorXd r(f.formulation->size());
@@ -159,7 +168,7 @@ TEST_P(EveryFormulation, InitialValuesSatisfyEveryRow) {
 }
 
 TEST_P(EveryFormulation, ResidualAndJacobianDoNotAllocate) {
-  const Fixture f(std::get<1>(GetParam()), std::get<0>(GetParam()));
+  const Fixture f = fixture();
   std::mt19937 rng(14);
   const auto [y, yp] = f.random_state(rng);
   const int n = f.formulation->size();
@@ -226,25 +235,80 @@ TEST(Index1, SeedResidualReproducesReportEquations57To62) {
     Eigen::VectorXd r(15);
     ASSERT_TRUE(f.formulation->residual(t, y.data(), yp.data(), r.data()));
     const double Xp = y[0], Yp = y[1], Zp = y[2];
-    const double mp3 = m.mp + 3 * m.m2, g = m.gravity;
+    const double mp3 = m.mp + 3 * m.chains[0].m2, g = m.gravity;
     const Eigen::Map<const Vec3> lam(y.data() + 12);
     const Vec3 tau = f.input.torques(f.state, t, y.segment<6>(0), y.segment<6>(6), nullptr);
     double sx = 0, sy = 0, sz = 0;
     for (int i = 0; i < 3; ++i) {
       const double th = 2 * M_PI * i / 3, ph = y[3 + i];
-      sx += 2 * lam[i] * (Xp - (m.r + m.L1 * std::cos(ph)) * std::cos(th));
-      sy += 2 * lam[i] * (Yp - (m.r + m.L1 * std::cos(ph)) * std::sin(th));
-      sz += 2 * lam[i] * (Zp + m.L1 * std::sin(ph));
+      sx += 2 * lam[i] * (Xp - (m.chains[0].r + m.chains[0].L1 * std::cos(ph)) * std::cos(th));
+      sy += 2 * lam[i] * (Yp - (m.chains[0].r + m.chains[0].L1 * std::cos(ph)) * std::sin(th));
+      sz += 2 * lam[i] * (Zp + m.chains[0].L1 * std::sin(ph));
     }
     EXPECT_NEAR(r[6], mp3 * yp[6 + 0] - (0 + sx), 1e-11);                // eq. 57, Fpx = 0
     EXPECT_NEAR(r[7], mp3 * yp[6 + 1] - (0 + sy), 1e-11);                // eq. 58
     EXPECT_NEAR(r[8], mp3 * yp[6 + 2] + mp3 * g - (0 + sz), 1e-11);      // eq. 59
     for (int i = 0; i < 3; ++i) {                                        // eqs. 60-62
       const double th = 2 * M_PI * i / 3, ph = y[3 + i];
-      const double lhs = (m.m1 / 3 + m.m2) * m.L1 * m.L1 * yp[9 + i] + (m.m1 / 2 + m.m2) * g * m.L1 * std::cos(ph);
-      const double rhs = tau[i] + 2 * lam[i] * m.L1 *
-                                      ((Xp * std::cos(th) + Yp * std::sin(th) - m.r) * std::sin(ph) + Zp * std::cos(ph));
+      const double lhs = (m.chains[0].m1 / 3 + m.chains[0].m2) * m.chains[0].L1 * m.chains[0].L1 * yp[9 + i] + (m.chains[0].m1 / 2 + m.chains[0].m2) * g * m.chains[0].L1 * std::cos(ph);
+      const double rhs = tau[i] + 2 * lam[i] * m.chains[0].L1 *
+                                      ((Xp * std::cos(th) + Yp * std::sin(th) - m.chains[0].r) * std::sin(ph) + Zp * std::cos(ph));
       EXPECT_NEAR(r[9 + i], lhs - rhs, 1e-11) << "eq. " << 60 + i;
+    }
+  }
+}
+
+TEST(Index1, SeedResidualOfAnAsymmetricRobotIsTheReportEquationsChainByChain) {
+  // eqs. 57-62 with each chain's own L1_i, r_i = rA_i - rB_i, theta_i, m2_i and I1_i (the report
+  // writes I1 = m1 L1^2 / 3; this robot's I1_i are given), summed over the chains where the
+  // report multiplies by 3.
+  const Fixture f(Variant::seed, FormulationKind::index1, true);
+  const Model& m = f.model;
+  ASSERT_FALSE(m.symmetric);
+  std::mt19937 rng(14);
+  for (int trial = 0; trial < 10; ++trial) {
+    const auto [y, yp] = f.random_state(rng);
+    const double t = 0.13 * trial;
+    Eigen::VectorXd r(15);
+    ASSERT_TRUE(f.formulation->residual(t, y.data(), yp.data(), r.data()));
+    const double Xp = y[0], Yp = y[1], Zp = y[2], g = m.gravity;
+    const double platform = m.mp + m.chains[0].m2 + m.chains[1].m2 + m.chains[2].m2;
+    const Eigen::Map<const Vec3> lam(y.data() + 12);
+    const Vec3 tau = f.input.torques(f.state, t, y.segment<6>(0), y.segment<6>(6), nullptr);
+    double sx = 0, sy = 0, sz = 0;
+    for (int i = 0; i < 3; ++i) {
+      const Chain& c = m.chains[i];
+      const double th = test::asymmetric_robot().chain_angles[i], ph = y[3 + i];
+      sx += 2 * lam[i] * (Xp - (c.rA - c.rB + c.L1 * std::cos(ph)) * std::cos(th));
+      sy += 2 * lam[i] * (Yp - (c.rA - c.rB + c.L1 * std::cos(ph)) * std::sin(th));
+      sz += 2 * lam[i] * (Zp + c.L1 * std::sin(ph));
+    }
+    EXPECT_NEAR(r[6], platform * yp[6] - sx, 1e-11);
+    EXPECT_NEAR(r[7], platform * yp[7] - sy, 1e-11);
+    EXPECT_NEAR(r[8], platform * yp[8] + platform * g - sz, 1e-11);
+    for (int i = 0; i < 3; ++i) {
+      const Chain& c = m.chains[i];
+      const double th = test::asymmetric_robot().chain_angles[i], ph = y[3 + i];
+      const double lhs = (c.I1 + c.m2 * c.L1 * c.L1) * yp[9 + i] + (c.m1 / 2 + c.m2) * g * c.L1 * std::cos(ph);
+      const double rhs = tau[i] + 2 * lam[i] * c.L1 *
+                                      ((Xp * std::cos(th) + Yp * std::sin(th) - (c.rA - c.rB)) * std::sin(ph) +
+                                       Zp * std::cos(ph));
+      EXPECT_NEAR(r[9 + i], lhs - rhs, 1e-11) << "chain " << i + 1;
+    }
+    // The constraint rows: g_i'' along q(s) = q + s v + s^2 a / 2, from g_i = |p - B_i|^2 - L2_i^2
+    // written with the chain's own numbers.
+    const Vec6 q = y.segment<6>(0), v = y.segment<6>(6), a = yp.segment<6>(6);
+    for (int i = 0; i < 3; ++i) {
+      const Chain& c = m.chains[i];
+      const double th = test::asymmetric_robot().chain_angles[i];
+      auto gi = [&](double s) {
+        const Vec6 x = q + s * v + 0.5 * s * s * a;
+        const double radial = c.rA - c.rB + c.L1 * std::cos(x[3 + i]);
+        const Vec3 B(radial * std::cos(th), radial * std::sin(th), -c.L1 * std::sin(x[3 + i]));
+        return (x.head<3>() - B).squaredNorm() - c.L2 * c.L2;
+      };
+      const double h = 1e-4, second = (gi(h) - 2 * gi(0) + gi(-h)) / (h * h);
+      EXPECT_NEAR(r[12 + i], second, 1e-6 * (1 + std::abs(second))) << "chain " << i + 1;
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 
@@ -17,9 +18,22 @@ namespace {
 
 using test::report_model;
 
-class DynamicsVariant : public ::testing::TestWithParam<Variant> {};
-INSTANTIATE_TEST_SUITE_P(Variants, DynamicsVariant, ::testing::Values(Variant::seed, Variant::lumped, Variant::rod),
-                         [](const auto& p) { return std::string(to_string(p.param)); });
+/// Each variant on the report's (symmetric) robot and on one whose chains all differ.
+using Robot = std::tuple<Variant, bool>;
+class DynamicsVariant : public ::testing::TestWithParam<Robot> {
+ protected:
+  static Model model() {
+    const auto [variant, asymmetric] = GetParam();
+    return asymmetric ? test::asymmetric_model(variant) : report_model(variant);
+  }
+};
+INSTANTIATE_TEST_SUITE_P(Variants, DynamicsVariant,
+                         ::testing::Combine(::testing::Values(Variant::seed, Variant::lumped, Variant::rod),
+                                            ::testing::Bool()),
+                         [](const auto& p) {
+                           return std::string(to_string(std::get<0>(p.param))) +
+                                  (std::get<1>(p.param) ? "_asymmetric" : "_symmetric");
+                         });
 
 /// Kinetic energy written from MODEL.md's description of each variant, not from mass_matrix().
 double reference_kinetic_energy(const Model& m, const Vec6& q, const Vec6& v) {
@@ -28,16 +42,16 @@ double reference_kinetic_energy(const Model& m, const Vec6& q, const Vec6& v) {
   for (int i = 0; i < 3; ++i) {
     const double rate = v[3 + i];
     const Vec3 Bv = chain_point(m, q, i).e * rate;  // elbow velocity
-    T += 0.5 * m.I1 * rate * rate;
+    T += 0.5 * m.chains[i].I1 * rate * rate;
     switch (m.variant) {
       case Variant::seed:  // eq. 17: m2 at the platform and (as m2 L1^2) at the elbow
-        T += 0.5 * m.m2 * pv.squaredNorm() + 0.5 * m.m2 * m.L1 * m.L1 * rate * rate;
+        T += 0.5 * m.chains[i].m2 * pv.squaredNorm() + 0.5 * m.chains[i].m2 * m.chains[i].L1 * m.chains[i].L1 * rate * rate;
         break;
       case Variant::lumped:
-        T += 0.5 * (1 - m.alpha) * m.m2 * pv.squaredNorm() + 0.5 * m.alpha * m.m2 * Bv.squaredNorm();
+        T += 0.5 * (1 - m.alpha) * m.chains[i].m2 * pv.squaredNorm() + 0.5 * m.alpha * m.chains[i].m2 * Bv.squaredNorm();
         break;
       case Variant::rod:
-        T += m.m2 / 6.0 * (Bv.squaredNorm() + Bv.dot(pv) + pv.squaredNorm());
+        T += m.chains[i].m2 / 6.0 * (Bv.squaredNorm() + Bv.dot(pv) + pv.squaredNorm());
         break;
     }
   }
@@ -48,16 +62,16 @@ double reference_potential(const Model& m, const Vec6& q) {
   const double g = m.gravity;
   double V = m.mp * g * q[2];
   for (int i = 0; i < 3; ++i) {
-    const double zB = -m.L1 * std::sin(q[3 + i]);
+    const double zB = -m.chains[i].L1 * std::sin(q[3 + i]);
     switch (m.variant) {
       case Variant::seed:  // eq. 24 with the report's sign on the arm terms
-        V += m.m1 * g * m.L1 / 2 * std::sin(q[3 + i]) + m.m2 * g * (q[2] + m.L1 * std::sin(q[3 + i]));
+        V += m.chains[i].m1 * g * m.chains[i].L1 / 2 * std::sin(q[3 + i]) + m.chains[i].m2 * g * (q[2] + m.chains[i].L1 * std::sin(q[3 + i]));
         break;
       case Variant::lumped:
-        V += m.m1 * g * zB / 2 + m.alpha * m.m2 * g * zB + (1 - m.alpha) * m.m2 * g * q[2];
+        V += m.chains[i].m1 * g * zB / 2 + m.alpha * m.chains[i].m2 * g * zB + (1 - m.alpha) * m.chains[i].m2 * g * q[2];
         break;
       case Variant::rod:
-        V += m.m1 * g * zB / 2 + m.m2 * g * (zB + q[2]) / 2;
+        V += m.chains[i].m1 * g * zB / 2 + m.chains[i].m2 * g * (zB + q[2]) / 2;
         break;
     }
   }
@@ -77,7 +91,7 @@ Vec6 gradient(F f, const Vec6& x, double h = 1e-6) {
 }
 
 TEST_P(DynamicsVariant, EnergiesMatchTheIndependentLagrangian) {
-  const Model m = report_model(GetParam());
+  const Model m = model();
   std::mt19937 rng(5);
   for (int trial = 0; trial < 10; ++trial) {
     const Vec6 q = test::random_pose(m, rng);
@@ -90,7 +104,7 @@ TEST_P(DynamicsVariant, EnergiesMatchTheIndependentLagrangian) {
 TEST_P(DynamicsVariant, EquationsOfMotionFollowFromTheLagrangian) {
   // Euler-Lagrange: d/dt(dT/dv) - dT/dq + dV/dq = F_ext, i.e. M a - Q(q, v) = (that LHS) - F_ext
   // with every derivative taken numerically from the reference energies.
-  Model m = report_model(GetParam());
+  Model m = model();
   m.external_force = Vec3(0.3, -0.2, 0.1);
   std::mt19937 rng(6);
   for (int trial = 0; trial < 10; ++trial) {
@@ -113,7 +127,7 @@ TEST_P(DynamicsVariant, EquationsOfMotionFollowFromTheLagrangian) {
 }
 
 TEST_P(DynamicsVariant, MassMatrixIsSymmetricPositiveDefinite) {
-  const Model m = report_model(GetParam());
+  const Model m = model();
   std::mt19937 rng(7);
   const Mat6 M = mass_matrix(m, test::random_pose(m, rng));
   EXPECT_LT((M - M.transpose()).norm(), 1e-15);
@@ -121,7 +135,7 @@ TEST_P(DynamicsVariant, MassMatrixIsSymmetricPositiveDefinite) {
 }
 
 TEST_P(DynamicsVariant, PartialDerivativesMatchFiniteDifferences) {
-  const Model m = report_model(GetParam());
+  const Model m = model();
   std::mt19937 rng(8);
   for (int trial = 0; trial < 10; ++trial) {
     const Vec6 q = test::random_pose(m, rng);
@@ -139,6 +153,25 @@ TEST_P(DynamicsVariant, PartialDerivativesMatchFiniteDifferences) {
       EXPECT_LT((p.mass_times_accel_dq.col(j) - dMa).norm(), 1e-8);
       EXPECT_LT((p.passive_dq.col(j) - dQq).norm(), 1e-7);
       EXPECT_LT((p.passive_dv.col(j) - dQv).norm(), 1e-7);
+    }
+  }
+}
+
+TEST_P(DynamicsVariant, HoldingTorquesFollowFromVirtualWork) {
+  // At rest, tau . dphi = dV along the mechanism's motion: tau_i is the derivative of the
+  // independently written potential at the pose forward kinematics gives for phi.
+  const Model m = model();
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vec3 phi = test::random_pose(m, rng).tail<3>();
+    const Vec3 tau = static_equilibrium(m, *pose_from_angles(m, phi)).torque;
+    const double h = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      Vec3 up = phi, down = phi;
+      up[i] += h;
+      down[i] -= h;
+      const double dV = reference_potential(m, *pose_from_angles(m, up)) - reference_potential(m, *pose_from_angles(m, down));
+      EXPECT_NEAR(tau[i], dV / (2 * h), 1e-7 * (1 + std::abs(tau[i]))) << "trial " << trial << ", arm " << i + 1;
     }
   }
 }
@@ -181,9 +214,9 @@ TEST(Masses, ComputedFromLinkGeometryFollowEquation77) {
   r.links.thickness = 5e-3;
   r.links.density = 7.8e3;
   const Model m = build_model(r, ModelConfig{});
-  EXPECT_NEAR(m.m1, 0.10335, 1e-12);
-  EXPECT_NEAR(m.m2, 0.12402, 1e-12);
-  EXPECT_NEAR(m.I1, m.m1 * 0.25 / 3, 1e-15);  // eq. 78
+  EXPECT_NEAR(m.chains[0].m1, 0.10335, 1e-12);
+  EXPECT_NEAR(m.chains[0].m2, 0.12402, 1e-12);
+  EXPECT_NEAR(m.chains[0].I1, m.chains[0].m1 * 0.25 / 3, 1e-15);  // eq. 78
 }
 
 }  // namespace

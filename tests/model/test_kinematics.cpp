@@ -138,14 +138,14 @@ TEST(Kinematics, SingularityMeasuresVanishAtSingularPoses) {
   // Serial: arm 1 and forearm 1 aligned (fully stretched), platform placed on that line.
   const double phi = 0.7;
   const Vec3 B = elbow_position(m, 0, phi);
-  const Vec3 dir = (B - Vec3(m.r, 0, 0)).normalized();
+  const Vec3 dir = (B - Vec3(m.chains[0].r, 0, 0)).normalized();
   Vec6 q;
-  q << B + m.L2 * dir, phi, 0, 0;
+  q << B + m.chains[0].L2 * dir, phi, 0, 0;
   EXPECT_NEAR(singularity_measures(m, q).serial[0], 0.0, 1e-12);
   // Parallel: all forearms horizontal-radial and coplanar (platform in the elbows' plane).
   const auto flat = pose_from_angles(m, Vec3(0.3, 0.3, 0.3));
   Vec6 qf = *flat;
-  qf[2] = -m.L1 * std::sin(0.3);  // move p into the plane of the elbows
+  qf[2] = -m.chains[0].L1 * std::sin(0.3);  // move p into the plane of the elbows
   EXPECT_NEAR(singularity_measures(m, qf).parallel, 0.0, 1e-12);
 }
 

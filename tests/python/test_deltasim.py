@@ -58,6 +58,21 @@ def test_case_keys_read_and_change_and_bad_values_raise_case_error():
         deltasim.load_case(os.path.join(SOURCE, "cases"))
 
 
+def test_one_chains_element_is_a_key_and_runs_as_the_cli_runs_it(tmp_path):
+    case = deltasim.load_case(REPORT_PD, set={"robot.forearm_length[2]": 0.61, "simulation.duration": 0.1})
+    assert case["robot.forearm_length[2]"] == 0.61
+    assert case["robot.forearm_length[0]"] == 0.6  # the file's single number, for every chain
+    r = deltasim.run(case)
+    out = tmp_path / "cli.h5"
+    subprocess.run([EXE, "run", REPORT_PD, "-o", str(out), "--set", "robot.forearm_length[2]=0.61",
+                    "--set", "simulation.duration=0.1"], check=True, capture_output=True)
+    cli = deltasim.read(str(out))
+    assert np.array_equal(r["state/q"], cli["state/q"])
+    assert list(cli.attrs["forearm_length"]) == [0.6, 0.6, 0.61]
+    with pytest.raises(deltasim.CaseError, match="is not a case key"):
+        deltasim.load_case(REPORT_PD, set={"robot.forearm_length[3]": 0.6})
+
+
 def test_case_warnings_and_the_settled_tracking_error_are_the_clis(tmp_path):
     quintic = os.path.join(SOURCE, "cases", "report-quintic.toml")
     warnings = deltasim.load_case(quintic).warnings

@@ -32,7 +32,7 @@ const WorkspaceMap& report_map() {
   return map;
 }
 
-Vec3 shoulder(const Model& m, int i) { return {m.r * m.cos_theta[i], m.r * m.sin_theta[i], 0.0}; }
+Vec3 shoulder(const Model& m, int i) { return {m.chains[0].r * m.chains[i].cos_theta, m.chains[0].r * m.chains[i].sin_theta, 0.0}; }
 
 TEST(WorkspaceMap, TheGridAxesAreWhatWasAsked) {
   const Model m = report_model(Variant::lumped);
@@ -47,7 +47,7 @@ TEST(WorkspaceMap, TheGridAxesAreWhatWasAsked) {
     const double spacing = (box.upper[a] - box.lower[a]) / (kSmallGrid - 1);
     for (int k = 1; k < kSmallGrid; ++k) EXPECT_NEAR(axis[k] - axis[k - 1], spacing, 1e-15);
   }
-  EXPECT_DOUBLE_EQ(box.lower.z(), -(m.L1 + m.L2));  // from the arms stretched down to the base plane
+  EXPECT_DOUBLE_EQ(box.lower.z(), -(m.chains[0].L1 + m.chains[0].L2));  // from the arms stretched down to the base plane
   EXPECT_DOUBLE_EQ(box.upper.z(), 0.0);
   EXPECT_EQ(map.points(), kSmallGrid * kSmallGrid * kSmallGrid);
   EXPECT_EQ(map.holding_torque.rows(), map.points());
@@ -84,13 +84,13 @@ TEST(WorkspaceMap, NothingBeyondTheArmsReachIsMarked) {
       for (Eigen::Index iz = 0; iz < map.z.size(); ++iz) {
         const Vec3 p(map.x[ix], map.y[iy], map.z[iz]);
         bool out_of_reach = false;
-        for (int i = 0; i < kNumChains; ++i) out_of_reach |= (p - shoulder(m, i)).norm() > m.L1 + m.L2;
+        for (int i = 0; i < kNumChains; ++i) out_of_reach |= (p - shoulder(m, i)).norm() > m.chains[0].L1 + m.chains[0].L2;
         if (!out_of_reach) continue;
         ++beyond;
         EXPECT_EQ(map.reachable[map.index(ix, iy, iz)], 0) << p.transpose();
       }
   EXPECT_GT(beyond, 0);  // the box's corners lie beyond the reach: the check checked something
-  EXPECT_FALSE(assembly_angles(m, Vec3(0.0, 0.0, -(m.L1 + m.L2))));
+  EXPECT_FALSE(assembly_angles(m, Vec3(0.0, 0.0, -(m.chains[0].L1 + m.chains[0].L2))));
 }
 
 TEST(WorkspaceMap, TheHomePosesOfBundledCasesAreReachable) {
@@ -142,7 +142,7 @@ double potential(const Model& m, const Vec3& phi) {
   const VariantConstants c = variant_constants(m);
   const Vec3 p = *forward_kinematics(m, phi);
   double v = c.platform_weight * m.gravity * p.z();
-  for (int i = 0; i < kNumChains; ++i) v -= c.arm_weight * m.gravity * m.L1 * std::sin(phi[i]);
+  for (int i = 0; i < kNumChains; ++i) v -= c.arm_weight[i] * m.gravity * m.chains[i].L1 * std::sin(phi[i]);
   return v;
 }
 
@@ -194,7 +194,7 @@ TEST(WorkspaceMap, TheReachableHeightRangeIsTheEdgeOfTheMap) {
   }
   // Straight below the base the lowest point has every arm stretched: r^2 + z^2 = (L1 + L2)^2.
   const auto centre = reachable_height_range(m, 0, 0);
-  EXPECT_NEAR(centre->lowest, -std::sqrt(std::pow(m.L1 + m.L2, 2) - m.r * m.r), 1e-12);
+  EXPECT_NEAR(centre->lowest, -std::sqrt(std::pow(m.chains[0].L1 + m.chains[0].L2, 2) - m.chains[0].r * m.chains[0].r), 1e-12);
   EXPECT_FALSE(reachable_height_range(m, 0.0, 0.65));  // farther than L2 from arm 1's plane
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // Kinematics of the Delta robot in q = (Xp, Yp, Zp, phi1, phi2, phi3): elbows, the loop
-// constraints g(q) = |p - B_i|^2 - L2^2 (report eqs. 54-56), their Jacobian G = dg/dq,
+// constraints g_i(q) = |p - B_i|^2 - L2_i^2 (report eqs. 54-56), their Jacobian G = dg/dq,
 // the bias term (dG/dt) q', forward and inverse kinematics, and singularity measures.
 #include <array>
 #include <optional>
@@ -22,7 +22,7 @@ ChainPoints chain_points(const Model& model, const Vec6& q);
 /// Elbow B_i for motor angle phi_i (eq. 5).
 Vec3 elbow_position(const Model& model, int i, double phi);
 
-/// g(q) (3) [m^2]: zero when every forearm has length L2.
+/// g(q) (3) [m^2]: zero when every forearm has its length L2_i.
 Vec3 constraint(const Model& model, const Vec6& q);
 
 /// G(q) = dg/dq (3x6). Row i: 2 d_i^T in the p columns, -2 d_i.e_i in column phi_i.
@@ -40,7 +40,7 @@ ConstraintResidual constraint_and_velocity(const Model& model, const Vec6& q, co
 Vec3 constraint_bias(const Model& model, const Vec6& q, const Vec6& v);
 
 /// Platform position p for motor angles phi: the intersection of the three spheres of radius
-/// L2 about the elbows, on the branch below the elbows. Empty if the spheres do not meet.
+/// L2_i about the elbows, on the branch below the elbows. Empty if the spheres do not meet.
 std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi);
 
 /// Motor angles for platform position p, elbow-out branch (elbow radially outermost).
@@ -52,8 +52,8 @@ std::optional<Vec6> pose_from_angles(const Model& model, const Vec3& phi);
 
 /// Distance to the singularities, each in [0, 1]; 0 is singular.
 struct SingularityMeasures {
-  Vec3 serial;      ///< |d_i . e_i| / (L1 L2): the forearm perpendicular to the elbow path
-  double parallel;  ///< |det(d_1, d_2, d_3)| / L2^3: forearms coplanar or parallel
+  Vec3 serial;      ///< |d_i . e_i| / (L1_i L2_i): the forearm perpendicular to the elbow path
+  double parallel;  ///< |det(d_1, d_2, d_3)| / (L2_1 L2_2 L2_3): forearms coplanar or parallel
 };
 SingularityMeasures singularity_measures(const Model& model, const Vec6& q);
 

@@ -21,21 +21,32 @@ inline constexpr int kNumChains = 3;
 inline constexpr int kPlatform = 0;  ///< offset of (Xp, Yp, Zp) in q
 inline constexpr int kArms = 3;      ///< offset of (phi1, phi2, phi3) in q
 
-struct Model {
+/// One kinematic chain: shoulder A_i at rA on the base ray theta_i, upper arm A_i B_i, forearm
+/// B_i D_i to the platform joint D_i at rB on the same ray from P. Each chain has its own numbers
+/// (manufacturing tolerances, asymmetric designs); the symmetric Delta has three equal ones.
+struct Chain {
   // geometry [m]
   double L1 = 0;  ///< upper arm |A_i B_i|
   double L2 = 0;  ///< forearm |B_i D_i|
   double rA = 0;  ///< base radius |O A_i|
   double rB = 0;  ///< platform radius |P D_i|
   double r = 0;   ///< rA - rB: the platform offset folded into the base (report eq. 5)
-  std::array<double, 3> cos_theta{};  ///< chain directions theta_i = 0, 2pi/3, 4pi/3
-  std::array<double, 3> sin_theta{};
-
-  // inertia
-  double mp = 0;  ///< platform mass including payload [kg]
+  double theta = 0;  ///< the chain's direction on the base [rad]
+  double cos_theta = 1, sin_theta = 0;
+  // links
   double m1 = 0;  ///< upper arm mass [kg]
   double m2 = 0;  ///< forearm mass [kg]
   double I1 = 0;  ///< upper arm inertia about the motor axis [kg m^2]
+};
+
+struct Model {
+  std::array<Chain, 3> chains{};
+  /// The three chains equal and at 0, 2pi/3, 4pi/3: closed forms of the symmetric robot apply
+  /// (the workspace's hexagonal bound).
+  bool symmetric = true;
+
+  // inertia
+  double mp = 0;  ///< platform mass including payload [kg]
   std::array<double, 3> Jr{};  ///< reflected drive inertia N^2 Jm of arm 1..3 [kg m^2] (0 without drives)
 
   // loads
@@ -45,6 +56,11 @@ struct Model {
   Variant variant = Variant::lumped;
   double alpha = 0.5;  ///< elbow share of the forearm mass (`lumped`)
 };
+
+/// The longest chain stretched out: max_i (L1_i + L2_i) [m].
+double longest_reach(const Model& model);
+/// The shortest forearm: min_i L2_i [m].
+double shortest_forearm(const Model& model);
 
 /// Build the model from configuration (masses from eq. 77 when not given). Throws
 /// std::invalid_argument if the configuration is physically meaningless.

@@ -31,13 +31,14 @@ ChainPointT<S> chain_point_t(const Model& model, const Vec3T<S>& p, const S& phi
   using std::cos;
   using std::sin;
   const S c = cos(phi), s = sin(phi);
-  const double ct = model.cos_theta[i], st = model.sin_theta[i];
-  const S radial = model.r + model.L1 * c;
+  const Chain& chain = model.chains[i];
+  const double ct = chain.cos_theta, st = chain.sin_theta, L1 = chain.L1;
+  const S radial = chain.r + L1 * c;
   ChainPointT<S> cp;
-  cp.elbow << radial * ct, radial * st, -model.L1 * s;
+  cp.elbow << radial * ct, radial * st, -L1 * s;
   cp.d = p - cp.elbow;
-  cp.e << -model.L1 * s * ct, -model.L1 * s * st, -model.L1 * c;
-  cp.f << -model.L1 * c * ct, -model.L1 * c * st, model.L1 * s;
+  cp.e << -L1 * s * ct, -L1 * s * st, -L1 * c;
+  cp.f << -L1 * c * ct, -L1 * c * st, L1 * s;
   return cp;
 }
 
@@ -56,12 +57,13 @@ bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S&
   using std::atan2;
   using std::sqrt;
   // In the chain's vertical plane: x radial from the shoulder, y tangential, z up.
-  const double ct = model.cos_theta[i], st = model.sin_theta[i];
-  const S x = p.x() * ct + p.y() * st - model.r;
+  const Chain& chain = model.chains[i];
+  const double ct = chain.cos_theta, st = chain.sin_theta, L1 = chain.L1, L2 = chain.L2;
+  const S x = p.x() * ct + p.y() * st - chain.r;
   const S y = -p.x() * st + p.y() * ct;
   const S z = p.z();
   // |p - B|^2 = L2^2  <=>  x cos(phi) - z sin(phi) = K  <=>  R cos(phi + beta) = K.
-  const S K = (x * x + y * y + z * z + model.L1 * model.L1 - model.L2 * model.L2) / (2.0 * model.L1);
+  const S K = (x * x + y * y + z * z + L1 * L1 - L2 * L2) / (2.0 * L1);
   const S R2 = x * x + z * z;
   if (!(value_of(R2) > 0.0) || value_of(K) * value_of(K) > value_of(R2)) return false;
   const S R = sqrt(R2);
@@ -83,31 +85,52 @@ bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S&
   return true;
 }
 
-/// The constant parts of each variant: platform mass, arm inertia (without the drives' Jr, which
-/// is per arm), gravity weights on Zp and on each arm (Q_phi = arm_weight g L1 cos phi), and the
-/// p-phi coupling M(p, phi_i) = coupling e_i.
+/// The constant parts of each variant: platform mass, each arm's inertia (without the drives'
+/// Jr), gravity weights on Zp and on each arm (Q_phi_i = arm_weight_i g L1_i cos phi_i), and the
+/// p-phi coupling M(p, phi_i) = coupling_i e_i.
 struct VariantConstants {
-  double platform_mass;    ///< diagonal of the p block [kg]
-  double arm_inertia;      ///< diagonal of the phi block less Jr [kg m^2]
-  double platform_weight;  ///< mass whose weight acts on Zp [kg]
-  double arm_weight;       ///< signed mass whose weight acts on the arm at L1 [kg]
-  double coupling;         ///< [kg]
+  double platform_mass;                 ///< diagonal of the p block [kg]
+  double platform_weight;               ///< mass whose weight acts on Zp [kg]
+  std::array<double, 3> arm_inertia;    ///< diagonal of the phi block less Jr [kg m^2]
+  std::array<double, 3> arm_weight;     ///< signed mass whose weight acts on arm i at L1_i [kg]
+  std::array<double, 3> coupling;       ///< [kg]
 };
 
 inline VariantConstants variant_constants(const Model& m) {
-  const double L1sq = m.L1 * m.L1;
+  // The platform's share of the three forearms. With equal forearms it is the symmetric robot's
+  // closed form (3 (1 - alpha) m2, ...), evaluated as before, so that its numbers keep their bits.
+  const auto& c = m.chains;
+  const bool equal = c[0].m2 == c[1].m2 && c[1].m2 == c[2].m2;
+  const double m2 = c[0].m2, m2_sum = c[0].m2 + c[1].m2 + c[2].m2;
+  VariantConstants k{};
   switch (m.variant) {
     case Variant::seed:
       // Report eqs. 57-62 as written: m2 at the platform and at the elbow, and the arm
       // gravity with the report's sign (it lifts the arms).
-      return {m.mp + 3.0 * m.m2, m.I1 + m.m2 * L1sq, m.mp + 3.0 * m.m2, -(m.m1 / 2.0 + m.m2), 0.0};
+      k.platform_mass = k.platform_weight = m.mp + (equal ? 3.0 * m2 : m2_sum);
+      for (int i = 0; i < 3; ++i) {
+        k.arm_inertia[i] = c[i].I1 + c[i].m2 * (c[i].L1 * c[i].L1);
+        k.arm_weight[i] = -(c[i].m1 / 2.0 + c[i].m2);
+      }
+      break;
     case Variant::lumped:
-      return {m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.I1 + m.alpha * m.m2 * L1sq,
-              m.mp + 3.0 * (1.0 - m.alpha) * m.m2, m.m1 / 2.0 + m.alpha * m.m2, 0.0};
+      k.platform_mass = k.platform_weight = m.mp + (equal ? 3.0 * (1.0 - m.alpha) * m2 : (1.0 - m.alpha) * m2_sum);
+      for (int i = 0; i < 3; ++i) {
+        k.arm_inertia[i] = c[i].I1 + m.alpha * c[i].m2 * (c[i].L1 * c[i].L1);
+        k.arm_weight[i] = c[i].m1 / 2.0 + m.alpha * c[i].m2;
+      }
+      break;
     case Variant::rod:
-      return {m.mp + m.m2, m.I1 + m.m2 * L1sq / 3.0, m.mp + 1.5 * m.m2, (m.m1 + m.m2) / 2.0, m.m2 / 6.0};
+      k.platform_mass = m.mp + (equal ? m2 : m2_sum / 3.0);
+      k.platform_weight = m.mp + (equal ? 1.5 * m2 : 0.5 * m2_sum);
+      for (int i = 0; i < 3; ++i) {
+        k.arm_inertia[i] = c[i].I1 + c[i].m2 * (c[i].L1 * c[i].L1) / 3.0;
+        k.arm_weight[i] = (c[i].m1 + c[i].m2) / 2.0;
+        k.coupling[i] = c[i].m2 / 6.0;
+      }
+      break;
   }
-  return {};
+  return k;
 }
 
 /// M(q) (6x6).
@@ -117,12 +140,12 @@ Mat6T<S> mass_matrix_t(const Model& model, const Vec6T<S>& q) {
   Mat6T<S> M = Mat6T<S>::Zero();
   for (int j = 0; j < 3; ++j) {
     M(kPlatform + j, kPlatform + j) = S(k.platform_mass);
-    M(kArms + j, kArms + j) = S(k.arm_inertia + model.Jr[j]);
+    M(kArms + j, kArms + j) = S(k.arm_inertia[j] + model.Jr[j]);
   }
-  if (k.coupling != 0.0) {
-    const Vec3T<S> p = q.template segment<3>(kPlatform);
-    for (int i = 0; i < kNumChains; ++i) {
-      const Vec3T<S> c = k.coupling * chain_point_t<S>(model, p, q[kArms + i], i).e;
+  const Vec3T<S> p = q.template segment<3>(kPlatform);
+  for (int i = 0; i < kNumChains; ++i) {
+    if (k.coupling[i] != 0.0) {
+      const Vec3T<S> c = k.coupling[i] * chain_point_t<S>(model, p, q[kArms + i], i).e;
       M.template block<3, 1>(kPlatform, kArms + i) = c;
       M.template block<1, 3>(kArms + i, kPlatform) = c.transpose();
     }
@@ -140,11 +163,11 @@ Vec6T<S> passive_force_t(const Model& model, const Vec6T<S>& q, const Vec6T<S>& 
   Q[kPlatform + 2] -= k.platform_weight * model.gravity;
   const Vec3T<S> p = q.template segment<3>(kPlatform);
   for (int i = 0; i < kNumChains; ++i) {
-    Q[kArms + i] = k.arm_weight * model.gravity * model.L1 * cos(q[kArms + i]);
-    if (k.coupling != 0.0) {
+    Q[kArms + i] = k.arm_weight[i] * model.gravity * model.chains[i].L1 * cos(q[kArms + i]);
+    if (k.coupling[i] != 0.0) {
       // rod: d/dt of the coupling term leaves -(m2/6) f_i phi_i'^2 in the platform rows.
       const S rate = v[kArms + i];
-      Q.template segment<3>(kPlatform) -= k.coupling * chain_point_t<S>(model, p, q[kArms + i], i).f * (rate * rate);
+      Q.template segment<3>(kPlatform) -= k.coupling[i] * chain_point_t<S>(model, p, q[kArms + i], i).f * (rate * rate);
     }
   }
   return Q;
