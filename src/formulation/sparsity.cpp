@@ -1,4 +1,4 @@
-#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/formulation/implicit_system.hpp"
 
 namespace deltasim {
 
@@ -15,7 +15,7 @@ SparsityPattern SparsityPattern::from_structure(const Eigen::Matrix<bool, Eigen:
   return p;
 }
 
-SparsityPattern probe_pattern(const Formulation& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples) {
+SparsityPattern probe_pattern(const ImplicitSystem& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples) {
   const int n = f.size();
   Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> s = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
   Eigen::MatrixXd J(n, n);

@@ -35,7 +35,7 @@ std::string flag_name(int flag) {
 }  // namespace
 
 struct ArkodeIntegrator::Impl {
-  const Formulation& formulation;
+  const ImplicitSystem& formulation;
   SolverConfig config;
   int n;           ///< the formulation's unknowns; component n of the integrator's vector is W
   bool additive;   ///< actuator states present: their part implicit
@@ -73,7 +73,7 @@ struct ArkodeIntegrator::Impl {
   bool watch_first_step = false;  ///< the first step after a restart is still to be judged
   long error_fails_at_reset = 0;
 
-  Impl(const Formulation& f, const SolverConfig& c)
+  Impl(const ImplicitSystem& f, const SolverConfig& c)
       : formulation(f), config(c), n(f.size()), additive(f.actuator_offset() < f.size()), order(c.arkode_order.value_or(SolverConfig::kArkodeOrderContinuous)) {}
 
   void check(int flag, const char* call) const {
@@ -96,7 +96,7 @@ struct ArkodeIntegrator::Impl {
     return guarded(data, [&](Impl& self) {
       const double* state = N_VGetArrayPointer(yv);
       double* f = N_VGetArrayPointer(fv);
-      const auto part = self.additive ? Formulation::RhsPart::mechanics : Formulation::RhsPart::all;
+      const auto part = self.additive ? ImplicitSystem::RhsPart::mechanics : ImplicitSystem::RhsPart::all;
       if (!self.formulation.explicit_rhs(t, state, f, part, &f[self.n])) return kRecoverable;
       return std::isfinite(f[self.n]) ? kOk : kRecoverable;
     });
@@ -106,7 +106,7 @@ struct ArkodeIntegrator::Impl {
     return guarded(data, [&](Impl& self) {
       double* f = N_VGetArrayPointer(fv);
       f[self.n] = 0.0;
-      return self.formulation.explicit_rhs(t, N_VGetArrayPointer(yv), f, Formulation::RhsPart::actuator) ? kOk
+      return self.formulation.explicit_rhs(t, N_VGetArrayPointer(yv), f, ImplicitSystem::RhsPart::actuator) ? kOk
                                                                                                           : kRecoverable;
     });
   }
@@ -246,7 +246,7 @@ struct ArkodeIntegrator::Impl {
   }
 };
 
-ArkodeIntegrator::ArkodeIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
+ArkodeIntegrator::ArkodeIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                                    const Eigen::VectorXd& y0, double t_stop)
     : impl_(std::make_unique<Impl>(formulation, config)), t_(t0) {
   if (!formulation.has_explicit_form())

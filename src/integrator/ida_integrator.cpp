@@ -54,7 +54,7 @@ struct IdaResources {
   IdaPtr mem;
   Eigen::MatrixXd jacobian;  // dense workspace the formulation fills (n x n)
 
-  bool fits(const Formulation& f, const SolverConfig& c) const {
+  bool fits(const ImplicitSystem& f, const SolverConfig& c) const {
     if (f.size() != n || c.linear_solver != linear_solver_kind) return false;
     if (c.linear_solver != LinearSolverKind::klu) return true;
     const SparsityPattern& p = f.pattern();
@@ -73,7 +73,7 @@ void release_cached_integrators() { spare_resources.reset(); }
 long cached_integrator_reuses() { return reuses; }
 
 struct IdaIntegrator::Impl {
-  const Formulation& formulation;
+  const ImplicitSystem& formulation;
   SolverConfig config;
   int n;
   std::unique_ptr<IdaResources> r;
@@ -88,7 +88,7 @@ struct IdaIntegrator::Impl {
   std::vector<int> roots_found;  // IDAGetRootInfo after a root return
   bool at_root = false;
 
-  Impl(const Formulation& f, const SolverConfig& c) : formulation(f), config(c), n(f.size()) {}
+  Impl(const ImplicitSystem& f, const SolverConfig& c) : formulation(f), config(c), n(f.size()) {}
   ~Impl() {
     if (r && r->mem) spare_resources = std::move(r);  // for the next run on this thread
   }
@@ -178,7 +178,7 @@ struct IdaIntegrator::Impl {
 
 namespace {
 
-std::unique_ptr<IdaResources> make_resources(const Formulation& formulation, const SolverConfig& config,
+std::unique_ptr<IdaResources> make_resources(const ImplicitSystem& formulation, const SolverConfig& config,
                                              const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t0,
                                              IDAResFn residual, IDAQuadRhsFn power) {
   auto r = std::make_unique<IdaResources>();
@@ -231,7 +231,7 @@ std::unique_ptr<IdaResources> make_resources(const Formulation& formulation, con
 
 }  // namespace
 
-IdaIntegrator::IdaIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
+IdaIntegrator::IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                              const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop)
     : impl_(std::make_unique<Impl>(formulation, config)), t_(t0) {
   Impl& m = *impl_;

@@ -5,7 +5,7 @@
 
 namespace deltasim {
 
-std::unique_ptr<Integrator> make_integrator(const Formulation& formulation, const SolverConfig& config, double t0,
+std::unique_ptr<Integrator> make_integrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                                             const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop) {
   if (config.integrator == IntegratorKind::arkode) {
     if (!formulation.has_explicit_form())

@@ -12,7 +12,7 @@ namespace deltasim {
 namespace {
 
 /// y0' + y0 = 0 and the algebraic y1 - 2 y0 = 0; power y0, so W(t) = 1 - exp(-t).
-class Decay final : public Formulation {
+class Decay final : public ImplicitSystem {
  public:
   enum class Fault { none, throws, unevaluable };
   explicit Decay(Fault fault = Fault::none) : fault_(fault), pattern_(make_pattern()) {}
@@ -33,12 +33,6 @@ class Decay final : public Formulation {
   }
   const SparsityPattern& pattern() const override { return pattern_; }
   double input_power(double, const double* y) const override { return y[0]; }
-  MechanicalState mechanical_state(double, const double*, const double*) const override { return {}; }
-  InitialValues initial_values(const MechanicalPose&, double) const override { return {}; }
-  void restart_values(double, Eigen::VectorXd& y, Eigen::VectorXd& yp) const override {
-    y[1] = 2 * y[0];
-    yp[0] = -y[0];
-  }
 
  private:
   static SparsityPattern make_pattern() {

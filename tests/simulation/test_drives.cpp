@@ -158,10 +158,10 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
       const double t = 0.07 + 0.2 * trial;
       Eigen::VectorXd all(n), mech(n), act(n), r(n);
       double power = NAN;
-      ASSERT_TRUE(f->explicit_rhs(t, y.data(), all.data(), Formulation::RhsPart::all, &power));
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), all.data(), ImplicitSystem::RhsPart::all, &power));
       EXPECT_NEAR(power, f->input_power(t, y.data()), 1e-12 * (1 + std::abs(power))) << mode;
-      ASSERT_TRUE(f->explicit_rhs(t, y.data(), mech.data(), Formulation::RhsPart::mechanics));
-      ASSERT_TRUE(f->explicit_rhs(t, y.data(), act.data(), Formulation::RhsPart::actuator));
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), mech.data(), ImplicitSystem::RhsPart::mechanics));
+      ASSERT_TRUE(f->explicit_rhs(t, y.data(), act.data(), ImplicitSystem::RhsPart::actuator));
       EXPECT_LT((all - mech - act).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + all.lpNorm<Eigen::Infinity>())) << mode;
       ASSERT_TRUE(f->residual(t, y.data(), all.data(), r.data()));
       EXPECT_LT(r.lpNorm<Eigen::Infinity>(), 1e-9 * (1 + all.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
@@ -172,8 +172,8 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
         Eigen::VectorXd yh = y, yl = y, fh(n), fl(n);
         yh[k] += h;
         yl[k] -= h;
-        ASSERT_TRUE(f->explicit_rhs(t, yh.data(), fh.data(), Formulation::RhsPart::actuator));
-        ASSERT_TRUE(f->explicit_rhs(t, yl.data(), fl.data(), Formulation::RhsPart::actuator));
+        ASSERT_TRUE(f->explicit_rhs(t, yh.data(), fh.data(), ImplicitSystem::RhsPart::actuator));
+        ASSERT_TRUE(f->explicit_rhs(t, yl.data(), fl.data(), ImplicitSystem::RhsPart::actuator));
         fd.col(k) = (fh - fl) / (2 * h);
       }
       EXPECT_LT((J - fd).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + fd.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
@@ -190,7 +190,7 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
         Eigen::VectorXd d(n), yd(n), fd_far(n);
         for (int k = 0; k < n; ++k) d[k] = 10.0 * u(rng);
         yd = y + d;
-        ASSERT_TRUE(f->explicit_rhs(t, yd.data(), fd_far.data(), Formulation::RhsPart::actuator));
+        ASSERT_TRUE(f->explicit_rhs(t, yd.data(), fd_far.data(), ImplicitSystem::RhsPart::actuator));
         EXPECT_LT((fd_far - act - J * d).lpNorm<Eigen::Infinity>(), 1e-12 * (1 + (J * d).lpNorm<Eigen::Infinity>()))
             << mode << " trial " << trial;
       }

@@ -8,20 +8,12 @@
 
 #include <Eigen/Core>
 
+#include "deltasim/formulation/implicit_system.hpp"
 #include "deltasim/model/model.hpp"
 
 namespace deltasim {
 
 struct MechanicalPose;
-
-/// Structural nonzeros of the Jacobian in compressed sparse column form, built once.
-struct SparsityPattern {
-  int n = 0;
-  std::vector<long> column_start;  ///< (n + 1)
-  std::vector<long> row_index;     ///< (nnz), ascending within each column
-  long nonzeros() const { return static_cast<long>(row_index.size()); }
-  static SparsityPattern from_structure(const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s);
-};
 
 /// What a formulation reports about the mechanical state at (t, y, y').
 struct MechanicalState {
@@ -35,24 +27,10 @@ struct InitialValues {
   double residual_norm = 0;  ///< max |F(t0, y, y')|, checked against a bound
 };
 
-class Formulation {
+/// One of the Delta's formulations: an implicit system in the Delta's unknowns, with what the
+/// run's driver needs beyond integrating it (initial and restart values, the mechanical state).
+class Formulation : public ImplicitSystem {
  public:
-  virtual ~Formulation() = default;
-
-  virtual int size() const = 0;
-  /// Per component: 1 differential, 0 algebraic (IDASetId).
-  virtual Eigen::VectorXd differential_ids() const = 0;
-  /// Absolute tolerances per component, from the per-group settings.
-  virtual Eigen::VectorXd absolute_tolerances() const = 0;
-  /// Name of component k of y, for messages ("v.phi2").
-  virtual std::string component_name(int k) const = 0;
-
-  /// F(t, y, y') into r. No allocation; returns false if the state is not evaluable.
-  virtual bool residual(double t, const double* y, const double* yp, double* r) const = 0;
-  /// dF/dy + cj dF/dy' into J (pre-sized n x n; entries outside pattern() stay zero).
-  virtual void jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const = 0;
-  virtual const SparsityPattern& pattern() const = 0;
-
   /// Consistent y, y' at t0 from a pose on g = 0, G v = 0. Throws std::runtime_error if the
   /// result does not satisfy F = 0.
   virtual InitialValues initial_values(const MechanicalPose& pose, double t0) const = 0;
@@ -62,50 +40,10 @@ class Formulation {
   /// y and y' again, so that the integrator restarts from a consistent state. Throws
   /// std::runtime_error where the state is not evaluable.
   virtual void restart_values(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const = 0;
-  /// Power delivered by the inputs (torques and external force) [W]: integrated for the energy balance.
-  virtual double input_power(double t, const double* y) const = 0;
   virtual MechanicalState mechanical_state(double t, const double* y, const double* yp) const = 0;
   /// Whether mechanical_state() needs y' for the multipliers; a formulation that reads y alone
   /// says so, and a sample then interpolates y only.
   virtual bool mechanical_state_needs_rate() const { return true; }
-
-  /// Called after each accepted step: may move (y, y') back onto the constraints and return
-  /// true, after which the integrator restarts from them. Most formulations never do.
-  virtual bool project(double /*t*/, Eigen::VectorXd& /*y*/, Eigen::VectorXd& /*yp*/) const { return false; }
-  virtual bool may_project() const { return false; }
-
-  /// Where the actuator's states (motor currents, controller integrators) start in y; size()
-  /// when it has none.
-  virtual int actuator_offset() const { return size(); }
-  /// Root functions of the actuator's switching (limits), for IDA's root finding.
-  virtual int root_count() const { return 0; }
-  virtual void roots(double /*t*/, const double* /*y*/, double* /*g*/) const {}
-  /// Structural entries beyond those seen when probing (switching modes not active then).
-  virtual void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& /*s*/) const {}
-
-  // Explicit form y' = f(t, y), for one-step integrators (ARKODE); only the task-space ODE
-  // (`minimal`) has one. `part` selects the mechanical components or the actuator's (the other
-  // components are set to zero): the additive split f = f_mechanics + f_actuator lets the stiff
-  // current loops be implicit and the rest explicit. Where the actuator's laws do not depend on
-  // the pose (Actuator::state_laws_depend_on_pose), f_actuator is the actuator's f at rest and
-  // f_mechanics carries the rest of the actuator rows: the implicit part needs no kinematics.
-  enum class RhsPart { all, mechanics, actuator };
-  virtual bool has_explicit_form() const { return false; }
-  /// False if the state is not evaluable. With `power`, the mechanical parts also give the input
-  /// power there (the torques are at hand).
-  virtual bool explicit_rhs(double /*t*/, const double* /*y*/, double* /*ydot*/, RhsPart /*part*/,
-                            double* /*power*/ = nullptr) const {
-    return false;
-  }
-  /// True where f_actuator is affine in y while the switching modes hold: its Jacobian is then
-  /// fixed between switches and one Newton iteration solves an implicit stage.
-  virtual bool actuator_rhs_is_affine() const { return false; }
-  /// d f_actuator / dy into J (n x n; the mechanical rows zero).
-  virtual void actuator_rhs_jacobian(double /*t*/, const double* /*y*/, Eigen::MatrixXd& /*J*/) const {}
 };
-
-/// Structural nonzeros found by evaluating the Jacobian at the given (y, y') samples with a
-/// generic cj. Samples should be generic (random, nonzero multipliers).
-SparsityPattern probe_pattern(const Formulation& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples);
 
 }  // namespace deltasim

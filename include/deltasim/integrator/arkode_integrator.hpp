@@ -16,7 +16,7 @@ namespace deltasim {
 class ArkodeIntegrator final : public Integrator {
  public:
   /// Throws std::invalid_argument if the formulation has no explicit form.
-  ArkodeIntegrator(const Formulation& formulation, const SolverConfig& config, double t0, const Eigen::VectorXd& y0,
+  ArkodeIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0, const Eigen::VectorXd& y0,
                    double t_stop);
   ~ArkodeIntegrator() override;
   ArkodeIntegrator(const ArkodeIntegrator&) = delete;

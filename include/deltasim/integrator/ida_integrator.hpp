@@ -1,5 +1,5 @@
 #pragma once
-// RAII driver around SUNDIALS IDAS (IDA with quadratures) for any Formulation: one internal step
+// RAII driver around SUNDIALS IDAS (IDA with quadratures) for any implicit system: one internal step
 // at a time (IDA_ONE_STEP), dense output by interpolation (IDAGetDky), the input work W(t) as a
 // quadrature, KLU or dense linear algebra, and failures turned into exceptions with IDA's flag
 // name, the time and the components with the largest weighted local error.
@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/formulation/implicit_system.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/integrator/integrator.hpp"
 
@@ -25,7 +25,7 @@ long cached_integrator_reuses();
 
 class IdaIntegrator final : public Integrator {
  public:
-  IdaIntegrator(const Formulation& formulation, const SolverConfig& config, double t0,
+  IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                 const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop);
   ~IdaIntegrator();
   IdaIntegrator(const IdaIntegrator&) = delete;

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 
 #include "deltasim/error.hpp"
-#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/formulation/implicit_system.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 
 namespace deltasim {
@@ -77,7 +77,7 @@ class Integrator {
 
 /// The integrator config.integrator names, started at (t0, y0, y0'). Throws std::invalid_argument
 /// when it cannot take the formulation (ARKODE needs an explicit form).
-std::unique_ptr<Integrator> make_integrator(const Formulation& formulation, const SolverConfig& config, double t0,
+std::unique_ptr<Integrator> make_integrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                                             const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop);
 
 }  // namespace deltasim
