@@ -4,6 +4,8 @@
 # shared one).
 add_library(deltasim_objects OBJECT
   config/case_file.cpp
+  config/case_overrides.cpp
+  config/system_case_file.cpp
   config/case_section.cpp
   config/case_schema_robot.cpp
   config/case_schema_drive.cpp
@@ -21,6 +23,8 @@ add_library(deltasim_objects OBJECT
   model/robot_config.cpp
   model/actuation_config.cpp
   model/model.cpp
+  model/andrews.cpp
+  model/bundled_systems.cpp
   model/kinematics.cpp
   model/dynamics.cpp
   model/statics.cpp
@@ -44,6 +48,7 @@ add_library(deltasim_objects OBJECT
   formulation/sparsity.cpp
   formulation/residual_blocks.cpp
   formulation/index1.cpp
+  formulation/system_formulation.cpp
   formulation/ggl.cpp
   formulation/minimal.cpp
   formulation/make_formulation.cpp
@@ -54,6 +59,7 @@ add_library(deltasim_objects OBJECT
   integrator/compiled_vector_ops.cpp
   simulation/case.cpp
   simulation/simulate.cpp
+  simulation/simulate_system.cpp
   simulation/case_warnings.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp

@@ -5,6 +5,7 @@ add_executable(deltasim_tests
   model/test_kinematics.cpp
   model/test_dynamics.cpp
   model/test_per_chain_geometry.cpp
+  model/test_andrews.cpp
   model/test_torque_input.cpp
   model/test_trajectory_check.cpp
   model/test_actuator_state.cpp

@@ -9,13 +9,13 @@
 
 #include <Eigen/Core>
 
-#include "deltasim/formulation/formulation.hpp"
+#include "deltasim/formulation/implicit_system.hpp"
 
 namespace deltasim::test {
 
 /// Every column of dF/dy + cj dF/dy' against a central difference along (e_k, cj e_k), with a step
 /// of 1e-7 relative to the component (at least 1e-7), to 2e-6 relative to the column's size. `where` names the state in failure messages.
-inline void expect_jacobian_matches_central_differences(const Formulation& f, double t, const Eigen::VectorXd& y,
+inline void expect_jacobian_matches_central_differences(const ImplicitSystem& f, double t, const Eigen::VectorXd& y,
                                                         const Eigen::VectorXd& yp, double cj, const std::string& where) {
   const int n = f.size();
   Eigen::MatrixXd J(n, n);

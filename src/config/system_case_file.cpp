@@ -1,0 +1,97 @@
+// Case files of the other mechanical systems (system_case.hpp): the TOML parsed, the --set
+// arguments merged in as for a Delta case, and the sections they share with it read by the same
+// schema readers.
+#include "deltasim/config/system_case.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "case_overrides.hpp"
+#include "case_schema.hpp"
+#include "case_section.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/config/toml_bounds.hpp"
+#include "deltasim/model/bundled_systems.hpp"
+
+namespace deltasim {
+
+namespace {
+
+using case_reader::Origin;
+using case_reader::Section;
+
+/// The document with the overrides applied; `origin` remembers them.
+toml::table parse_document(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
+                           Origin& origin) {
+  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
+  toml::table doc;
+  try {
+    doc = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", source, e.source().begin.line, e.source().begin.column,
+                                e.description()));
+  }
+  for (const auto& arg : overrides) case_reader::apply_override(doc, arg, origin);
+  return doc;
+}
+
+std::string read_system(Section& root) {
+  const std::string system = root.string("system").value_or("delta");
+  std::vector<std::pair<std::string, std::string>> choices;
+  for (const std::string& name : system_names()) choices.emplace_back(name, name);
+  return root.pick("system", system, choices);
+}
+
+}  // namespace
+
+const std::vector<std::string>& system_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> all = {"delta"};
+    for (const std::string& name : bundled_system_names()) all.push_back(name);
+    return all;
+  }();
+  return names;
+}
+
+std::string case_system(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  Origin origin{source, {}, {}, {}, {}, {}};
+  toml::table doc = parse_document(text, source, overrides, origin);
+  Section root(&doc, "", origin);
+  return read_system(root);
+}
+
+std::string case_system_of_file(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  return case_system(read_toml_file_as<CaseError>(file, "case file"), file.string(), overrides);
+}
+
+SystemCaseConfig parse_system_case(const std::string& text, const std::string& source,
+                                   const std::vector<std::string>& overrides) {
+  Origin origin{source, {}, {}, {}, {}, {}};
+  toml::table doc = parse_document(text, source, overrides, origin);
+  SystemCaseConfig c;
+  c.source = source;
+  c.text = text;
+  c.overrides = overrides;
+  Section root(&doc, "", origin);
+  c.name = root.string("name").value_or(std::filesystem::path(source).stem().string());
+  c.system = read_system(root);
+  if (c.system == "delta") root.fail("system", "names the Delta robot: its case is read by parse_case");
+  // The Delta's sections describe a robot this system is not.
+  for (const char* delta_only : {"robot", "model", "initial", "drive", "input", "trajectory", "safety", "requirements"})
+    if (root.has(delta_only))
+      root.fail(delta_only, fmt::format("is a Delta robot key, not one of system {} (its case has name, system, "
+                                        "[solver], [simulation] and [output])",
+                                        c.system));
+  case_reader::read_solver(root.sub("solver"), c.solver);
+  case_reader::read_simulation(root.sub("simulation"), c.simulation);
+  case_reader::read_output(root.sub("output"), c.output, c.simulation.duration);
+  root.finish();
+  case_reader::check_elements_applied(origin);
+  return c;
+}
+
+SystemCaseConfig load_system_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  return parse_system_case(read_toml_file_as<CaseError>(file, "case file"), file.string(), overrides);
+}
+
+}  // namespace deltasim
