@@ -60,6 +60,7 @@ add_library(deltasim_objects OBJECT
   simulation/case.cpp
   simulation/simulate.cpp
   simulation/simulate_system.cpp
+  simulation/system_drift_study.cpp
   simulation/case_warnings.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp
@@ -75,6 +76,7 @@ add_library(deltasim_objects OBJECT
   output/hdf5_handle.cpp
   output/hdf5_writer.cpp
   output/drift_table.cpp
+  output/system_run_file.cpp
   output/study_table.cpp
   output/workspace_file.cpp
   compare/tube.cpp

@@ -29,6 +29,7 @@ add_executable(deltasim_tests
   compare/test_compare.cpp
   compare/test_compare_files.cpp
   cli/test_cli.cpp
+  cli/test_systems.cpp
   cli/test_crash_safety.cpp
   cli/test_crash_points.cpp
   cli/test_exact_inputs.cpp

@@ -1,14 +1,19 @@
 #include "deltasim/app/commands.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "deltasim/compare/compare_options.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/drift_table.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/output/system_run_file.hpp"
 #include "deltasim/output/workspace_file.hpp"
+#include "deltasim/model/bundled_systems.hpp"
 
 namespace deltasim {
 namespace {
@@ -28,6 +33,66 @@ void finish_after_error(Hdf5Writer& writer, const std::exception& error) {
 }
 
 }  // namespace
+
+SystemRun system_run_to_file(const SystemCaseConfig& config, const std::string& output, const std::atomic<bool>* stop) {
+  const std::unique_ptr<MechanicalSystem> system = make_bundled_system(config.system);
+  SystemRun run;
+  try {
+    run = simulate_system(*system, config.solver, config.simulation.duration, config.output.interval, stop);
+  } catch (const std::invalid_argument& e) {  // a formulation or integrator the system cannot take
+    throw CaseError(fmt::format("{}: solver: {}", config.source, e.what()));
+  } catch (const std::runtime_error& e) {  // inconsistent initial values: nothing to write
+    throw SimulationError(fmt::format("{}: {}", config.source, e.what()));
+  }
+  write_system_run(output, config, *system, run);
+  return run;
+}
+
+std::vector<SystemDriftRow> system_drift_to_file(const SystemCaseConfig& config, const std::string& formulations,
+                                                 const std::string& output) {
+  std::vector<FormulationKind> kinds;  // none given: every one the system takes
+  try {
+    if (!formulations.empty()) kinds = parse_formulation_list(formulations);
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(std::string("--formulations: ") + e.what());
+  }
+  if (std::find(kinds.begin(), kinds.end(), FormulationKind::minimal) != kinds.end())
+    throw CaseError(fmt::format("--formulations: minimal is the Delta's task-space ODE; system {} has no such coordinates",
+                                config.system));
+  const std::unique_ptr<MechanicalSystem> system = make_bundled_system(config.system);
+  Hdf5File file(output, {config.source});
+  write_system_case_attributes(file, config);
+  std::vector<SystemDriftRow> rows;
+  try {
+    rows = run_system_drift_study(*system, config.solver, config.simulation.duration, config.output.interval, kinds);
+  } catch (const std::runtime_error& e) {  // inconsistent initial values
+    throw SimulationError(fmt::format("{}: {}", config.source, e.what()));
+  }
+  std::vector<DriftRow> table;
+  for (const SystemDriftRow& row : rows) {
+    write_system_run_group(file, to_string(row.formulation), *system, row.run);
+    DriftRow d;
+    d.formulation = row.formulation;
+    d.complete = row.run.complete;
+    d.failure = row.run.failure;
+    d.stats = row.run.stats;
+    d.projections = row.run.projections;
+    d.max_constraint = row.run.max_constraint;
+    d.max_constraint_velocity = row.run.max_constraint_velocity;
+    d.max_energy_error = row.run.max_energy_error;
+    d.final_constraint = row.final_constraint;
+    d.final_constraint_velocity = row.final_constraint_velocity;
+    d.max_angle_deviation = row.max_deviation;
+    d.max_position_deviation = std::numeric_limits<double>::quiet_NaN();
+    d.wall_seconds = row.run.wall_seconds;
+    table.push_back(d);
+  }
+  write_drift_table(file, table);
+  const bool all = std::all_of(rows.begin(), rows.end(), [](const SystemDriftRow& r) { return r.run.complete; });
+  file.set_status(all, all ? "" : "some formulations did not finish; see each group's failure attribute");
+  file.close();
+  return rows;
+}
 
 RunSummary run_to_file(const CaseConfig& config, const std::string& output, const ProgressFn& progress,
                        const std::atomic<bool>* stop) {

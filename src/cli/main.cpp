@@ -25,6 +25,7 @@
 #include "deltasim/app/commands.hpp"
 #include "deltasim/app/size.hpp"
 #include "deltasim/app/sweep.hpp"
+#include "deltasim/model/bundled_systems.hpp"
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/recover.hpp"
@@ -177,8 +178,30 @@ deltasim::CaseConfig load_case_and_warn(const std::string& case_file, const std:
   return config;
 }
 
+/// `deltasim run` on another mechanical system's case (Andrews' squeezer): its run file and one line.
+int run_system(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output,
+               const std::string& summary_json) {
+  const deltasim::SystemCaseConfig config = deltasim::load_system_case(case_file, overrides);
+  if (!summary_json.empty())
+    throw deltasim::InputError("--summary-json: the run summary is the Delta's; a system run's figures are in its "
+                               "file's /solver and /diagnostics attributes",
+                               {"", 0, "", "--summary-json"});
+  const deltasim::SystemRun r = deltasim::system_run_to_file(config, output, &g_stop);
+  std::cout << fmt::format("{}: {} at t = {:.9g} s ({} {}): {} steps, {} residual and {} Jacobian evaluations, max |g| "
+                           "{:.3g}, max |G v| {:.3g}{}, wall {:.1f} ms -> {}",
+                           config.name, r.complete ? "complete" : "stopped", r.t_end, config.system,
+                           deltasim::to_string(config.solver.formulation), r.stats.steps, r.stats.residual_evals,
+                           r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity,
+                           r.energy.size() > 0 ? fmt::format(", max energy error {:.3g} J", r.max_energy_error) : "",
+                           r.wall_seconds * 1e3, output)
+            << std::endl;
+  if (!r.complete) std::cerr << "deltasim: simulation failed: " << r.failure << "\n";
+  return r.complete ? kExitOk : kExitFailed;
+}
+
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
         const std::string& summary_json, bool require_feasible) {
+  if (deltasim::case_system_of_file(case_file, overrides) != "delta") return run_system(case_file, overrides, output, summary_json);
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::cli::refuse_summary_path(summary_json, config, output);
   deltasim::RunSummary summary;
@@ -227,6 +250,18 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
 int drift(const std::string& case_file, std::vector<std::string> overrides, const std::string& output,
           const std::string& formulations, double duration, const std::string& summary_json) {
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
+  if (deltasim::case_system_of_file(case_file, overrides) != "delta") {
+    if (!summary_json.empty())
+      throw deltasim::InputError("--summary-json: the drift summary is the Delta's; a system's drift table is in its "
+                                 "file's /drift_table",
+                                 {"", 0, "", "--summary-json"});
+    const deltasim::SystemCaseConfig config = deltasim::load_system_case(case_file, overrides);
+    const auto rows = deltasim::system_drift_to_file(config, formulations, output);
+    std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name, config.simulation.duration, output)
+              << deltasim::format_system_drift_table(*deltasim::make_bundled_system(config.system), rows);
+    const bool all = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.run.complete; });
+    return all ? kExitOk : kExitFailed;
+  }
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::cli::refuse_summary_path(summary_json, config, output);
   const auto rows = deltasim::drift_to_file(config, formulations, output);

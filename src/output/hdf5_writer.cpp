@@ -472,6 +472,21 @@ void Hdf5File::set_root_attribute(const std::string& name, long long value) {
 void Hdf5File::set_root_number(const std::string& name, double value) {
   set_attribute(impl_->file.get(), name.c_str(), value);
 }
+void Hdf5File::set_group_attribute(const std::string& group, const std::string& name, long long value) {
+  std::string leaf;
+  const Handle parent = parent_group(impl_->file.get(), group + "/.", leaf);  // makes `group`
+  set_attribute(parent.get(), name.c_str(), value);
+}
+void Hdf5File::set_group_attribute(const std::string& group, const std::string& name, const std::string& value) {
+  std::string leaf;
+  const Handle parent = parent_group(impl_->file.get(), group + "/.", leaf);
+  set_attribute(parent.get(), name.c_str(), value);
+}
+void Hdf5File::set_group_number(const std::string& group, const std::string& name, double value) {
+  std::string leaf;
+  const Handle parent = parent_group(impl_->file.get(), group + "/.", leaf);
+  set_attribute(parent.get(), name.c_str(), value);
+}
 long Hdf5File::checkpoints() const { return impl_->checkpoints; }
 
 void write_case_attributes(long long location, const CaseConfig& config) {

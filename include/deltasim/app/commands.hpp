@@ -9,10 +9,13 @@
 
 #include "deltasim/compare/compare_runs.hpp"
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/config/system_case.hpp"
 #include "deltasim/simulation/drift_study.hpp"
 #include "deltasim/simulation/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "deltasim/simulation/simulate_system.hpp"
+#include "deltasim/simulation/system_drift_study.hpp"
 #include "deltasim/simulation/workspace_map.hpp"
 
 namespace deltasim {
@@ -21,6 +24,18 @@ namespace deltasim {
 /// values) is recorded in the file's `failure` and thrown.
 RunSummary run_to_file(const CaseConfig& config, const std::string& output, const ProgressFn& progress = {},
                        const std::atomic<bool>* stop = nullptr);
+
+/// `deltasim run` on a case naming another mechanical system (`system = "andrews"`): its run
+/// into `output`. Throws CaseError for what the case asks that the system cannot do (minimal,
+/// ARKODE).
+SystemRun system_run_to_file(const SystemCaseConfig& config, const std::string& output,
+                             const std::atomic<bool>* stop = nullptr);
+
+/// `deltasim drift` on another mechanical system's case: one group per formulation and
+/// /drift_table, as for the Delta (max_position_deviation NaN: the system's coordinates are all
+/// in max_angle_deviation, in their units).
+std::vector<SystemDriftRow> system_drift_to_file(const SystemCaseConfig& config, const std::string& formulations,
+                                                 const std::string& output);
 
 /// Writes a run kept in memory as `deltasim run` would have (the same bytes).
 void write_run_file(const CaseConfig& config, const RunResult& result, const std::string& output);

@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/formulation/solver_config.hpp"
-#include "deltasim/simulation/case.hpp"
+#include "deltasim/simulation/system_case.hpp"
 
 namespace deltasim {
 
@@ -21,16 +20,6 @@ std::string case_system(const std::string& text, const std::string& source,
                         const std::vector<std::string>& overrides = {});
 std::string case_system_of_file(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
-struct SystemCaseConfig {
-  std::string name;    ///< case name (file stem unless given)
-  std::string source;  ///< path of the case file
-  std::string text;    ///< the case file as read
-  std::vector<std::string> overrides;
-  std::string system;  ///< e.g. "andrews"
-  SolverConfig solver;
-  SimulationConfig simulation;
-  OutputConfig output;
-};
 
 /// Throws CaseError (with file, line and key); a Delta key ([robot], [drive], ...) is refused
 /// as not a key of the system.

@@ -73,6 +73,10 @@ class Hdf5File {
   void set_root_attribute(const std::string& name, long long value);
   /// A float64 root attribute (its own name: an integer argument would be ambiguous).
   void set_root_number(const std::string& name, double value);
+  /// An attribute of group `group` ("solver"), made as needed.
+  void set_group_attribute(const std::string& group, const std::string& name, long long value);
+  void set_group_attribute(const std::string& group, const std::string& name, const std::string& value);
+  void set_group_number(const std::string& group, const std::string& name, double value);
 
  private:
   struct Impl;
