@@ -18,3 +18,7 @@ add_custom_target(deltasim_needed_libraries DEPENDS ${needed_rsp})
 add_dependencies(deltasim_startup_baseline deltasim_needed_libraries)
 target_link_options(deltasim_startup_baseline PRIVATE "LINKER:--no-as-needed" "@${needed_rsp}")
 set_property(TARGET deltasim_startup_baseline APPEND PROPERTY LINK_DEPENDS ${needed_rsp})
+
+# docs/validation.md: Andrews' squeezer against the test set's reference (scripts/validation-figures).
+add_executable(deltasim_andrews_validation andrews_validation.cpp)
+target_link_libraries(deltasim_andrews_validation PRIVATE deltasim::deltasim fmt::fmt deltasim_warnings)

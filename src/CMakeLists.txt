@@ -25,6 +25,8 @@ add_library(deltasim_objects OBJECT
   model/model.cpp
   model/andrews.cpp
   model/bundled_systems.cpp
+  model/derivative_check.cpp
+  model/delta_system.cpp
   model/kinematics.cpp
   model/dynamics.cpp
   model/statics.cpp

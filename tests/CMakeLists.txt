@@ -12,6 +12,7 @@ add_executable(deltasim_tests
   integrator/test_ida_integrator.cpp
   integrator/test_compiled_vector_ops.cpp
   formulation/test_formulations.cpp
+  formulation/test_delta_system.cpp
   simulation/test_simulate.cpp
   simulation/test_drift.cpp
   simulation/test_inverse.cpp

@@ -4,10 +4,14 @@
 // set's reference (mixed-error significant digits, as the test set reports them).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "deltasim/formulation/system_formulation.hpp"
+#include "deltasim/model/derivative_check.hpp"
 #include "deltasim/model/andrews.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
 #include "jacobian_check.hpp"
@@ -27,94 +31,75 @@ Vector random_vector(std::mt19937& rng, int n, double scale) {
   return x;
 }
 
-/// Central differences of a vector function of q (or v) along each coordinate.
-template <typename F>
-Matrix jacobian_of(F f, const Vector& x, int rows, double h = 1e-7) {
-  Matrix J(rows, x.size());
-  for (int k = 0; k < x.size(); ++k) {
-    Vector a = x, b = x;
-    a[k] += h;
-    b[k] -= h;
-    J.col(k) = (f(a) - f(b)) / (2 * h);
-  }
-  return J;
-}
-
-double relative(const Matrix& analytic, const Matrix& fd) {
-  return (analytic - fd).cwiseAbs().maxCoeff() / (1.0 + fd.cwiseAbs().maxCoeff());
-}
-
 TEST(Andrews, EveryAnalyticDerivativeMatchesFiniteDifferences) {
   std::mt19937 rng(31);
   for (int trial = 0; trial < 10; ++trial) {
     const Vector q = kSystem.initial_state().q + random_vector(rng, 7, 0.5);
-    const Vector v = random_vector(rng, 7, 100.0), a = random_vector(rng, 7, 1e4), w = random_vector(rng, 7, 1.0);
-    const Vector lambda = random_vector(rng, 6, 100.0);
-    Matrix out(7, 7), out6(6, 7), G(6, 7);
-    auto Ma = [&](const Vector& x) {
-      Matrix M(7, 7);
-      kSystem.mass_matrix(x, M);
-      return Vector(M * a);
-    };
-    kSystem.mass_times_accel_dq(q, a, out);
-    EXPECT_LT(relative(out, jacobian_of(Ma, q, 7)), 1e-7) << "d(M a)/dq, trial " << trial;
-    auto f_of_q = [&](const Vector& x) {
-      Vector f(7);
-      kSystem.forces(0.0, x, v, f);
-      return f;
-    };
-    auto f_of_v = [&](const Vector& x) {
-      Vector f(7);
-      kSystem.forces(0.0, q, x, f);
-      return f;
-    };
-    kSystem.forces_dq(0.0, q, v, out);
-    EXPECT_LT(relative(out, jacobian_of(f_of_q, q, 7)), 1e-7) << "df/dq, trial " << trial;
-    kSystem.forces_dv(0.0, q, v, out);
-    EXPECT_LT(relative(out, jacobian_of(f_of_v, v, 7, 1e-4)), 1e-7) << "df/dv, trial " << trial;
-    auto g_of = [&](const Vector& x) {
-      Vector g(6);
-      kSystem.constraint(x, g);
-      return g;
-    };
-    kSystem.constraint_jacobian(q, G);
-    EXPECT_LT(relative(G, jacobian_of(g_of, q, 6)), 1e-8) << "G = dg/dq, trial " << trial;
-    auto Gw = [&](const Vector& x) {
-      Matrix Gx(6, 7);
-      kSystem.constraint_jacobian(x, Gx);
-      return Vector(Gx * w);
-    };
-    kSystem.constraint_jacobian_dq(q, w, out6);
-    EXPECT_LT(relative(out6, jacobian_of(Gw, q, 6)), 1e-8) << "d(G w)/dq, trial " << trial;
-    auto Gtl = [&](const Vector& x) {
-      Matrix Gx(6, 7);
-      kSystem.constraint_jacobian(x, Gx);
-      return Vector(Gx.transpose() * lambda);
-    };
-    kSystem.constraint_transpose_dq(q, lambda, out);
-    EXPECT_LT(relative(out, jacobian_of(Gtl, q, 7)), 1e-8) << "d(G^T lambda)/dq, trial " << trial;
-    // (dG/dt) v = d/ds [G(q + s v) v] at s = 0.
-    Vector b(6);
-    kSystem.constraint_bias(q, v, b);
-    const double h = 1e-7;
-    Matrix Ga(6, 7), Gb(6, 7);
-    kSystem.constraint_jacobian(q + h * v, Ga);
-    kSystem.constraint_jacobian(q - h * v, Gb);
-    EXPECT_LT(relative(b, (Ga - Gb) * v / (2 * h)), 1e-7) << "(dG/dt) v, trial " << trial;
-    auto b_of_q = [&](const Vector& x) {
-      Vector bx(6);
-      kSystem.constraint_bias(x, v, bx);
-      return bx;
-    };
-    auto b_of_v = [&](const Vector& x) {
-      Vector bx(6);
-      kSystem.constraint_bias(q, x, bx);
-      return bx;
-    };
-    kSystem.constraint_bias_dq(q, v, out6);
-    EXPECT_LT(relative(out6, jacobian_of(b_of_q, q, 6)), 1e-7) << "d((dG/dt) v)/dq, trial " << trial;
-    kSystem.constraint_bias_dv(q, v, out6);
-    EXPECT_LT(relative(out6, jacobian_of(b_of_v, v, 6, 1e-4)), 1e-7) << "d((dG/dt) v)/dv, trial " << trial;
+    const Vector v = random_vector(rng, 7, 100.0), a = random_vector(rng, 7, 1e4);
+    for (const DerivativeError& e : derivative_errors(kSystem, 0.0, q, v, a, random_vector(rng, 6, 100.0)))
+      EXPECT_LT(e.error, 1e-7) << e.what << ", trial " << trial;
+  }
+}
+
+/// Andrews' squeezer with one derivative off by a small term: the check must see it.
+class Miswritten final : public MechanicalSystem {
+ public:
+  explicit Miswritten(int which) : which_(which) {}
+  std::string name() const override { return "miswritten"; }
+  int coordinates() const override { return 7; }
+  int constraints() const override { return 6; }
+  std::string coordinate_name(int k) const override { return s_.coordinate_name(k); }
+  std::string coordinate_unit(int k) const override { return s_.coordinate_unit(k); }
+  std::string constraint_unit(int i) const override { return s_.constraint_unit(i); }
+  void mass_matrix(const Vector& q, Matrix& M) const override { s_.mass_matrix(q, M); }
+  void forces(double t, const Vector& q, const Vector& v, Vector& f) const override { s_.forces(t, q, v, f); }
+  void constraint(const Vector& q, Vector& g) const override { s_.constraint(q, g); }
+  void constraint_jacobian(const Vector& q, Matrix& G) const override {
+    s_.constraint_jacobian(q, G);
+    if (which_ == 0) G(3, 4) *= 1.001;
+  }
+  void constraint_bias(const Vector& q, const Vector& v, Vector& b) const override {
+    s_.constraint_bias(q, v, b);
+    if (which_ == 1) b[2] *= 1.001;
+  }
+  void mass_times_accel_dq(const Vector& q, const Vector& a, Matrix& out) const override {
+    s_.mass_times_accel_dq(q, a, out);
+    if (which_ == 2) out(4, 3) *= 1.001;
+  }
+  void forces_dq(double t, const Vector& q, const Vector& v, Matrix& out) const override {
+    s_.forces_dq(t, q, v, out);
+    if (which_ == 3) out(2, 2) *= 1.001;
+  }
+  void forces_dv(double t, const Vector& q, const Vector& v, Matrix& out) const override { s_.forces_dv(t, q, v, out); }
+  void constraint_transpose_dq(const Vector& q, const Vector& l, Matrix& out) const override {
+    s_.constraint_transpose_dq(q, l, out);
+  }
+  void constraint_jacobian_dq(const Vector& q, const Vector& w, Matrix& out) const override {
+    s_.constraint_jacobian_dq(q, w, out);
+  }
+  void constraint_bias_dq(const Vector& q, const Vector& v, Matrix& out) const override { s_.constraint_bias_dq(q, v, out); }
+  State initial_state() const override { return s_.initial_state(); }
+
+ private:
+  AndrewsSqueezer s_;
+  int which_;
+};
+
+TEST(DerivativeCheck, FindsAMiswrittenDerivative) {
+  std::mt19937 rng(33);
+  const Vector q = kSystem.initial_state().q + random_vector(rng, 7, 0.5), v = random_vector(rng, 7, 100.0);
+  const Vector a = random_vector(rng, 7, 1e4), lambda = random_vector(rng, 6, 100.0);
+  // Each slip shows in the derivatives it feeds; none shows elsewhere.
+  const std::vector<std::vector<std::string>> flagged = {
+      {"G = dg/dq", "d(G w)/dq", "d(G^T lambda)/dq", "(dG/dt) v"}, {"(dG/dt) v", "d((dG/dt) v)/dq", "d((dG/dt) v)/dv"},
+      {"d(M a)/dq"}, {"df/dq"}};
+  for (int which = 0; which < 4; ++which) {
+    std::vector<std::string> found;
+    for (const DerivativeError& e : derivative_errors(Miswritten(which), 0.0, q, v, a, lambda))
+      if (e.error > 1e-6) found.push_back(e.what);
+    EXPECT_FALSE(found.empty()) << "slip " << which;
+    for (const std::string& f : found)
+      EXPECT_NE(std::find(flagged[which].begin(), flagged[which].end(), f), flagged[which].end()) << f << ", slip " << which;
   }
 }
 
