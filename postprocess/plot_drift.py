@@ -34,13 +34,17 @@ def main(argv=None):
     with h5py.File(args.drift, "r") as f:
         table = f["drift_table"][()]
         case = _text(f.attrs.get("case_name", "?"))
-        L2 = float(np.min(f.attrs["forearm_length"]))  # the shortest forearm (one per chain, or one for all)
+        # The Delta's shortest forearm (one per chain, or one for all); another system has none.
+        L2 = float(np.min(f.attrs["forearm_length"])) if "forearm_length" in f.attrs else None
+        system = _text(f.attrs.get("system", "delta"))
+        g_unit = "m^2"
         names = [_text(n) for n in table["formulation"]]
         curves = {}
         for name in names:
             g = f[name]
             curves[name] = (g["time"][()], np.abs(g["diagnostics/constraint"][()]).max(axis=1),
                             np.abs(g["diagnostics/constraint_velocity"][()]).max(axis=1))
+            g_unit = _text(g["diagnostics/constraint"].attrs["units"][0])
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True)
     floor = 1e-18  # minimal sits at roundoff; keep it visible on a log axis
@@ -52,12 +56,13 @@ def main(argv=None):
                      ms=4, mfc="none", markevery=(k * step // len(names), step))
         ax1.semilogy(t, np.maximum(g, floor), label=name, **style)
         ax2.semilogy(t, np.maximum(gv, floor), label=name, **style)
-    ax1.set_ylabel("max_i |g_i| [m^2]")
-    # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): to first order forearm i is |g_i| / (2 L2) too long or short
-    to_mm = 1e3 / (2 * L2)
-    length = ax1.secondary_yaxis("right", functions=(lambda g: g * to_mm, lambda e: e / to_mm))
-    length.set_ylabel(f"forearm length error\n|g| / (2 L2) [mm], L2 = {1e3 * L2:g} mm")
-    ax2.set_ylabel("max_i |(G v)_i| [m^2/s]")
+    ax1.set_ylabel(f"max_i |g_i| [{g_unit}]")
+    if L2 is not None:
+        # g_i = |d_i|^2 - L2^2 ~ 2 L2 (|d_i| - L2): to first order forearm i is |g_i| / (2 L2) too long or short
+        to_mm = 1e3 / (2 * L2)
+        length = ax1.secondary_yaxis("right", functions=(lambda g: g * to_mm, lambda e: e / to_mm))
+        length.set_ylabel(f"forearm length error\n|g| / (2 L2) [mm], L2 = {1e3 * L2:g} mm")
+    ax2.set_ylabel(f"max_i |(G v)_i| [{g_unit}/s]")
     ax2.set_xlabel("t [s]")
     fig.suptitle(f"constraint drift by formulation\n{case}")
     for ax in (ax1, ax2):
@@ -77,9 +82,10 @@ def main(argv=None):
     ax1.set_xlabel("IDA steps")
     ax2.set_xlabel("wall time [ms]")
     for ax in (ax1, ax2):
-        ax.set_ylabel("max |phi - phi_reference| [rad]")
+        ax.set_ylabel("max |phi - phi_reference| [rad]" if system == "delta" else "max |q - q_reference|")
         ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle(f"accuracy against cost (reference: minimal at 1e-3 times the tolerances)\n{case}")
+    reference = "minimal" if system == "delta" else "index1"
+    fig.suptitle(f"accuracy against cost (reference: {reference} at 1e-3 times the tolerances)\n{case}")
     fig.tight_layout()
     fig.savefig(os.path.join(args.output, "accuracy_cost.png"), dpi=110)
     plt.close(fig)

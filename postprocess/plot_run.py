@@ -203,6 +203,23 @@ def tracking_figure(run, out):
     save(fig, out)
 
 
+def system_figures(run, out):
+    """A mechanical system other than the Delta (Andrews' squeezer, your own): its coordinates,
+    rates, multipliers, drift and energy, named and in the units its file gives."""
+    name = run.attrs["system"]
+    joint_figure(run, "state/q", f"{name}: coordinates", set(run.units("state/q")), out("coordinates"))
+    joint_figure(run, "state/v", f"{name}: rates", set(run.units("state/v")), out("rates"))
+    series_figure(run, "state/lambda", "Lagrange multipliers", out("multipliers"))
+    series_figure(run, "diagnostics/constraint", "position constraint drift g(q)", out("drift_position"),
+                  semilog=True, absolute=True)
+    series_figure(run, "diagnostics/constraint_velocity", "velocity constraint drift G v",
+                  out("drift_velocity"), semilog=True, absolute=True)
+    if "diagnostics/energy" in run:
+        energy = run["diagnostics/energy"]
+        series_figure(run, "diagnostics/energy", "energy conservation", out("energy"), values=energy - energy[0],
+                      columns=["E(t) - E(0)"])
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", help="deltasim HDF5 result")
@@ -213,6 +230,10 @@ def main(argv=None):
     out = lambda name: os.path.join(args.output, name + ".png")  # noqa: E731
     if not run.complete:
         print(f"warning: {args.run} is incomplete: {run.attrs.get('failure')}", file=sys.stderr)
+    if "system" in run.attrs:  # not the Delta: no platform, arms or drives
+        system_figures(run, out)
+        print(f"plots of {args.run} written to {args.output}/")
+        return
     path_figure(run, out("platform"))
     # Angles, rates and torques of the arms (after the gearbox); the motor shafts' own are drive/shaft_*.
     joint_figure(run, "state/q", "arm angles", {"rad"}, out("angles"))

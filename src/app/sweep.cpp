@@ -14,7 +14,9 @@
 
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/config/system_case.hpp"
 #include "deltasim/config/toml_bounds.hpp"
+#include "deltasim/model/bundled_systems.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/output/replacing_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
@@ -32,9 +34,31 @@ struct KeptRun {
   RunResult run;
 };
 
+/// The system the study's base case names ("delta" unless it names another; a base case that
+/// does not parse is the Delta's, whose reader reports it).
+std::string study_system(const StudyDefinition& study) {
+  try {
+    return case_system(study.base_case_text, study.base_case.string(), study.fixed);
+  } catch (const CaseError&) {
+    return "delta";
+  }
+}
+
+/// A point of a study of another mechanical system: its run's common figures.
+RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& point) {
+  const SystemCaseConfig config = parse_system_case(study.base_case_text, study.base_case.string(), point.overrides);
+  const auto system = make_bundled_system(config.system);
+  return metrics_of(simulate_system(*system, config.solver, config.simulation.duration, config.output.interval));
+}
+
 RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept) {
   RunMetrics out;
   try {
+    if (study_system(study) != "delta") {
+      out = run_system_point(study, point);
+      if (out.status != 0) blank_figures(out);
+      return out;
+    }
     const CaseConfig config = parse_case(study.base_case_text, study.base_case.string(), point.overrides);
     RunSummary summary;
     if (kept) {
@@ -105,6 +129,20 @@ StudyTableLayout study_layout(const StudyDefinition& study, const std::vector<St
   layout.wall_time = wall_time;
   const std::vector<std::string> keys = varied_keys(study);
   add_parameters(layout, keys, points);
+  if (const std::string system = study_system(study); system != "delta") {
+    if (study.keep_runs) throw StudyError(fmt::format("keep_runs: a study of system {} keeps its table only", system));
+    try {
+      (void)parse_system_case(study.base_case_text, study.base_case.string(), points.front().overrides);
+    } catch (const UnknownCaseKey& e) {
+      throw StudyError(fmt::format("{}: a varied key is not a case key: {}",
+                                   study.source.empty() ? std::string("--vary") : study.source, e.what()));
+    } catch (const CaseError&) {
+      // This point's value is bad (its run records it).
+    }
+    layout.arm_torques = false;
+    layout.constraint_unit = make_bundled_system(system)->constraint_unit(0);
+    return layout;
+  }
   CaseConfig config = parse_case(study.base_case_text, study.base_case.string(), study.fixed);
   try {
     config = parse_case(study.base_case_text, study.base_case.string(), points.front().overrides);
@@ -131,6 +169,9 @@ StudyTableLayout layout_of(const std::vector<StudyColumn>& columns, const StudyD
     return std::any_of(columns.begin(), columns.end(), [&](const StudyColumn& c) { return c.path == std::string("runs/") + name; });
   };
   layout.wall_time = has("wall_s");
+  layout.arm_torques = has("max_abs_tau");
+  for (const StudyColumn& c : columns)
+    if (c.path == "runs/max_constraint" && !c.units.empty()) layout.constraint_unit = c.units.front();
   layout.tracking = has("max_tracking_error");
   layout.drive = has("max_abs_current");
   const std::vector<std::string> keys = varied_keys(study);

@@ -76,12 +76,16 @@ SystemCaseConfig parse_system_case(const std::string& text, const std::string& s
   c.name = root.string("name").value_or(std::filesystem::path(source).stem().string());
   c.system = read_system(root);
   if (c.system == "delta") root.fail("system", "names the Delta robot: its case is read by parse_case");
-  // The Delta's sections describe a robot this system is not.
+  // The Delta's sections describe a robot this system is not: an unknown key here (a study
+  // varying one fails every point, so it stops).
   for (const char* delta_only : {"robot", "model", "initial", "drive", "input", "trajectory", "safety", "requirements"})
-    if (root.has(delta_only))
-      root.fail(delta_only, fmt::format("is a Delta robot key, not one of system {} (its case has name, system, "
-                                        "[solver], [simulation] and [output])",
-                                        c.system));
+    if (root.has(delta_only)) try {
+        root.fail(delta_only, fmt::format("is a Delta robot key, not one of system {} (its case has name, system, "
+                                          "[solver], [simulation] and [output])",
+                                          c.system));
+      } catch (const CaseError& e) {
+        throw UnknownCaseKey(e.what());
+      }
   case_reader::read_solver(root.sub("solver"), c.solver);
   if (c.solver.formulation == FormulationKind::minimal)
     root.sub("solver").fail("formulation", fmt::format("minimal is the Delta's task-space ODE; system {} has no such "

@@ -22,6 +22,7 @@ bool has_group(const StudyTableLayout& layout, MetricGroup g) {
   switch (g) {
     case MetricGroup::common: return true;
     case MetricGroup::timing: return layout.wall_time;
+    case MetricGroup::arm_torques: return layout.arm_torques;
     case MetricGroup::tracking: return layout.tracking;
     case MetricGroup::drive: return layout.drive;
   }
@@ -72,7 +73,8 @@ std::vector<StudyColumn> study_columns(const StudyTableLayout& layout, const Stu
     for (std::size_t k = 0; k < n; ++k)
       if (rows[k] && run_has(*rows[k], f.group)) f.get(*rows[k], &c.values[k * f.cols]);
     if (f.cols == 3) c.columns = {"1", "2", "3"};
-    c.units.assign(f.cols, std::string(f.unit));
+    // g's unit is the system's (the Delta's m^2, Andrews' loops' m).
+    c.units.assign(f.cols, f.name == "max_constraint" ? layout.constraint_unit : std::string(f.unit));
     t.push_back(std::move(c));
   }
   if (final) {
@@ -208,6 +210,7 @@ herr_t visit(hid_t group, const char* name, const H5L_info_t*, void* data) {
     if (!c.values.empty()) status = H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data());
   }
   if (status < 0) r.error = c.path;
+  if (H5Aexists(set, "units") > 0) c.units = read_string_array_attribute(set, "units");  // (a system's g: m, not m^2)
   H5Tclose(type);
   H5Sclose(space);
   H5Dclose(set);

@@ -7,6 +7,18 @@
 
 namespace deltasim {
 
+RunMetrics metrics_of(const SystemRun& run) {
+  RunMetrics m;
+  m.status = run.complete ? 0 : 1;
+  m.message = run.failure;
+  m.t_end = run.t_end;
+  m.steps = run.stats.steps;
+  m.wall_s = run.wall_seconds;
+  m.max_constraint = run.max_constraint;
+  m.max_energy_error = run.max_energy_error;
+  return m;
+}
+
 RunMetrics metrics_of(const RunSummary& r) {
   RunMetrics m;
   m.status = r.complete ? 0 : 1;
@@ -78,8 +90,8 @@ constexpr std::array kFields{
     field<&M::t_end>("t_end", "s", G::common),
     field<&M::steps>("steps", "1", G::common),
     field<&M::wall_s>("wall_s", "s", G::timing),
-    field<&M::max_abs_tau>("max_abs_tau", "N m", G::common),
-    field<&M::rms_tau>("rms_tau", "N m", G::common),
+    field<&M::max_abs_tau>("max_abs_tau", "N m", G::arm_torques),
+    field<&M::rms_tau>("rms_tau", "N m", G::arm_torques),
     field<&M::max_constraint>("max_constraint", "m^2", G::common),
     field<&M::max_energy_error>("max_energy_error", "J", G::common),
     field<&M::max_tracking_error>("max_tracking_error", "rad", G::tracking),

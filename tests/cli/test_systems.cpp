@@ -11,6 +11,7 @@
 #include "deltasim/compare/run_data.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/system_case.hpp"
+#include "deltasim/output/study_table.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -64,6 +65,32 @@ TEST(SystemCli, CompareJudgesTwoRunsOfTheSystem) {
   EXPECT_EQ(same.code, 0) << same.output;
   const auto tight = run_deltasim("compare " + a + " " + b + " --relative 1e-3 --signals state/q");
   EXPECT_EQ(tight.code, 0) << tight.output;
+}
+
+TEST(SystemCli, SweepTablesTheSystemsOwnFigures) {
+  const std::string out = testing::TempDir() + "/andrews-sweep.h5";
+  const auto r = run_deltasim("sweep --case " + andrews() + " --vary solver.formulation=index1,ggl --vary solver.rtol=1e-6,1e-8 -q -o " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::string text;
+  bool steps = false, constraint = false;
+  for (const StudyColumn& c : read_study_columns(out, text)) {
+    EXPECT_NE(c.path, "runs/max_abs_tau");  // the Delta's arm torques: this system has none
+    if (c.path == "runs/steps") {
+      steps = true;
+      ASSERT_EQ(c.values.size(), 4u);
+      EXPECT_LT(c.values[0], c.values[1]);  // index1 at 1e-6 takes fewer steps than at 1e-8
+    }
+    if (c.path == "runs/max_constraint") {
+      constraint = true;
+      ASSERT_FALSE(c.units.empty());
+      EXPECT_EQ(c.units.front(), "m");  // the loops' unit, not the Delta's m^2
+    }
+  }
+  EXPECT_TRUE(steps);
+  EXPECT_TRUE(constraint);
+  const auto bad = run_deltasim("sweep --case " + andrews() + " --vary robot.forearm_length=0.5,0.6 -q -o " + out);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("is a Delta robot key, not one of system andrews"), std::string::npos) << bad.output;
 }
 
 TEST(SystemCli, CaseErrorsNameTheFileLineAndKey) {

@@ -150,6 +150,23 @@ for name in ("map_max_abs_tau", "vs_model_alpha", "vs_solver_max_steps", "scatte
     path = os.path.join(sweep_plots, name + ".png")
     if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
         failures.append(f"{name}.png (plot_sweep.py) missing or blank")
+# Another mechanical system (Andrews' squeezer): its run, its drift study and a sweep over it.
+andrews = os.path.join(source, "cases", "andrews.toml")
+system_plots = os.path.join(work, "system_plots")
+for command, script, name in (("run", "plot_run.py", "andrews-run.h5"), ("drift", "plot_drift.py", "andrews-drift.h5")):
+    subprocess.run([exe, command, andrews, "-o", os.path.join(work, name)], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", script), os.path.join(work, name), "-o",
+                    system_plots], check=True, stdout=subprocess.DEVNULL)
+subprocess.run([exe, "sweep", "--case", andrews, "-o", os.path.join(work, "andrews-sweep.h5"), "-q", "--vary",
+                "solver.rtol=1e-6,1e-8"], check=True, stdout=subprocess.DEVNULL)
+subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_sweep.py"),
+                os.path.join(work, "andrews-sweep.h5"), "-o", system_plots], check=True, stdout=subprocess.DEVNULL)
+for name in ("coordinates", "rates", "multipliers", "drift_position", "drift_velocity", "energy", "drift_curves",
+             "accuracy_cost", "vs_solver_rtol"):
+    expected.append(name)
+    path = os.path.join(system_plots, name + ".png")
+    if not os.path.exists(path) or mpimg.imread(path).std() < 0.01:
+        failures.append(f"{name}.png (Andrews' squeezer) missing or blank")
 if failures:
     sys.exit("; ".join(failures))
 print(f"{len(expected)} plots present and not blank")

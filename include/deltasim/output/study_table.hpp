@@ -37,6 +37,8 @@ struct StudyTableLayout {
   std::vector<std::string> label_names;
   std::vector<std::vector<std::string>> label_values;      ///< [group][run]
   bool tracking = false, drive = false;                     ///< which figure groups it has
+  bool arm_torques = true;                                  ///< the Delta's; another system has none
+  std::string constraint_unit = "m^2";                      ///< max_constraint's: the system's g
   bool wall_time = true;                                    ///< `wall_s` (the only figure that is the machine's)
 };
 

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "deltasim/simulation/run_record.hpp"
+#include "deltasim/simulation/simulate_system.hpp"
 
 namespace deltasim {
 
@@ -41,7 +42,7 @@ struct RunMetrics {
 };
 
 /// Which figures a run has beyond the common ones.
-enum class MetricGroup { common, timing, tracking, drive };
+enum class MetricGroup { common, timing, arm_torques, tracking, drive };
 
 /// One figure of RunMetrics as a study stores it: its name in the file, columns, unit, and how
 /// to read it out of RunMetrics and back. The one list the study table, --resume and the MPI
@@ -71,6 +72,8 @@ RunMetrics unpack_metrics(const double* in);
 
 /// The study's figures of a finished run.
 RunMetrics metrics_of(const RunSummary& summary);
+/// A run of another mechanical system: the common figures it has (no arm torques, tracking or drives).
+RunMetrics metrics_of(const SystemRun& run);
 
 /// A failed point's figures as NaN (integers 0), status, message and t_end kept: a failed run's
 /// partial figures are not the design's.
