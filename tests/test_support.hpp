@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "deltasim/config/case_config.hpp"
+#include "deltasim/config/case_file.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -28,6 +29,16 @@ inline std::string temp_file(const std::string& name, const std::string& text) {
 inline std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// The message of the CaseError that loading `file` with `overrides` throws ("" if none).
+inline std::string case_error_of_file(const std::string& file, const std::vector<std::string>& overrides) {
+  try {
+    load_case(file, overrides);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// The report's robot with its rounded masses (m1 = 0.103 kg, m2 = 0.124 kg).

@@ -74,6 +74,14 @@ def _checked_key(key):
     return key
 
 
+def _with_value(overrides, key, value):
+    """`overrides` with key set last, as the CLI applies --set in order: a whole key drops the
+    elements set before it (KEY[i]), and a key set again moves to the end."""
+    out = {k: v for k, v in overrides.items() if k != key and not (k.startswith(key + "[") and k.endswith("]"))}
+    out[key] = value
+    return out
+
+
 def _toml_value(value):
     """A Python value as the TOML text a --set argument takes."""
     if isinstance(value, np.generic):
@@ -146,8 +154,7 @@ class Case:
             raise KeyError(f"{key}: not set in {self.path} (its default applies: docs/case-format.md)") from None
 
     def __setitem__(self, key, value):
-        overrides = dict(self._overrides)
-        overrides[key] = value
+        overrides = _with_value(self._overrides, key, value)
         handle = _lib().load_case(self.path, [f"{_checked_key(k)}={_toml_value(v)}" for k, v in overrides.items()])
         self._overrides, self._handle = overrides, handle
 
@@ -161,7 +168,8 @@ class Case:
     def with_values(self, values):
         """A new case: this one with more keys changed."""
         merged = dict(self._overrides)
-        merged.update(values)
+        for key, value in values.items():
+            merged = _with_value(merged, key, value)
         return Case(self.path, merged)
 
     def __repr__(self):

@@ -96,8 +96,11 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
     t = n->as_table();
     if (!t) throw CaseError(fmt::format("{}: '{}' is not a table", where, parts[i]));
   }
-  origin.overrides[path] = where;
-  origin.override_order.push_back(path);
+  // An element is remembered under KEY[i]: a check that depends on the key's table ("robot") names
+  // the argument, while an error in another element of KEY stays at the file's line.
+  const std::string recorded = element ? fmt::format("{}[{}]", path, *element) : path;
+  origin.overrides[recorded] = where;
+  origin.override_order.push_back(recorded);
   toml::table parsed;
   bool bare = false;
   try {
@@ -131,7 +134,8 @@ void check_elements_applied(const Origin& origin) {
     const std::string near = nearest(path, known);
     // A key problem, as an unknown key is: every point of a study varying it would fail.
     throw UnknownCaseKey(origin.known.count(path)
-                             ? fmt::format("{}: {}: takes one value, not one per chain or arm: set it without [{}]",
+                             ? fmt::format("{}: {}: [{}] sets one element of a key with one number per chain or "
+                                           "arm (docs/case-format.md); give this key whole",
                                            elements.front().where, path, elements.front().index)
                              : fmt::format("{}: {}: unknown key{}", elements.front().where, path,
                                            near.empty() ? "" : fmt::format("; did you mean '{}'?", near)));

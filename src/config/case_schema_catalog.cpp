@@ -90,9 +90,10 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
       const std::string leaf = parts.back();
       parts.pop_back();
       toml::table& t = table_at(doc, parts, origin);
-      if (t.contains(leaf))
-        Section(&t, key.substr(0, key.rfind('.')), origin)
-            .fail(leaf, fmt::format("given with drive.{}.catalog, whose entry sets it: give one of them", kind));
+      const std::string conflict = fmt::format("given with drive.{}.catalog, whose entry sets it: give one of them", kind);
+      if (const auto element = origin.elements.find(key); element != origin.elements.end())
+        throw CaseError(fmt::format("{}: {}: {}", element->second.front().where, key, conflict));
+      if (t.contains(leaf)) Section(&t, key.substr(0, key.rfind('.')), origin).fail(leaf, conflict);
       const bool alike = v[0] == v[1] && v[1] == v[2];
       if (alike) {
         t.insert_or_assign(leaf, v[0]);

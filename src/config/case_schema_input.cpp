@@ -30,7 +30,7 @@ void read_input(Section s, InputConfig& in, const std::filesystem::path& base_di
       {"feedforward", {InputKind::pd, InputKind::tracking}},
       {"file", {InputKind::table}}};
   for (const auto& [key, readers] : users) {
-    if (!s.has(key)) continue;
+    if (!s.given(key)) continue;
     bool read = false;
     for (InputKind k : readers) read = read || used.count(k);
     if (!read) s.fail(key, fmt::format("is not used by input kind {}", kind_names[0]), {"input.kind"});

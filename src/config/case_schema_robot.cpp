@@ -49,9 +49,10 @@ void read_robot(Section s, RobotConfig& r) {
     return x;
   };
   // The links' masses and inertia: one number for the three chains, or one per chain.
-  auto optional_per_chain = [&](const std::string& key, double lo, double hi, const char* unit) {
+  auto optional_per_chain = [&](const std::string& key, double lo, double hi, const char* unit,
+                                std::optional<std::array<double, 3>> fallback = std::nullopt) {
     std::optional<PerChain> v;
-    if (auto x = l.per_motor(key)) v = PerChain(*x);
+    if (auto x = l.per_motor(key, fallback)) v = PerChain(*x);
     if (v)
       for (int i = 0; i < 3; ++i) {
         if (!((*v)[i] > 0)) l.fail(key, fmt::format("{}must be positive, got {}", l.arm_prefix(key, i), (*v)[i]));
@@ -64,7 +65,17 @@ void read_robot(Section s, RobotConfig& r) {
   k.width = optional_positive("width");
   k.thickness = optional_positive("thickness");
   k.density = optional_positive("density");
-  k.upper_arm_inertia = optional_per_chain("upper_arm_inertia", 1e-10, 1e5, "kg m^2");
+  // Its default (eq. 78, m1 L1^2 / 3) is what an element `--set robot.links.upper_arm_inertia[i]` changes.
+  std::optional<std::array<double, 3>> bar_inertia;
+  if (k.upper_arm_mass || (k.width && k.thickness && k.density)) {
+    bar_inertia.emplace();
+    for (int i = 0; i < 3; ++i) {
+      const double L1 = r.upper_arm_length[i];
+      const double m1 = k.upper_arm_mass ? (*k.upper_arm_mass)[i] : *k.width * *k.thickness * *k.density * L1;
+      (*bar_inertia)[i] = m1 * L1 * L1 / 3.0;
+    }
+  }
+  k.upper_arm_inertia = optional_per_chain("upper_arm_inertia", 1e-10, 1e5, "kg m^2", bar_inertia);
   auto in_range = [&](const std::string& key, const std::optional<double>& x, double lo, double hi, const char* unit) {
     if (x) l.check_range(key, *x, lo, hi, unit);
   };

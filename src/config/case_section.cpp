@@ -79,8 +79,19 @@ std::string Origin::where(const std::string& path, const toml::source_region& sr
 void Section::fail(const std::string& key, const std::string& what, const std::vector<std::string>& depends) const {
   const toml::node* n = table_ ? table_->get(key) : nullptr;
   const std::string full = key.empty() ? path_ : join(key);
+  // A message about element i begins with arm_prefix(key, i): where a --set KEY[i] set that
+  // element, the error is that argument's.
+  if (const auto elements = origin_.elements.find(full); elements != origin_.elements.end())
+    for (auto e = elements->second.rbegin(); e != elements->second.rend(); ++e)
+      if (what.starts_with(fmt::format("{} {}: ", unit_name(), e->index + 1)))
+        throw CaseError(fmt::format("{}: {}: {}", e->where, full, what));
   const toml::source_region src = n ? n->source() : (table_ ? table_->source() : toml::source_region{});
   throw CaseError(fmt::format("{}: {}: {}", origin_.where(full, src, depends), full, what));
+}
+
+bool Section::given(const std::string& key) {
+  const bool in_table = has(key);
+  return in_table || origin_.elements.count(join(key)) > 0;
 }
 
 bool Section::has(const std::string& key) {

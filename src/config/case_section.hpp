@@ -58,6 +58,8 @@ class Section {
                          const std::vector<std::string>& depends = {}) const;
 
   bool has(const std::string& key);
+  /// has(key), or one of its elements set by `--set KEY[i]=VALUE`.
+  bool given(const std::string& key);
 
   std::optional<double> number(const std::string& key);
   double number(const std::string& key, double fallback) { return number(key).value_or(fallback); }

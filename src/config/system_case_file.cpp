@@ -86,15 +86,18 @@ SystemCaseConfig parse_system_case(const std::string& text, const std::string& s
       } catch (const CaseError& e) {
         throw UnknownCaseKey(e.what());
       }
+  // ARKODE first: the solver's own reader would ask for minimal, which no such system has.
+  if (const toml::node* integrator = doc.at_path("solver.integrator").node();
+      integrator && integrator->value<std::string>() == std::string("arkode"))
+    root.sub("solver").fail("integrator", fmt::format("arkode integrates the Delta's task-space ODE only; system {} runs "
+                                                      "on ida",
+                                                      c.system));
   case_reader::read_solver(root.sub("solver"), c.solver);
   if (c.solver.formulation == FormulationKind::minimal)
     root.sub("solver").fail("formulation", fmt::format("minimal is the Delta's task-space ODE; system {} has no such "
                                                        "coordinates (use index1, baumgarte, projection or ggl)",
                                                        c.system));
-  if (c.solver.integrator == IntegratorKind::arkode)
-    root.sub("solver").fail("integrator", fmt::format("arkode integrates the Delta's task-space ODE only; system {} runs "
-                                                      "on ida",
-                                                      c.system));
+
   case_reader::read_simulation(root.sub("simulation"), c.simulation);
   case_reader::read_output(root.sub("output"), c.output, c.simulation.duration);
   root.finish();

@@ -93,7 +93,9 @@ void DeltaSystem::constraint_bias_dq(const Vector& q, const Vector& v, Matrix& o
 }
 
 double DeltaSystem::energy(const Vector& q, const Vector& v) const {
-  return kinetic_energy(model_, six(q), six(v)) + potential_energy(model_, six(q)) - torque_.dot(q.segment<3>(kArms));
+  // The constant torques and the constant external force have the potentials -tau . phi and -F . p.
+  return kinetic_energy(model_, six(q), six(v)) + potential_energy(model_, six(q)) - torque_.dot(q.segment<3>(kArms)) -
+         model_.external_force.dot(q.segment<3>(kPlatform));
 }
 
 MechanicalSystem::State DeltaSystem::initial_state() const { return {q0_, v0_}; }

@@ -25,6 +25,7 @@ Matrix central_differences(F f, const Vector& x, int rows, double scale) {
 }
 
 double relative(const Matrix& analytic, const Matrix& fd) {
+  if (fd.size() == 0) return 0.0;  // a system without constraints has no G to check
   return (analytic - fd).cwiseAbs().maxCoeff() / (1.0 + fd.cwiseAbs().maxCoeff());
 }
 

@@ -80,10 +80,12 @@ std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
   ey /= j;
   const Vec3 ez = ex.cross(ey);
   const double R1 = model.chains[0].L2, R2 = model.chains[1].L2, R3 = model.chains[2].L2;
-  // The terms in R1^2 - R2^2 and R1^2 - R3^2 vanish for equal forearms, leaving the symmetric
-  // robot's numbers as they were.
-  const double x = d / 2.0 + (R1 * R1 - R2 * R2) / (2.0 * d);
-  const double y = (R1 * R1 - R3 * R3 + i * i + j * j - 2.0 * i * x) / (2.0 * j);
+  // Equal forearms: the symmetric robot's formulas as they were (a contracted R1^2 - R2^2 need
+  // not be exactly 0).
+  const bool equal = R1 == R2 && R2 == R3;
+  const double x = equal ? d / 2.0 : d / 2.0 + (R1 * R1 - R2 * R2) / (2.0 * d);
+  const double y = equal ? (i * i + j * j - 2.0 * i * x) / (2.0 * j)
+                         : (R1 * R1 - R3 * R3 + i * i + j * j - 2.0 * i * x) / (2.0 * j);
   const double z2 = R1 * R1 - x * x - y * y;
   if (!(z2 >= 0.0)) return std::nullopt;
   const double z = std::sqrt(z2);

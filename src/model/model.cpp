@@ -53,8 +53,7 @@ Model build_model(const RobotConfig& robot, const ModelConfig& model) {
   m.symmetric = true;
   for (int i = 1; i < kNumChains; ++i) {
     const Chain &a = m.chains[0], &b = m.chains[i];
-    m.symmetric = m.symmetric && a.L1 == b.L1 && a.L2 == b.L2 && a.rA == b.rA && a.rB == b.rB && a.m1 == b.m1 && a.m2 == b.m2 &&
-                  a.I1 == b.I1;
+    m.symmetric = m.symmetric && a.L1 == b.L1 && a.L2 == b.L2 && a.rA == b.rA && a.rB == b.rB;
   }
   for (int i = 0; i < kNumChains; ++i) m.symmetric = m.symmetric && robot.chain_angles[i] == symmetric_angles[i];
 

@@ -111,7 +111,7 @@ SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& so
   } catch (const std::runtime_error& e) {  // a projection's saddle point singular
     run.failure = e.what();
   }
-  run.t_end = run.time.back();
+  run.t_end = run.complete ? run.time.back() : integrator->time();  // a failed run: the time it reached
   run.stats = integrator->stats();
   const auto samples = static_cast<Eigen::Index>(run.time.size());
   run.q = Rows::matrix(rows.q, samples, n);

@@ -26,6 +26,9 @@ std::vector<SystemDriftRow> run_system_drift_study(const MechanicalSystem& syste
   for (auto* atol : {&tight.atol_position, &tight.atol_angle, &tight.atol_velocity, &tight.atol_multiplier})
     if (*atol) **atol = std::max(**atol * kReferenceTighter, 1e-13);
   const SystemRun reference = simulate_system(system, tight, duration, interval);
+  if (!reference.complete)
+    throw std::runtime_error(fmt::format("drift study: the index1 reference run (rtol {:g}) failed: {}", tight.rtol,
+                                         reference.failure));
   std::vector<SystemDriftRow> rows;
   for (const FormulationKind kind : formulations) {
     SolverConfig c = solver;

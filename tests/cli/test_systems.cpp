@@ -112,6 +112,14 @@ TEST(SystemCli, CaseErrorsNameTheFileLineAndKey) {
       << error_of(base, {"solver.formulation=minimal"});
   EXPECT_NE(error_of(base + "[solver]\nrtoll = 1e-6\n").find("solver.rtoll: unknown key; did you mean 'solver.rtol'?"),
             std::string::npos);
+  EXPECT_NE(error_of(base, {"solver.integrator=arkode"}).find("solver.integrator: arkode integrates the Delta's task-space ODE only"),
+            std::string::npos)
+      << error_of(base, {"solver.integrator=arkode"});
+  // A drift study whose reference cannot finish says so (it would compare the runs over part of the interval).
+  const auto drift = run_deltasim("drift " + andrews() + " --formulations index1 --set solver.max_steps=2300 -o " +
+                                  testing::TempDir() + "/andrews-short.h5");
+  EXPECT_EQ(drift.code, 1) << drift.output;
+  EXPECT_NE(drift.output.find("the index1 reference run"), std::string::npos) << drift.output;
   // A misspelt system, from the CLI: the nearest suggested.
   const std::string misspelt = test::temp_file("misspelt-system.toml", "system = \"andrew\"\n");
   const auto r = run_deltasim("run " + misspelt + " -o " + testing::TempDir() + "/never.h5");

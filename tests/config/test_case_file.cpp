@@ -125,14 +125,7 @@ TEST(CaseFile, DidYouMeanAtEveryLevel) {
 TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
   // The check that fails reads the value set, though the key it names sits in the file.
   const std::string pp = source_path("cases/pick-and-place.toml");
-  auto error_of_file = [](const std::string& file, const std::vector<std::string>& overrides) {
-    try {
-      load_case(file, overrides);
-    } catch (const CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  const auto error_of_file = test::case_error_of_file;
   std::string e = error_of_file(pp, {"trajectory.across=1.0"});
   EXPECT_EQ(e.find("--set trajectory.across=1.0: trajectory.across: trajectory: waypoint 2 at"), 0u) << e;
   EXPECT_NE(e.find("outside the workspace"), std::string::npos) << e;

@@ -88,6 +88,18 @@ TEST_P(DeltaOnTheCore, GenericResidualIsTheDeltasRowByRow) {
   }
 }
 
+TEST(DeltaOnTheCore, EnergyCountsTheExternalForce) {
+  Model m = test::asymmetric_model(Variant::rod);
+  m.external_force = Vec3(2.0, -1.0, 3.0);
+  const Vec6 home = *pose_from_angles(m, Vec3(0.5, 0.5, 0.5));
+  SolverConfig solver;
+  solver.formulation = FormulationKind::ggl;
+  solver.rtol = 1e-10;
+  const SystemRun run = simulate_system(DeltaSystem(m, Vec3(0.5, -0.2, 0.1), home, Vec6::Zero()), solver, 0.3, 0.01);
+  ASSERT_TRUE(run.complete) << run.failure;
+  EXPECT_LT(run.max_energy_error, 1e-8);
+}
+
 TEST(DeltaOnTheCore, ARunOnTheCoreFollowsTheDeltasOwn) {
   // The report's coast: hold torques, a push; both paths at rtol 1e-10 over 0.5 s.
   const Model m = test::report_model(Variant::lumped);

@@ -201,7 +201,7 @@ TEST(PerChainCase, BadPerChainInputIsRefusedAtTheKey) {
             std::string::npos)
       << e;
   e = error_of(kAsymmetric, {"robot.gravity[1]=9"});
-  EXPECT_NE(e.find("--set robot.gravity[1]=9: robot.gravity: takes one value, not one per chain or arm"),
+  EXPECT_NE(e.find("--set robot.gravity[1]=9: robot.gravity: [1] sets one element of a key with one number per chain"),
             std::string::npos)
       << e;
   e = error_of(kAsymmetric, {"robot.forarm_length[1]=0.6"});
@@ -212,6 +212,44 @@ TEST(PerChainCase, BadPerChainInputIsRefusedAtTheKey) {
   EXPECT_NE(e.find("one element takes one value"), std::string::npos) << e;
   e = error_of(kAsymmetric, {"robot.forearm_length[1]=0.6e"});
   EXPECT_NE(e.find("robot.forearm_length: chain 2: expected a number"), std::string::npos) << e;
+}
+
+TEST(PerChainCase, ElementsAreGivenKeysForEveryCheckAndErrorsNameWhereTheValueCameFrom) {
+  const std::string pd = test::source_path("cases/report-pd.toml"), pick = test::source_path("cases/pick-and-place.toml");
+  const auto error_of_file = test::case_error_of_file;
+  // A key its input kind does not read, given as one element, is refused as the whole key is.
+  std::string e = error_of_file(pd, {"input.torque[0]=1"});
+  EXPECT_NE(e.find("input.torque: is not used by input kind pd"), std::string::npos) << e;
+  // An element beside a catalogue entry that sets the key.
+  e = error_of_file(pick, {"drive.motor.catalog=LV200", "drive.motor.resistance[0]=0.5"});
+  EXPECT_NE(e.find("--set drive.motor.resistance[0]=0.5: drive.motor.resistance: given with drive.motor.catalog"),
+            std::string::npos)
+      << e;
+  // A bad value of chain 3 in the file stays the file's when --set changes chain 1 ...
+  std::string text = kAsymmetric;
+  text.replace(text.find("forearm_length = [0.6, 0.62, 0.585]"), 35, "forearm_length = [0.6, 0.62, 20.0]");
+  e = error_of(text, {"robot.forearm_length[0]=0.61"});
+  EXPECT_NE(e.find("asym.toml:4: robot.forearm_length: chain 3: must be in [0.001, 10] m"), std::string::npos) << e;
+  // ... and a bad element is its argument's.
+  e = error_of(kAsymmetric, {"robot.forearm_length[1]=20"});
+  EXPECT_NE(e.find("--set robot.forearm_length[1]=20: robot.forearm_length: chain 2: must be in [0.001, 10] m"),
+            std::string::npos)
+      << e;
+  // A key with three values that are not one per chain (a vector) takes no element.
+  e = error_of(kAsymmetric, {"initial.phi[0]=0.4"});
+  EXPECT_NE(e.find("initial.phi: [0] sets one element of a key with one number per chain or arm"), std::string::npos) << e;
+  // The upper arm's inertia has a default to change one chain of: m1 L1^2 / 3.
+  const CaseConfig c = load_case(pd, {"robot.links.upper_arm_inertia[1]=0.01"});
+  const double bar = 0.103 * 0.5 * 0.5 / 3.0;
+  EXPECT_EQ(*c.robot.links.upper_arm_inertia, PerChain(bar, 0.01, bar));
+}
+
+TEST(PerChainKinematics, LinkMassesAloneKeepTheSymmetricWorkspaceBound) {
+  RobotConfig heavier = test::report_robot();
+  heavier.links.forearm_mass = PerChain(0.124, 0.13, 0.124);
+  const WorkspaceBox a = workspace_box(build_model(heavier, ModelConfig{})), b = workspace_box(test::report_model(Variant::lumped));
+  EXPECT_EQ(a.lower, b.lower);
+  EXPECT_EQ(a.upper, b.upper);
 }
 
 // --- runs ---

@@ -71,6 +71,10 @@ def test_one_chains_element_is_a_key_and_runs_as_the_cli_runs_it(tmp_path):
     assert list(cli.attrs["forearm_length"]) == [0.6, 0.6, 0.61]
     with pytest.raises(deltasim.CaseError, match="is not a case key"):
         deltasim.load_case(REPORT_PD, set={"robot.forearm_length[3]": 0.6})
+    # As on the command line, a whole key set after an element replaces it.
+    case["robot.forearm_length"] = 0.65
+    assert case["robot.forearm_length[2]"] == 0.65
+    assert "robot.forearm_length[2]" not in case.overrides
 
 
 def test_case_warnings_and_the_settled_tracking_error_are_the_clis(tmp_path):

@@ -35,7 +35,7 @@ class DeltaSystem final : public MechanicalSystem {
   void constraint_transpose_dq(const Vector& q, const Vector& lambda, Matrix& out) const override;
   void constraint_jacobian_dq(const Vector& q, const Vector& w, Matrix& out) const override;
   void constraint_bias_dq(const Vector& q, const Vector& v, Matrix& out) const override;
-  /// T + V - tau . phi (the constant torques' potential).
+  /// T + V - tau . phi - F . p (the constant torques' and external force's potentials).
   double energy(const Vector& q, const Vector& v) const override;
   State initial_state() const override;
 

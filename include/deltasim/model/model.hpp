@@ -41,8 +41,8 @@ struct Chain {
 
 struct Model {
   std::array<Chain, 3> chains{};
-  /// The three chains equal and at 0, 2pi/3, 4pi/3: closed forms of the symmetric robot apply
-  /// (the workspace's hexagonal bound).
+  /// The three chains' geometry equal (lengths and radii) and at 0, 2pi/3, 4pi/3: closed forms of
+  /// the symmetric robot apply (the workspace's hexagonal bound). The link masses may differ.
   bool symmetric = true;
 
   // inertia
