@@ -34,16 +34,6 @@ struct KeptRun {
   RunResult run;
 };
 
-/// The system the study's base case names ("delta" unless it names another; a base case that
-/// does not parse is the Delta's, whose reader reports it).
-std::string study_system(const StudyDefinition& study) {
-  try {
-    return case_system(study.base_case_text, study.base_case.string(), study.fixed);
-  } catch (const CaseError&) {
-    return "delta";
-  }
-}
-
 /// A point of a study of another mechanical system: its run's common figures.
 RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& point) {
   const SystemCaseConfig config = parse_system_case(study.base_case_text, study.base_case.string(), point.overrides);
@@ -54,7 +44,7 @@ RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& poin
 RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept) {
   RunMetrics out;
   try {
-    if (study_system(study) != "delta") {
+    if (study.system != "delta") {
       out = run_system_point(study, point);
       if (out.status != 0) blank_figures(out);
       return out;
@@ -129,7 +119,7 @@ StudyTableLayout study_layout(const StudyDefinition& study, const std::vector<St
   layout.wall_time = wall_time;
   const std::vector<std::string> keys = varied_keys(study);
   add_parameters(layout, keys, points);
-  if (const std::string system = study_system(study); system != "delta") {
+  if (const std::string system = study.system; system != "delta") {
     if (study.keep_runs) throw StudyError(fmt::format("keep_runs: a study of system {} keeps its table only", system));
     try {
       (void)parse_system_case(study.base_case_text, study.base_case.string(), points.front().overrides);
@@ -290,7 +280,15 @@ void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows
 }  // namespace
 
 StudyDefinition with_base_case_text(StudyDefinition study) {
-  if (study.base_case_text.empty()) study.base_case_text = read_toml_file_as<CaseError>(study.base_case, "case file");
+  if (!study.base_case_text.empty()) return study;  // prepared: text and system read already
+  study.base_case_text = read_toml_file_as<CaseError>(study.base_case, "case file");
+  // Once per study, not per point: which system's runs these are. A base case that does not parse
+  // is the Delta's, whose reader reports it at each point.
+  try {
+    study.system = case_system(study.base_case_text, study.base_case.string(), study.fixed);
+  } catch (const CaseError&) {
+    study.system = "delta";
+  }
   return study;
 }
 

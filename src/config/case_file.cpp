@@ -22,15 +22,7 @@ using case_reader::Section;
 
 CaseConfig parse_case(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   Origin origin{source, {}, {}, {}, {}, {}};
-  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
-  toml::table doc;
-  try {
-    doc = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", source, e.source().begin.line, e.source().begin.column,
-                                e.description()));
-  }
-  for (const auto& arg : overrides) case_reader::apply_override(doc, arg, origin);
+  toml::table doc = case_reader::parse_document(text, source, overrides, origin);
 
   CaseConfig c;
   c.source = source;
@@ -39,14 +31,10 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   const std::filesystem::path base_dir = std::filesystem::path(source).parent_path();
   Section root(&doc, "", origin);
   c.name = root.string("name").value_or(std::filesystem::path(source).stem().string());
-  if (auto system = root.string("system")) {
-    std::vector<std::pair<std::string, std::string>> choices;
-    for (const std::string& name : system_names()) choices.emplace_back(name, name);
-    if (root.pick("system", *system, choices) != "delta")
-      root.fail("system", fmt::format("\"{}\" is not the Delta robot: `deltasim run` and `deltasim drift` take its case; "
-                                      "this reads Delta cases only",
-                                      *system));
-  }
+  if (const std::string system = case_reader::read_system(root); system != "delta")
+    root.fail("system", fmt::format("\"{}\" is not the Delta robot: `deltasim run` and `deltasim drift` take its case; "
+                                    "this reads Delta cases only",
+                                    system));
   case_reader::read_robot(root.sub("robot"), c.robot);
   case_reader::read_model(root.sub("model"), c.model);
   case_reader::read_initial(root.sub("initial"), c.initial);

@@ -127,6 +127,21 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
 }
 
 
+/// The document with the overrides applied; `origin` remembers them.
+toml::table parse_document(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
+                           Origin& origin) {
+  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
+  toml::table doc;
+  try {
+    doc = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", source, e.source().begin.line, e.source().begin.column,
+                                e.description()));
+  }
+  for (const auto& arg : overrides) apply_override(doc, arg, origin);
+  return doc;
+}
+
 void check_elements_applied(const Origin& origin) {
   for (const auto& [path, elements] : origin.elements) {
     if (origin.elements_read.count(path)) continue;

@@ -20,6 +20,9 @@ inline constexpr double kMaxCurrent = 1e4;                   // A
 inline constexpr double kMaxVoltage = 1e4;                   // V
 inline constexpr double kPi = 3.14159265358979323846;
 
+// system_case_file.cpp: the `system` key ("delta" when absent), one of system_names().
+std::string read_system(Section& root);
+
 // case_schema_robot.cpp
 void read_robot(Section s, RobotConfig& r);
 void read_model(Section s, ModelConfig& m);

@@ -20,20 +20,9 @@ namespace {
 using case_reader::Origin;
 using case_reader::Section;
 
-/// The document with the overrides applied; `origin` remembers them.
-toml::table parse_document(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
-                           Origin& origin) {
-  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
-  toml::table doc;
-  try {
-    doc = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", source, e.source().begin.line, e.source().begin.column,
-                                e.description()));
-  }
-  for (const auto& arg : overrides) case_reader::apply_override(doc, arg, origin);
-  return doc;
-}
+}  // namespace
+
+namespace case_reader {
 
 std::string read_system(Section& root) {
   const std::string system = root.string("system").value_or("delta");
@@ -42,7 +31,8 @@ std::string read_system(Section& root) {
   return root.pick("system", system, choices);
 }
 
-}  // namespace
+}  // namespace case_reader
+
 
 const std::vector<std::string>& system_names() {
   static const std::vector<std::string> names = [] {
@@ -55,9 +45,9 @@ const std::vector<std::string>& system_names() {
 
 std::string case_system(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   Origin origin{source, {}, {}, {}, {}, {}};
-  toml::table doc = parse_document(text, source, overrides, origin);
+  toml::table doc = case_reader::parse_document(text, source, overrides, origin);
   Section root(&doc, "", origin);
-  return read_system(root);
+  return case_reader::read_system(root);
 }
 
 std::string case_system_of_file(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
@@ -67,14 +57,14 @@ std::string case_system_of_file(const std::filesystem::path& file, const std::ve
 SystemCaseConfig parse_system_case(const std::string& text, const std::string& source,
                                    const std::vector<std::string>& overrides) {
   Origin origin{source, {}, {}, {}, {}, {}};
-  toml::table doc = parse_document(text, source, overrides, origin);
+  toml::table doc = case_reader::parse_document(text, source, overrides, origin);
   SystemCaseConfig c;
   c.source = source;
   c.text = text;
   c.overrides = overrides;
   Section root(&doc, "", origin);
   c.name = root.string("name").value_or(std::filesystem::path(source).stem().string());
-  c.system = read_system(root);
+  c.system = case_reader::read_system(root);
   if (c.system == "delta") root.fail("system", "names the Delta robot: its case is read by parse_case");
   // The Delta's sections describe a robot this system is not: an unknown key here (a study
   // varying one fails every point, so it stops).

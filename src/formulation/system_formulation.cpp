@@ -81,12 +81,17 @@ std::string SystemFormulation::component_name(int k) const {
   return "mu" + std::to_string(k - 2 * n_ - m_ + 1);
 }
 
+void SystemFormulation::unpack(const double* y, const double* yp) const {
+  q_ = Eigen::Map<const Eigen::VectorXd>(y, n_);
+  v_ = Eigen::Map<const Eigen::VectorXd>(y + n_, n_);
+  lambda_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n_, m_);
+  a_ = Eigen::Map<const Eigen::VectorXd>(yp + n_, n_);
+  if (kind_ == FormulationKind::ggl) mu_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n_ + m_, m_);
+}
+
 bool SystemFormulation::residual(double t, const double* y, const double* yp, double* r) const {
   const int n = n_, m = m_;
-  q_ = Eigen::Map<const Eigen::VectorXd>(y, n);
-  v_ = Eigen::Map<const Eigen::VectorXd>(y + n, n);
-  lambda_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n, m);
-  a_ = Eigen::Map<const Eigen::VectorXd>(yp + n, n);
+  unpack(y, yp);
   system_.mass_matrix(q_, M_);
   system_.forces(t, q_, v_, f_);
   system_.constraint_jacobian(q_, G_);
@@ -95,7 +100,6 @@ bool SystemFormulation::residual(double t, const double* y, const double* yp, do
   dynamics.noalias() = M_ * a_ - f_;
   dynamics.noalias() += G_.transpose() * lambda_;
   if (kind_ == FormulationKind::ggl) {
-    mu_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n + m, m);
     kinematics.noalias() += G_.transpose() * mu_;
     constraint_rows.noalias() = G_ * v_;
     system_.constraint(q_, g_);
@@ -117,10 +121,7 @@ bool SystemFormulation::residual(double t, const double* y, const double* yp, do
 
 void SystemFormulation::jacobian(double t, const double* y, const double* yp, double cj, Eigen::MatrixXd& J) const {
   const int n = n_, m = m_;
-  q_ = Eigen::Map<const Eigen::VectorXd>(y, n);
-  v_ = Eigen::Map<const Eigen::VectorXd>(y + n, n);
-  lambda_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n, m);
-  a_ = Eigen::Map<const Eigen::VectorXd>(yp + n, n);
+  unpack(y, yp);
   system_.mass_matrix(q_, M_);
   system_.constraint_jacobian(q_, G_);
   J.setZero();
@@ -140,7 +141,6 @@ void SystemFormulation::jacobian(double t, const double* y, const double* yp, do
   J.block(n, n, n, n) = cj * M_ - dn_;
   J.block(n, 2 * n, n, m) = G_.transpose();
   if (kind_ == FormulationKind::ggl) {
-    mu_ = Eigen::Map<const Eigen::VectorXd>(y + 2 * n + m, m);
     system_.constraint_transpose_dq(q_, mu_, dn_);
     J.block(0, 0, n, n) += dn_;
     J.block(0, 2 * n + m, n, m) = G_.transpose();

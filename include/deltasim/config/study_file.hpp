@@ -59,6 +59,7 @@ struct StudyDefinition {
   std::string text;                   ///< its text, stored in the study file
   std::filesystem::path base_case;    ///< resolved against the study file's folder
   std::string base_case_text;         ///< the base case, read once per study (with_base_case_text)
+  std::string system = "delta";       ///< the system it names, read with its text
   std::vector<std::string> fixed;     ///< "key=value" applied to every run
   std::vector<StudyAxis> grid;        ///< full grid over these (the first varies slowest)
   std::vector<ZipGroup> zipped;       ///< each group's axes varied together

@@ -48,6 +48,8 @@ class SystemFormulation final : public ImplicitSystem {
   int lambda_offset() const { return 2 * n_; }
 
  private:
+  /// q, v, lambda (and mu) from y and the accelerations from y' into the scratch vectors.
+  void unpack(const double* y, const double* yp) const;
   /// Accelerations and multipliers at (t, q, v): the saddle-point solve of initial_values.
   void accelerations(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& a,
                      Eigen::VectorXd& lambda) const;
