@@ -27,13 +27,15 @@ set_target_properties(deltasim_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPU
 target_link_libraries(deltasim_python PRIVATE deltasim_objects ${DELTASIM_HDF5_SHARED} deltasim_warnings)
 # The pure-Python part beside the module, so that build/python is the package's root; copied
 # again whenever it changes (a POST_BUILD step ran only when the module was relinked).
-add_custom_command(OUTPUT ${package_dir}/__init__.py
+# py.typed: the package's annotations are for type checkers too (PEP 561).
+add_custom_command(OUTPUT ${package_dir}/__init__.py ${package_dir}/py.typed
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py ${package_dir}/__init__.py
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py)
-add_custom_target(deltasim_python_package ALL DEPENDS ${package_dir}/__init__.py)
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/py.typed ${package_dir}/py.typed
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/__init__.py ${CMAKE_CURRENT_SOURCE_DIR}/deltasim/py.typed)
+add_custom_target(deltasim_python_package ALL DEPENDS ${package_dir}/__init__.py ${package_dir}/py.typed)
 add_dependencies(deltasim_python_package deltasim_python)  # the module's directory first
 
 set(DELTASIM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the deltasim package, relative to the prefix")
 install(TARGETS deltasim_python LIBRARY DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)
-install(FILES deltasim/__init__.py DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)
+install(FILES deltasim/__init__.py deltasim/py.typed DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)

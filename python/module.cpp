@@ -18,7 +18,6 @@
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
-#include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
@@ -109,7 +108,7 @@ const DatasetLayout& layout_of(const std::string& path) {
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "deltasim's C++ library; use the deltasim package, not this module";
-  m.attr("version") = kVersion;
+  m.attr("__version__") = kVersion;
 
   // deltasim.Error is the base of every deliberate error (translators: most derived last; PyErr_SetString
   // works on pybind11 2.10 and 2.13, whose call operator on py::exception is deprecated).

@@ -12,20 +12,25 @@ the CLI writes.
 module `deltasim._core` (built into build/python/ by CMake). Use /usr/bin/python3 on Debian.
 See docs/python.md.
 """
+from __future__ import annotations
+
 import math
 import os
 import re
 import tempfile
 import tomllib
 
+from collections.abc import Iterable, Mapping
+from typing import Any, Callable
+
 import numpy as np
 
-__all__ = ["Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
+__all__ = ["__version__", "Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
            "read", "read_catalog", "recover",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
 
-def _lib():
+def _lib() -> Any:
     from . import _core as core  # only here: reading files works without the compiled module
     return core
 
@@ -34,9 +39,24 @@ class _Missing(Exception):
     pass
 
 
+def _source_tree_version() -> str:
+    """The project's version from the CMakeLists.txt beside this package's source (the plot
+    scripts import it from python/ without the compiled module)."""
+    cmake = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "CMakeLists.txt")
+    try:
+        with open(cmake, encoding="utf-8") as f:
+            found = re.search(r"project\(deltasim\s+VERSION\s+([0-9.]+)", f.read())
+    except OSError:
+        found = None
+    return found.group(1) if found else "unknown"
+
+
 try:
     from ._core import Error, InputError, CaseError, CompareError, StudyError, OutputError, SimulationError  # noqa: F401
+    from ._core import __version__
 except ImportError:  # reading only; the library's errors cannot occur without it
+    __version__ = _source_tree_version()
+
     class Error(Exception):
         pass
 
@@ -65,7 +85,7 @@ _EVENT_TABLES = ("drive/events", "payload/events")
 _KEY = re.compile(r"[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*(\[[012]\])?")  # [i]: one chain's or arm's element
 
 
-def _checked_key(key):
+def _checked_key(key: object) -> str:
     """A dotted case key, or CaseError: text after a key ("model.alpha=0.9 #") would set another
     value than the one asked for."""
     if not isinstance(key, str) or not _KEY.fullmatch(key):
@@ -74,7 +94,7 @@ def _checked_key(key):
     return key
 
 
-def _with_value(overrides, key, value):
+def _with_value(overrides: Mapping[str, Any], key: str, value: Any) -> dict[str, Any]:
     """`overrides` with key set last, as the CLI applies --set in order: a whole key drops the
     elements set before it (KEY[i]), and a key set again moves to the end."""
     out = {k: v for k, v in overrides.items() if k != key and not (k.startswith(key + "[") and k.endswith("]"))}
@@ -82,7 +102,7 @@ def _with_value(overrides, key, value):
     return out
 
 
-def _toml_value(value):
+def _toml_value(value: Any) -> str:
     """A Python value as the TOML text a --set argument takes."""
     if isinstance(value, np.generic):
         value = value.item()  # before float: np.float64 is a float whose repr is not TOML
@@ -104,36 +124,44 @@ def _toml_value(value):
 
 
 class Case:
-    """A validated case file with overrides. Keys read as the file and the overrides give them;
-    setting a key re-validates the whole case (deltasim.CaseError names the key)."""
+    """A validated case file with overrides. Keys read as the file and the overrides give them.
 
-    def __init__(self, path, overrides=None):
-        self.path = os.fspath(path)
+    A Case is mutable: `case[key] = value` changes this case in place and re-validates the whole
+    case first (deltasim.CaseError names the key, and the case stays as it was). Its path is
+    fixed. `with_values` makes a changed copy and leaves this one alone; a run holds the case as
+    it was when the run started."""
+
+    def __init__(self, path: str | os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> None:
+        self._path = os.fspath(path)
         self._overrides = dict(overrides or {})
-        self._handle = _lib().load_case(self.path, self._arguments())
+        self._handle = _lib().load_case(self._path, self._arguments())
 
-    def _arguments(self):
+    def _arguments(self) -> list[str]:
         return [f"{_checked_key(k)}={_toml_value(v)}" for k, v in self._overrides.items()]
 
     @property
-    def name(self):
+    def path(self) -> str:
+        return self._path
+
+    @property
+    def name(self) -> str:
         return self._handle.name
 
     @property
-    def text(self):
+    def text(self) -> str:
         return self._handle.text
 
     @property
-    def warnings(self):
+    def warnings(self) -> list[str]:
         """What `deltasim run` warns about this case (a trajectory nothing follows, a duration
         that cuts the motion or holds long after it): a list of sentences, empty when none."""
         return list(self._handle.warnings)
 
     @property
-    def overrides(self):
+    def overrides(self) -> dict[str, Any]:
         return dict(self._overrides)
 
-    def _file_value(self, key):
+    def _file_value(self, key: str) -> Any:
         node = tomllib.loads(self._handle.text)
         for part in key.split("."):
             if not isinstance(node, dict) or part not in node:
@@ -141,7 +169,7 @@ class Case:
             node = node[part]
         return node
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str) -> Any:
         if key in self._overrides:
             return self._overrides[key]
         element = re.fullmatch(r"(.*)\[([012])\]", key)
@@ -153,30 +181,32 @@ class Case:
         except _Missing:
             raise KeyError(f"{key}: not set in {self.path} (its default applies: docs/case-format.md)") from None
 
-    def __setitem__(self, key, value):
+    def __setitem__(self, key: str, value: Any) -> None:
         overrides = _with_value(self._overrides, key, value)
-        handle = _lib().load_case(self.path, [f"{_checked_key(k)}={_toml_value(v)}" for k, v in overrides.items()])
+        handle = _lib().load_case(self._path, [f"{_checked_key(k)}={_toml_value(v)}" for k, v in overrides.items()])
         self._overrides, self._handle = overrides, handle
 
-    def __contains__(self, key):
+    def __contains__(self, key: object) -> bool:
+        if not isinstance(key, str):
+            return False
         try:
             self[key]
             return True
         except KeyError:
             return False
 
-    def with_values(self, values):
+    def with_values(self, values: Mapping[str, Any]) -> Case:
         """A new case: this one with more keys changed."""
         merged = dict(self._overrides)
         for key, value in values.items():
             merged = _with_value(merged, key, value)
-        return Case(self.path, merged)
+        return Case(self._path, merged)
 
-    def __repr__(self):
-        return f"deltasim.Case({self.path!r}, {self._overrides!r})"
+    def __repr__(self) -> str:
+        return f"deltasim.Case({self._path!r}, {self._overrides!r})"
 
 
-def load_case(path, set=None):  # noqa: A002 (the CLI's name for it)
+def load_case(path: str | os.PathLike[str], set: Mapping[str, Any] | None = None) -> Case:  # noqa: A002 (the CLI's name)
     """Read and validate a case file; `set` maps dotted keys to values, like --set."""
     return Case(path, set)
 
@@ -186,8 +216,9 @@ class Result:
     arrays (1-D where the file has one column), their column names and units, the attributes, and
     the summary figures. Drift files hold one Result per formulation: r.group("index1")."""
 
-    def __init__(self, datasets, columns, units, attrs, groups=None, summary=None, run_handle=None, path=None,
-                 group_attrs=None):
+    def __init__(self, datasets: dict[str, np.ndarray], columns: dict[str, list[str]], units: dict[str, list[str]],
+                 attrs: dict[str, Any], groups: dict[str, Result] | None = None, summary: dict[str, Any] | None = None,
+                 run_handle: Any = None, path: str | None = None, group_attrs: dict[str, dict[str, Any]] | None = None) -> None:
         self._datasets = datasets
         self._columns = columns
         self._units = units
@@ -199,26 +230,26 @@ class Result:
         self.path = path
 
     @property
-    def datasets(self):
+    def datasets(self) -> list[str]:
         return list(self._datasets)
 
-    def __getitem__(self, path):
+    def __getitem__(self, path: str) -> np.ndarray:
         return self._datasets[path.lstrip("/")]
 
-    def __contains__(self, path):
-        return path.lstrip("/") in self._datasets
+    def __contains__(self, path: object) -> bool:
+        return isinstance(path, str) and path.lstrip("/") in self._datasets
 
     @property
-    def time(self):
+    def time(self) -> np.ndarray:
         return self["time"]
 
-    def columns(self, path):
+    def columns(self, path: str) -> list[str]:
         return list(self._columns.get(path.lstrip("/"), []))
 
-    def units(self, path):
+    def units(self, path: str) -> list[str]:
         return list(self._units.get(path.lstrip("/"), []))
 
-    def column(self, path, name):
+    def column(self, path: str, name: str) -> np.ndarray:
         """One column of a dataset by its name: r.column("state/q", "phi1")."""
         values = self[path]
         names = self.columns(path)
@@ -229,7 +260,7 @@ class Result:
         return values[:, names.index(name)]
 
     @property
-    def summary(self):
+    def summary(self) -> dict[str, Any]:
         """Summary figures: from the run for an in-memory result, from the attributes for a file."""
         if self._summary is not None:
             return dict(self._summary)
@@ -239,38 +270,50 @@ class Result:
         return out
 
     @property
-    def complete(self):
+    def complete(self) -> bool:
         if self._summary is not None:
             return bool(self._summary["complete"])
         return self.attrs.get("status") == "complete"
 
     @property
-    def label(self):
+    def label(self) -> str:
         """A title for plots: case name, variant and formulation."""
         a = self.attrs
         return f"{a.get('case_name', '?')} ({a.get('variant', '?')}, {a.get('formulation', '?')})"
 
-    def drive_data(self, key):
+    def drive_data(self, key: str) -> np.ndarray:
         """A /drive datum of a file by its case key, per arm: r.drive_data("gearbox.ratio") is three
         numbers, arm 1..3 (the file holds one number where the arms agree, three where they differ)."""
         value = self.group_attrs["drive"][key]
         return np.broadcast_to(np.asarray(value, dtype=float), (3,)).copy()
 
     @property
-    def groups(self):
+    def groups(self) -> list[str]:
         return list(self._groups)
 
-    def group(self, name):
+    def group(self, name: str) -> Result:
         return self._groups[name]
 
-    def to_hdf5(self, path):
+    def __repr__(self) -> str:
+        where = repr(self.path) if self.path is not None else "in memory"
+        status = "complete" if self.complete else "incomplete"
+        rows = len(self._datasets["time"]) if "time" in self._datasets else None
+        parts = [where, status]
+        if rows is not None:
+            parts.append(f"{rows} samples")
+        parts.append(f"{len(self._datasets)} datasets")
+        if self._groups:
+            parts.append("groups " + ", ".join(self._groups))
+        return f"<deltasim.Result {'; '.join(parts)}>"
+
+    def to_hdf5(self, path: str | os.PathLike[str]) -> None:
         """Write the run as `deltasim run` would: byte for byte the same file."""
         if self._run is None:
             raise Error("only a run made in this process can be written (a read file is already a file)")
         self._run.write_hdf5(os.fspath(path))
 
 
-def _from_handle(handle):
+def _from_handle(handle: Any) -> Result:
     datasets, columns, units = {}, {}, {}
     for p in handle.dataset_paths():
         datasets[p] = handle.dataset(p)
@@ -279,13 +322,13 @@ def _from_handle(handle):
     return Result(datasets, columns, units, {}, summary=handle.summary(), run_handle=handle)
 
 
-def run(case):
+def run(case: Case) -> Result:
     """Simulate the case in this process; returns a Result (also when the run failed part-way:
     r.complete is False and r.summary["failure"] says why)."""
     return _from_handle(_lib().run(case._handle))
 
 
-def _through_file(write, path):
+def _through_file(write: Callable[[str], Any], path: str | os.PathLike[str] | None) -> Result:
     if path is not None:
         write(os.fspath(path))
         return read(path)
@@ -295,18 +338,19 @@ def _through_file(write, path):
         return read(target)
 
 
-def inverse(case, path=None):
+def inverse(case: Case, path: str | os.PathLike[str] | None = None) -> Result:
     """Inverse dynamics along the case's trajectory (deltasim inverse); written to `path` if given."""
     return _through_file(lambda p: _lib().inverse_to_file(case._handle, p), path)
 
 
-def drift(case, formulations=None, path=None):
+def drift(case: Case, formulations: Iterable[str] | None = None, path: str | os.PathLike[str] | None = None) -> Result:
     """The drift study (deltasim drift): r.group(name) per formulation, r["drift_table"]."""
     names = ",".join(formulations) if formulations else ""
     return _through_file(lambda p: _lib().drift_to_file(case._handle, names, p), path)
 
 
-def workspace(case, resolution=41, output=None):
+def workspace(case: Case | str | os.PathLike[str], resolution: int = 41,
+              output: str | os.PathLike[str] | None = None) -> Result:
     """The reachable workspace of the case's robot on resolution^3 grid points (deltasim
     workspace; docs/workspace.md): r["x"], r["y"], r["z"], r["reachable"] (nx x ny x nz, 1 where
     reachable), r["condition_number"], r["serial_distance"], r["parallel_distance"] (NaN where
@@ -318,18 +362,24 @@ def workspace(case, resolution=41, output=None):
 
 
 class CompareOutcome:
-    def __init__(self, passed, text, failed, count):
+    """A tube comparison's verdict: true when every signal passes; `failed` names the others,
+    `count` is how many were compared and `text` is what the CLI prints."""
+
+    def __init__(self, passed: bool, text: str, failed: Iterable[str], count: int) -> None:
         self.passed, self.text, self.failed, self.count = passed, text, list(failed), count
 
-    def __bool__(self):
+    def __bool__(self) -> bool:
         return bool(self.passed)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"CompareOutcome(passed={self.passed}, signals={self.count}, failed={self.failed})"
 
 
-def compare(run_file, reference_file, signals=None, tolerances=None, relative=None, range=None,  # noqa: A002
-            absolute=None, time=None, report=None):
+def compare(run_file: str | os.PathLike[str], reference_file: str | os.PathLike[str],
+            signals: Iterable[str] | None = None, tolerances: str | os.PathLike[str] | None = None,
+            relative: float | None = None, range: float | None = None,  # noqa: A002
+            absolute: float | None = None, time: float | None = None,
+            report: str | os.PathLike[str] | None = None) -> CompareOutcome:
     """Tube comparison of two files (deltasim compare). Tolerance arguments as the CLI's options
     (all four at once, with the CLI's defaults for those not given); `tolerances` a TOML file."""
     tube = None
@@ -342,7 +392,9 @@ def compare(run_file, reference_file, signals=None, tolerances=None, relative=No
     return CompareOutcome(passed, text, failed, count)
 
 
-def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=False, csv=None, wall_time=True):
+def sweep(study: str | os.PathLike[str] | None = None, output: str | os.PathLike[str] = "study.h5",
+          case: str | os.PathLike[str] | None = None, vary: Mapping[str, Iterable[Any]] | None = None, jobs: int = 0,
+          resume: bool = False, csv: str | os.PathLike[str] | None = None, wall_time: bool = True) -> dict[str, Any]:
     """A design study (deltasim sweep): a study file, or `case` with `vary` = {key: [values]} for a
     full grid. Runs on `jobs` threads (0: every core); returns the summary; read(output) gives the
     table (r["runs/max_abs_tau"], r["runs/parameters/<key>"]). wall_time=False leaves out
@@ -364,8 +416,11 @@ def sweep(study=None, output="study.h5", case=None, vary=None, jobs=0, resume=Fa
                         bool(resume), os.fspath(csv or ""), bool(wall_time))
 
 
-def size(case, output="size.h5", motors=None, gearboxes=None, ratios=None, vary=None, objective="mass", top=5,
-         prune=True, jobs=0, resume=False, wall_time=True):
+def size(case: Case | str | os.PathLike[str], output: str | os.PathLike[str] = "size.h5",
+         motors: str | os.PathLike[str] | None = None, gearboxes: str | os.PathLike[str] | None = None,
+         ratios: Iterable[float] | None = None, vary: Mapping[str, Iterable[Any]] | None = None,
+         objective: str = "mass", top: int = 5, prune: bool = True, jobs: int = 0, resume: bool = False,
+         wall_time: bool = True) -> Result:
     """Choose the motor, gearbox and ratio (deltasim size; docs/sizing.md): every motor of the
     `motors` catalogue with every gearbox and ratio of `gearboxes` (None: the bundled ones), at
     each point of `vary` = {key: [values]}, pruned by the plan's needs, the rest simulated with
@@ -396,7 +451,7 @@ def size(case, output="size.h5", motors=None, gearboxes=None, ratios=None, vary=
     return read(output)
 
 
-def read_catalog(path=None, kind="motor"):
+def read_catalog(path: str | os.PathLike[str] | None = None, kind: str = "motor") -> list[dict[str, Any]]:
     """A catalogue's entries of one kind ("motor" or "gearbox"; path None: the bundled one), each a
     dict: name, mass, price (None if not given), rotor_inertia (a gearbox's input inertia),
     ratios (gearboxes), keys (the case keys it sets, {key: value}) and line."""
@@ -408,7 +463,7 @@ def read_catalog(path=None, kind="motor"):
 
 # ----------------------------------------------------------------------------- reading files
 
-def _text(value):
+def _text(value: Any) -> Any:
     if isinstance(value, bytes):
         return value.decode()
     if isinstance(value, np.ndarray):
@@ -420,12 +475,12 @@ def _text(value):
     return value
 
 
-def _read_group(h5, group):
+def _read_group(h5: Any, group: Any) -> Result:
     import h5py
     datasets, columns, units, attrs = {}, {}, {}, {k: _text(v) for k, v in group.attrs.items()}
     group_attrs, nested = {}, {}
 
-    def visit(name, obj):
+    def visit(name: str, obj: Any) -> None:
         if isinstance(obj, h5py.Dataset):
             value = obj[()]
             if value.dtype.names is None and value.dtype.kind in "SO":
@@ -452,7 +507,7 @@ def _read_group(h5, group):
     return Result(datasets, columns, units, attrs, groups=nested, group_attrs=group_attrs)
 
 
-def recover(path):
+def recover(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Bring a killed run's OUT.partial back to its last checkpoint (plays back OUT.partial.journal).
 
     Returns {"restored_blocks", "status", "samples", "t_end"}; raises when nothing can be recovered
@@ -460,7 +515,7 @@ def recover(path):
     return _lib().recover(os.fspath(path))
 
 
-def read(path):
+def read(path: str | os.PathLike[str]) -> Result:
     """Load any file the CLI writes (run, inverse, drift, compare --report .h5) into a Result."""
     import h5py
     path = os.fspath(path)

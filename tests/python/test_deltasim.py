@@ -371,3 +371,43 @@ def test_size_from_python_ranks_as_the_cli_does_and_catalogues_read(tmp_path):
     assert gears[1]["ratios"][0] == 5 and gears[1]["keys"]["drive.gearbox.rated_torque"] == 40
     with pytest.raises(deltasim.InputError, match="no gearbox .* offers it"):
         deltasim.size(pp, output=tmp_path / "bad.h5", ratios=[7])
+
+
+def test_the_package_says_its_version_reprs_and_types_as_documented(tmp_path):
+    cli_version = cli("--version").stdout
+    assert deltasim.__version__ and deltasim.__version__ in cli_version
+    # The source tree's copy (the plot scripts' import, no compiled module) reads the same version.
+    p = subprocess.run(["/usr/bin/python3", "-c", "import deltasim; print(deltasim.__version__)"], capture_output=True,
+                       text=True, env={**os.environ, "PYTHONPATH": os.path.join(SOURCE, "python")})
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == deltasim.__version__
+
+    case = deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.1})
+    assert repr(case) == f"deltasim.Case({REPORT_PD!r}, {{'simulation.duration': 0.1}})"
+    with pytest.raises(AttributeError):
+        case.path = "elsewhere.toml"  # the path is fixed; keys change through case[key] = value
+    r = deltasim.run(case)
+    assert repr(r).startswith("<deltasim.Result in memory; complete;")
+    assert f"{len(r.time)} samples" in repr(r)
+    out = tmp_path / "run.h5"
+    r.to_hdf5(out)
+    read = deltasim.read(out)
+    assert repr(read).startswith(f"<deltasim.Result {str(out)!r}; complete;")
+
+    import inspect
+    package_dir = os.path.dirname(deltasim.__file__)
+    assert os.path.exists(os.path.join(package_dir, "py.typed"))
+    for name in deltasim.__all__:
+        thing = getattr(deltasim, name)
+        if inspect.isfunction(thing):
+            signature = inspect.signature(thing)
+            assert signature.return_annotation is not inspect.Signature.empty, name
+            for parameter in signature.parameters.values():
+                assert parameter.annotation is not inspect.Parameter.empty, f"{name}({parameter.name})"
+
+
+def test_docs_python_md_names_every_public_name():
+    with open(os.path.join(SOURCE, "docs", "python.md"), encoding="utf-8") as f:
+        docs = f.read()
+    missing = [name for name in deltasim.__all__ if name not in docs]
+    assert not missing, f"docs/python.md does not mention {missing}"
