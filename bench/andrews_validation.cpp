@@ -10,7 +10,7 @@
 
 #include "deltasim/model/andrews.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
-#include "deltasim/simulation/system_drift_study.hpp"
+#include "deltasim/analysis/system_drift_study.hpp"
 
 namespace {
 

@@ -12,7 +12,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/simulation/run_metrics.hpp"

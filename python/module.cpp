@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "deltasim/app/commands.hpp"
-#include "deltasim/app/size.hpp"
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/size.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"

@@ -15,7 +15,6 @@ add_library(deltasim_objects OBJECT
   config/case_schema_trajectory.cpp
   config/case_schema_run.cpp
   config/torque_table.cpp
-  config/study_file.cpp
   config/catalog.cpp
   ${PROJECT_BINARY_DIR}/generated/bundled_catalogs.cpp
   config/case_validation.cpp
@@ -62,16 +61,11 @@ add_library(deltasim_objects OBJECT
   simulation/case.cpp
   simulation/simulate.cpp
   simulation/simulate_system.cpp
-  simulation/system_drift_study.cpp
   simulation/case_warnings.cpp
   simulation/sample_layout.cpp
   simulation/run_result.cpp
   simulation/run_record.cpp
   simulation/run_metrics.cpp
-  simulation/robot_report.cpp
-  simulation/drift_study.cpp
-  simulation/inverse_run.cpp
-  simulation/workspace_map.cpp
   output/replacing_file.cpp
   output/journaling_driver.cpp
   output/recover.cpp
@@ -86,9 +80,19 @@ add_library(deltasim_objects OBJECT
   compare/compare_options.cpp
   compare/compare_runs.cpp
   app/commands.cpp
-  app/sweep.cpp
-  app/ranking.cpp
-  app/size.cpp)
+  analysis/robot_report.cpp
+  analysis/drift_study.cpp
+  analysis/system_drift_study.cpp
+  analysis/inverse_run.cpp
+  analysis/workspace_map.cpp
+  study/study_file.cpp
+  study/design.cpp
+  study/study_points.cpp
+  study/study_output.cpp
+  study/sweep.cpp
+  study/study_merge.cpp
+  study/ranking.cpp
+  study/size.cpp)
 set_target_properties(deltasim_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(deltasim_objects PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -115,14 +119,14 @@ target_link_libraries(deltasim_lib
           ${DELTASIM_HDF5_LIBRARIES} tomlplusplus::tomlplusplus fmt::fmt)
 target_compile_features(deltasim_lib PUBLIC cxx_std_20)
 
-add_executable(deltasim cli/main.cpp cli/mpi_sweep.cpp cli/summary_json.cpp)
+add_executable(deltasim cli/main.cpp study/mpi_sweep.cpp cli/summary_json.cpp)
 target_link_libraries(deltasim PRIVATE ${CMAKE_DL_LIBS})
 # MPI for `mpirun -n R deltasim sweep` (Debian's OpenMPI), when found: a plugin the executable
 # loads only under mpirun, so that no other command pays for MPI's libraries at start-up.
 find_package(MPI COMPONENTS CXX QUIET)
 if(MPI_CXX_FOUND)
   message(STATUS "deltasim: MPI sweeps (plugin libdeltasim_mpi)")
-  add_library(deltasim_mpi MODULE cli/mpi_plugin.cpp)
+  add_library(deltasim_mpi MODULE study/mpi_plugin.cpp)
   set_target_properties(deltasim_mpi PROPERTIES PREFIX "lib" OUTPUT_NAME deltasim_mpi
                         LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(deltasim_mpi PRIVATE MPI::MPI_CXX deltasim_warnings)

@@ -23,19 +23,19 @@
 #include <fmt/format.h>
 
 #include "deltasim/app/commands.hpp"
-#include "deltasim/app/size.hpp"
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/size.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/model/bundled_systems.hpp"
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
-#include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/version.hpp"
-#include "mpi_sweep.hpp"
+#include "../study/mpi_sweep.hpp"
 #include "summary_json.hpp"
 
 namespace {

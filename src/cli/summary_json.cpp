@@ -11,8 +11,8 @@
 
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/output/replacing_file.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
-#include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/version.hpp"
 

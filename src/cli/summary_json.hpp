@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/simulation/drift_study.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim::cli {

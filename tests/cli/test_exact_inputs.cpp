@@ -11,10 +11,10 @@
 
 #include "command_support.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/output/recover.hpp"
-#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {

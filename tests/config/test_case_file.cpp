@@ -7,7 +7,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
-#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {

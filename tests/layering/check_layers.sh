@@ -1,34 +1,36 @@
 #!/usr/bin/env bash
 # The layers point down (docs/api.md): each folder of include/deltasim and src may include only
-# the folders below it, plus error.hpp and version.hpp. Fails naming every include that points up.
+# the folders below it, plus the top-level headers (error.hpp, enum_names.hpp, version.hpp).
+# Every folder has a place in the order; a folder missing from it fails the check, so a new one
+# must be given its place. Fails naming every include that points up.
 set -euo pipefail
 root=$1
-declare -A allowed=(
-  [model]="model"
-  [formulation]="model formulation"
-  [integrator]="model formulation integrator"
-  [simulation]="model formulation integrator simulation"
-  [output]="model formulation integrator simulation output"
-)
+# Bottom to top: the engine (model .. simulation), what is built on runs (analysis), files
+# (output), the case-file compiler (config), regression (compare), studies (study), the
+# library's commands (app) and the executable (cli).
+order=(model formulation integrator simulation analysis output config compare study app cli)
 status=0
-for layer in "${!allowed[@]}"; do
-  for dir in "$root/include/deltasim/$layer" "$root/src/$layer"; do
-    [ -d "$dir" ] || continue
-    while IFS= read -r line; do
-      file=${line%%:*}
-      target=$(sed -E 's/.*#include [<"]deltasim\/([a-z_]+)\/.*/\1/' <<<"${line#*:}")
-      if [[ " ${allowed[$layer]} " != *" $target "* ]]; then
-        echo "${file#$root/}: includes deltasim/$target/ from $layer/" >&2
-        status=1
-      fi
-    done < <(grep -rHE '#include [<"]deltasim/[a-z_]+/' "$dir" || true)
-    if [[ $layer == model || $layer == formulation || $layer == integrator || $layer == simulation ]]; then
-      if grep -rlE '#include <hdf5\.h>' "$dir"; then
-        echo "$layer/ includes HDF5 (only output/ and compare/ may)" >&2
-        status=1
-      fi
+declare -A rank=()
+for i in "${!order[@]}"; do rank[${order[$i]}]=$i; done
+for dir in "$root"/include/deltasim/*/ "$root"/src/*/; do
+  layer=$(basename "$dir")
+  if [[ -z ${rank[$layer]+set} ]]; then
+    echo "${dir#$root/}: a folder with no place in the layer order (tests/layering/check_layers.sh)" >&2
+    status=1
+    continue
+  fi
+  while IFS= read -r line; do
+    file=${line%%:*}
+    target=$(sed -E 's/.*#include [<"](deltasim\/|\.\.\/)([a-z_]+)\/.*/\2/' <<<"${line#*:}")
+    if [[ -z ${rank[$target]+set} ]] || (( rank[$target] > rank[$layer] )); then
+      echo "${file#$root/}: includes $target/ from $layer/" >&2
+      status=1
     fi
-  done
+  done < <(grep -rHE '#include [<"](deltasim/|\.\./)[a-z_]+/' "$dir" || true)
+  if (( rank[$layer] < rank[output] )) && grep -rlE '#include <hdf5\.h>' "$dir"; then
+    echo "$layer/ includes HDF5 (only output/ and the layers above it may)" >&2
+    status=1
+  fi
 done
-[ $status -eq 0 ] && echo "layers point down"
+[ $status -eq 0 ] && echo "layers point down: ${order[*]}"
 exit $status

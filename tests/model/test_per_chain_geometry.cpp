@@ -9,14 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
-#include "deltasim/simulation/workspace_map.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {

@@ -11,7 +11,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/app/commands.hpp"
-#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 

@@ -13,7 +13,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 

@@ -15,7 +15,7 @@
 #include "deltasim/model/initial_pose.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
 

@@ -10,8 +10,8 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/model/drive_checks.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
-#include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 

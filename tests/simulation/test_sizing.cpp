@@ -15,7 +15,7 @@
 
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"

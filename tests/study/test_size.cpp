@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "command_support.hpp"
-#include "deltasim/app/size.hpp"
+#include "deltasim/study/size.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/output/study_table.hpp"

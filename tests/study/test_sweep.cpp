@@ -18,11 +18,12 @@
 #include <fmt/format.h>
 
 #include "command_support.hpp"
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "deltasim/output/study_table.hpp"
-#include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
 

@@ -16,7 +16,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model_terms.hpp"
 #include "deltasim/model/reach.hpp"
-#include "deltasim/simulation/workspace_map.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {

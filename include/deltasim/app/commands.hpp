@@ -10,13 +10,13 @@
 #include "deltasim/compare/compare_runs.hpp"
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/config/system_case.hpp"
-#include "deltasim/simulation/drift_study.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
-#include "deltasim/simulation/system_drift_study.hpp"
-#include "deltasim/simulation/workspace_map.hpp"
+#include "deltasim/analysis/system_drift_study.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 
 namespace deltasim {
 

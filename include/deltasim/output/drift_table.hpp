@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "deltasim/output/hdf5_writer.hpp"
-#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 
 namespace deltasim {
 

@@ -3,7 +3,7 @@
 // the fields on it, with the case and the figures of the map as root attributes.
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/case.hpp"
-#include "deltasim/simulation/workspace_map.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 
 namespace deltasim {
 

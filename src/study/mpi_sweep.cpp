@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "deltasim/study/design.hpp"
+
 namespace deltasim::cli {
 namespace {
 

@@ -7,8 +7,8 @@
 #include <functional>
 #include <string>
 
-#include "deltasim/app/ranking.hpp"
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/ranking.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {

@@ -98,12 +98,4 @@ inline const std::string kVaryPrefix = "--vary ";
 /// `deltasim sweep --case CASE --vary KEY=V1,V2,...`: a full grid over the --vary keys.
 StudyDefinition study_from_arguments(const std::filesystem::path& base_case, const std::vector<std::string>& vary);
 
-/// Every point, in study order: the grid (first axis slowest), then the zipped groups, then the
-/// random samples, nested in that order. The same definition always gives the same points.
-std::vector<StudyPoint> expand_study(const StudyDefinition& study);
-/// The varied keys, in the order the points list them.
-std::vector<std::string> varied_keys(const StudyDefinition& study);
-/// The named zip groups, in the order the points list their labels.
-std::vector<std::string> label_names(const StudyDefinition& study);
-
 }  // namespace deltasim

@@ -3,7 +3,7 @@
 // 1..R-1 (a slow run holds up no one else's share) and writes the study file; the other ranks
 // run points. Built when CMake finds MPI (DELTASIM_WITH_MPI); without it, or outside mpirun,
 // a study runs in threads.
-#include "deltasim/app/sweep.hpp"
+#include "deltasim/study/sweep.hpp"
 
 namespace deltasim::cli {
 

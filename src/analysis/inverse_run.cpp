@@ -1,4 +1,4 @@
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "deltasim/simulation/workspace_map.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "deltasim/simulation/robot_report.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 
 namespace deltasim {
 

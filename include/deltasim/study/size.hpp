@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/app/sweep.hpp"
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/sweep.hpp"
+#include "deltasim/study/study_file.hpp"
 
 namespace deltasim {
 

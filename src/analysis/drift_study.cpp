@@ -1,4 +1,4 @@
-#include "deltasim/simulation/drift_study.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 
 #include <algorithm>
 #include <sstream>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/study_file.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {

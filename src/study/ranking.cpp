@@ -1,4 +1,4 @@
-#include "deltasim/app/ranking.hpp"
+#include "deltasim/study/ranking.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,5 @@
-#include "deltasim/app/size.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/size.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,11 +12,11 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "deltasim/app/ranking.hpp"
+#include "deltasim/study/ranking.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/config/toml_bounds.hpp"
-#include "deltasim/simulation/inverse_run.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 
 namespace deltasim {
 namespace {

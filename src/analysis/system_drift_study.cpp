@@ -1,4 +1,4 @@
-#include "deltasim/simulation/system_drift_study.hpp"
+#include "deltasim/analysis/system_drift_study.hpp"
 
 #include <algorithm>
 #include <stdexcept>
