@@ -1,8 +1,8 @@
 // Benchmark: design studies. Runs per second of a 64-point study of report-pd (metrics only, no
 // run kept) on one and two threads, against the same 64 runs' solver work alone (pre-parsed cases
 // into the metrics sink): what the study adds per run (parsing, scheduling, the study file); and
-// those runs each on a fresh IDA (release_cached_integrators before each): what reusing the last
-// run's IDA memory saves.
+// those runs each on a fresh IDA (no SolverWorkspace): what reusing the last run's IDA memory
+// saves.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -45,11 +45,10 @@ void solver_only(benchmark::State& state, bool fresh_ida) {
   const StudyDefinition s = study();
   std::vector<CaseConfig> configs;
   for (const StudyPoint& p : expand_study(s)) configs.push_back(load_case(kCase, p.overrides));
+  SolverWorkspace workspace;  // what a study's worker keeps
   for (auto _ : state)
-    for (const CaseConfig& c : configs) {
-      if (fresh_ida) release_cached_integrators();
-      benchmark::DoNotOptimize(metrics_of(simulate(c, nullptr)));
-    }
+    for (const CaseConfig& c : configs)
+      benchmark::DoNotOptimize(metrics_of(simulate(c, nullptr, {}, nullptr, fresh_ida ? nullptr : &workspace)));
   state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/output/output_error.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
@@ -33,6 +35,13 @@ namespace {
 /// A parsed and validated case: immutable; a changed key makes a new one (Python's Case does).
 struct PyCase {
   CaseConfig config;
+};
+
+/// Solver memory a Python caller keeps across runs (deltasim.SolverWorkspace); one run at a time
+/// (a second thread using it at once gets an error, not a data race).
+struct PyWorkspace {
+  SolverWorkspace workspace;
+  std::atomic<bool> busy{false};
 };
 
 /// A run kept in memory, with the case it ran.
@@ -165,15 +174,29 @@ PYBIND11_MODULE(_core, m) {
           [](const PyRun& r, const std::string& path) { write_run_file(r.source->config, r.result, path); },
           py::arg("path"), py::call_guard<py::gil_scoped_release>());
 
+  py::class_<PyWorkspace>(m, "SolverWorkspace")
+      .def(py::init<>())
+      .def_property_readonly("reuses", [](const PyWorkspace& w) { return w.workspace.reuses(); })
+      .def("release", [](PyWorkspace& w) {
+        if (w.busy) throw InputError("this SolverWorkspace is in use by a run");
+        w.workspace.release();
+      });
+
   m.def(
       "run",
-      [](const std::shared_ptr<const PyCase>& c) {
+      [](const std::shared_ptr<const PyCase>& c, PyWorkspace* w) {
         auto run = std::make_shared<PyRun>();
         run->source = c;
-        run->result = without_gil([&] { return run_in_memory(c->config); });
+        if (w && w->busy.exchange(true))
+          throw InputError("this SolverWorkspace is in use by another run: give each thread its own");
+        struct Free {
+          PyWorkspace* w;
+          ~Free() { if (w) w->busy = false; }
+        } free_it{w};
+        run->result = without_gil([&] { return run_in_memory(c->config, {}, nullptr, w ? &w->workspace : nullptr); });
         return run;
       },
-      py::arg("case"));
+      py::arg("case"), py::arg("workspace") = nullptr);
 
   m.def(
       "run_to_file",

@@ -25,7 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["__version__", "Case", "Result", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
+__all__ = ["__version__", "Case", "Result", "SolverWorkspace", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
            "read", "read_catalog", "recover",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
 
@@ -322,10 +322,32 @@ def _from_handle(handle: Any) -> Result:
     return Result(datasets, columns, units, {}, summary=handle.summary(), run_handle=handle)
 
 
-def run(case: Case) -> Result:
+class SolverWorkspace:
+    """Solver memory kept from one run to the next: `run(case, workspace=ws)` starts on the IDA
+    memory the last run on `ws` left (same size and linear solver), with the numbers of a fresh
+    start and less set-up. One run at a time: give each thread its own."""
+
+    def __init__(self) -> None:
+        self._handle = _lib().SolverWorkspace()
+
+    @property
+    def reuses(self) -> int:
+        """How many runs have started on memory an earlier run left here."""
+        return int(self._handle.reuses)
+
+    def release(self) -> None:
+        """Free the memory it holds (the next run on it starts fresh)."""
+        self._handle.release()
+
+    def __repr__(self) -> str:
+        return f"deltasim.SolverWorkspace(reuses={self.reuses})"
+
+
+def run(case: Case, workspace: SolverWorkspace | None = None) -> Result:
     """Simulate the case in this process; returns a Result (also when the run failed part-way:
-    r.complete is False and r.summary["failure"] says why)."""
-    return _from_handle(_lib().run(case._handle))
+    r.complete is False and r.summary["failure"] says why). A loop that keeps a SolverWorkspace
+    and passes it to every run saves IDA's set-up from the second run on."""
+    return _from_handle(_lib().run(case._handle, workspace._handle if workspace is not None else None))
 
 
 def _through_file(write: Callable[[str], Any], path: str | os.PathLike[str] | None) -> Result:

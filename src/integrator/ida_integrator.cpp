@@ -39,10 +39,9 @@ std::string flag_name(int flag) {
 }  // namespace
 
 /// What a run's IDA needs that does not depend on the run: the SUNDIALS context, IDA's memory,
-/// the vectors, the matrix and the linear solver. Kept per thread when a run ends, and taken by
-/// the next run on that thread of the same size, linear solver and sparsity pattern (a study, a
-/// Monte Carlo loop): IDAReInit and the options set again give that run the numbers of a fresh
-/// IDA, to the bit (tests/integrator/test_ida_integrator.cpp).
+/// the vectors, the matrix and the linear solver. Kept in the caller's SolverWorkspace when a
+/// run ends, and taken by the next run on it of the same size, linear solver and sparsity
+/// pattern (solver_workspace.hpp).
 struct IdaResources {
   int n = 0;
   LinearSolverKind linear_solver_kind = LinearSolverKind::klu;
@@ -62,15 +61,13 @@ struct IdaResources {
   }
 };
 
-namespace {
-
-thread_local std::unique_ptr<IdaResources> spare_resources;
-thread_local long reuses = 0;
-
-}  // namespace
-
-void release_cached_integrators() { spare_resources.reset(); }
-long cached_integrator_reuses() { return reuses; }
+SolverWorkspace::SolverWorkspace() = default;
+SolverWorkspace::~SolverWorkspace() = default;
+SolverWorkspace::SolverWorkspace(SolverWorkspace&&) noexcept = default;
+SolverWorkspace& SolverWorkspace::operator=(SolverWorkspace&&) noexcept = default;
+void SolverWorkspace::release() { ida_.reset(); }
+std::unique_ptr<IdaResources> SolverWorkspace::take_ida() { return std::move(ida_); }
+void SolverWorkspace::keep_ida(std::unique_ptr<IdaResources> resources) { ida_ = std::move(resources); }
 
 struct IdaIntegrator::Impl {
   const ImplicitSystem& formulation;
@@ -88,9 +85,11 @@ struct IdaIntegrator::Impl {
   std::vector<int> roots_found;  // IDAGetRootInfo after a root return
   bool at_root = false;
 
-  Impl(const ImplicitSystem& f, const SolverConfig& c) : formulation(f), config(c), n(f.size()) {}
+  SolverWorkspace* workspace;  // where the memory goes when the run ends (none: freed)
+
+  Impl(const ImplicitSystem& f, const SolverConfig& c, SolverWorkspace* w) : formulation(f), config(c), n(f.size()), workspace(w) {}
   ~Impl() {
-    if (r && r->mem) spare_resources = std::move(r);  // for the next run on this thread
+    if (workspace && r && r->mem) workspace->keep_ida(std::move(r));  // for the workspace's next run
   }
 
   void check(int flag, const char* call) const {
@@ -232,12 +231,13 @@ std::unique_ptr<IdaResources> make_resources(const ImplicitSystem& formulation, 
 }  // namespace
 
 IdaIntegrator::IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
-                             const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop)
-    : impl_(std::make_unique<Impl>(formulation, config)), t_(t0) {
+                             const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop,
+                             SolverWorkspace* workspace)
+    : impl_(std::make_unique<Impl>(formulation, config, workspace)), t_(t0) {
   Impl& m = *impl_;
-  const bool reuse = spare_resources && spare_resources->fits(formulation, config);
-  reuses += reuse ? 1 : 0;
-  m.r = reuse ? std::move(spare_resources) : make_resources(formulation, config, y0, yp0, t0, &Impl::residual, &Impl::power);
+  const bool reuse = workspace && workspace->ida() && workspace->ida()->fits(formulation, config);
+  if (reuse) workspace->count_reuse();
+  m.r = reuse ? workspace->take_ida() : make_resources(formulation, config, y0, yp0, t0, &Impl::residual, &Impl::power);
   IdaResources& r = *m.r;
   void* mem = r.mem.get();
   // Everything a run sets, set again on every run: a reused IDA keeps the last run's options.

@@ -47,10 +47,11 @@ Eigen::MatrixXd RunResult::dataset(std::string_view path) const {
   return m;
 }
 
-RunResult run_in_memory(const CaseConfig& config, const ProgressFn& progress, const std::atomic<bool>* stop) {
+RunResult run_in_memory(const CaseConfig& config, const ProgressFn& progress, const std::atomic<bool>* stop,
+                        SolverWorkspace* workspace) {
   ResultRecorder recorder;
   RunResult result;
-  result.summary = simulate(config, &recorder, progress, stop);
+  result.summary = simulate(config, &recorder, progress, stop, workspace);
   result.samples = recorder.take();
   return result;
 }

@@ -56,7 +56,7 @@ class CollapseMonitor {
 
 /// The run itself; simulate() gives its set-up errors one type.
 RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
-                     const std::atomic<bool>* stop);
+                     const std::atomic<bool>* stop, SolverWorkspace* workspace);
 
 }  // namespace
 
@@ -67,9 +67,9 @@ std::unique_ptr<const Actuator> make_actuator(const Model& model, const CaseConf
 }
 
 RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
-                    const std::atomic<bool>* stop) {
+                    const std::atomic<bool>* stop, SolverWorkspace* workspace) {
   try {
-    return integrate(config, sink, progress, stop);
+    return integrate(config, sink, progress, stop, workspace);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -155,7 +155,7 @@ std::vector<Stop> stop_times(const ActuatorView& input, const std::vector<Payloa
 /// samples, switch limit modes at a root, update a sampled controller at its stop, project.
 class Run {
  public:
-  Run(const CaseConfig& config, SampleSink* sink)
+  Run(const CaseConfig& config, SampleSink* sink, SolverWorkspace* workspace)
       : config_(config),
         sink_(sink),
         model_(build_model(config)),
@@ -170,7 +170,7 @@ class Run {
         record_(record_context(config)) {
     // (The first controller update comes before the initial values: the comma above.)
     const InitialValues iv = formulation_->initial_values(pose_, t0_);
-    integrator_ = make_integrator(*formulation_, solver_, t0_, iv.y, iv.yp, t_end_);
+    integrator_ = make_integrator(*formulation_, solver_, t0_, iv.y, iv.yp, t_end_, workspace);
     y_ = iv.y;
     yp_ = iv.yp;
     needs_rate_ = formulation_->mechanical_state_needs_rate();
@@ -427,9 +427,9 @@ RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, s
 }
 
 RunSummary integrate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress,
-                     const std::atomic<bool>* stop) {
+                     const std::atomic<bool>* stop, SolverWorkspace* workspace) {
   const auto wall_start = std::chrono::steady_clock::now();
-  Run run(config, sink);
+  Run run(config, sink, workspace);
   return run.run(progress, stop, wall_start);
 }
 

@@ -36,7 +36,7 @@ struct Rows {
 }  // namespace
 
 SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& solver, double duration, double interval,
-                          const std::atomic<bool>* stop) {
+                          const std::atomic<bool>* stop, SolverWorkspace* workspace) {
   const auto start = std::chrono::steady_clock::now();
   SolverConfig config = solver;
   if (config.integrator == IntegratorKind::arkode)
@@ -49,7 +49,7 @@ SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& so
   const MechanicalSystem::State initial = system.initial_state();
   Eigen::VectorXd y, yp;
   f.initial_values(0.0, initial.q, initial.v, y, yp);
-  const std::unique_ptr<Integrator> integrator = make_integrator(f, config, 0.0, y, yp, duration);
+  const std::unique_ptr<Integrator> integrator = make_integrator(f, config, 0.0, y, yp, duration, workspace);
 
   SystemRun run;
   Rows rows;

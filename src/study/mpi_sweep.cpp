@@ -118,7 +118,8 @@ void mpi_work(const StudyDefinition& study) {
   struct Context {
     const StudyDefinition* study;
     std::vector<StudyPoint> points;
-  } context{nullptr, expand_study(study)};
+    SolverWorkspace workspace;  // this rank's solver memory, from one point to the next
+  } context{nullptr, expand_study(study), {}};
   const StudyDefinition prepared = with_base_case_text(study);  // read once, as rank 0 does
   context.study = &prepared;
   plugin().work(
@@ -127,7 +128,7 @@ void mpi_work(const StudyDefinition& study) {
         auto& ctx = *static_cast<Context*>(c);
         RunMetrics m;
         if (index >= 0 && static_cast<std::size_t>(index) < ctx.points.size())
-          m = run_study_point(*ctx.study, ctx.points[static_cast<std::size_t>(index)]);
+          m = run_study_point(*ctx.study, ctx.points[static_cast<std::size_t>(index)], &ctx.workspace);
         else
           m.status = 2, m.message = fmt::format("no point {} in this study", index);
         pack(index, m, packed);

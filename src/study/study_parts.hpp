@@ -22,9 +22,10 @@ struct KeptRun {
   RunResult run;
 };
 
-/// One point's figures (and its whole run into *kept when given); a point that fails is a row
-/// that says why, never an exception.
-RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept);
+/// One point's figures (and its whole run into *kept when given), on the calling worker's
+/// workspace; a point that fails is a row that says why, never an exception.
+RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept,
+                     SolverWorkspace* workspace);
 
 /// The failed points, named with their values and why, and the infeasible designs' count.
 void summarize_rows(const StudyRows& rows, const std::vector<StudyPoint>& points, SweepSummary& s);

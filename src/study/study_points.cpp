@@ -17,19 +17,21 @@ namespace study_parts {
 namespace {
 
 /// A point of a study of another mechanical system: its run's common figures.
-RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& point) {
+RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& point, SolverWorkspace* workspace) {
   const SystemCaseConfig config = parse_system_case(study.base_case_text, study.base_case.string(), point.overrides);
   const auto system = make_bundled_system(config.system);
-  return metrics_of(simulate_system(*system, config.solver, config.simulation.duration, config.output.interval));
+  return metrics_of(simulate_system(*system, config.solver, config.simulation.duration, config.output.interval,
+                                    nullptr, workspace));
 }
 
 }  // namespace
 
-RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept) {
+RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std::optional<KeptRun>* kept,
+                     SolverWorkspace* workspace) {
   RunMetrics out;
   try {
     if (study.system != "delta") {
-      out = run_system_point(study, point);
+      out = run_system_point(study, point, workspace);
       if (out.status != 0) blank_figures(out);
       return out;
     }
@@ -37,10 +39,10 @@ RunMetrics run_point(const StudyDefinition& study, const StudyPoint& point, std:
     RunSummary summary;
     if (kept) {
       ResultRecorder recorder;
-      summary = simulate(config, &recorder);
+      summary = simulate(config, &recorder, {}, nullptr, workspace);
       *kept = KeptRun{config, RunResult{summary, recorder.take()}};
     } else {
-      summary = simulate(config, nullptr);
+      summary = simulate(config, nullptr, {}, nullptr, workspace);
     }
     out = metrics_of(summary);
     if (case_has_drives(config)) {
@@ -79,8 +81,8 @@ StudyDefinition with_base_case_text(StudyDefinition study) {
   return study;
 }
 
-RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point) {
-  return study_parts::run_point(with_base_case_text(study), point, nullptr);
+RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point, SolverWorkspace* workspace) {
+  return study_parts::run_point(with_base_case_text(study), point, nullptr, workspace);
 }
 
 }  // namespace deltasim

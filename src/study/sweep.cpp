@@ -111,10 +111,11 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
       if (mine(k)) todo.push_back(k);
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
+      SolverWorkspace workspace;  // this thread's solver memory, from one point to the next
       for (std::size_t i; (i = next++) < todo.size();) {
         if ((options.stop && options.stop->load()) || stop_writing) return;
         std::optional<KeptRun> run;
-        RunMetrics m = run_point(study, points[todo[i]], study.keep_runs ? &run : nullptr);
+        RunMetrics m = run_point(study, points[todo[i]], study.keep_runs ? &run : nullptr, &workspace);
         record(todo[i], std::move(m), std::move(run));
       }
     };

@@ -411,3 +411,17 @@ def test_docs_python_md_names_every_public_name():
         docs = f.read()
     missing = [name for name in deltasim.__all__ if name not in docs]
     assert not missing, f"docs/python.md does not mention {missing}"
+
+
+def test_a_solver_workspace_carries_ida_from_run_to_run_with_the_numbers_of_a_fresh_start():
+    base = deltasim.load_case(REPORT_PD, set={"simulation.duration": 0.3})
+    ws = deltasim.SolverWorkspace()
+    fresh = [deltasim.run(base.with_values({"model.alpha": a})) for a in (0.3, 0.5)]
+    kept = [deltasim.run(base.with_values({"model.alpha": a}), workspace=ws) for a in (0.3, 0.5)]
+    assert ws.reuses == 1 and "reuses=1" in repr(ws)
+    for a, b in zip(fresh, kept):
+        for name in a.datasets:
+            assert np.array_equal(a[name], b[name]), name
+    ws.release()
+    deltasim.run(base, workspace=ws)
+    assert ws.reuses == 1, "a released workspace starts fresh"

@@ -84,25 +84,33 @@ void expect_same_run(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.summary.stats.jacobian_evals, b.summary.stats.jacobian_evals);
 }
 
-// A run after others on the same thread starts on their IDA memory (IDAReInit): it must give the
+// A run on a workspace after others starts on their IDA memory (IDAReInit): it must give the
 // numbers of a fresh IDA, whatever ran before (another size, a failed run, other options).
 TEST(RunResult, ARunOnTheIdaOfEarlierRunsEqualsAFreshOne) {
   for (const char* linear_solver : {"klu", "dense"}) {
     SCOPED_TRACE(linear_solver);
     const std::string ls = std::string("solver.linear_solver=") + linear_solver;
     const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"), {ls, "simulation.duration=0.5"});
-    release_cached_integrators();
-    const long before = cached_integrator_reuses();
     const RunResult fresh = run_in_memory(c);
     ASSERT_TRUE(fresh.summary.complete);
+    SolverWorkspace workspace;
     // Another size and formulation, then the same case failing, then with other options.
-    run_in_memory(load_case(test::source_path("cases/pick-and-place.toml"), {ls, "simulation.duration=0.05"}));
-    run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {ls, "solver.max_steps=30"}));
+    run_in_memory(load_case(test::source_path("cases/pick-and-place.toml"), {ls, "simulation.duration=0.05"}), {}, nullptr,
+                  &workspace);
+    run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {ls, "solver.max_steps=30"}), {}, nullptr, &workspace);
     run_in_memory(load_case(test::source_path("cases/report-pd.toml"),
-                            {ls, "simulation.duration=0.2", "solver.max_order=2", "solver.max_step=1e-3", "solver.rtol=1e-4"}));
-    const RunResult again = run_in_memory(c);
-    EXPECT_GE(cached_integrator_reuses() - before, 2) << "the later runs did not reuse the IDA memory";
+                            {ls, "simulation.duration=0.2", "solver.max_order=2", "solver.max_step=1e-3", "solver.rtol=1e-4"}),
+                  {}, nullptr, &workspace);
+    const RunResult again = run_in_memory(c, {}, nullptr, &workspace);
+    EXPECT_GE(workspace.reuses(), 2) << "the later runs did not reuse the IDA memory";
     expect_same_run(fresh, again);
+    // A run without a workspace neither takes nor leaves memory there.
+    const long reuses = workspace.reuses();
+    expect_same_run(fresh, run_in_memory(c));
+    EXPECT_EQ(workspace.reuses(), reuses);
+    workspace.release();
+    expect_same_run(fresh, run_in_memory(c, {}, nullptr, &workspace));
+    EXPECT_EQ(workspace.reuses(), reuses) << "a released workspace starts fresh";
   }
 }
 

@@ -14,19 +14,17 @@
 #include "deltasim/formulation/implicit_system.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/integrator/integrator.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 
 namespace deltasim {
 
-/// Frees the IDA memory this thread keeps for its next run (see IdaResources): the next run
-/// starts from a fresh IDA. For tests that compare with a fresh run, and to give memory back.
-void release_cached_integrators();
-/// How many runs on this thread have started on the IDA memory of an earlier one.
-long cached_integrator_reuses();
-
 class IdaIntegrator final : public Integrator {
  public:
+  /// With a workspace, the run starts on the memory its last run left (when it fits) and leaves
+  /// its own there; without, it starts fresh and frees it.
   IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
-                const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop);
+                const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop,
+                SolverWorkspace* workspace = nullptr);
   ~IdaIntegrator();
   IdaIntegrator(const IdaIntegrator&) = delete;
   IdaIntegrator& operator=(const IdaIntegrator&) = delete;

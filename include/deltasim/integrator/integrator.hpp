@@ -11,6 +11,7 @@
 #include "deltasim/error.hpp"
 #include "deltasim/formulation/implicit_system.hpp"
 #include "deltasim/formulation/solver_config.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 
 namespace deltasim {
 
@@ -75,9 +76,12 @@ class Integrator {
   virtual SolverStats stats() const = 0;
 };
 
-/// The integrator config.integrator names, started at (t0, y0, y0'). Throws std::invalid_argument
-/// when it cannot take the formulation (ARKODE needs an explicit form).
+/// The integrator config.integrator names, started at (t0, y0, y0'), on the caller's workspace
+/// if given (solver_workspace.hpp; IDA only: a sampled ARKODE run restarts at every sample
+/// anyway). Throws std::invalid_argument when it cannot take the formulation (ARKODE needs an
+/// explicit form).
 std::unique_ptr<Integrator> make_integrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
-                                            const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop);
+                                            const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop,
+                                            SolverWorkspace* workspace = nullptr);
 
 }  // namespace deltasim

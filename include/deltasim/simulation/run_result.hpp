@@ -35,6 +35,6 @@ class ResultRecorder final : public SampleSink {
 
 /// simulate() into memory. Throws what simulate() throws (failures before integration).
 RunResult run_in_memory(const CaseConfig& config, const ProgressFn& progress = {},
-                        const std::atomic<bool>* stop = nullptr);
+                        const std::atomic<bool>* stop = nullptr, SolverWorkspace* workspace = nullptr);
 
 }  // namespace deltasim

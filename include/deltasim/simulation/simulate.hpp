@@ -137,8 +137,10 @@ std::unique_ptr<const Actuator> make_actuator(const Model& model, const CaseConf
 /// Integrate the case. Failures during integration (solver, singularity, step collapse) end the
 /// run with complete = false and the reason; samples up to there have been written. Setting
 /// `*stop` (e.g. from a signal handler) ends the run the same way after the current step.
-/// Failures before integration (inconsistent initial values) and of the sink throw.
+/// Failures before integration (inconsistent initial values) and of the sink throw. With a
+/// workspace the run starts on the solver memory its last run left (solver_workspace.hpp): the
+/// same numbers, less set-up; a loop or a study worker keeps one.
 RunSummary simulate(const CaseConfig& config, SampleSink* sink, const ProgressFn& progress = {},
-                    const std::atomic<bool>* stop = nullptr);
+                    const std::atomic<bool>* stop = nullptr, SolverWorkspace* workspace = nullptr);
 
 }  // namespace deltasim

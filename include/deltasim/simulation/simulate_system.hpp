@@ -33,7 +33,8 @@ struct SystemRun {
 
 /// Throws std::invalid_argument for a formulation the system cannot take (minimal) or an
 /// integrator other than IDA, std::runtime_error for inconsistent initial values.
+/// A workspace carries IDA's memory from run to run, as simulate()'s does.
 SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& solver, double duration, double interval,
-                          const std::atomic<bool>* stop = nullptr);
+                          const std::atomic<bool>* stop = nullptr, SolverWorkspace* workspace = nullptr);
 
 }  // namespace deltasim

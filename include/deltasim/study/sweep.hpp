@@ -51,7 +51,7 @@ StudyDefinition with_base_case_text(StudyDefinition study);
 
 /// One point's figures (what a worker elsewhere runs), on the study's base case text (read here
 /// if the study has none): never throws; a bad point has status 2.
-RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point);
+RunMetrics run_study_point(const StudyDefinition& study, const StudyPoint& point, SolverWorkspace* workspace = nullptr);
 
 /// `deltasim sweep merge`: the shard files of one study into the study file one process would
 /// have written (to the byte, but for the machines' `wall_s`).
