@@ -184,8 +184,9 @@ CompareResult compare_files(const CompareRequest& request) {
   }
   const CompareResult result = compare_runs(read_run(request.run), read_run(request.reference), options);
   if (!request.report.empty()) {
-    refuse_output_over_inputs(request.report, {request.run, request.reference, request.tolerance_file});
-    write_compare_report(request.report, result);
+    std::vector<std::filesystem::path> inputs{request.run, request.reference};
+    if (!request.tolerance_file.empty()) inputs.emplace_back(request.tolerance_file);
+    write_compare_report(request.report, result, inputs);
   }
   return result;
 }

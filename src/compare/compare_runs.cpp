@@ -6,7 +6,9 @@
 #include <set>
 
 #include <fmt/format.h>
-#include <hdf5.h>
+
+#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/replacing_file.hpp"
 
 namespace deltasim {
 namespace {
@@ -132,49 +134,42 @@ std::string format_compare_summary(const CompareResult& r) {
   return out;
 }
 
-void write_compare_report(const std::string& path, const CompareResult& r) {
+void write_compare_report(const std::string& path, const CompareResult& r, const std::vector<std::filesystem::path>& inputs) {
   const bool csv = path.size() >= 4 && path.substr(path.size() - 4) == ".csv";
   if (csv) {
-    std::ofstream out(path);
-    if (!out) throw CompareError(fmt::format("cannot write the report '{}'", path));
-    out << "signal,time,reference,actual,low,high,violation\n";
-    for (const SignalVerdict& v : r.signals)
-      for (std::size_t k = 0; k < v.tube.low.size(); ++k)
-        out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", v.name, v.time[k], v.reference[k],
-                           v.tube.actual[k], v.tube.low[k], v.tube.high[k], v.tube.violation[k]);
-    if (!out) throw CompareError(fmt::format("writing the report '{}' failed", path));
+    // Atomic as every other output: PATH.partial, renamed over PATH once whole.
+    ReplacingFile file(path, inputs);
+    {
+      std::ofstream out(file.temporary());
+      if (!out) throw CompareError(fmt::format("cannot write the report '{}'", path));
+      out << "signal,time,reference,actual,low,high,violation\n";
+      for (const SignalVerdict& v : r.signals)
+        for (std::size_t k = 0; k < v.tube.low.size(); ++k)
+          out << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", v.name, v.time[k], v.reference[k],
+                             v.tube.actual[k], v.tube.low[k], v.tube.high[k], v.tube.violation[k]);
+      out.flush();
+      if (!out) throw CompareError(fmt::format("writing the report '{}' failed", path));
+    }
+    file.commit();
     return;
   }
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw CompareError(fmt::format("cannot create the report '{}'", path));
-  bool ok = true;
+  // The run file's crash-safe file type: written as PATH.partial, renamed when closed.
+  Hdf5File file(path, inputs);
+  file.set_root_attribute("program", "deltasim compare");
+  file.set_root_attribute("pass", static_cast<long long>(r.pass));
   for (const SignalVerdict& v : r.signals) {
     if (v.tube.low.empty()) continue;
-    std::string group_name = v.name;
-    std::replace(group_name.begin(), group_name.end(), '/', '.');
-    const hid_t g = H5Gcreate2(f, group_name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    const hsize_t n = v.time.size();
+    std::string group = v.name;
+    std::replace(group.begin(), group.end(), '/', '.');
     const std::pair<const char*, const std::vector<double>*> columns[] = {
         {"time", &v.time}, {"reference", &v.reference}, {"actual", &v.tube.actual},
         {"low", &v.tube.low}, {"high", &v.tube.high}, {"violation", &v.tube.violation}};
-    for (const auto& [name, data] : columns) {
-      const hid_t space = H5Screate_simple(1, &n, nullptr);
-      const hid_t d = H5Dcreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-      ok = ok && d >= 0 && H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data->data()) >= 0;
-      if (d >= 0) H5Dclose(d);
-      H5Sclose(space);
-    }
-    const hid_t as = H5Screate(H5S_SCALAR);
-    const hid_t a = H5Acreate2(g, "pass", H5T_NATIVE_INT, as, H5P_DEFAULT, H5P_DEFAULT);
-    const int pass = v.pass;
-    H5Awrite(a, H5T_NATIVE_INT, &pass);
-    H5Aclose(a);
-    H5Sclose(as);
-    H5Gclose(g);
+    for (const auto& [name, data] : columns)
+      file.write_table(group + "/" + name, *data, data->size(), 1, {name}, {name == std::string("time") ? "s" : v.unit});
+    file.set_group_attribute(group, "pass", static_cast<long long>(v.pass));
   }
-  H5Fclose(f);
-  if (!ok) throw CompareError(fmt::format("writing the report '{}' failed", path));
+  file.set_status(true, "");
+  file.close();
 }
 
 }  // namespace deltasim

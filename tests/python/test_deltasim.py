@@ -144,7 +144,20 @@ def test_inverse_drift_and_compare_as_in_the_cli(tmp_path):
     report = tmp_path / "report.h5"
     outcome = deltasim.compare(tmp_path / "other.h5", ref, report=report)
     assert not outcome and outcome.failed
-    assert deltasim.read(report).groups or deltasim.read(report).datasets
+    read = deltasim.read(report)
+    assert read.attrs["program"] == "deltasim compare" and read.attrs["status"] == "complete"
+    assert read.attrs["pass"] == 0
+    failed = outcome.failed[0].replace("/", ".")
+    assert f"{failed}/violation" in read.datasets and read.group_attrs[failed]["pass"] == 0
+    assert read.units(f"{failed}/time") == ["s"]
+    # Written as every output is: PATH.partial renamed over PATH, nothing left beside it.
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("report")) == ["report.h5"]
+    csv = tmp_path / "report.csv"
+    deltasim.compare(tmp_path / "other.h5", ref, report=csv)
+    assert csv.read_text().startswith("signal,time,reference,actual,low,high,violation\n")
+    assert not (tmp_path / "report.csv.partial").exists()
+    with pytest.raises(deltasim.OutputError):
+        deltasim.compare(tmp_path / "other.h5", ref, report=ref)  # never over a compared file
     with pytest.raises(deltasim.CompareError, match="--time"):
         deltasim.compare(tmp_path / "same.h5", ref, time=float("inf"))
 

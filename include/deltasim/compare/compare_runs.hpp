@@ -3,6 +3,7 @@
 // column checked with a tube around the reference (compare/tube.hpp). Different time grids are
 // fine; a signal missing from either run, a shape mismatch, a value that is not finite or an
 // incomplete run is a failure, never a pass.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,9 @@ CompareResult compare_runs(const RunData& run, const RunData& reference, const C
 std::string format_compare_summary(const CompareResult& result);
 
 /// time, reference, actual, low, high, violation per signal: CSV (one table with a signal
-/// column) or HDF5 (one group per signal), chosen by the extension.
-void write_compare_report(const std::string& path, const CompareResult& result);
+/// column) or HDF5 (one group per signal), chosen by the extension. Written as every output is
+/// (PATH.partial renamed over PATH when whole); refuses a PATH that is one of `inputs`.
+void write_compare_report(const std::string& path, const CompareResult& result,
+                          const std::vector<std::filesystem::path>& inputs = {});
 
 }  // namespace deltasim
