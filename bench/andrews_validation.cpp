@@ -8,9 +8,9 @@
 
 #include <fmt/format.h>
 
+#include "deltasim/analysis/system_drift_study.hpp"
 #include "deltasim/model/andrews.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
-#include "deltasim/analysis/system_drift_study.hpp"
 
 namespace {
 
@@ -55,9 +55,10 @@ int main() {
   const AndrewsSqueezer system;
   const double duration = 0.03, interval = 1e-3;
   std::printf("### Accuracy at t = 0.03 against the reference, by tolerance (index1)\n\n");
-  std::printf("Digits are the test set's mixed-error significant digits, -log10(|y - y_ref| / (1 + |y_ref|)),\n"
-              "the smallest over the components of each group (7 angles, 7 rates, 7 accelerations, 6 multipliers).\n"
-              "Absolute tolerances follow rtol (the multipliers' 0.1 rtol, out of the error test).\n\n");
+  std::printf(
+      "Digits are the test set's mixed-error significant digits, -log10(|y - y_ref| / (1 + |y_ref|)),\n"
+      "the smallest over the components of each group (7 angles, 7 rates, 7 accelerations, 6 multipliers).\n"
+      "Absolute tolerances follow rtol (the multipliers' 0.1 rtol, out of the error test).\n\n");
   std::printf("| rtol | steps | residual evals | Jacobian evals | digits q | digits v | digits a | digits lambda |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const double rtol : {1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) {
@@ -67,11 +68,13 @@ int main() {
       continue;
     }
     const Accuracy acc = accuracy(run);
-    std::printf("| %g | %ld | %ld | %ld | %.1f | %.1f | %.1f | %.1f |\n", rtol, run.stats.steps, run.stats.residual_evals,
-                run.stats.jacobian_evals, acc.q, acc.v, acc.a, acc.lambda);
+    std::printf("| %g | %ld | %ld | %ld | %.1f | %.1f | %.1f | %.1f |\n", rtol, run.stats.steps,
+                run.stats.residual_evals, run.stats.jacobian_evals, acc.q, acc.v, acc.a, acc.lambda);
   }
 
-  std::printf("\n### Each angle at rtol = 1e-10 (index1)\n\n| component | deltasim | reference | digits |\n|---|---|---|---|\n");
+  std::printf(
+      "\n### Each angle at rtol = 1e-10 (index1)\n\n| component | deltasim | reference | digits "
+      "|\n|---|---|---|---|\n");
   {
     const SystemRun run = simulate_system(system, solver(FormulationKind::index1, 1e-10), duration, interval);
     const Accuracy acc = accuracy(run);
@@ -84,18 +87,19 @@ int main() {
   std::printf("\n### By formulation at rtol = 1e-8\n\n");
   std::printf("| formulation | steps | residual evals | Jacobian evals | projections | digits q | digits v |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (const FormulationKind kind : {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::projection,
-                                     FormulationKind::ggl}) {
+  for (const FormulationKind kind :
+       {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::projection, FormulationKind::ggl}) {
     const SystemRun run = simulate_system(system, solver(kind, 1e-8), duration, interval);
     const Accuracy acc = accuracy(run);
-    std::printf("| %s | %ld | %ld | %ld | %ld | %.1f | %.1f |\n", to_string(kind), run.stats.steps, run.stats.residual_evals,
-                run.stats.jacobian_evals, run.projections, acc.q, acc.v);
+    std::printf("| %s | %ld | %ld | %ld | %ld | %.1f | %.1f |\n", to_string(kind), run.stats.steps,
+                run.stats.residual_evals, run.stats.jacobian_evals, run.projections, acc.q, acc.v);
   }
 
   std::printf("\n### Drift study (`deltasim drift cases/andrews.toml`, rtol = 1e-8)\n\n");
-  std::printf("`minimal` is the Delta's task-space ODE and has no counterpart here; the other four run.\n\n```\n%s```\n",
-              format_system_drift_table(system, run_system_drift_study(system, solver(FormulationKind::index1, 1e-8),
-                                                                        duration, 1e-4, {}))
-                  .c_str());
+  std::printf(
+      "`minimal` is the Delta's task-space ODE and has no counterpart here; the other four run.\n\n```\n%s```\n",
+      format_system_drift_table(
+          system, run_system_drift_study(system, solver(FormulationKind::index1, 1e-8), duration, 1e-4, {}))
+          .c_str());
   return 0;
 }

@@ -110,7 +110,8 @@ void deflate_only(benchmark::State& state) {
     for (const Chunk& c : chunks) {
       uLongf size = compressBound(c.bytes.size());
       out.resize(size);
-      if (compress2(out.data(), &size, c.bytes.data(), c.bytes.size(), 1) != Z_OK) state.SkipWithError("compress2 failed");
+      if (compress2(out.data(), &size, c.bytes.data(), c.bytes.size(), 1) != Z_OK)
+        state.SkipWithError("compress2 failed");
       compressed += size;
     }
     benchmark::DoNotOptimize(out.data());
@@ -120,20 +121,24 @@ void deflate_only(benchmark::State& state) {
 }
 
 [[maybe_unused]] const bool registered = [] {
-  benchmark::RegisterBenchmark("output/report_pd/no_file", [](benchmark::State& s) { no_file(s, {}); })
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("output/report_pd/hdf5", [](benchmark::State& s) { to_hdf5(s, false, {}); })
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe", [](benchmark::State& s) { to_hdf5(s, true, {}); })
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("output/report_pd/no_file_two_samples", [](benchmark::State& s) { no_file(s, kTwoSamples); })
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_two_samples",
-                               [](benchmark::State& s) { to_hdf5(s, true, kTwoSamples); })
-      ->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_deflate",
-                               [](benchmark::State& s) { to_hdf5(s, true, kDeflate); })
-      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/no_file", [](benchmark::State& s) {
+    no_file(s, {});
+  })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/hdf5", [](benchmark::State& s) {
+    to_hdf5(s, false, {});
+  })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe", [](benchmark::State& s) {
+    to_hdf5(s, true, {});
+  })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/no_file_two_samples", [](benchmark::State& s) {
+    no_file(s, kTwoSamples);
+  })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_two_samples", [](benchmark::State& s) {
+    to_hdf5(s, true, kTwoSamples);
+  })->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("output/report_pd/hdf5_crash_safe_deflate", [](benchmark::State& s) {
+    to_hdf5(s, true, kDeflate);
+  })->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("output/report_pd/deflate_only", deflate_only)->Unit(benchmark::kMillisecond);
   return true;
 }();

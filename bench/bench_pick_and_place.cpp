@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
-#include "bench_support.hpp"
 
 namespace {
 
@@ -73,7 +73,8 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
   for (const auto& [name, overrides] : variants)
     benchmark::RegisterBenchmark(("pick_and_place/" + name).c_str(),
                                  [o = overrides](benchmark::State& s) { pick_and_place(s, o); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   return true;
 }();
 

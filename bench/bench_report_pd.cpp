@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
-#include "bench_support.hpp"
 
 namespace {
 
@@ -34,7 +34,8 @@ double phi_error(const std::vector<std::string>& overrides) {
   PhiRecorder run;
   simulate(load_case(kCase, overrides), &run);
   double e = 0;
-  for (std::size_t k = 0; k < run.phi.size(); ++k) e = std::max(e, (run.phi[k] - reference().phi[k]).cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < run.phi.size(); ++k)
+    e = std::max(e, (run.phi[k] - reference().phi[k]).cwiseAbs().maxCoeff());
   return e;
 }
 
@@ -82,20 +83,24 @@ void report_pd_sampled(benchmark::State& state, const std::string& rate) {
 [[maybe_unused]] const bool registered = [] {
   for (const char* rtol : {"1e-6", "1e-8", "3e-9", "1e-9", "4e-10", "1e-10"})
     for (const char* solver : {"klu", "dense"})
-      benchmark::RegisterBenchmark((std::string("report_pd/rtol=") + rtol + "/" + solver).c_str(),
-                                   [rtol = std::string(rtol), solver = std::string(solver)](benchmark::State& s) {
-                                     report_pd(s, rtol, solver);
-                                   })
-          ->Unit(benchmark::kMillisecond)->UseRealTime();
-  benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)->Unit(benchmark::kMillisecond)->UseRealTime();
+      benchmark::RegisterBenchmark(
+          (std::string("report_pd/rtol=") + rtol + "/" + solver).c_str(),
+          [rtol = std::string(rtol), solver = std::string(solver)](benchmark::State& s) { report_pd(s, rtol, solver); })
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+  benchmark::RegisterBenchmark("report_pd/default/with_2001_samples", full_run_with_output)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   for (const char* rate : {"0", "1000"})
     benchmark::RegisterBenchmark((std::string("report_pd/sample_rate=") + rate).c_str(),
                                  [rate = std::string(rate)](benchmark::State& s) { report_pd_sampled(s, rate); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   for (const char* f : {"index1", "baumgarte", "ggl", "minimal", "projection"})
     benchmark::RegisterBenchmark((std::string("report_pd/formulation=") + f).c_str(),
                                  [f = std::string(f)](benchmark::State& s) { report_pd_formulation(s, f); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   return true;
 }();
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
-#include "bench_support.hpp"
 
 namespace {
 
@@ -41,7 +41,8 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
   }
   bench::solver_counters(state, config.simulation.duration, r);
   state.counters["phi_err"] = error;
-  if (rate > 0) state.counters["steps_per_sample"] = static_cast<double>(r.stats.steps) / (rate * config.simulation.duration);
+  if (rate > 0)
+    state.counters["steps_per_sample"] = static_cast<double>(r.stats.steps) / (rate * config.simulation.duration);
   if (!checked.complete) state.SkipWithError(checked.failure.c_str());
 }
 
@@ -49,7 +50,8 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
   struct Case {
     std::string name, key;
   };
-  for (const Case& c : {Case{"report_pd", "input.sample_rate"}, Case{"pick_and_place", "drive.position_loop.sample_rate"}}) {
+  for (const Case& c :
+       {Case{"report_pd", "input.sample_rate"}, Case{"pick_and_place", "drive.position_loop.sample_rate"}}) {
     std::string file = c.name;
     std::replace(file.begin(), file.end(), '_', '-');
     for (double rate : {0.0, 1000.0, 8000.0})
@@ -59,7 +61,8 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
         const std::string label = rate > 0 ? std::to_string(static_cast<int>(rate / 1000)) + "kHz" : "continuous";
         benchmark::RegisterBenchmark(("sampled/" + c.name + "/" + label + "/" + integrator).c_str(),
                                      [=](benchmark::State& s) { sampled(s, file, control, integrator, rate); })
-            ->Unit(benchmark::kMillisecond)->UseRealTime();
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
       }
     // ARKODE's other orders at each sampling rate: the candidates side by side.
     for (double rate : {1000.0, 8000.0})
@@ -67,10 +70,12 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
         const std::string hz = std::to_string(static_cast<int>(rate));
         const std::vector<std::string> control = {c.key + "=" + hz, "solver.integrator=arkode",
                                                   "solver.arkode_order=" + std::to_string(order)};
-        const std::string label = std::to_string(static_cast<int>(rate / 1000)) + "kHz/arkode_order" + std::to_string(order);
+        const std::string label =
+            std::to_string(static_cast<int>(rate / 1000)) + "kHz/arkode_order" + std::to_string(order);
         benchmark::RegisterBenchmark(("sampled/" + c.name + "/" + label).c_str(),
                                      [=](benchmark::State& s) { sampled(s, file, control, "arkode", rate); })
-            ->Unit(benchmark::kMillisecond)->UseRealTime();
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
       }
   }
   return true;

@@ -17,8 +17,8 @@ struct PhiRecorder : SampleSink {
 /// where the benchmark is registered with UseRealTime(), which the solver benchmarks are) and
 /// IDA's counters of the last run.
 inline void solver_counters(benchmark::State& state, double duration, const RunSummary& r) {
-  state.counters["rtf"] = benchmark::Counter(duration * static_cast<double>(state.iterations()),
-                                             benchmark::Counter::kIsRate);
+  state.counters["rtf"] =
+      benchmark::Counter(duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["steps"] = static_cast<double>(r.stats.steps);
   state.counters["res_evals"] = static_cast<double>(r.stats.residual_evals);
   state.counters["jac_evals"] = static_cast<double>(r.stats.jacobian_evals);

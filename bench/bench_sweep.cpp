@@ -12,11 +12,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "deltasim/study/design.hpp"
-#include "deltasim/study/sweep.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/integrator/ida_integrator.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/sweep.hpp"
 
 namespace {
 
@@ -37,7 +37,8 @@ void sweep_threads(benchmark::State& state) {
   SweepOptions options;
   options.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(sweep_to_file(s, path, options));
-  state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   std::filesystem::remove(path);
 }
 
@@ -49,13 +50,22 @@ void solver_only(benchmark::State& state, bool fresh_ida) {
   for (auto _ : state)
     for (const CaseConfig& c : configs)
       benchmark::DoNotOptimize(metrics_of(simulate(c, nullptr, {}, nullptr, fresh_ida ? nullptr : &workspace)));
-  state.counters["runs_per_s"] = benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(kPoints * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 [[maybe_unused]] const bool registered = [] {
-  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only, false)->Unit(benchmark::kMillisecond)->UseRealTime();
-  benchmark::RegisterBenchmark("sweep/report_pd/solver_only_fresh_ida", solver_only, true)->Unit(benchmark::kMillisecond)->UseRealTime();
-  benchmark::RegisterBenchmark("sweep/report_pd/threads", sweep_threads)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only", solver_only, false)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/solver_only_fresh_ida", solver_only, true)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("sweep/report_pd/threads", sweep_threads)
+      ->Arg(1)
+      ->Arg(2)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   return true;
 }();
 

@@ -25,7 +25,8 @@ struct Workspace {
   std::vector<char> seed;
   fs::path dir, run, reference;
   Workspace() {
-    std::ifstream in(std::string(DELTASIM_SOURCE_DIR) + "/tests/reference/report-pd-lumped-index1.h5", std::ios::binary);
+    std::ifstream in(std::string(DELTASIM_SOURCE_DIR) + "/tests/reference/report-pd-lumped-index1.h5",
+                     std::ios::binary);
     seed.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (seed.empty()) {
       std::fputs("compare harness: cannot read the seed run tests/reference/report-pd-lumped-index1.h5\n", stderr);
@@ -43,7 +44,9 @@ struct Workspace {
     fs::remove_all(dir, ignored);
   }
   void write_copies() const {
-    for (const fs::path& p : {run, reference}) std::ofstream(p, std::ios::binary | std::ios::trunc).write(seed.data(), static_cast<std::streamsize>(seed.size()));
+    for (const fs::path& p : {run, reference})
+      std::ofstream(p, std::ios::binary | std::ios::trunc)
+          .write(seed.data(), static_cast<std::streamsize>(seed.size()));
   }
 };
 
@@ -59,11 +62,21 @@ void apply_edits(const Workspace& w, const std::uint8_t* data, std::size_t size)
     double value;
     std::memcpy(&value, r + 4, sizeof value);
     switch ((r[0] >> 1) % 8) {
-      case 4: file.fill(name, value); break;
-      case 5: file.remove(name); break;
-      case 6: file.make_strings(name); break;
-      case 7: file.resize(name, index % 204); break;  // the seed has 201 samples
-      default: file.set_value(name, index, value); break;
+      case 4:
+        file.fill(name, value);
+        break;
+      case 5:
+        file.remove(name);
+        break;
+      case 6:
+        file.make_strings(name);
+        break;
+      case 7:
+        file.resize(name, index % 204);
+        break;  // the seed has 201 samples
+      default:
+        file.set_value(name, index, value);
+        break;
     }
   }
 }

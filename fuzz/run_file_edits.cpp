@@ -92,8 +92,9 @@ bool RunFileEditor::make_strings(const std::string& dataset) {
   if (!shape_of(file_, dataset, shape) || !remove(dataset)) return false;
   const hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, 4);
-  const hid_t space = shape.dims.empty() ? H5Screate(H5S_SCALAR)
-                                         : H5Screate_simple(static_cast<int>(shape.dims.size()), shape.dims.data(), nullptr);
+  const hid_t space = shape.dims.empty()
+                          ? H5Screate(H5S_SCALAR)
+                          : H5Screate_simple(static_cast<int>(shape.dims.size()), shape.dims.data(), nullptr);
   const std::vector<char> text(4 * shape.count, 'x');
   const hid_t d = H5Dcreate2(file_, dataset.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   const bool ok = d >= 0 && (shape.count == 0 || H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()) >= 0);

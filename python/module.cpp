@@ -14,17 +14,17 @@
 #include <vector>
 
 #include "deltasim/app/commands.hpp"
-#include "deltasim/study/size.hpp"
-#include "deltasim/study/sweep.hpp"
-#include "deltasim/config/catalog.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/config/catalog.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/integrator/solver_workspace.hpp"
-#include "deltasim/output/recover.hpp"
 #include "deltasim/output/output_error.hpp"
+#include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
+#include "deltasim/study/size.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/version.hpp"
 
 namespace py = pybind11;
@@ -191,7 +191,9 @@ PYBIND11_MODULE(_core, m) {
           throw InputError("this SolverWorkspace is in use by another run: give each thread its own");
         struct Free {
           PyWorkspace* w;
-          ~Free() { if (w) w->busy = false; }
+          ~Free() {
+            if (w) w->busy = false;
+          }
         } free_it{w};
         run->result = without_gil([&] { return run_in_memory(c->config, {}, nullptr, w ? &w->workspace : nullptr); });
         return run;
@@ -223,7 +225,8 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "workspace_to_file",
       [](const std::shared_ptr<const PyCase>& c, int resolution, const std::string& path) {
-        const WorkspaceMap map = without_gil([&] { return workspace_to_file(c->config, WorkspaceGrid{resolution}, path); });
+        const WorkspaceMap map =
+            without_gil([&] { return workspace_to_file(c->config, WorkspaceGrid{resolution}, path); });
         py::dict d;
         d["resolution"] = resolution;
         d["reachable_points"] = map.reachable_points();
@@ -237,7 +240,8 @@ PYBIND11_MODULE(_core, m) {
       "sweep",
       [](const std::string& study_file, const std::string& case_file, const std::vector<std::string>& vary,
          const std::string& output, int threads, bool resume, const std::string& csv, bool wall_time) {
-        const StudyDefinition study = study_file.empty() ? study_from_arguments(case_file, vary) : load_study(study_file);
+        const StudyDefinition study =
+            study_file.empty() ? study_from_arguments(case_file, vary) : load_study(study_file);
         SweepOptions options;
         options.threads = threads;
         options.resume = resume;
@@ -276,7 +280,8 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "read_catalog",
       [](const std::string& path, bool motors) {
-        const Catalog c = path.empty() ? (motors ? bundled_motor_catalog() : bundled_gearbox_catalog()) : load_catalog(path);
+        const Catalog c =
+            path.empty() ? (motors ? bundled_motor_catalog() : bundled_gearbox_catalog()) : load_catalog(path);
         py::list out;
         for (const CatalogEntry& e : motors ? c.motors : c.gearboxes) {
           py::dict d;

@@ -27,7 +27,9 @@ inline CommandResult run_command(const std::string& command) {
 }
 
 /// `deltasim ARGS`.
-inline CommandResult run_deltasim(const std::string& args) { return run_command(std::string(DELTASIM_EXE) + " " + args); }
+inline CommandResult run_deltasim(const std::string& args) {
+  return run_command(std::string(DELTASIM_EXE) + " " + args);
+}
 
 /// A string attribute, or "<missing>".
 inline std::string string_attribute(hid_t loc, const char* name) {

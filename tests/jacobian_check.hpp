@@ -14,9 +14,11 @@
 namespace deltasim::test {
 
 /// Every column of dF/dy + cj dF/dy' against a central difference along (e_k, cj e_k), with a step
-/// of 1e-7 relative to the component (at least 1e-7), to 2e-6 relative to the column's size. `where` names the state in failure messages.
+/// of 1e-7 relative to the component (at least 1e-7), to 2e-6 relative to the column's size. `where` names the state in
+/// failure messages.
 inline void expect_jacobian_matches_central_differences(const ImplicitSystem& f, double t, const Eigen::VectorXd& y,
-                                                        const Eigen::VectorXd& yp, double cj, const std::string& where) {
+                                                        const Eigen::VectorXd& yp, double cj,
+                                                        const std::string& where) {
   const int n = f.size();
   Eigen::MatrixXd J(n, n);
   f.jacobian(t, y.data(), yp.data(), cj, J);
@@ -35,10 +37,11 @@ inline void expect_jacobian_matches_central_differences(const ImplicitSystem& f,
     const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
     // Each row's difference also carries the round-off of its residual, eps |r| / h (residuals of
     // 1e6 and more arise in the drives' states at random test points).
-    const Eigen::ArrayXd roundoff = 16 * std::numeric_limits<double>::epsilon() * ra.cwiseAbs().cwiseMax(rb.cwiseAbs()).array() / h;
+    const Eigen::ArrayXd roundoff =
+        16 * std::numeric_limits<double>::epsilon() * ra.cwiseAbs().cwiseMax(rb.cwiseAbs()).array() / h;
     EXPECT_LT(((J.col(k) - fd).cwiseAbs().array() - roundoff).maxCoeff(), 2e-6 * scale)
-        << "column " << f.component_name(k) << ", " << where << "\nanalytic " << J.col(k).transpose()
-        << "\nfd       " << fd.transpose();
+        << "column " << f.component_name(k) << ", " << where << "\nanalytic " << J.col(k).transpose() << "\nfd       "
+        << fd.transpose();
   }
 }
 

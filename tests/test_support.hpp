@@ -16,7 +16,9 @@
 
 namespace deltasim::test {
 
-inline std::string source_path(const std::string& relative) { return std::string(DELTASIM_SOURCE_DIR) + "/" + relative; }
+inline std::string source_path(const std::string& relative) {
+  return std::string(DELTASIM_SOURCE_DIR) + "/" + relative;
+}
 
 /// `text` written to NAME in the tests' temporary folder; returns its path.
 inline std::string temp_file(const std::string& name, const std::string& text) {

@@ -165,13 +165,13 @@ int main(int argc, char** argv) {
                           deltasim::FormulationKind::projection, deltasim::FormulationKind::ggl}) {
     solver.formulation = kind;
     const deltasim::SystemRun run = deltasim::simulate_system(system, solver, 2.0, 1e-2);
-    const double spread = run.q.rows() > 0 && reference.q.rows() == run.q.rows()
-                              ? (run.q - reference.q).cwiseAbs().maxCoeff()
-                              : 0.0;
-    std::printf("%-10s %s at t = %g s: %ld steps, %ld residual and %ld Jacobian evaluations, max |g| %.2e m, "
-                "max |E - E0| %.2e J, max |q - q_index1| %.2e rad\n",
-                deltasim::to_string(kind), run.complete ? "complete" : "stopped", run.t_end, run.stats.steps,
-                run.stats.residual_evals, run.stats.jacobian_evals, run.max_constraint, run.max_energy_error, spread);
+    const double spread =
+        run.q.rows() > 0 && reference.q.rows() == run.q.rows() ? (run.q - reference.q).cwiseAbs().maxCoeff() : 0.0;
+    std::printf(
+        "%-10s %s at t = %g s: %ld steps, %ld residual and %ld Jacobian evaluations, max |g| %.2e m, "
+        "max |E - E0| %.2e J, max |q - q_index1| %.2e rad\n",
+        deltasim::to_string(kind), run.complete ? "complete" : "stopped", run.t_end, run.stats.steps,
+        run.stats.residual_evals, run.stats.jacobian_evals, run.max_constraint, run.max_energy_error, spread);
     if (!run.complete || !(run.max_energy_error < 1e-5) || !(run.max_constraint < 1e-6) || !(spread < 1e-3)) ++failures;
     if (kind == deltasim::FormulationKind::index1) reference = run;
   }

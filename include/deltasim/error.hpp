@@ -41,7 +41,8 @@ class SimulationError : public Error {
 /// Bad input: a case, study or tolerance file, a --set argument, a command-line value (exit 2).
 class InputError : public Error {
  public:
-  explicit InputError(const std::string& message, ErrorPlace place = {}) : Error(message, kExitBadInput, std::move(place)) {}
+  explicit InputError(const std::string& message, ErrorPlace place = {})
+      : Error(message, kExitBadInput, std::move(place)) {}
 };
 
 }  // namespace deltasim

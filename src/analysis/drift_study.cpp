@@ -69,7 +69,8 @@ CaseConfig reference_config(const CaseConfig& config) {
 std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<FormulationKind> formulations,
                                       const RunSinkFactory& sinks) {
   // The minimal formulation at the case's tolerance is always in the table, first.
-  formulations.erase(std::remove(formulations.begin(), formulations.end(), FormulationKind::minimal), formulations.end());
+  formulations.erase(std::remove(formulations.begin(), formulations.end(), FormulationKind::minimal),
+                     formulations.end());
   formulations.insert(formulations.begin(), FormulationKind::minimal);
 
   // Accuracy is judged against the drift-free formulation run much tighter: at the case's own
@@ -77,8 +78,8 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
   DriftRecorder reference_run(nullptr);
   const RunSummary ref = simulate(reference_config(config), &reference_run);
   if (!ref.complete)
-    throw std::runtime_error(fmt::format("drift study: the {} reference run failed: {}", to_string(drift_reference(config)),
-                                         ref.failure));
+    throw std::runtime_error(
+        fmt::format("drift study: the {} reference run failed: {}", to_string(drift_reference(config)), ref.failure));
   const std::vector<Vec6>& reference = reference_run.q;
 
   std::vector<DriftRow> rows;
@@ -110,17 +111,18 @@ std::vector<DriftRow> run_drift_study(const CaseConfig& config, std::vector<Form
 std::string format_drift_table(const std::vector<DriftRow>& rows, FormulationKind reference) {
   std::string out = fmt::format("dphi, dp: deviation from the {} formulation at {:g} times the case's tolerances\n",
                                 to_string(reference), kReferenceTighter);
-  out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n",
-                                "formulation", "max|g|", "end|g|", "max|Gv|", "end|Gv|", "max|dE|", "dphi", "dp",
-                                "steps", "res", "jac", "proj", "wall");
+  out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "formulation",
+                     "max|g|", "end|g|", "max|Gv|", "end|Gv|", "max|dE|", "dphi", "dp", "steps", "res", "jac", "proj",
+                     "wall");
   out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "", "[m^2]",
                      "[m^2]", "[m^2/s]", "[m^2/s]", "[J]", "[rad]", "[m]", "", "", "", "", "[ms]");
   for (const DriftRow& r : rows) {
-    out += fmt::format("{:<11} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:>6} {:>6} {:>5} {:>5} {:8.2f}{}\n",
-                       to_string(r.formulation), r.max_constraint, r.final_constraint, r.max_constraint_velocity,
-                       r.final_constraint_velocity, r.max_energy_error, r.max_angle_deviation,
-                       r.max_position_deviation, r.stats.steps, r.stats.residual_evals, r.stats.jacobian_evals,
-                       r.projections, r.wall_seconds * 1e3, r.complete ? "" : "  INCOMPLETE: " + r.failure);
+    out += fmt::format(
+        "{:<11} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:>6} {:>6} {:>5} {:>5} {:8.2f}{}\n",
+        to_string(r.formulation), r.max_constraint, r.final_constraint, r.max_constraint_velocity,
+        r.final_constraint_velocity, r.max_energy_error, r.max_angle_deviation, r.max_position_deviation, r.stats.steps,
+        r.stats.residual_evals, r.stats.jacobian_evals, r.projections, r.wall_seconds * 1e3,
+        r.complete ? "" : "  INCOMPLETE: " + r.failure);
   }
   return out;
 }

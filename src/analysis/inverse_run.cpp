@@ -60,7 +60,8 @@ InverseSummary run_inverse(const CaseConfig& config, SampleSink* sink) {
       const double change = kinetic_energy(loaded, at->q, at->v) + potential_energy(loaded, at->q) -
                             kinetic_energy(empty, at->q, at->v) - potential_energy(empty, at->q);
       payload_energy += c.picked ? change : -change;
-      summary.sizing.payload_changes.push_back({c.t, c.picked, (c.picked ? loaded : empty).mp, c.picked ? change : -change});
+      summary.sizing.payload_changes.push_back(
+          {c.t, c.picked, (c.picked ? loaded : empty).mp, c.picked ? change : -change});
     }
     const Model& model = model_at(t);
     const auto id = inverse_dynamics(model, path.at(t));

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <functional>
 
-#include <Eigen/SVD>
 #include <fmt/format.h>
+#include <Eigen/SVD>
 
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/model/drive.hpp"
 #include "deltasim/model/drive_checks.hpp"
@@ -14,7 +15,6 @@
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 
 namespace deltasim {
 
@@ -101,49 +101,53 @@ std::string drive_report(const CaseConfig& config, const Model& m, const Vec6& q
   };
   lines(fmt::format("drives      mode {}; ", to_string(d.mode)), [&](int i, const std::string& arm) {
     const MotorConfig& mo = d.motors[i];
-    return fmt::format("motor{} R = {:g} ohm, L = {:g} mH (L/R = {:.3g} ms), Kt = {:g} N m/A, Ke = {:g} V s/rad, "
-                       "Jm = {:g} kg m^2",
-                       arm, mo.resistance, mo.inductance * 1e3, mo.inductance / mo.resistance * 1e3, mo.torque_constant,
-                       mo.back_emf_constant, mo.rotor_inertia);
+    return fmt::format(
+        "motor{} R = {:g} ohm, L = {:g} mH (L/R = {:.3g} ms), Kt = {:g} N m/A, Ke = {:g} V s/rad, "
+        "Jm = {:g} kg m^2",
+        arm, mo.resistance, mo.inductance * 1e3, mo.inductance / mo.resistance * 1e3, mo.torque_constant,
+        mo.back_emf_constant, mo.rotor_inertia);
   });
   lines(indent, [&](int i, const std::string& arm) {
     const ArmDriveConfig a = d.arm(i);
-    return fmt::format("gearbox{} N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
-                       "N^2 {} = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m{}",
-                       arm, a.gearbox.ratio, a.gearbox.efficiency, torque_per_ampere(a),
-                       a.gearbox.inertia > 0 ? "(Jm + Jg)" : "Jm", reflected_inertia(a), a.gearbox.viscous,
-                       a.gearbox.coulomb,
-                       a.gearbox.rated_torque || a.gearbox.peak_torque
-                           ? fmt::format("; output rated {} N m, peak {} N m",
-                                         a.gearbox.rated_torque ? fmt::format("{:g}", *a.gearbox.rated_torque) : "-",
-                                         a.gearbox.peak_torque ? fmt::format("{:g}", *a.gearbox.peak_torque) : "-")
-                           : "");
+    return fmt::format(
+        "gearbox{} N = {:g}, efficiency {:g}; eta N Kt = {:.4g} N m/A at the arm; reflected inertia "
+        "N^2 {} = {:.4g} kg m^2; friction {:g} N m s/rad + {:g} N m{}",
+        arm, a.gearbox.ratio, a.gearbox.efficiency, torque_per_ampere(a), a.gearbox.inertia > 0 ? "(Jm + Jg)" : "Jm",
+        reflected_inertia(a), a.gearbox.viscous, a.gearbox.coulomb,
+        a.gearbox.rated_torque || a.gearbox.peak_torque
+            ? fmt::format("; output rated {} N m, peak {} N m",
+                          a.gearbox.rated_torque ? fmt::format("{:g}", *a.gearbox.rated_torque) : "-",
+                          a.gearbox.peak_torque ? fmt::format("{:g}", *a.gearbox.peak_torque) : "-")
+            : "");
   });
   lines(indent, [&](int i, const std::string& arm) {
     const ArmDriveConfig a = d.arm(i);
-    return fmt::format("limits{} Umax = {:g} V, Imax = {:g} A (arm torque {:.4g} N m); rated current {:g} A; "
-                       "max motor speed {:g} rad/s",
-                       arm, c.voltage_limit, c.current_limit, torque_per_ampere(a) * c.current_limit,
-                       a.motor.rated_current, a.motor.max_speed);
+    return fmt::format(
+        "limits{} Umax = {:g} V, Imax = {:g} A (arm torque {:.4g} N m); rated current {:g} A; "
+        "max motor speed {:g} rad/s",
+        arm, c.voltage_limit, c.current_limit, torque_per_ampere(a) * c.current_limit, a.motor.rated_current,
+        a.motor.max_speed);
   });
   lines(indent, [&](int i, const std::string& arm) {
-    return fmt::format("current loop{} kp = {:.4g} V/A, ki = {:.4g} V/(A s){} (bandwidth {:g} rad/s: time constant "
-                       "{:.3g} ms)",
-                       arm, c.proportional_gain(d.motors[i]), c.integral_gain(d.motors[i]),
-                       c.kp || c.ki ? " as given" : " = L wc, R wc", c.bandwidth, 1e3 / c.bandwidth);
+    return fmt::format(
+        "current loop{} kp = {:.4g} V/A, ki = {:.4g} V/(A s){} (bandwidth {:g} rad/s: time constant "
+        "{:.3g} ms)",
+        arm, c.proportional_gain(d.motors[i]), c.integral_gain(d.motors[i]),
+        c.kp || c.ki ? " as given" : " = L wc, R wc", c.bandwidth, 1e3 / c.bandwidth);
   });
   for (const std::string& w : drive_warnings(d)) line(indent + "warning: " + w);
   const DriveMargins dm = drive_margins_at(config, m, q);
-  line(fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
-                   "|u| {:.4g} V",
-                   dm.along_trajectory ? "peaks along the trajectory (inverse dynamics)" : "holding the initial pose",
-                   dm.torque, dm.speed, dm.current, dm.rms_current, dm.voltage));
+  line(
+      fmt::format("            needs ({}): |tau| {:.4g} N m, motor speed {:.4g} rad/s, |i| {:.4g} A (rms {:.4g} A), "
+                  "|u| {:.4g} V",
+                  dm.along_trajectory ? "peaks along the trajectory (inverse dynamics)" : "holding the initial pose",
+                  dm.torque, dm.speed, dm.current, dm.rms_current, dm.voltage));
   auto margin = [](double x) { return std::isfinite(x) ? fmt::format("{:.2f}", x) : std::string("inf"); };
-  line(fmt::format("            margins: torque {}, speed {}, peak current {}, rms current {}, voltage {} "
-                   "(limit / need{}; below 1 the drive cannot follow)",
-                   margin(dm.torque_margin), margin(dm.speed_margin), margin(dm.current_margin),
-                   margin(dm.rms_current_margin), margin(dm.voltage_margin),
-                   d.alike_on_every_arm() ? "" : ", the tightest arm's"));
+  line(fmt::format(
+      "            margins: torque {}, speed {}, peak current {}, rms current {}, voltage {} "
+      "(limit / need{}; below 1 the drive cannot follow)",
+      margin(dm.torque_margin), margin(dm.speed_margin), margin(dm.current_margin), margin(dm.rms_current_margin),
+      margin(dm.voltage_margin), d.alike_on_every_arm() ? "" : ", the tightest arm's"));
   return out;
 }
 
@@ -164,13 +168,15 @@ std::string robot_report(const CaseConfig& config) {
   line(fmt::format("case        {} ({})", config.name, config.source));
   line(fmt::format("variant     {}{}", to_string(m.variant),
                    m.variant == Variant::lumped ? fmt::format(" (alpha = {})", num(m.alpha)) : ""));
-  line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m", per_chain(m, &Chain::L1),
-                   per_chain(m, &Chain::L2), per_chain(m, &Chain::rA), per_chain(m, &Chain::rB), per_chain(m, &Chain::r)));
+  line(fmt::format("geometry    L1 = {} m, L2 = {} m, rA = {} m, rB = {} m, r = rA - rB = {} m",
+                   per_chain(m, &Chain::L1), per_chain(m, &Chain::L2), per_chain(m, &Chain::rA),
+                   per_chain(m, &Chain::rB), per_chain(m, &Chain::r)));
   if (!m.symmetric) {
     constexpr double kDegree = 180.0 / 3.14159265358979323846;
-    line(fmt::format("            chains at theta = ({:.6g}, {:.6g}, {:.6g}) deg on the base; where the chains differ,"
-                     " figures are (chain 1, chain 2, chain 3)",
-                     m.chains[0].theta * kDegree, m.chains[1].theta * kDegree, m.chains[2].theta * kDegree));
+    line(
+        fmt::format("            chains at theta = ({:.6g}, {:.6g}, {:.6g}) deg on the base; where the chains differ,"
+                    " figures are (chain 1, chain 2, chain 3)",
+                    m.chains[0].theta * kDegree, m.chains[1].theta * kDegree, m.chains[2].theta * kDegree));
   }
   const bool carried = !payload_schedule(config.trajectory).always;
   line(fmt::format("masses      platform mp = {:.6g} kg ({}), upper arm m1 = {} kg, forearm m2 = {} kg", m.mp,
@@ -179,9 +185,10 @@ std::string robot_report(const CaseConfig& config) {
                            : "payload included",
                    per_chain(m, &Chain::m1), per_chain(m, &Chain::m2)));
   const bool same_jr = m.Jr[0] == m.Jr[1] && m.Jr[1] == m.Jr[2];
-  line(fmt::format("inertias    I1 = {} kg m^2 (upper arm about the motor axis), m2 L1^2 = {} kg m^2, Jr = {} kg m^2",
-                   per_chain(m, &Chain::I1), per_chain(m, [](const Chain& c) { return c.m2 * c.L1 * c.L1; }),
-                   same_jr ? fmt::format("{:.6g}", m.Jr[0]) : fmt::format("({:.6g}, {:.6g}, {:.6g})", m.Jr[0], m.Jr[1], m.Jr[2])));
+  line(fmt::format(
+      "inertias    I1 = {} kg m^2 (upper arm about the motor axis), m2 L1^2 = {} kg m^2, Jr = {} kg m^2",
+      per_chain(m, &Chain::I1), per_chain(m, [](const Chain& c) { return c.m2 * c.L1 * c.L1; }),
+      same_jr ? fmt::format("{:.6g}", m.Jr[0]) : fmt::format("({:.6g}, {:.6g}, {:.6g})", m.Jr[0], m.Jr[1], m.Jr[2])));
   const Mat6 M = mass_matrix(m, q);
   line(fmt::format("mass matrix diag(M) = ({:.6g}, {:.6g}, {:.6g}; {:.6g}, {:.6g}, {:.6g})", M(0, 0), M(1, 1), M(2, 2),
                    M(3, 3), M(4, 4), M(5, 5)));
@@ -217,10 +224,11 @@ std::string robot_report(const CaseConfig& config) {
   } else if (config.trajectory.kind != TrajectoryKind::none) {
     // Torque inputs: what the planned trajectory asks of any motor, for sizing one.
     const InverseSummary s = run_inverse(config, nullptr);
-    line(fmt::format("trajectory  needs (inverse dynamics): peak |tau| ({:.4g}, {:.4g}, {:.4g}) N m, rms ({:.4g}, {:.4g}, "
-                     "{:.4g}) N m, peak |phi'| ({:.4g}, {:.4g}, {:.4g}) rad/s",
-                     s.peak_torque[0], s.peak_torque[1], s.peak_torque[2], s.rms_torque[0], s.rms_torque[1],
-                     s.rms_torque[2], s.peak_rate[0], s.peak_rate[1], s.peak_rate[2]));
+    line(fmt::format(
+        "trajectory  needs (inverse dynamics): peak |tau| ({:.4g}, {:.4g}, {:.4g}) N m, rms ({:.4g}, {:.4g}, "
+        "{:.4g}) N m, peak |phi'| ({:.4g}, {:.4g}, {:.4g}) rad/s",
+        s.peak_torque[0], s.peak_torque[1], s.peak_torque[2], s.rms_torque[0], s.rms_torque[1], s.rms_torque[2],
+        s.peak_rate[0], s.peak_rate[1], s.peak_rate[2]));
   }
   return out;
 }

@@ -27,8 +27,8 @@ std::vector<SystemDriftRow> run_system_drift_study(const MechanicalSystem& syste
     if (*atol) **atol = std::max(**atol * kReferenceTighter, 1e-13);
   const SystemRun reference = simulate_system(system, tight, duration, interval);
   if (!reference.complete)
-    throw std::runtime_error(fmt::format("drift study: the index1 reference run (rtol {:g}) failed: {}", tight.rtol,
-                                         reference.failure));
+    throw std::runtime_error(
+        fmt::format("drift study: the index1 reference run (rtol {:g}) failed: {}", tight.rtol, reference.failure));
   std::vector<SystemDriftRow> rows;
   for (const FormulationKind kind : formulations) {
     SolverConfig c = solver;
@@ -52,9 +52,8 @@ std::string format_system_drift_table(const MechanicalSystem& system, const std:
   std::string out = fmt::format("dq: deviation from index1 at {:g} times the case's tolerances\n", kReferenceTighter);
   out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "formulation",
                      "max|g|", "end|g|", "max|Gv|", "end|Gv|", "max|dE|", "dq", "steps", "res", "jac", "proj", "wall");
-  out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "",
-                     "[" + g + "]", "[" + g + "]", "[" + g + "/s]", "[" + g + "/s]", "[J]", "[" + q + "]", "", "", "", "",
-                     "[ms]");
+  out += fmt::format("{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6} {:>5} {:>5} {:>8}\n", "", "[" + g + "]",
+                     "[" + g + "]", "[" + g + "/s]", "[" + g + "/s]", "[J]", "[" + q + "]", "", "", "", "", "[ms]");
   for (const SystemDriftRow& row : rows) {
     const SystemRun& r = row.run;
     out += fmt::format("{:<11} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:9.2e} {:>6} {:>6} {:>5} {:>5} {:8.2f}{}\n",

@@ -5,8 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include <Eigen/SVD>
 #include <fmt/format.h>
+#include <Eigen/SVD>
 
 #include "deltasim/error.hpp"
 #include "deltasim/model/kinematics.hpp"

@@ -8,12 +8,12 @@
 
 #include "deltasim/compare/compare_options.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/model/bundled_systems.hpp"
 #include "deltasim/output/drift_table.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/replacing_file.hpp"
 #include "deltasim/output/system_run_file.hpp"
 #include "deltasim/output/workspace_file.hpp"
-#include "deltasim/model/bundled_systems.hpp"
 
 namespace deltasim {
 namespace {
@@ -57,8 +57,8 @@ std::vector<SystemDriftRow> system_drift_to_file(const SystemCaseConfig& config,
     throw CaseError(std::string("--formulations: ") + e.what());
   }
   if (std::find(kinds.begin(), kinds.end(), FormulationKind::minimal) != kinds.end())
-    throw CaseError(fmt::format("--formulations: minimal is the Delta's task-space ODE; system {} has no such coordinates",
-                                config.system));
+    throw CaseError(fmt::format(
+        "--formulations: minimal is the Delta's task-space ODE; system {} has no such coordinates", config.system));
   const std::unique_ptr<MechanicalSystem> system = make_bundled_system(config.system);
   Hdf5File file(output, {config.source});
   write_system_case_attributes(file, config);
@@ -129,7 +129,8 @@ InverseSummary inverse_to_file(const CaseConfig& config, const std::string& outp
   return s;
 }
 
-std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations, const std::string& output) {
+std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations,
+                                    const std::string& output) {
   std::vector<FormulationKind> kinds;
   try {
     kinds = parse_formulation_list(formulations);

@@ -19,23 +19,23 @@
 #include <optional>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
+#include "../study/mpi_sweep.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/app/commands.hpp"
-#include "deltasim/study/size.hpp"
-#include "deltasim/study/sweep.hpp"
+#include "deltasim/config/case_file.hpp"
 #include "deltasim/model/bundled_systems.hpp"
 #include "deltasim/model/drive_checks.hpp"
-#include "deltasim/config/case_file.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
-#include "deltasim/analysis/robot_report.hpp"
 #include "deltasim/simulation/simulate.hpp"
+#include "deltasim/study/size.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "deltasim/version.hpp"
-#include "../study/mpi_sweep.hpp"
 #include "summary_json.hpp"
 
 namespace {
@@ -119,14 +119,17 @@ std::string sizing_lines(const deltasim::RunSummary& r) {
       "  margins (limit / need): rated torque {}, peak torque {}, supply line {}, speed {}{}\n"
       "  winding {}at steady state (the last cycle repeated): {} degC\n"
       "  verdict: {}{}",
-      three(r.peak_shaft_torque), three(r.rms_shaft_torque), three(r.peak_shaft_speed, kRpm), three(r.rated_torque_margin),
-      three(r.peak_torque_margin), three(r.supply_margin), three(r.shaft_speed_margin),
+      three(r.peak_shaft_torque), three(r.rms_shaft_torque), three(r.peak_shaft_speed, kRpm),
+      three(r.rated_torque_margin), three(r.peak_torque_margin), three(r.supply_margin), three(r.shaft_speed_margin),
       r.gearbox_rated_torque_margin.allFinite() || r.gearbox_peak_torque_margin.allFinite()
-          ? fmt::format("; gearbox rated {}, peak {}", three(r.gearbox_rated_torque_margin), three(r.gearbox_peak_torque_margin))
+          ? fmt::format("; gearbox rated {}, peak {}", three(r.gearbox_rated_torque_margin),
+                        three(r.gearbox_peak_torque_margin))
           : "",
-      r.peak_winding_temperature.maxCoeff() > 0 ? fmt::format("peak over the run {} degC, ", three(r.peak_winding_temperature)) : "",
-      three(r.steady_state_winding_temperature),
-      r.feasible ? "feasible" : "NOT feasible", r.limiting.empty() ? "" : (r.feasible ? "; nearest limit: " : "; limited by ") + r.limiting);
+      r.peak_winding_temperature.maxCoeff() > 0
+          ? fmt::format("peak over the run {} degC, ", three(r.peak_winding_temperature))
+          : "",
+      three(r.steady_state_winding_temperature), r.feasible ? "feasible" : "NOT feasible",
+      r.limiting.empty() ? "" : (r.feasible ? "; nearest limit: " : "; limited by ") + r.limiting);
 }
 
 std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, const std::string& out) {
@@ -134,7 +137,8 @@ std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSumma
       "{}: {} at t = {:.6g} s: {} steps, {} residual and {} Jacobian evaluations, max |g| {:.2e} m^2, "
       "max |G v| {:.2e} m^2/s, max energy error {:.2e} J, wall {:.1f} ms -> {}",
       c.name, r.complete ? "complete" : "INCOMPLETE", r.t_end, r.stats.steps, r.stats.residual_evals,
-      r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity, r.max_energy_error, r.wall_seconds * 1e3, out);
+      r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity, r.max_energy_error, r.wall_seconds * 1e3,
+      out);
 }
 
 /// What a controller case is run for: how well it tracked, and what it took.
@@ -142,13 +146,14 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   // The overall max is often the reference's step at the start (report-pd: 174 mrad at 3 ms): the
   // figure after the settling time says how well it tracks.
   const std::string settled = r.t_end > deltasim::kTrackingSettlingTime
-                                  ? fmt::format(" ({:.3g} mrad after the first {:g} s)", r.max_settled_tracking_error * 1e3,
-                                                deltasim::kTrackingSettlingTime)
+                                  ? fmt::format(" ({:.3g} mrad after the first {:g} s)",
+                                                r.max_settled_tracking_error * 1e3, deltasim::kTrackingSettlingTime)
                                   : "";
-  std::string s = fmt::format("  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; arm torque peak {:.4g} N m, "
-                              "rms ({:.4g}, {:.4g}, {:.4g}) N m",
-                              r.max_tracking_error * 1e3, settled, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0],
-                              r.rms_torque[1], r.rms_torque[2]);
+  std::string s = fmt::format(
+      "  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; arm torque peak {:.4g} N m, "
+      "rms ({:.4g}, {:.4g}, {:.4g}) N m",
+      r.max_tracking_error * 1e3, settled, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0], r.rms_torque[1],
+      r.rms_torque[2]);
   if (c.drive.mode == deltasim::DriveMode::none) return s;
   s += fmt::format(", |i| {:.4g} A (rms ({:.4g}, {:.4g}, {:.4g}) A), |u| {:.4g} V", r.peak_current, r.rms_current[0],
                    r.rms_current[1], r.rms_current[2], r.peak_voltage);
@@ -159,11 +164,12 @@ std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSumm
   const char* unit = per_cycle ? "J per cycle" : "J";
   s += fmt::format("; {} limit events", r.events.size());
   // Where the energy went, and what the bus must take back (a braking resistor or capacitance).
-  s += fmt::format("\n  energy: supply {:.4g} {} ({}), copper {:.4g}, gear {:.4g}, friction {:.4g}, to the arms {:.4g}; "
-                   "returned {:.4g} {}, peak regenerative power {:.4g} W{}",
-                   r.supply_energy / n, unit, c.drive.regenerative_supply ? "net, regenerative bus" : "drawn, no regeneration",
-                   r.copper_loss / n, r.gear_loss / n, r.friction_loss / n, r.arm_work / n, r.regenerated_energy / n, unit,
-                   r.peak_regenerative_power, c.drive.regenerative_supply ? "" : " (burnt in the braking resistor)");
+  s += fmt::format(
+      "\n  energy: supply {:.4g} {} ({}), copper {:.4g}, gear {:.4g}, friction {:.4g}, to the arms {:.4g}; "
+      "returned {:.4g} {}, peak regenerative power {:.4g} W{}",
+      r.supply_energy / n, unit, c.drive.regenerative_supply ? "net, regenerative bus" : "drawn, no regeneration",
+      r.copper_loss / n, r.gear_loss / n, r.friction_loss / n, r.arm_work / n, r.regenerated_energy / n, unit,
+      r.peak_regenerative_power, c.drive.regenerative_supply ? "" : " (burnt in the braking resistor)");
   return s;
 }
 
@@ -183,17 +189,19 @@ int run_system(const std::string& case_file, const std::vector<std::string>& ove
                const std::string& summary_json) {
   const deltasim::SystemCaseConfig config = deltasim::load_system_case(case_file, overrides);
   if (!summary_json.empty())
-    throw deltasim::InputError("--summary-json: the run summary is the Delta's; a system run's figures are in its "
-                               "file's /solver and /diagnostics attributes",
-                               {"", 0, "", "--summary-json"});
+    throw deltasim::InputError(
+        "--summary-json: the run summary is the Delta's; a system run's figures are in its "
+        "file's /solver and /diagnostics attributes",
+        {"", 0, "", "--summary-json"});
   const deltasim::SystemRun r = deltasim::system_run_to_file(config, output, &g_stop);
-  std::cout << fmt::format("{}: {} at t = {:.9g} s ({} {}): {} steps, {} residual and {} Jacobian evaluations, max |g| "
-                           "{:.3g}, max |G v| {:.3g}{}, wall {:.1f} ms -> {}",
-                           config.name, r.complete ? "complete" : "stopped", r.t_end, config.system,
-                           deltasim::to_string(config.solver.formulation), r.stats.steps, r.stats.residual_evals,
-                           r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity,
-                           r.energy.size() > 0 ? fmt::format(", max energy error {:.3g} J", r.max_energy_error) : "",
-                           r.wall_seconds * 1e3, output)
+  std::cout << fmt::format(
+                   "{}: {} at t = {:.9g} s ({} {}): {} steps, {} residual and {} Jacobian evaluations, max |g| "
+                   "{:.3g}, max |G v| {:.3g}{}, wall {:.1f} ms -> {}",
+                   config.name, r.complete ? "complete" : "stopped", r.t_end, config.system,
+                   deltasim::to_string(config.solver.formulation), r.stats.steps, r.stats.residual_evals,
+                   r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity,
+                   r.energy.size() > 0 ? fmt::format(", max energy error {:.3g} J", r.max_energy_error) : "",
+                   r.wall_seconds * 1e3, output)
             << std::endl;
   if (!r.complete) std::cerr << "deltasim: simulation failed: " << r.failure << "\n";
   return r.complete ? kExitOk : kExitFailed;
@@ -201,13 +209,15 @@ int run_system(const std::string& case_file, const std::vector<std::string>& ove
 
 int run(const std::string& case_file, const std::vector<std::string>& overrides, const std::string& output, bool quiet,
         const std::string& summary_json, bool require_feasible) {
-  if (deltasim::case_system_of_file(case_file, overrides) != "delta") return run_system(case_file, overrides, output, summary_json);
+  if (deltasim::case_system_of_file(case_file, overrides) != "delta")
+    return run_system(case_file, overrides, output, summary_json);
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::cli::refuse_summary_path(summary_json, config, output);
   deltasim::RunSummary summary;
   {
     Progress progress(!quiet, config.simulation.duration);
-    summary = deltasim::run_to_file(config, output, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
+    summary = deltasim::run_to_file(
+        config, output, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
   }
   std::cout << summary_line(config, summary, output) << std::endl;
   if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
@@ -231,16 +241,16 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::inverse);
   deltasim::cli::refuse_summary_path(summary_json, config, output);
   const deltasim::InverseSummary s = deltasim::inverse_to_file(config, output);
-  std::cout << fmt::format("{}: inverse dynamics over {:.6g} s ({} samples): peak arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
-                           "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
-                           "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}; rms arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
-                           "rms |i| = ({:.4g}, {:.4g}, {:.4g}) A, wall {:.1f} ms -> {}\n",
-                           config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2],
-                           s.peak_rate[0], s.peak_rate[1], s.peak_rate[2], s.peak_current[0], s.peak_current[1],
-                           s.peak_current[2], s.peak_voltage[0], s.peak_voltage[1], s.peak_voltage[2],
-                           config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
-                           s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1],
-                           s.rms_current[2], s.wall_seconds * 1e3, output);
+  std::cout << fmt::format(
+      "{}: inverse dynamics over {:.6g} s ({} samples): peak arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+      "peak |phi'| = ({:.4g}, {:.4g}, {:.4g}) rad/s, peak |i| = ({:.4g}, {:.4g}, {:.4g}) A, "
+      "peak |u| = ({:.4g}, {:.4g}, {:.4g}) V{}; rms arm |tau| = ({:.4g}, {:.4g}, {:.4g}) N m, "
+      "rms |i| = ({:.4g}, {:.4g}, {:.4g}) A, wall {:.1f} ms -> {}\n",
+      config.name, s.t_end, s.samples, s.peak_torque[0], s.peak_torque[1], s.peak_torque[2], s.peak_rate[0],
+      s.peak_rate[1], s.peak_rate[2], s.peak_current[0], s.peak_current[1], s.peak_current[2], s.peak_voltage[0],
+      s.peak_voltage[1], s.peak_voltage[2], config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
+      s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1], s.rms_current[2],
+      s.wall_seconds * 1e3, output);
   std::cout << sizing_lines(s.sizing) << std::endl;  // what the trajectory needs of each motor
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::inverse_summary_json(config, s, output));
@@ -252,9 +262,10 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   if (duration > 0) overrides.push_back(fmt::format("simulation.duration={}", duration));
   if (deltasim::case_system_of_file(case_file, overrides) != "delta") {
     if (!summary_json.empty())
-      throw deltasim::InputError("--summary-json: the drift summary is the Delta's; a system's drift table is in its "
-                                 "file's /drift_table",
-                                 {"", 0, "", "--summary-json"});
+      throw deltasim::InputError(
+          "--summary-json: the drift summary is the Delta's; a system's drift table is in its "
+          "file's /drift_table",
+          {"", 0, "", "--summary-json"});
     const deltasim::SystemCaseConfig config = deltasim::load_system_case(case_file, overrides);
     const auto rows = deltasim::system_drift_to_file(config, formulations, output);
     std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name, config.simulation.duration, output)
@@ -265,8 +276,7 @@ int drift(const std::string& case_file, std::vector<std::string> overrides, cons
   const deltasim::CaseConfig config = load_case_and_warn(case_file, overrides, deltasim::CaseUse::run);
   deltasim::cli::refuse_summary_path(summary_json, config, output);
   const auto rows = deltasim::drift_to_file(config, formulations, output);
-  std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name,
-                           config.simulation.duration, output)
+  std::cout << fmt::format("{}: drift study over {} s -> {}\n", config.name, config.simulation.duration, output)
             << deltasim::format_drift_table(rows, deltasim::drift_reference(config));
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::drift_summary_json(config, rows, output));
@@ -280,9 +290,10 @@ int workspace(const std::string& case_file, const std::vector<std::string>& over
   const auto start = std::chrono::steady_clock::now();
   const deltasim::WorkspaceMap map = deltasim::workspace_to_file(config, deltasim::WorkspaceGrid{resolution}, output);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << fmt::format("{}: workspace on {}^3 points: {} reachable ({:.2f} %), volume {:.4g} m^3, wall {:.1f} ms -> {}\n",
-                           config.name, resolution, map.reachable_points(), 100.0 * map.reachable_fraction(),
-                           map.reachable_volume(), seconds * 1e3, output);
+  std::cout << fmt::format(
+      "{}: workspace on {}^3 points: {} reachable ({:.2f} %), volume {:.4g} m^3, wall {:.1f} ms -> {}\n", config.name,
+      resolution, map.reachable_points(), 100.0 * map.reachable_fraction(), map.reachable_volume(), seconds * 1e3,
+      output);
   return kExitOk;
 }
 
@@ -294,7 +305,8 @@ class SweepProgress {
     if (!enabled_) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = done > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0;
-    std::fprintf(stderr, "\r  runs %ld/%ld   failed %ld   elapsed %.0f s   ETA %.0f s   ", done, total, failed, elapsed, eta);
+    std::fprintf(stderr, "\r  runs %ld/%ld   failed %ld   elapsed %.0f s   ETA %.0f s   ", done, total, failed, elapsed,
+                 eta);
     std::fflush(stderr);
     shown_ = true;
   }
@@ -312,7 +324,8 @@ class SweepProgress {
 /// many designs with drives are not feasible (docs/sizing.md).
 void print_failures_and_verdicts(const deltasim::SweepSummary& s) {
   constexpr std::size_t kShown = 5;
-  for (std::size_t k = 0; k < std::min(kShown, s.failures.size()); ++k) std::cout << "  failed: " << s.failures[k] << "\n";
+  for (std::size_t k = 0; k < std::min(kShown, s.failures.size()); ++k)
+    std::cout << "  failed: " << s.failures[k] << "\n";
   if (s.failures.size() > kShown)
     std::cout << fmt::format("  ... and {} more failed runs (runs/status and runs/message in the file)\n",
                              s.failures.size() - kShown);
@@ -371,7 +384,8 @@ int sweep(const std::string& study_file, const std::string& case_file, const std
   if (!result) return kExitOk;  // a worker rank
   const deltasim::SweepSummary& s = *result;
   std::cout << fmt::format("sweep: {} of {} runs done ({} resumed), {} failed, wall {:.1f} s -> {}{}\n", s.done, s.runs,
-                           s.resumed, s.failed, s.wall_seconds, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+                           s.resumed, s.failed, s.wall_seconds, output,
+                           s.complete ? "" : " (INCOMPLETE: --resume completes it)");
   print_failures_and_verdicts(s);
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
@@ -388,7 +402,8 @@ std::vector<double> parse_ratios(const std::string& text) {
     double r = 0;  // from_chars: no leading space, no hexadecimal, the whole item
     const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), r);
     if (item.empty() || error != std::errc() || end != item.data() + item.size() || !(r > 0) || !std::isfinite(r))
-      throw deltasim::StudyError(fmt::format("size: --ratios {}: expected auto or positive numbers separated by commas", text));
+      throw deltasim::StudyError(
+          fmt::format("size: --ratios {}: expected auto or positive numbers separated by commas", text));
     out.push_back(r);
     from = comma + 1;
   }
@@ -399,14 +414,14 @@ std::vector<double> parse_ratios(const std::string& text) {
 std::string design_line(const deltasim::RankedDesign& d, const std::string& objective, bool feasible) {
   static const std::map<std::string, std::string> kUnits{
       {"mass", "kg"}, {"price", ""}, {"rotor_inertia", "kg m^2"}, {"temperature", "degC"}, {"margin", ""}};
-  const std::string figure =
-      feasible && objective != "margin" ? fmt::format("{} {:.4g}{}{}, ", objective, d.objective, kUnits.at(objective).empty() ? "" : " ",
-                                                      kUnits.at(objective))
-                                        : "";
+  const std::string figure = feasible && objective != "margin"
+                                 ? fmt::format("{} {:.4g}{}{}, ", objective, d.objective,
+                                               kUnits.at(objective).empty() ? "" : " ", kUnits.at(objective))
+                                 : "";
   std::string at;
   for (const auto& [key, value] : d.varied) at += fmt::format(", {}={}", key, value);
-  return fmt::format("{} + {} {:g}:1{} (run {}): {}smallest margin {:.3g}; {}", d.motor, d.gearbox, d.ratio, at, d.run, figure,
-                     d.smallest_margin, d.limiting);
+  return fmt::format("{} + {} {:g}:1{} (run {}): {}smallest margin {:.3g}; {}", d.motor, d.gearbox, d.ratio, at, d.run,
+                     figure, d.smallest_margin, d.limiting);
 }
 
 int size(const std::string& case_file, const deltasim::SizeOptions& search, const std::string& output,
@@ -415,20 +430,23 @@ int size(const std::string& case_file, const deltasim::SizeOptions& search, cons
   const deltasim::SizeSpec& z = *study.size;
   const long designs = static_cast<long>(z.candidates) - static_cast<long>(z.pruned.size());
   if (deltasim::cli::mpi_ranks() == 1 || deltasim::cli::mpi_rank() == 0)
-    std::cout << fmt::format("size: {} combinations, {} pruned by their plan's needs before simulating, {} to simulate\n",
-                             z.candidates, z.pruned.size(), designs);
+    std::cout << fmt::format(
+        "size: {} combinations, {} pruned by their plan's needs before simulating, {} to simulate\n", z.candidates,
+        z.pruned.size(), designs);
   const std::optional<deltasim::SweepSummary> result = run_study(study, output, o);
   if (!result) return kExitOk;  // a worker rank
   const deltasim::SweepSummary& s = *result;
   if (!o.shard.empty()) {
-    std::cout << fmt::format("size: shard {}: {} of {} designs simulated, {} failed -> {}{}\n"
-                             "  `deltasim sweep merge` combines the shards and ranks the designs\n",
-                             o.shard, s.done, s.runs, s.failed, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+    std::cout << fmt::format(
+        "size: shard {}: {} of {} designs simulated, {} failed -> {}{}\n"
+        "  `deltasim sweep merge` combines the shards and ranks the designs\n",
+        o.shard, s.done, s.runs, s.failed, output, s.complete ? "" : " (INCOMPLETE: --resume completes it)");
     return s.complete ? kExitOk : kExitFailed;
   }
-  std::cout << fmt::format("size: {} of {} designs simulated ({} resumed), {} failed, {} feasible, wall {:.1f} s -> {}{}\n",
-                           s.done, s.runs, s.resumed, s.failed, s.ranking.size(), s.wall_seconds, output,
-                           s.complete ? "" : " (INCOMPLETE: --resume completes it)");
+  std::cout << fmt::format(
+      "size: {} of {} designs simulated ({} resumed), {} failed, {} feasible, wall {:.1f} s -> {}{}\n", s.done, s.runs,
+      s.resumed, s.failed, s.ranking.size(), s.wall_seconds, output,
+      s.complete ? "" : " (INCOMPLETE: --resume completes it)");
   // Designs that could not be simulated (a solver failure, say) are in no ranking: named, and exit 1.
   deltasim::SweepSummary failures_only = s;
   failures_only.infeasible = 0;  // (the ranking says which are feasible)
@@ -450,7 +468,8 @@ int size(const std::string& case_file, const deltasim::SizeOptions& search, cons
 int sweep_merge(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {
   const deltasim::SweepSummary s = deltasim::merge_study_files(shards, output, csv);
   std::cout << fmt::format("sweep merge: {} of {} runs from {} shard files, {} failed -> {}{}\n", s.done, s.runs,
-                           shards.size(), s.failed, output, s.complete ? "" : " (INCOMPLETE: some runs are in no shard)");
+                           shards.size(), s.failed, output,
+                           s.complete ? "" : " (INCOMPLETE: some runs are in no shard)");
   print_failures_and_verdicts(s);
   if (!s.complete) return kExitFailed;
   return s.failed == 0 ? kExitOk : kExitFailed;
@@ -462,11 +481,12 @@ std::string unknown_subcommand(const CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-' || argv[1][0] == '\0') return "";
   const std::string word = argv[1];
   std::vector<std::string> names;
-  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    names.push_back(sub->get_name());
   if (std::find(names.begin(), names.end(), word) != names.end()) return "";
   const std::string best = deltasim::nearest(word, names);  // the case file's rule for suggestions
-  return fmt::format("unknown subcommand '{}'{} (valid: {})", word, best.empty() ? "" : fmt::format("; did you mean '{}'?", best),
-                     fmt::join(names, ", "));
+  return fmt::format("unknown subcommand '{}'{} (valid: {})", word,
+                     best.empty() ? "" : fmt::format("; did you mean '{}'?", best), fmt::join(names, ", "));
 }
 
 /// Every file is tried; the exit code is that of the worst (an OutputError is bad input: 2).
@@ -475,10 +495,12 @@ int recover(const std::vector<std::string>& files) {
   for (const std::string& f : files) {
     try {
       const deltasim::RecoveredFile r = deltasim::recover_partial(f);
-      const std::string what = r.samples >= 0 ? fmt::format("{} samples up to t = {:g} s", r.samples, r.t_end) : "readable";
+      const std::string what =
+          r.samples >= 0 ? fmt::format("{} samples up to t = {:g} s", r.samples, r.t_end) : "readable";
       std::cout << fmt::format("{}: {}, status {}; {}\n", f, what, r.status.empty() ? "unknown" : r.status,
-                               r.restored_blocks > 0 ? fmt::format("{} blocks restored from its journal", r.restored_blocks)
-                                                     : "it was whole");
+                               r.restored_blocks > 0
+                                   ? fmt::format("{} blocks restored from its journal", r.restored_blocks)
+                                   : "it was whole");
     } catch (const deltasim::Error& e) {
       std::cerr << "deltasim: " << e.what() << "\n";
       code = std::max(code, e.exit_code());
@@ -521,7 +543,10 @@ int main(int argc, char** argv) {
 
   CLI::App* run_cmd = app.add_subcommand("run", "Simulate a case and write the results to HDF5");
   run_cmd->add_option("case", case_file, "Case file (TOML)")->required();
-  run_cmd->add_option("-o,--output", output, "HDF5 result file (replaced when the run ends; written as OUT.partial until then)")->capture_default_str();
+  run_cmd
+      ->add_option("-o,--output", output,
+                   "HDF5 result file (replaced when the run ends; written as OUT.partial until then)")
+      ->capture_default_str();
   run_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   run_cmd->add_flag("-q,--quiet", quiet, "No progress display");
   run_cmd->add_option("--summary-json", summary_json, summary_json_help);
@@ -529,53 +554,66 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--require-feasible", require_feasible,
                     "Exit 3 when the run's design does not meet its requirements and margins (docs/sizing.md)");
 
-  CLI::App* info_cmd = app.add_subcommand("info", "Print the resolved robot, home pose, statics and singularity margins");
+  CLI::App* info_cmd =
+      app.add_subcommand("info", "Print the resolved robot, home pose, statics and singularity margins");
   info_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   info_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   info_cmd->add_option("--summary-json", summary_json, summary_json_help);
 
-  CLI::App* drift_cmd = app.add_subcommand("drift", "Run a case under each formulation and compare constraint drift, accuracy and cost");
+  CLI::App* drift_cmd =
+      app.add_subcommand("drift", "Run a case under each formulation and compare constraint drift, accuracy and cost");
   std::string drift_output = "drift.h5", formulations;
   double duration = 0;
   drift_cmd->add_option("case", case_file, "Case file (TOML)")->required();
-  drift_cmd->add_option("-o,--output", drift_output, "HDF5 file: one group per formulation and /drift_table")->capture_default_str();
+  drift_cmd->add_option("-o,--output", drift_output, "HDF5 file: one group per formulation and /drift_table")
+      ->capture_default_str();
   drift_cmd->add_option("--summary-json", summary_json, summary_json_help);
-  drift_cmd->add_option("--formulations", formulations,
-                        "Comma-separated list (default: all): " + deltasim::name_list(deltasim::kFormulationNames, ","));
+  drift_cmd->add_option(
+      "--formulations", formulations,
+      "Comma-separated list (default: all): " + deltasim::name_list(deltasim::kFormulationNames, ","));
   drift_cmd->add_option("--duration", duration, "Override simulation.duration [s]");
   drift_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
-  CLI::App* inverse_cmd = app.add_subcommand("inverse", "Inverse dynamics along the case's planned trajectory (report control procedure)");
+  CLI::App* inverse_cmd =
+      app.add_subcommand("inverse", "Inverse dynamics along the case's planned trajectory (report control procedure)");
   std::string inverse_output = "inverse.h5";
   inverse_cmd->add_option("case", case_file, "Case file (TOML) with a [trajectory]")->required();
   inverse_cmd->add_option("-o,--output", inverse_output, "HDF5 file (run layout plus /state/a)")->capture_default_str();
   inverse_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
   inverse_cmd->add_option("--summary-json", summary_json, summary_json_help);
 
-  CLI::App* workspace_cmd = app.add_subcommand("workspace", "Map the reachable workspace of the case's robot on a grid into HDF5");
+  CLI::App* workspace_cmd =
+      app.add_subcommand("workspace", "Map the reachable workspace of the case's robot on a grid into HDF5");
   std::string workspace_output = "workspace.h5";
   int resolution = deltasim::kDefaultWorkspaceResolution;
   workspace_cmd->add_option("case", case_file, "Case file (TOML)")->required();
   workspace_cmd->add_option("-o,--output", workspace_output, "HDF5 file (docs/workspace.md)")->capture_default_str();
-  workspace_cmd->add_option("--resolution", resolution,
-                            fmt::format("Grid points per axis, 2 to {}", deltasim::kMaxWorkspaceResolution))->capture_default_str();
+  workspace_cmd
+      ->add_option("--resolution", resolution,
+                   fmt::format("Grid points per axis, 2 to {}", deltasim::kMaxWorkspaceResolution))
+      ->capture_default_str();
   workspace_cmd->add_option("--set", overrides, "Override a case key: KEY.PATH=VALUE (repeatable)");
 
-  CLI::App* compare_cmd = app.add_subcommand("compare", "Tube comparison of a run against a reference run (exit 0 pass, 1 fail, 2 error)");
+  CLI::App* compare_cmd =
+      app.add_subcommand("compare", "Tube comparison of a run against a reference run (exit 0 pass, 1 fail, 2 error)");
   std::string run_file, reference_file, tolerance_file, report;
   std::vector<std::string> signals;
   deltasim::TubeTolerance tube;
   compare_cmd->add_option("run", run_file, "HDF5 run to check")->required();
   compare_cmd->add_option("reference", reference_file, "HDF5 reference run")->required();
-  compare_cmd->add_option("--signals", signals, "Datasets or columns to compare (state/q, state/q:phi1); default all but solver/*");
+  compare_cmd->add_option("--signals", signals,
+                          "Datasets or columns to compare (state/q, state/q:phi1); default all but solver/*");
   compare_cmd->add_option("--relative", tube.relative, "Tolerance relative to |reference|")->capture_default_str();
   compare_cmd->add_option("--range", tube.range, "Tolerance relative to the reference's range")->capture_default_str();
-  compare_cmd->add_option("--absolute", tube.absolute, "Absolute tolerance in the signal's units")->capture_default_str();
-  compare_cmd->add_option("--time", tube.time, "Time tolerance relative to the reference's time span")->capture_default_str();
+  compare_cmd->add_option("--absolute", tube.absolute, "Absolute tolerance in the signal's units")
+      ->capture_default_str();
+  compare_cmd->add_option("--time", tube.time, "Time tolerance relative to the reference's time span")
+      ->capture_default_str();
   compare_cmd->add_option("--tolerances", tolerance_file, "TOML file with [default] and [signal.\"NAME\"] tolerances");
   compare_cmd->add_option("--report", report, "Write time, reference, actual, low, high, violation (.csv or .h5)");
 
-  CLI::App* sweep_cmd = app.add_subcommand("sweep", "Run a design study (grid, zipped, random or Latin-hypercube points) into one study file");
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Run a design study (grid, zipped, random or Latin-hypercube points) into one study file");
   std::string study_file, sweep_case, sweep_output = "study.h5";
   std::vector<std::string> vary;
   StudyRunOptions study_options;
@@ -586,12 +624,14 @@ int main(int argc, char** argv) {
   // The options a study run takes (sweep and size alike).
   auto study_run_options = [&study_options](CLI::App* cmd) {
     cmd->add_option("-j,--jobs", study_options.threads, "Threads (default: every core)");
-    cmd->add_flag("--resume", study_options.resume, "Keep the finished runs of an interrupted study file and run the rest");
+    cmd->add_flag("--resume", study_options.resume,
+                  "Keep the finished runs of an interrupted study file and run the rest");
     cmd->add_option("--csv", study_options.csv, "Also write the table as CSV");
     cmd->add_flag("-q,--quiet", study_options.quiet, "No progress display");
     cmd->add_flag("--no-wall-time", study_options.no_wall_time,
                   "Leave out /runs/wall_s: the file is then the same to the byte on any machine");
-    cmd->add_option("--shard", study_options.shard, "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
+    cmd->add_option("--shard", study_options.shard,
+                    "I/N: run only the points k with k % N == I into a shard file (batch job arrays)");
   };
   study_run_options(sweep_cmd);
   CLI::App* merge_cmd = sweep_cmd->add_subcommand("merge", "Combine the shard files of one study into its study file");
@@ -601,23 +641,28 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("-o,--output", merge_output, "HDF5 study file")->capture_default_str();
   merge_cmd->add_option("--csv", merge_csv, "Also write the table as CSV");
 
-  CLI::App* size_cmd = app.add_subcommand(
-      "size", "Choose the motor, gearbox and ratio from catalogues: prune by the plan, simulate the rest, rank (docs/sizing.md)");
+  CLI::App* size_cmd = app.add_subcommand("size",
+                                          "Choose the motor, gearbox and ratio from catalogues: prune by the plan, "
+                                          "simulate the rest, rank (docs/sizing.md)");
   std::string size_case, size_output = "size.h5", size_ratios = "auto";
   std::vector<std::string> size_vary;
   deltasim::SizeOptions search;
   bool no_prune = false;
   size_cmd->add_option("case", size_case, "Case file with drives and a trajectory")->required();
   size_cmd->add_option("--motors", search.motors, "Motor catalogue (TOML [[motor]]; default: the bundled one)");
-  size_cmd->add_option("--gearboxes", search.gearboxes, "Gearbox catalogue (TOML [[gearbox]]; default: the bundled one)");
-  size_cmd->add_option("--ratios", size_ratios, "auto (every ratio each gearbox offers) or N1,N2,...")->capture_default_str();
+  size_cmd->add_option("--gearboxes", search.gearboxes,
+                       "Gearbox catalogue (TOML [[gearbox]]; default: the bundled one)");
+  size_cmd->add_option("--ratios", size_ratios, "auto (every ratio each gearbox offers) or N1,N2,...")
+      ->capture_default_str();
   size_cmd->add_option("--vary", size_vary, "KEY=V1,V2,...: every design at each point of this grid (repeatable)");
   std::vector<std::string> size_set;
   size_cmd->add_option("--set", size_set, "KEY=VALUE: a case value for every design (repeatable)");
-  size_cmd->add_option("--objective", search.objective, "mass, price, rotor_inertia, temperature or margin")->capture_default_str();
+  size_cmd->add_option("--objective", search.objective, "mass, price, rotor_inertia, temperature or margin")
+      ->capture_default_str();
   size_cmd->add_option("--top", search.top, "Designs printed")->capture_default_str();
   size_cmd->add_flag("--no-prune", no_prune, "Simulate every combination, also those whose plan already fails");
-  size_cmd->add_option("-o,--output", size_output, "HDF5 size file (a study file with /ranking)")->capture_default_str();
+  size_cmd->add_option("-o,--output", size_output, "HDF5 size file (a study file with /ranking)")
+      ->capture_default_str();
   study_run_options(size_cmd);
 
   CLI::App* recover_cmd = app.add_subcommand(
@@ -640,7 +685,8 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run(case_file, overrides, output, quiet, summary_json, require_feasible);
     if (*compare_cmd) {
       const bool custom = compare_cmd->count("--relative") + compare_cmd->count("--range") +
-                          compare_cmd->count("--absolute") + compare_cmd->count("--time") > 0;
+                              compare_cmd->count("--absolute") + compare_cmd->count("--time") >
+                          0;
       deltasim::CompareRequest request{run_file, reference_file, {}, tolerance_file, signals, report};
       if (custom) request.tolerance = tube;
       return compare(request);
@@ -670,7 +716,8 @@ int main(int argc, char** argv) {
                   << sizing_lines(*plan) << "\n";
       }
       if (!summary_json.empty())
-        deltasim::cli::write_summary_json(summary_json, deltasim::cli::info_summary_json(config, plan ? &*plan : nullptr));
+        deltasim::cli::write_summary_json(summary_json,
+                                          deltasim::cli::info_summary_json(config, plan ? &*plan : nullptr));
       return kExitOk;
     }
   } catch (const deltasim::Error& e) {

@@ -9,10 +9,10 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/output/output_error.hpp"
-#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/analysis/robot_report.hpp"
+#include "deltasim/output/output_error.hpp"
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/version.hpp"
 
@@ -67,7 +67,9 @@ class Json {
     }
     return out + "\"";
   }
-  void put(const std::string& key, const std::string& value) { body_ += (body_.empty() ? "" : ", ") + quoted(key) + ": " + value; }
+  void put(const std::string& key, const std::string& value) {
+    body_ += (body_.empty() ? "" : ", ") + quoted(key) + ": " + value;
+  }
   std::string body_;
 };
 
@@ -160,11 +162,14 @@ std::string drift_summary_json(const CaseConfig& config, const std::vector<Drift
 void refuse_summary_path(const std::string& path, const CaseConfig& config, const std::string& output) {
   if (path.empty()) return;
   std::vector<std::pair<std::string, const char*>> others = {
-      {config.source, "case file"}, {output, "output file"}, {output.empty() ? "" : output + ".partial", "output's partial file"}};
+      {config.source, "case file"},
+      {output, "output file"},
+      {output.empty() ? "" : output + ".partial", "output's partial file"}};
   for (const std::string& f : config.files) others.emplace_back(f, "input file (torque table, catalogue)");
   for (const auto& [other, what] : others)
     if (!other.empty() && same_path(path, other))
-      throw OutputError(fmt::format("--summary-json {}: is the command's {} '{}': choose another name", path, what, other));
+      throw OutputError(
+          fmt::format("--summary-json {}: is the command's {} '{}': choose another name", path, what, other));
 }
 
 void write_summary_json(const std::string& path, const std::string& text) {

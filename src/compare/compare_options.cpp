@@ -48,11 +48,11 @@ CompareOptions load_tolerance_file(const std::string& path, CompareOptions base)
   auto read = [&](const toml::table& t, const std::string& where, TubeTolerance tol) {
     for (auto&& [k, node] : t) {
       const std::string key(k.str());
-      double* field = key == "relative" ? &tol.relative
-                      : key == "range"  ? &tol.range
+      double* field = key == "relative"   ? &tol.relative
+                      : key == "range"    ? &tol.range
                       : key == "absolute" ? &tol.absolute
-                      : key == "time"   ? &tol.time
-                                        : nullptr;
+                      : key == "time"     ? &tol.time
+                                          : nullptr;
       if (!field)
         throw CompareError(fmt::format("{}:{}: {}.{}: unknown key (relative, range, absolute, time)", path,
                                        k.source().begin.line, where, key));
@@ -71,7 +71,8 @@ CompareOptions load_tolerance_file(const std::string& path, CompareOptions base)
     } else if (key == "signal" && node.is_table()) {
       for (auto&& [name, sub] : *node.as_table()) {
         if (!sub.is_table()) throw CompareError(fmt::format("{}: signal.{}: expected a table", path, name.str()));
-        base.per_signal[std::string(name.str())] = read(*sub.as_table(), "signal." + std::string(name.str()), base.defaults);
+        base.per_signal[std::string(name.str())] =
+            read(*sub.as_table(), "signal." + std::string(name.str()), base.defaults);
       }
     } else {
       throw CompareError(fmt::format("{}:{}: {}: unknown key (default, signal)", path, k.source().begin.line, key));

@@ -53,7 +53,8 @@ CompareResult compare_runs(const RunData& run, const RunData& reference, const C
   validate_run(reference);
   CompareResult result;
   if (run.status != "complete")
-    result.problems.push_back(fmt::format("{} is incomplete: {}", run.path, run.failure.empty() ? run.status : run.failure));
+    result.problems.push_back(
+        fmt::format("{} is incomplete: {}", run.path, run.failure.empty() ? run.status : run.failure));
   if (reference.status != "complete")
     result.problems.push_back(fmt::format("reference {} is incomplete: {}", reference.path,
                                           reference.failure.empty() ? reference.status : reference.failure));
@@ -83,7 +84,8 @@ CompareResult compare_runs(const RunData& run, const RunData& reference, const C
       if (run_it == run.series.end()) {
         v.problem = "missing in the run";
       } else if (run_it->second.cols != ref.cols) {
-        v.problem = fmt::format("shape mismatch: {} columns in the run, {} in the reference", run_it->second.cols, ref.cols);
+        v.problem =
+            fmt::format("shape mismatch: {} columns in the run, {} in the reference", run_it->second.cols, ref.cols);
       } else {
         const std::vector<double> y = column_values(run_it->second, j);
         v.problem = non_finite("reference " + reference.path, v.name, reference.time, v.reference);
@@ -109,8 +111,9 @@ CompareResult compare_runs(const RunData& run, const RunData& reference, const C
       result.signals.push_back(std::move(v));
     }
   }
-  result.pass = result.problems.empty() && !result.signals.empty() &&
-                std::all_of(result.signals.begin(), result.signals.end(), [](const SignalVerdict& v) { return v.pass; });
+  result.pass =
+      result.problems.empty() && !result.signals.empty() &&
+      std::all_of(result.signals.begin(), result.signals.end(), [](const SignalVerdict& v) { return v.pass; });
   if (result.signals.empty()) result.problems.push_back("no signals to compare");
   return result;
 }
@@ -134,7 +137,8 @@ std::string format_compare_summary(const CompareResult& r) {
   return out;
 }
 
-void write_compare_report(const std::string& path, const CompareResult& r, const std::vector<std::filesystem::path>& inputs) {
+void write_compare_report(const std::string& path, const CompareResult& r,
+                          const std::vector<std::filesystem::path>& inputs) {
   const bool csv = path.size() >= 4 && path.substr(path.size() - 4) == ".csv";
   if (csv) {
     // Atomic as every other output: PATH.partial, renamed over PATH once whole.
@@ -162,10 +166,11 @@ void write_compare_report(const std::string& path, const CompareResult& r, const
     std::string group = v.name;
     std::replace(group.begin(), group.end(), '/', '.');
     const std::pair<const char*, const std::vector<double>*> columns[] = {
-        {"time", &v.time}, {"reference", &v.reference}, {"actual", &v.tube.actual},
-        {"low", &v.tube.low}, {"high", &v.tube.high}, {"violation", &v.tube.violation}};
+        {"time", &v.time},    {"reference", &v.reference}, {"actual", &v.tube.actual},
+        {"low", &v.tube.low}, {"high", &v.tube.high},      {"violation", &v.tube.violation}};
     for (const auto& [name, data] : columns)
-      file.write_table(group + "/" + name, *data, data->size(), 1, {name}, {name == std::string("time") ? "s" : v.unit});
+      file.write_table(group + "/" + name, *data, data->size(), 1, {name},
+                       {name == std::string("time") ? "s" : v.unit});
     file.set_group_attribute(group, "pass", static_cast<long long>(v.pass));
   }
   file.set_status(true, "");

@@ -8,11 +8,11 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include "../output/hdf5_visit.hpp"
 #include "deltasim/compare/run_data.hpp"
-#include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/output/hdf5_handle.hpp"
 #include "deltasim/output/recover.hpp"
-#include "../output/hdf5_visit.hpp"
+#include "deltasim/simulation/sample_layout.hpp"
 
 namespace deltasim {
 namespace {
@@ -21,14 +21,22 @@ namespace {
 std::string type_name(hid_t type) {
   const auto bits = 8 * H5Tget_size(type);
   switch (H5Tget_class(type)) {
-    case H5T_FLOAT: return fmt::format("float{}", bits);
-    case H5T_INTEGER: return fmt::format("{}int{}", H5Tget_sign(type) == H5T_SGN_NONE ? "u" : "", bits);
-    case H5T_STRING: return "string";
-    case H5T_COMPOUND: return "compound";
-    case H5T_ENUM: return "enum";
-    case H5T_ARRAY: return "array";
-    case H5T_VLEN: return "variable-length";
-    default: return "non-numeric";
+    case H5T_FLOAT:
+      return fmt::format("float{}", bits);
+    case H5T_INTEGER:
+      return fmt::format("{}int{}", H5Tget_sign(type) == H5T_SGN_NONE ? "u" : "", bits);
+    case H5T_STRING:
+      return "string";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_ARRAY:
+      return "array";
+    case H5T_VLEN:
+      return "variable-length";
+    default:
+      return "non-numeric";
   }
 }
 
@@ -70,8 +78,8 @@ void read_series(hid_t root, const std::string& name, Visit& v) {
   const H5T_class_t cls = H5Tget_class(type.get());
   const hsize_t cols = dims.size() == 2 ? dims[1] : 1;
   if (dims.size() > 2 || cols == 0 || (cls != H5T_FLOAT && cls != H5T_INTEGER))
-    throw CompareError(fmt::format("{}: expected float64 {} or {} x columns (it has /time's length), got {}", what,
-                                   v.n, v.n, describe(type.get(), dims)));
+    throw CompareError(fmt::format("{}: expected float64 {} or {} x columns (it has /time's length), got {}", what, v.n,
+                                   v.n, describe(type.get(), dims)));
   RunData::Series s;
   s.cols = static_cast<int>(cols);
   s.values = read_doubles(d.get(), static_cast<std::size_t>(v.n * cols), what);
@@ -114,9 +122,10 @@ RunData read_run(const std::string& path) {
   // A run killed inside a checkpoint: its file is not whole until the journal is played back.
   std::error_code ec;
   if (std::filesystem::exists(journal_file(path), ec))
-    throw CompareError(fmt::format("{}: a run killed inside a checkpoint (its journal {} exists): restore it first with "
-                                   "`deltasim recover {}`",
-                                   path, journal_file(path), path));
+    throw CompareError(
+        fmt::format("{}: a run killed inside a checkpoint (its journal {} exists): restore it first with "
+                    "`deltasim recover {}`",
+                    path, journal_file(path), path));
   const Hdf5Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f.ok()) throw CompareError(fmt::format("{}: cannot open as HDF5", path));
   RunData run;
@@ -134,26 +143,31 @@ RunData read_run(const std::string& path) {
     if (run.status == "complete") throw;
     // A run that failed while writing (a full disk) leaves such damage: say so.
     throw CompareError(fmt::format("{}; the run is incomplete: {}", e.what(),
-                                   !run.failure.empty() ? run.failure : !run.status.empty() ? run.status : "no status attribute"));
+                                   !run.failure.empty()  ? run.failure
+                                   : !run.status.empty() ? run.status
+                                                         : "no status attribute"));
   }
   return run;
 }
 
 void validate_run(const RunData& run) {
   const std::size_t n = run.time.size();
-  if (n < 2) throw CompareError(fmt::format("{}: /time has {} sample{}; a run needs at least 2", run.path, n, n == 1 ? "" : "s"));
+  if (n < 2)
+    throw CompareError(
+        fmt::format("{}: /time has {} sample{}; a run needs at least 2", run.path, n, n == 1 ? "" : "s"));
   for (std::size_t k = 0; k < n; ++k) {
     if (!std::isfinite(run.time[k]))
       throw CompareError(fmt::format("{}: /time[{}] = {}: time stamps must be finite", run.path, k, run.time[k]));
     if (k > 0 && run.time[k] < run.time[k - 1])
-      throw CompareError(fmt::format("{}: /time[{}] = {} s is before /time[{}] = {} s: time stamps must not decrease "
-                                     "(only repeat, at events)",
-                                     run.path, k, run.time[k], k - 1, run.time[k - 1]));
+      throw CompareError(
+          fmt::format("{}: /time[{}] = {} s is before /time[{}] = {} s: time stamps must not decrease "
+                      "(only repeat, at events)",
+                      run.path, k, run.time[k], k - 1, run.time[k - 1]));
   }
   for (const auto& [name, s] : run.series)
     if (s.cols < 1 || s.values.size() != n * static_cast<std::size_t>(s.cols))
-      throw CompareError(fmt::format("{}: /{}: {} values for {} samples of {} columns", run.path, name,
-                                     s.values.size(), n, s.cols));
+      throw CompareError(
+          fmt::format("{}: /{}: {} values for {} samples of {} columns", run.path, name, s.values.size(), n, s.cols));
 }
 
 }  // namespace deltasim

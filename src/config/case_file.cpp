@@ -8,8 +8,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "case_schema.hpp"
 #include "case_overrides.hpp"
+#include "case_schema.hpp"
 #include "case_section.hpp"
 #include "deltasim/config/case_validation.hpp"
 #include "deltasim/config/system_case.hpp"
@@ -42,8 +42,11 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
     c.files.push_back(std::move(catalog));
   case_reader::read_drive(root.sub("drive"), c.drive);
   if (c.drive.mode != DriveMode::none && doc.contains("input"))
-    root.sub("input").fail("", fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",
-                                           to_string(c.drive.mode)), {"drive.mode"});
+    root.sub("input").fail(
+        "",
+        fmt::format("the drives (drive.mode = {}) drive the arms: remove [input] or set drive.mode = \"none\"",
+                    to_string(c.drive.mode)),
+        {"drive.mode"});
   case_reader::read_input(root.sub("input"), c.input, base_dir);
   if (!c.input.table_file.empty()) c.files.push_back(c.input.table_file);
   case_reader::read_solver(root.sub("solver"), c.solver);
@@ -67,8 +70,10 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   case_reader::read_requirements(root.sub("requirements"), c.requirements);
   // Checks across sections, once the duration is known.
   if (c.drive.position_loop.sample_rate * c.simulation.duration > 1e8)
-    root.sub("drive").sub("position_loop").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
-                                                {"simulation.duration"});
+    root.sub("drive")
+        .sub("position_loop")
+        .fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
+              {"simulation.duration"});
   if (c.input.sample_rate * c.simulation.duration > 1e8)
     root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
                            {"simulation.duration"});
@@ -76,14 +81,14 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   root.finish();
   case_reader::check_elements_applied(origin);
 
-
   // Checks that need the model: the pose must assemble and stay clear of singularities, and so
   // must every point of a planned trajectory.
   // The pose and the path follow from several sections' values: one set by --set is reported
   // at its argument.
   if (c.trajectory.carry_payload && !(c.robot.payload_mass > 0)) {
     Section s = Section(&doc, "", origin).sub("trajectory");
-    s.fail("carry_payload", "robot.payload_mass is 0: there is nothing to pick (give the payload's mass, or drop carry_payload)",
+    s.fail("carry_payload",
+           "robot.payload_mass is 0: there is nothing to pick (give the payload's mass, or drop carry_payload)",
            {"robot.payload_mass"});
   }
   if (auto problem = check_initial_pose(c)) {
@@ -102,8 +107,8 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
     std::string key = c.trajectory.kind == TrajectoryKind::pick_and_place
                           ? "kind"
                           : (c.trajectory.waypoints.empty() ? "waypoints_phi" : "waypoints");
-    const std::set<std::string> placing = {"trajectory.kind", "trajectory.waypoints", "trajectory.waypoints_phi",
-                                           "trajectory.relative", "trajectory.lift", "trajectory.across",
+    const std::set<std::string> placing = {"trajectory.kind",     "trajectory.waypoints", "trajectory.waypoints_phi",
+                                           "trajectory.relative", "trajectory.lift",      "trajectory.across",
                                            "trajectory.direction"};
     for (auto it = origin.override_order.rbegin(); it != origin.override_order.rend(); ++it)
       if (placing.count(*it)) {

@@ -19,10 +19,14 @@ std::string shown(const std::string& arg) {
   std::string out;
   for (const char c : arg.substr(0, kShown)) {
     const auto u = static_cast<unsigned char>(c);
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (u < 0x20 || u == 0x7f) out += fmt::format("\\x{:02x}", u);
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += "\\t";
+    else if (u < 0x20 || u == 0x7f)
+      out += fmt::format("\\x{:02x}", u);
+    else
+      out += c;
   }
   return arg.size() > kShown ? out + "..." : out;
 }
@@ -53,7 +57,10 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
   for (const char c : arg)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
       throw CaseError(fmt::format("{}: contains {}: give one KEY.PATH=VALUE per --set", where,
-                                  c == '\n' ? "a newline" : c == '\r' ? "a carriage return" : c == '\t' ? "a tab" : "a control character"));
+                                  c == '\n'   ? "a newline"
+                                  : c == '\r' ? "a carriage return"
+                                  : c == '\t' ? "a tab"
+                                              : "a control character"));
   const auto eq = arg.find('=');
   if (eq == std::string::npos || eq == 0) throw CaseError(fmt::format("{}: expected KEY.PATH=VALUE", where));
   std::string path = arg.substr(0, eq);
@@ -83,12 +90,12 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
     begin = dot + 1;
   }
   const int depth = static_cast<int>(parts.size());
-  if (depth > kMaxTomlDepth) throw CaseError(fmt::format("{}: the key path has more than {} parts", where, kMaxTomlDepth));
+  if (depth > kMaxTomlDepth)
+    throw CaseError(fmt::format("{}: the key path has more than {} parts", where, kMaxTomlDepth));
   const std::string text = "v = " + value;
   // The value sits below the key path ("v" stands for its last part): together they get the
   // same bound as a case file.
-  if (auto deep = find_deep_nesting(text, depth - 1))
-    throw CaseError(fmt::format("{}: {}", where, deep->description));
+  if (auto deep = find_deep_nesting(text, depth - 1)) throw CaseError(fmt::format("{}: {}", where, deep->description));
   toml::table* t = &doc;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = t->get(parts[i]);
@@ -126,11 +133,11 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin) {
   parsed["v"].visit([&](auto&& node) { t->insert_or_assign(parts.back(), node); });
 }
 
-
 /// The document with the overrides applied; `origin` remembers them.
-toml::table parse_document(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
-                           Origin& origin) {
-  if (auto deep = find_deep_nesting(text)) throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
+toml::table parse_document(const std::string& text, const std::string& source,
+                           const std::vector<std::string>& overrides, Origin& origin) {
+  if (auto deep = find_deep_nesting(text))
+    throw CaseError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
     doc = toml::parse(text, source);

@@ -17,8 +17,8 @@ void apply_override(toml::table& doc, const std::string& arg, Origin& origin);
 
 /// The case text parsed (its nesting bounded) with the overrides applied; `origin` remembers them.
 /// Throws CaseError naming the file and line of a syntax error.
-toml::table parse_document(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
-                           Origin& origin);
+toml::table parse_document(const std::string& text, const std::string& source,
+                           const std::vector<std::string>& overrides, Origin& origin);
 
 /// Every `KEY[i]` a reader applied, or a CaseError (UnknownCaseKey) at the first one none did.
 void check_elements_applied(const Origin& origin);

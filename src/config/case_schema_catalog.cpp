@@ -23,7 +23,8 @@ toml::table& table_at(toml::table& doc, const std::vector<std::string>& path, co
   std::string at;
   for (const std::string& part : path) {
     if (!t->contains(part)) t->insert_or_assign(part, toml::table{});
-    if (!t->get(part)->is_table()) Section(t, at, origin).fail(part, "expected a table (a catalogue entry sets keys in it)");
+    if (!t->get(part)->is_table())
+      Section(t, at, origin).fail(part, "expected a table (a catalogue entry sets keys in it)");
     t = t->get(part)->as_table();
     at = at.empty() ? part : at + "." + part;
   }
@@ -56,7 +57,8 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
   } catch (const CatalogError& e) {
     drive.fail("catalog_file", e.what());
   }
-  for (const auto& [names, kind, section] : {std::tuple{motors, "motor", &motor}, std::tuple{gearboxes, "gearbox", &gearbox}}) {
+  for (const auto& [names, kind, section] :
+       {std::tuple{motors, "motor", &motor}, std::tuple{gearboxes, "gearbox", &gearbox}}) {
     if (!names) continue;
     const std::vector<CatalogEntry>& entries = std::string(kind) == "motor" ? catalog.motors : catalog.gearboxes;
     std::array<const CatalogEntry*, 3> arm{};
@@ -66,11 +68,13 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
       if (!arm[static_cast<std::size_t>(i)]) {
         std::vector<std::string> known;
         for (const CatalogEntry& e : entries) known.push_back(e.name);
-        section->fail("catalog", fmt::format("{}no {} named \"{}\" in {} (entries: {})", section->arm_prefix("catalog", i), kind,
-                                             (*names)[static_cast<std::size_t>(i)], catalog.source, fmt::join(known, ", ")));
+        section->fail("catalog",
+                      fmt::format("{}no {} named \"{}\" in {} (entries: {})", section->arm_prefix("catalog", i), kind,
+                                  (*names)[static_cast<std::size_t>(i)], catalog.source, fmt::join(known, ", ")));
       }
     }
-    const std::string brought_by = fmt::format("drive.{}.catalog = \"{}\" ({}:{})", kind, arm[0]->name, catalog.source, arm[0]->line);
+    const std::string brought_by =
+        fmt::format("drive.{}.catalog = \"{}\" ({}:{})", kind, arm[0]->name, catalog.source, arm[0]->line);
     for (const auto& entry_key : arm[0]->keys) {
       const std::string& key = entry_key.first;  // (a structured binding cannot be captured in C++20)
       // One value for every arm, or one per arm where the arms' entries differ.
@@ -90,7 +94,8 @@ std::string name_catalog_entries(toml::table& doc, Origin& origin, const std::fi
       const std::string leaf = parts.back();
       parts.pop_back();
       toml::table& t = table_at(doc, parts, origin);
-      const std::string conflict = fmt::format("given with drive.{}.catalog, whose entry sets it: give one of them", kind);
+      const std::string conflict =
+          fmt::format("given with drive.{}.catalog, whose entry sets it: give one of them", kind);
       if (const auto element = origin.elements.find(key); element != origin.elements.end())
         throw CaseError(fmt::format("{}: {}: {}", element->second.front().where, key, conflict));
       if (t.contains(leaf)) Section(&t, key.substr(0, key.rfind('.')), origin).fail(leaf, conflict);

@@ -16,14 +16,14 @@ enum class Sign { positive, non_negative };
 }  // namespace
 
 void read_drive(Section s, DriveConfig& d) {
-  if (auto m = s.choice("mode", name_pairs(kDriveModeNames)))
-    d.mode = *m;
+  if (auto m = s.choice("mode", name_pairs(kDriveModeNames))) d.mode = *m;
   // Each number: its sign, then its physical range (lo, hi, unit); `which` names the arm of an
   // array.
   auto check = [](Section& t, const std::string& key, double x, Sign sign, double lo, double hi, const char* unit,
                   const std::string& which = "") {
     if (sign == Sign::positive ? !(x > 0) : !(x >= 0))
-      t.fail(key, fmt::format("{}must {}, got {}", which, sign == Sign::positive ? "be positive" : "not be negative", x));
+      t.fail(key,
+             fmt::format("{}must {}, got {}", which, sign == Sign::positive ? "be positive" : "not be negative", x));
     t.check_range(key, x, lo, hi, unit, which);
   };
   auto positive = [&](Section& t, const std::string& key, double& field, double lo, double hi, const char* unit) {
@@ -67,9 +67,11 @@ void read_drive(Section s, DriveConfig& d) {
     per_arm(t, "rotor_inertia", d.motors, &M::rotor_inertia, Sign::non_negative, 0, 1, "kg m^2");
     per_arm(t, "rated_current", d.motors, &M::rated_current, Sign::positive, 1e-3, kMaxCurrent, "A");
     per_arm(t, "max_speed", d.motors, &M::max_speed, Sign::positive, 1e-2, 1e5, "rad/s");
-    per_arm(t, "winding_thermal_resistance", d.motors, &M::winding_thermal_resistance, Sign::positive, 1e-4, 1e3, "K/W");
+    per_arm(t, "winding_thermal_resistance", d.motors, &M::winding_thermal_resistance, Sign::positive, 1e-4, 1e3,
+            "K/W");
     per_arm(t, "winding_time_constant", d.motors, &M::winding_time_constant, Sign::positive, 1e-3, 1e6, "s");
-    per_arm(t, "housing_thermal_resistance", d.motors, &M::housing_thermal_resistance, Sign::positive, 1e-4, 1e3, "K/W");
+    per_arm(t, "housing_thermal_resistance", d.motors, &M::housing_thermal_resistance, Sign::positive, 1e-4, 1e3,
+            "K/W");
     per_arm(t, "housing_time_constant", d.motors, &M::housing_time_constant, Sign::positive, 1e-3, 1e7, "s");
     assign_per_arm(t, "resistance_temperature", d.motors, &M::resistance_temperature);
     assign_per_arm(t, "max_winding_temperature", d.motors, &M::max_winding_temperature);
@@ -154,8 +156,7 @@ void read_drive(Section s, DriveConfig& d) {
   {
     Section t = s.sub("command");
     SignalConfig& c = d.command;
-    if (auto k = t.choice("kind", name_pairs(kSignalKindNames)))
-      c.kind = *k;
+    if (auto k = t.choice("kind", name_pairs(kSignalKindNames))) c.kind = *k;
     if (auto v = t.per_motor("value", c.value)) c.value = *v;
     if (auto v = t.per_motor("slope", c.slope)) c.slope = *v;
     if (auto v = t.per_motor("amplitude", c.amplitude)) c.amplitude = *v;
@@ -175,14 +176,17 @@ void read_drive(Section s, DriveConfig& d) {
       const MotorConfig& m = d.motors[i];
       const double rated = d.rated_torque(i), peak = d.peak_torque(i), kt_rated = m.torque_constant * m.rated_current;
       if (m.rated_torque && rated > 1.1 * kt_rated)
-        t.fail("rated_torque", fmt::format("{}{} N m is more than 10 % above torque_constant x rated_current = {:.4g} N m",
-                                           t.arm_prefix("rated_torque", i), rated, kt_rated),
+        t.fail("rated_torque",
+               fmt::format("{}{} N m is more than 10 % above torque_constant x rated_current = {:.4g} N m",
+                           t.arm_prefix("rated_torque", i), rated, kt_rated),
                {"drive.motor.torque_constant", "drive.motor.rated_current"});
-      if (peak < rated && (m.rated_torque || m.peak_torque))  // (both defaults: a current limit below the rated current)
-        t.fail(m.peak_torque ? "peak_torque" : "rated_torque",
-               fmt::format("{}peak torque {:.4g} N m is below the rated torque {:.4g} N m{}",
-                           t.arm_prefix(m.peak_torque ? "peak_torque" : "rated_torque", i), peak, rated,
-                           m.peak_torque ? "" : " (the peak defaults to torque_constant x current_loop.current_limit)"));
+      if (peak < rated &&
+          (m.rated_torque || m.peak_torque))  // (both defaults: a current limit below the rated current)
+        t.fail(
+            m.peak_torque ? "peak_torque" : "rated_torque",
+            fmt::format("{}peak torque {:.4g} N m is below the rated torque {:.4g} N m{}",
+                        t.arm_prefix(m.peak_torque ? "peak_torque" : "rated_torque", i), peak, rated,
+                        m.peak_torque ? "" : " (the peak defaults to torque_constant x current_loop.current_limit)"));
     }
   }
   unused("ambient_temperature", driven);
@@ -198,8 +202,9 @@ void read_drive(Section s, DriveConfig& d) {
   unused("thermal", driven);
   if (auto b = s.boolean("thermal")) d.thermal = *b;
   if (d.thermal && !drive_has_states(d.mode))
-    s.fail("thermal", "needs the motor current as a state: drive.mode voltage or position (an ideal current source "
-                      "has no electrical equation for the winding's resistance to enter)",
+    s.fail("thermal",
+           "needs the motor current as a state: drive.mode voltage or position (an ideal current source "
+           "has no electrical equation for the winding's resistance to enter)",
            {"drive.mode"});
   unused("regenerative_supply", driven);
   if (auto r = s.boolean("regenerative_supply")) d.regenerative_supply = *r;

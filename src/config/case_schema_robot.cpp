@@ -19,7 +19,8 @@ void read_robot(Section s, RobotConfig& r) {
     if (auto v = t.per_motor(key, field)) field = *v;
     for (int i = 0; i < 3; ++i) {
       const std::string which = t.arm_prefix(key, i);
-      if (sign == Sign::above_zero && !(field[i] > 0)) t.fail(key, fmt::format("{}must be positive, got {}", which, field[i]));
+      if (sign == Sign::above_zero && !(field[i] > 0))
+        t.fail(key, fmt::format("{}must be positive, got {}", which, field[i]));
       if (sign == Sign::non_negative && !(field[i] >= 0)) t.fail(key, fmt::format("{}must not be negative", which));
       t.check_range(key, field[i], lo, hi, unit, which);
     }
@@ -99,16 +100,16 @@ void read_robot(Section s, RobotConfig& r) {
     for (int i = 0; i < 3; ++i)
       for (const double m : {section * r.upper_arm_length[i], section * r.forearm_length[i]})
         if (!(m >= kMinMass && m <= kMaxMass))
-          l.fail("density", fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg",
-                                        m, kMinMass, kMaxMass));
+          l.fail("density",
+                 fmt::format("gives a link mass of {} kg (width thickness length density), outside [{}, {}] kg", m,
+                             kMinMass, kMaxMass));
   }
   l.finish();
   s.finish();
 }
 
 void read_model(Section s, ModelConfig& m) {
-  if (auto v = s.choice("variant", name_pairs(kVariantNames)))
-    m.variant = *v;
+  if (auto v = s.choice("variant", name_pairs(kVariantNames))) m.variant = *v;
   m.alpha = s.number("alpha", m.alpha);
   if (!(m.alpha >= 0 && m.alpha <= 1)) s.fail("alpha", fmt::format("must be in [0, 1], got {}", m.alpha));
   s.finish();
@@ -128,7 +129,8 @@ void read_initial(Section s, InitialConfig& initial) {
   // The robot hangs below its base (z = 0); above it, inverse kinematics finds the mirrored
   // assembly, which forward kinematics (the lower solution) never returns to.
   if (initial.position && !((*initial.position)[2] < 0))
-    s.fail("position", fmt::format("z = {} m: the platform must be below the base plane (z < 0)", (*initial.position)[2]));
+    s.fail("position",
+           fmt::format("z = {} m: the platform must be below the base plane (z < 0)", (*initial.position)[2]));
   if (initial.position) s.check_range("position", *initial.position, -kMaxLength, kMaxLength, "m");
   if (initial.phi_rate) s.check_range("phi_rate", *initial.phi_rate, -1e4, 1e4, "rad/s");
   if (initial.platform_velocity) s.check_range("platform_velocity", *initial.platform_velocity, -1e3, 1e3, "m/s");

@@ -40,9 +40,9 @@ void read_simulation(Section s, SimulationConfig& simulation) {
 void read_output(Section s, OutputConfig& output, double duration) {
   output.interval = s.number("interval", output.interval);
   if (!(output.interval > 0 && output.interval <= duration))
-    s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", output.interval), {"simulation.duration"});
-  if (duration / output.interval > 1e8)
-    s.fail("interval", "gives more than 1e8 samples", {"simulation.duration"});
+    s.fail("interval", fmt::format("must be in (0, simulation.duration], got {}", output.interval),
+           {"simulation.duration"});
+  if (duration / output.interval > 1e8) s.fail("interval", "gives more than 1e8 samples", {"simulation.duration"});
   if (auto c = s.choice("compression", name_pairs(kCompressionNames))) output.compression = *c;
   s.finish();
 }

@@ -11,8 +11,10 @@ void read_solver(Section s, SolverConfig& c) {
   if (auto f = s.choice("formulation", name_pairs(kFormulationNames))) {
     c.formulation = *f;
     if (c.integrator == IntegratorKind::arkode && c.formulation != FormulationKind::minimal)
-      s.fail("formulation", fmt::format("solver.integrator = arkode integrates the task-space ODE: it needs minimal, not {}",
-                                        to_string(c.formulation)), {"solver.integrator"});
+      s.fail("formulation",
+             fmt::format("solver.integrator = arkode integrates the task-space ODE: it needs minimal, not {}",
+                         to_string(c.formulation)),
+             {"solver.integrator"});
     // A formulation named keeps IDA unless the case names arkode (auto would replace it).
     if (c.integrator == IntegratorKind::automatic) c.integrator = IntegratorKind::ida;
   } else if (c.integrator == IntegratorKind::arkode) {
@@ -23,8 +25,7 @@ void read_solver(Section s, SolverConfig& c) {
     if (*k < 2 || *k > 8) s.fail("arkode_order", fmt::format("must be 2 to 8 (additive methods: 3 to 5), got {}", *k));
     c.arkode_order = static_cast<int>(*k);
   }
-  if (auto l = s.choice("linear_solver", name_pairs(kLinearSolverNames)))
-    c.linear_solver = *l;
+  if (auto l = s.choice("linear_solver", name_pairs(kLinearSolverNames))) c.linear_solver = *l;
   c.rtol = s.number("rtol", c.rtol);
   s.check_range("rtol", c.rtol, 1e-14, 0.1, "");
   // An absolute tolerance not given follows rtol; only a given one is checked, since a default

@@ -10,10 +10,8 @@
 namespace deltasim::case_reader {
 
 void read_trajectory(Section s, TrajectoryConfig& c) {
-  if (auto k = s.choice("kind", name_pairs(kTrajectoryKindNames)))
-    c.kind = *k;
-  if (auto p = s.choice("profile", name_pairs(kProfileKindNames)))
-    c.profile = *p;
+  if (auto k = s.choice("kind", name_pairs(kTrajectoryKindNames))) c.kind = *k;
+  if (auto p = s.choice("profile", name_pairs(kProfileKindNames))) c.profile = *p;
   c.accel_fraction = s.number("accel_fraction", c.accel_fraction);
   if (!(c.accel_fraction > 0 && c.accel_fraction <= 0.5)) s.fail("accel_fraction", "must be in (0, 0.5]");
   c.jerk_fraction = s.number("jerk_fraction", c.jerk_fraction);
@@ -36,7 +34,8 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
   const std::vector<std::string> kind = {"trajectory.kind"};
   const std::vector<std::string> targets = {"trajectory.kind", "trajectory.waypoints", "trajectory.waypoints_phi"};
   if (c.kind == TrajectoryKind::waypoints) {
-    if (!c.waypoints.empty() && !c.waypoints_phi.empty()) s.fail("waypoints_phi", "give waypoints or waypoints_phi, not both");
+    if (!c.waypoints.empty() && !c.waypoints_phi.empty())
+      s.fail("waypoints_phi", "give waypoints or waypoints_phi, not both");
     const std::size_t n = std::max(c.waypoints.size(), c.waypoints_phi.size());
     if (n == 0) s.fail("waypoints", "missing required key (or waypoints_phi)", kind);
     if (c.durations.size() != n)
@@ -58,8 +57,9 @@ void read_trajectory(Section s, TrajectoryConfig& c) {
       if (!(value >= 0)) s.fail(key, "must not be negative");
     if (!(c.dwell_pick + c.dwell_place < c.cycle_time))
       s.fail(c.dwell_place > 0 ? "dwell_place" : "dwell_pick",
-             fmt::format("the dwells ({:g} s + {:g} s) leave no time to move in a cycle_time of {:g} s: they are part of it",
-                         c.dwell_pick, c.dwell_place, c.cycle_time),
+             fmt::format(
+                 "the dwells ({:g} s + {:g} s) leave no time to move in a cycle_time of {:g} s: they are part of it",
+                 c.dwell_pick, c.dwell_place, c.cycle_time),
              {"trajectory.cycle_time"});
   } else {
     // Only the cycle has a pick and a place.

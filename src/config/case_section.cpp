@@ -28,7 +28,6 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-
 namespace {
 
 std::string lower(std::string s) {
@@ -176,8 +175,8 @@ std::optional<std::array<double, 3>> Section::per_motor(const std::string& key,
     const toml::node& n = *table_->get(key);
     if (const toml::array* a = n.as_array()) {
       if (a->size() != 3)
-        fail(key, fmt::format("expected a number or an array of 3 numbers (one per {}), got an array of {}", unit_name(),
-                              a->size()));
+        fail(key, fmt::format("expected a number or an array of 3 numbers (one per {}), got an array of {}",
+                              unit_name(), a->size()));
       out.emplace();
       for (std::size_t i = 0; i < 3; ++i) (*out)[i] = to_number(key, *a->get(i), arm_prefix(key, static_cast<int>(i)));
     } else {
@@ -190,7 +189,7 @@ std::optional<std::array<double, 3>> Section::per_motor(const std::string& key,
   origin_.elements_read.insert(join(key));
   if (!out) out = fallback;
   if (!out)
-    throw CaseError(fmt::format("{}: {}: has no default to change one element of: give the key's three values", 
+    throw CaseError(fmt::format("{}: {}: has no default to change one element of: give the key's three values",
                                 elements->second.front().where, join(key)));
   for (const Origin::Element& e : elements->second)
     (*out)[e.index] = to_number(key, *e.value.get("v"), fmt::format("{} {}: ", unit_name(), e.index + 1));
@@ -289,13 +288,20 @@ void Section::correct_below(std::string& typed, std::string& fixed, const toml::
 
 std::string Section::describe(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return fmt::format("the string \"{}\"", *n.value<std::string>());
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    default: return "a date or time";
+    case toml::node_type::string:
+      return fmt::format("the string \"{}\"", *n.value<std::string>());
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    default:
+      return "a date or time";
   }
 }
 

@@ -77,7 +77,8 @@ class Section {
   }
 
   template <typename Enum>
-  Enum pick(const std::string& key, const std::string& s, const std::vector<std::pair<std::string, Enum>>& choices) const {
+  Enum pick(const std::string& key, const std::string& s,
+            const std::vector<std::pair<std::string, Enum>>& choices) const {
     std::vector<std::string> names;
     for (const auto& [name, value] : choices) {
       if (name == s) return value;
@@ -114,7 +115,8 @@ class Section {
   /// `which` names the arm of a per-arm array ("arm 2: ").
   void check_range(const std::string& key, double x, double lo, double hi, const char* unit,
                    const std::string& which = "") const;
-  void check_range(const std::string& key, const std::array<double, 3>& v, double lo, double hi, const char* unit) const;
+  void check_range(const std::string& key, const std::array<double, 3>& v, double lo, double hi,
+                   const char* unit) const;
 
   /// Reject keys nobody asked for.
   void finish() const;

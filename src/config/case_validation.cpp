@@ -10,12 +10,12 @@
 #include <fmt/format.h>
 
 #include "deltasim/formulation/initial_state.hpp"
-#include "deltasim/model/safety.hpp"
-#include "deltasim/model/trajectory.hpp"
-#include "deltasim/model/model.hpp"
 #include "deltasim/model/drive.hpp"
 #include "deltasim/model/kinematics.hpp"
+#include "deltasim/model/model.hpp"
+#include "deltasim/model/safety.hpp"
 #include "deltasim/model/statics.hpp"
+#include "deltasim/model/trajectory.hpp"
 
 namespace deltasim {
 
@@ -61,10 +61,10 @@ std::optional<KeyedProblem> hold_beyond_limits(const CaseConfig& config, const V
         over_current ? "drive.current_loop.current_limit" : "drive.current_loop.voltage_limit",
         fmt::format("{} cannot be held: arm {}'s holding torque {:.4g} N m at {} needs {:.4g} A{}, above "
                     "the {} limit {:.4g} {}{}",
-                    moment, i + 1, torque[i], std::string_view(moment) == "the place" ? "the place point" : "the initial pose",
-                    current, over_current ? "" : fmt::format(" and {:.4g} V", voltage),
-                    over_current ? "current" : "voltage", over_current ? loop.current_limit : loop.voltage_limit,
-                    over_current ? "A" : "V", hint)};
+                    moment, i + 1, torque[i],
+                    std::string_view(moment) == "the place" ? "the place point" : "the initial pose", current,
+                    over_current ? "" : fmt::format(" and {:.4g} V", voltage), over_current ? "current" : "voltage",
+                    over_current ? loop.current_limit : loop.voltage_limit, over_current ? "A" : "V", hint)};
   }
   return std::nullopt;
 }
@@ -84,7 +84,8 @@ std::optional<KeyedProblem> check_start_within_drive_limits(const CaseConfig& co
     const Model start = build_model(config), loaded = build_model(config, true);
     const Vec6 q = resolve_initial_pose(start, config.initial).q;
     holds.emplace_back(static_equilibrium(start, q).torque, "the start");
-    if (picked_later && plan.dwell_pick < duration) holds.emplace_back(static_equilibrium(loaded, q).torque, "the pick");
+    if (picked_later && plan.dwell_pick < duration)
+      holds.emplace_back(static_equilibrium(loaded, q).torque, "the pick");
     const double at_place = plan.dwell_pick + (plan.cycle_time - plan.dwell_pick - plan.dwell_place) / 2;
     if (plan.kind == TrajectoryKind::pick_and_place && plan.dwell_place > 0 && at_place < duration) {
       const Vec3 place = q.head<3>() + plan.across * to_vec3(plan.direction).normalized();

@@ -21,35 +21,35 @@ struct EntryKeys {
 };
 
 const EntryKeys& motor_keys() {
-  static const EntryKeys keys{
-      {{"resistance", "drive.motor.resistance"},
-       {"inductance", "drive.motor.inductance"},
-       {"torque_constant", "drive.motor.torque_constant"},
-       {"back_emf_constant", "drive.motor.back_emf_constant"},
-       {"rotor_inertia", "drive.motor.rotor_inertia"},
-       {"rated_current", "drive.motor.rated_current"},
-       {"rated_torque", "drive.motor.rated_torque"},
-       {"peak_torque", "drive.motor.peak_torque"},
-       {"max_speed", "drive.motor.max_speed"},
-       {"winding_thermal_resistance", "drive.motor.winding_thermal_resistance"},
-       {"winding_time_constant", "drive.motor.winding_time_constant"},
-       {"housing_thermal_resistance", "drive.motor.housing_thermal_resistance"},
-       {"housing_time_constant", "drive.motor.housing_time_constant"},
-       {"max_winding_temperature", "drive.motor.max_winding_temperature"}},
-      // The amplifier that comes with the motor: its current limit.
-      {{"resistance_temperature", "drive.motor.resistance_temperature"}, {"current_limit", "drive.current_loop.current_limit"}}};
+  static const EntryKeys keys{{{"resistance", "drive.motor.resistance"},
+                               {"inductance", "drive.motor.inductance"},
+                               {"torque_constant", "drive.motor.torque_constant"},
+                               {"back_emf_constant", "drive.motor.back_emf_constant"},
+                               {"rotor_inertia", "drive.motor.rotor_inertia"},
+                               {"rated_current", "drive.motor.rated_current"},
+                               {"rated_torque", "drive.motor.rated_torque"},
+                               {"peak_torque", "drive.motor.peak_torque"},
+                               {"max_speed", "drive.motor.max_speed"},
+                               {"winding_thermal_resistance", "drive.motor.winding_thermal_resistance"},
+                               {"winding_time_constant", "drive.motor.winding_time_constant"},
+                               {"housing_thermal_resistance", "drive.motor.housing_thermal_resistance"},
+                               {"housing_time_constant", "drive.motor.housing_time_constant"},
+                               {"max_winding_temperature", "drive.motor.max_winding_temperature"}},
+                              // The amplifier that comes with the motor: its current limit.
+                              {{"resistance_temperature", "drive.motor.resistance_temperature"},
+                               {"current_limit", "drive.current_loop.current_limit"}}};
   return keys;
 }
 
 const EntryKeys& gearbox_keys() {
-  static const EntryKeys keys{{{"efficiency", "drive.gearbox.efficiency"},
-                               {"viscous", "drive.gearbox.viscous"},
-                               {"coulomb", "drive.gearbox.coulomb"},
-                               {"inertia", "drive.gearbox.inertia"},
-                               {"rated_torque", "drive.gearbox.rated_torque"},
-                               {"peak_torque", "drive.gearbox.peak_torque"}},
-                              {{"coulomb_speed", "drive.gearbox.coulomb_speed"},
-                               {"power_smoothing", "drive.gearbox.power_smoothing"}}};
+  static const EntryKeys keys{
+      {{"efficiency", "drive.gearbox.efficiency"},
+       {"viscous", "drive.gearbox.viscous"},
+       {"coulomb", "drive.gearbox.coulomb"},
+       {"inertia", "drive.gearbox.inertia"},
+       {"rated_torque", "drive.gearbox.rated_torque"},
+       {"peak_torque", "drive.gearbox.peak_torque"}},
+      {{"coulomb_speed", "drive.gearbox.coulomb_speed"}, {"power_smoothing", "drive.gearbox.power_smoothing"}}};
   return keys;
 }
 
@@ -116,7 +116,8 @@ CatalogEntry read_entry(const toml::table& t, const std::string& source, const s
   e.mass = *r.number("mass", true);
   if (!(e.mass >= 0 && e.mass <= 1e4)) r.fail("mass", fmt::format("must be in [0, 1e4] kg, got {}", e.mass));
   e.price = r.number("price", false);
-  if (e.price && !(*e.price >= 0 && *e.price <= 1e9)) r.fail("price", fmt::format("must be in [0, 1e9], got {}", *e.price));
+  if (e.price && !(*e.price >= 0 && *e.price <= 1e9))
+    r.fail("price", fmt::format("must be in [0, 1e9], got {}", *e.price));
   for (const auto& [key, case_key] : keys.required) {
     e.keys.emplace_back(case_key, *r.number(key, true));
     e.key_lines.push_back(r.line_of(key));
@@ -136,7 +137,8 @@ CatalogEntry read_entry(const toml::table& t, const std::string& source, const s
     for (const toml::node& x : *a) {
       const auto v = toml_number(x);
       if (!v || !(*v >= 1e-2 && *v <= 1e4)) r.fail("ratios", "each ratio is a number in [0.01, 1e4]");
-      if (std::find(e.ratios.begin(), e.ratios.end(), *v) != e.ratios.end()) r.fail("ratios", fmt::format("{} is offered twice", *v));
+      if (std::find(e.ratios.begin(), e.ratios.end(), *v) != e.ratios.end())
+        r.fail("ratios", fmt::format("{} is offered twice", *v));
       e.ratios.push_back(*v);
     }
   }
@@ -167,7 +169,8 @@ Catalog parse_catalog(const std::string& text, const std::string& source) {
   Catalog c;
   c.source = source;
   c.text = text;
-  if (auto deep = find_deep_nesting(text)) throw CatalogError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
+  if (auto deep = find_deep_nesting(text))
+    throw CatalogError(fmt::format("{}:{}: {}", source, deep->line, deep->description));
   toml::table doc;
   try {
     doc = toml::parse(c.text, c.source);
@@ -178,8 +181,8 @@ Catalog parse_catalog(const std::string& text, const std::string& source) {
   for (auto&& [k, node] : doc) {
     const std::string key(k.str());
     if (key != "motor" && key != "gearbox")
-      throw CatalogError(fmt::format("{}:{}: {}: unknown key (a catalogue holds [[motor]] and [[gearbox]] entries)", source,
-                                     node.source().begin.line, key));
+      throw CatalogError(fmt::format("{}:{}: {}: unknown key (a catalogue holds [[motor]] and [[gearbox]] entries)",
+                                     source, node.source().begin.line, key));
     const toml::array* entries = node.as_array();
     if (!entries)
       throw CatalogError(fmt::format("{}:{}: {}: expected [[{}]] entries", source, node.source().begin.line, key, key));
@@ -190,11 +193,12 @@ Catalog parse_catalog(const std::string& text, const std::string& source) {
     std::set<std::string> names;
     for (const toml::node& entry : *entries) {
       if (!entry.is_table())
-        throw CatalogError(fmt::format("{}:{}: {}: expected [[{}]] entries", source, entry.source().begin.line, key, key));
+        throw CatalogError(
+            fmt::format("{}:{}: {}: expected [[{}]] entries", source, entry.source().begin.line, key, key));
       into.push_back(read_entry(*entry.as_table(), source, key));
       if (!names.insert(into.back().name).second)
-        throw CatalogError(fmt::format("{}:{}: {} '{}': the name is taken by an earlier entry", source, into.back().line, key,
-                                       into.back().name));
+        throw CatalogError(fmt::format("{}:{}: {} '{}': the name is taken by an earlier entry", source,
+                                       into.back().line, key, into.back().name));
     }
   }
   return c;

@@ -33,7 +33,6 @@ std::string read_system(Section& root) {
 
 }  // namespace case_reader
 
-
 const std::vector<std::string>& system_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> all = {"delta"};
@@ -79,9 +78,10 @@ SystemCaseConfig parse_system_case(const std::string& text, const std::string& s
   // ARKODE first: the solver's own reader would ask for minimal, which no such system has.
   if (const toml::node* integrator = doc.at_path("solver.integrator").node();
       integrator && integrator->value<std::string>() == std::string("arkode"))
-    root.sub("solver").fail("integrator", fmt::format("arkode integrates the Delta's task-space ODE only; system {} runs "
-                                                      "on ida",
-                                                      c.system));
+    root.sub("solver").fail("integrator",
+                            fmt::format("arkode integrates the Delta's task-space ODE only; system {} runs "
+                                        "on ida",
+                                        c.system));
   case_reader::read_solver(root.sub("solver"), c.solver);
   if (c.solver.formulation == FormulationKind::minimal)
     root.sub("solver").fail("formulation", fmt::format("minimal is the Delta's task-space ODE; system {} has no such "

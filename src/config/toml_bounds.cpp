@@ -24,8 +24,8 @@ class NestingScanner {
 
   std::optional<NestingProblem> run() {
     struct Open {
-      char close;     // ']' for an array, '}' for an inline table
-      int level;      // depth outside the bracket
+      char close;  // ']' for an array, '}' for an inline table
+      int level;   // depth outside the bracket
     };
     std::vector<Open> open;
     int header_depth = outer_;  // depth of the last [table] header
@@ -71,7 +71,9 @@ class NestingScanner {
       line_start = false;
       switch (t_[i_]) {
         case '"':
-        case '\'': skip_string(); break;
+        case '\'':
+          skip_string();
+          break;
         case '[':
         case '{':
           open.push_back({t_[i_] == '[' ? ']' : '}', level});
@@ -89,7 +91,8 @@ class NestingScanner {
           if (!open.empty() && open.back().close == '}') key_position = true, level = open.back().level + 1;
           ++i_;
           break;
-        default: ++i_;
+        default:
+          ++i_;
       }
     }
     return std::nullopt;

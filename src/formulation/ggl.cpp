@@ -22,11 +22,12 @@ constexpr BlockColumns kColumns{L::q, L::v, L::lambda, L::size};
 
 GglFormulation::GglFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver)
     : ConstrainedFormulation(model, input, solver, L::size) {
-  pattern_ = probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
-    y.head<L::size>() << s.q, s.v, s.lambda, s.mu;
-    yp.head<L::size>() << s.v, s.a, s.lambda_rate, s.mu_rate;
-    actuator_.pack_generic(s, y, yp);
-  });
+  pattern_ =
+      probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
+        y.head<L::size>() << s.q, s.v, s.lambda, s.mu;
+        yp.head<L::size>() << s.v, s.a, s.lambda_rate, s.mu_rate;
+        actuator_.pack_generic(s, y, yp);
+      });
 }
 
 Eigen::VectorXd GglFormulation::differential_ids() const {

@@ -42,11 +42,12 @@ Index1Formulation::Index1Formulation(const Model& model, const ActuatorView& inp
     beta_ = solver.baumgarte_beta;
   }
   projecting_ = kind == FormulationKind::projection;
-  pattern_ = probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
-    y.head<L::size>() << s.q, s.v, s.lambda;
-    yp.head<L::size>() << s.v, s.a, s.lambda_rate;
-    actuator_.pack_generic(s, y, yp);
-  });
+  pattern_ =
+      probe_generic_pattern(*this, model, [this](const GenericSample& s, Eigen::VectorXd& y, Eigen::VectorXd& yp) {
+        y.head<L::size>() << s.q, s.v, s.lambda;
+        yp.head<L::size>() << s.v, s.a, s.lambda_rate;
+        actuator_.pack_generic(s, y, yp);
+      });
 }
 
 Eigen::VectorXd Index1Formulation::differential_ids() const {
@@ -129,7 +130,8 @@ bool Index1Formulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& y
     q += project_step(M, constraint_jacobian(model_, q), constraint(model_, q));
   const Mat36 G = constraint_jacobian(model_, q);
   v += project_step(mass_matrix(model_, q), G, G * v);
-  const AccelerationSolution acc = solve_accelerations(model_, q, v, input_.torques(t, q, v, actuator_.states(y.data())));
+  const AccelerationSolution acc =
+      solve_accelerations(model_, q, v, input_.torques(t, q, v, actuator_.states(y.data())));
   y.head<L::size>() << q, v, acc.lambda;
   yp.segment<6>(L::q) = v;
   yp.segment<6>(L::v) = acc.a;

@@ -4,8 +4,8 @@
 #include <random>
 #include <stdexcept>
 
-#include <Eigen/LU>
 #include <fmt/format.h>
+#include <Eigen/LU>
 
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
@@ -39,8 +39,9 @@ void check_initial_values(const Formulation& f, const Model& model, const Mechan
   const double scale =
       1.0 + passive_force(model, pose.q, pose.v).lpNorm<Eigen::Infinity>() + tau.lpNorm<Eigen::Infinity>();
   if (!(iv.residual_norm <= 1e-9 * scale) || !(g <= 1e-10 * shortest_forearm(model) * shortest_forearm(model)))
-    throw std::runtime_error(fmt::format(
-        "inconsistent initial values: residual {:.3e}, |g| {:.3e} m^2 (the pose may be singular)", iv.residual_norm, g));
+    throw std::runtime_error(
+        fmt::format("inconsistent initial values: residual {:.3e}, |g| {:.3e} m^2 (the pose may be singular)",
+                    iv.residual_norm, g));
 }
 
 std::vector<GenericSample> generic_samples(const Model& model) {

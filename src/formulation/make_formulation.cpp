@@ -6,7 +6,8 @@
 
 namespace deltasim {
 
-std::unique_ptr<Formulation> make_formulation(const Model& model, const ActuatorView& input, const SolverConfig& solver) {
+std::unique_ptr<Formulation> make_formulation(const Model& model, const ActuatorView& input,
+                                              const SolverConfig& solver) {
   switch (solver.formulation) {
     case FormulationKind::index1:
     case FormulationKind::baumgarte:

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
-#include <fmt/format.h>
 
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/formulation/residual_blocks.hpp"
@@ -75,7 +75,9 @@ bool lift_with_derivatives(const Model& model, const double* y, const double* yp
   return lift<AD>(model, p, pv, ap, s);
 }
 
-const double* states_of(const ActuatorView& input, const double* y) { return input.state_count() > 0 ? y + L::states : nullptr; }
+const double* states_of(const ActuatorView& input, const double* y) {
+  return input.state_count() > 0 ? y + L::states : nullptr;
+}
 
 }  // namespace
 
@@ -172,7 +174,8 @@ void MinimalFormulation::add_state_rows(double t, const double* y, double cj, do
 void MinimalFormulation::mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const {
   const int m = input_.state_count();
   if (m == 0) return;
-  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> joint = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Zero(m, 12 + m);
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> joint =
+      Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Zero(m, 12 + m);
   input_.mark_state_structure(joint, 0, {0, 6, 12});
   for (int r = 0; r < m; ++r) {
     if (joint.row(r).head(12).any()) s.row(L::states + r).head<6>().setConstant(true);  // q, v depend on all of (p, p')

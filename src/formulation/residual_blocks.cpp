@@ -15,7 +15,7 @@ Vec6 dynamics_block(const Model& model, const ActuatorView& input, double t, con
   Vec6 r = mass_matrix(model, q) * a - passive_force(model, q, v);
   for (int i = 0; i < kNumChains; ++i) {
     const ChainPoint& cp = chains[i];
-    r.segment<3>(kPlatform) -= 2.0 * lambda[i] * cp.d;                                     // G_p^T lambda
+    r.segment<3>(kPlatform) -= 2.0 * lambda[i] * cp.d;                                    // G_p^T lambda
     r[kArms + i] -= input.motor(i, t, q, v, x).value - 2.0 * lambda[i] * cp.d.dot(cp.e);  // tau + G_phi lambda
   }
   return r;
@@ -108,7 +108,8 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
   if (alpha != 0.0) add_velocity_constraint_jacobian(model, q, v, J, row, c, 2.0 * alpha);
 }
 
-double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const double* x) {
+double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
+                   const double* x) {
   return input.torques(t, q, v, x).dot(v.segment<3>(kArms)) + model.external_force.dot(v.segment<3>(kPlatform));
 }
 

@@ -15,9 +15,11 @@ SparsityPattern SparsityPattern::from_structure(const Eigen::Matrix<bool, Eigen:
   return p;
 }
 
-SparsityPattern probe_pattern(const ImplicitSystem& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples) {
+SparsityPattern probe_pattern(const ImplicitSystem& f,
+                              const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples) {
   const int n = f.size();
-  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> s = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> s =
+      Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
   Eigen::MatrixXd J(n, n);
   double cj = 1.37;
   for (const auto& [y, yp] : samples) {

@@ -4,9 +4,9 @@
 #include <random>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <fmt/format.h>
 
 namespace deltasim {
 
@@ -69,8 +69,8 @@ Eigen::VectorXd SystemFormulation::absolute_tolerances() const {
     a[k] = system_.coordinate_unit(k) == "rad" ? solver_.angle_atol() : solver_.position_atol();
   a.segment(n_, n_).setConstant(solver_.velocity_atol());
   // ggl's lambda and mu are index-2 variables (SolverConfig::atol_index2_multiplier).
-  a.tail(size_ - 2 * n_).setConstant(kind_ == FormulationKind::ggl ? solver_.index2_multiplier_atol()
-                                                                    : solver_.multiplier_atol());
+  a.tail(size_ - 2 * n_)
+      .setConstant(kind_ == FormulationKind::ggl ? solver_.index2_multiplier_atol() : solver_.multiplier_atol());
   return a;
 }
 
@@ -165,8 +165,8 @@ void SystemFormulation::jacobian(double t, const double* y, const double* yp, do
   }
 }
 
-void SystemFormulation::accelerations(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
-                                      Eigen::VectorXd& a, Eigen::VectorXd& lambda) const {
+void SystemFormulation::accelerations(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& a,
+                                      Eigen::VectorXd& lambda) const {
   const int n = n_, m = m_;
   Eigen::MatrixXd M(n, n), G(m, n), K = Eigen::MatrixXd::Zero(n + m, n + m);
   Eigen::VectorXd f(n), b(m), g(m), rhs(n + m);
@@ -181,8 +181,8 @@ void SystemFormulation::accelerations(double t, const Eigen::VectorXd& q, const 
   rhs << f, -b - 2.0 * alpha_ * (G * v) - beta_ * beta_ * g;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
   if (lu.rank() < n + m)
-    throw std::runtime_error(fmt::format("{}: [M G^T; G 0] is singular at t = {} (the constraints are dependent there)",
-                                         system_.name(), t));
+    throw std::runtime_error(
+        fmt::format("{}: [M G^T; G 0] is singular at t = {} (the constraints are dependent there)", system_.name(), t));
   const Eigen::VectorXd x = lu.solve(rhs);
   a = x.head(n);
   lambda = x.tail(m);
@@ -201,9 +201,10 @@ void SystemFormulation::initial_values(double t0, const Eigen::VectorXd& q, cons
   // The dynamic rows scale with the forces; the constraint rows with the accelerations.
   const double scale = 1.0 + a.lpNorm<Eigen::Infinity>() + f_.lpNorm<Eigen::Infinity>();
   if (!ok || !(r.lpNorm<Eigen::Infinity>() <= 1e-9 * scale))
-    throw std::runtime_error(fmt::format("{}: inconsistent initial values: residual {:.3e} (q must satisfy g(q) = 0 "
-                                         "and G(q) v = 0)",
-                                         system_.name(), ok ? r.lpNorm<Eigen::Infinity>() : INFINITY));
+    throw std::runtime_error(
+        fmt::format("{}: inconsistent initial values: residual {:.3e} (q must satisfy g(q) = 0 "
+                    "and G(q) v = 0)",
+                    system_.name(), ok ? r.lpNorm<Eigen::Infinity>() : INFINITY));
 }
 
 bool SystemFormulation::project(double t, Eigen::VectorXd& y, Eigen::VectorXd& yp) const {

@@ -22,7 +22,9 @@ namespace deltasim {
 namespace {
 
 using namespace sundials;
-struct ArkDeleter { void operator()(void* m) const { ARKODE_FN(Free)(&m); } };
+struct ArkDeleter {
+  void operator()(void* m) const { ARKODE_FN(Free)(&m); }
+};
 using ArkPtr = std::unique_ptr<void, ArkDeleter>;
 
 std::string flag_name(int flag) {
@@ -37,8 +39,8 @@ std::string flag_name(int flag) {
 struct ArkodeIntegrator::Impl {
   const ImplicitSystem& formulation;
   SolverConfig config;
-  int n;           ///< the formulation's unknowns; component n of the integrator's vector is W
-  bool additive;   ///< actuator states present: their part implicit
+  int n;          ///< the formulation's unknowns; component n of the integrator's vector is W
+  bool additive;  ///< actuator states present: their part implicit
   int order;
   ContextPtr context;
   VectorPtr y, atol, dky, dky_rate;
@@ -48,13 +50,13 @@ struct ArkodeIntegrator::Impl {
   // of the run). Only the actuator's rows of df_actuator/dy are nonzero, so the matrix is
   // [I 0; -gamma J_am, I - gamma J_aa] (and W's row the identity): the mechanical components
   // solve to themselves and the actuator block takes an m x m LU.
-  int offset = 0;                     ///< the first actuator state
-  Eigen::MatrixXd actuator_block;     ///< I - gamma J_aa (m x m)
-  Eigen::MatrixXd coupling;           ///< J_am (m x offset), empty where the laws are pose-free
+  int offset = 0;                  ///< the first actuator state
+  Eigen::MatrixXd actuator_block;  ///< I - gamma J_aa (m x m)
+  Eigen::MatrixXd coupling;        ///< J_am (m x offset), empty where the laws are pose-free
   Eigen::PartialPivLU<Eigen::MatrixXd> newton_lu;
   Eigen::VectorXd newton_rhs;  ///< the actuator block's right-hand side, one solve at a time
   long jacobian_evals = 0, newton_setups = 0;
-  long newton_step = -1;     ///< the step count at which df_x/dy was evaluated (-1: renew)
+  long newton_step = -1;  ///< the step count at which df_x/dy was evaluated (-1: renew)
   long newton_conv_fails = 0;
   double newton_gamma = NAN;
   ArkPtr mem;
@@ -64,7 +66,7 @@ struct ArkodeIntegrator::Impl {
   std::vector<int> roots_found;
   bool at_root = false;
   double t_stop = 0;
-  SolverStats banked;  ///< counters from before a reset, should a reset zero them
+  SolverStats banked;             ///< counters from before a reset, should a reset zero them
   mutable double dky_time = NAN;  ///< where dky was last interpolated
   /// The largest step ARKODE proposed since the last restart: the first try after the next
   /// (the proposal after a step cut short by a stop time is only a capped growth of that stub).
@@ -74,10 +76,15 @@ struct ArkodeIntegrator::Impl {
   long error_fails_at_reset = 0;
 
   Impl(const ImplicitSystem& f, const SolverConfig& c)
-      : formulation(f), config(c), n(f.size()), additive(f.actuator_offset() < f.size()), order(c.arkode_order.value_or(SolverConfig::kArkodeOrderContinuous)) {}
+      : formulation(f),
+        config(c),
+        n(f.size()),
+        additive(f.actuator_offset() < f.size()),
+        order(c.arkode_order.value_or(SolverConfig::kArkodeOrderContinuous)) {}
 
   void check(int flag, const char* call) const {
-    if (flag < 0) throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag), last_message));
+    if (flag < 0)
+      throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag), last_message));
   }
 
   template <typename Body>
@@ -106,8 +113,9 @@ struct ArkodeIntegrator::Impl {
     return guarded(data, [&](Impl& self) {
       double* f = N_VGetArrayPointer(fv);
       f[self.n] = 0.0;
-      return self.formulation.explicit_rhs(t, N_VGetArrayPointer(yv), f, ImplicitSystem::RhsPart::actuator) ? kOk
-                                                                                                          : kRecoverable;
+      return self.formulation.explicit_rhs(t, N_VGetArrayPointer(yv), f, ImplicitSystem::RhsPart::actuator)
+                 ? kOk
+                 : kRecoverable;
     });
   }
 
@@ -178,7 +186,6 @@ struct ArkodeIntegrator::Impl {
     });
   }
 
-
   SolverStats raw_stats() const {
     void* m = mem.get();
     SolverStats s;
@@ -214,7 +221,7 @@ struct ArkodeIntegrator::Impl {
     watch_first_step = true;
     check(ARKODE_FN(Reset)(mem.get(), t, y.get()), "ARKODE Reset");
     if (raw_stats().steps < before.steps) newton_step = -1;  // the counters restarted
-    if (raw_stats().steps < before.steps) {  // the reset zeroed the counters: keep them
+    if (raw_stats().steps < before.steps) {                  // the reset zeroed the counters: keep them
       banked.steps += before.steps;
       banked.residual_evals += before.residual_evals;
       banked.jacobian_evals += before.jacobian_evals;
@@ -230,7 +237,8 @@ struct ArkodeIntegrator::Impl {
 
   std::string worst_components() const {
     VectorPtr weights(N_VClone(y.get())), errors(N_VClone(y.get()));
-    if (ARKODE_FN(GetErrWeights)(mem.get(), weights.get()) < 0 || ARKODE_FN(GetEstLocalErrors)(mem.get(), errors.get()) < 0)
+    if (ARKODE_FN(GetErrWeights)(mem.get(), weights.get()) < 0 ||
+        ARKODE_FN(GetEstLocalErrors)(mem.get(), errors.get()) < 0)
       return "";
     std::vector<std::pair<double, int>> ranked;
     for (int k = 0; k <= n; ++k) ranked.emplace_back(std::abs(NV_Ith_S(weights, k) * NV_Ith_S(errors, k)), k);
@@ -342,7 +350,8 @@ double ArkodeIntegrator::step() {
     if (fails > m.error_fails_at_reset) m.backoff = 8;
   }
   double proposal = 0;
-  if (ARKODE_FN(GetCurrentStep)(m.mem.get(), &proposal) == ARK_SUCCESS) m.proposed_step = std::max(m.proposed_step, proposal);
+  if (ARKODE_FN(GetCurrentStep)(m.mem.get(), &proposal) == ARK_SUCCESS)
+    m.proposed_step = std::max(m.proposed_step, proposal);
   m.at_root = flag == ARK_ROOT_RETURN;
   if (m.at_root) m.check(ARKODE_FN(GetRootInfo)(m.mem.get(), m.roots_found.data()), "ARKODE GetRootInfo");
   m.dky_time = NAN;

@@ -25,7 +25,9 @@ namespace deltasim {
 namespace {
 
 using namespace sundials;
-struct IdaDeleter { void operator()(void* m) const { IDAFree(&m); } };
+struct IdaDeleter {
+  void operator()(void* m) const { IDAFree(&m); }
+};
 using IdaPtr = std::unique_ptr<void, IdaDeleter>;
 
 /// IDA's name for a return flag (IDAGetReturnFlagName returns a malloc'd string).
@@ -87,22 +89,23 @@ struct IdaIntegrator::Impl {
 
   SolverWorkspace* workspace;  // where the memory goes when the run ends (none: freed)
 
-  Impl(const ImplicitSystem& f, const SolverConfig& c, SolverWorkspace* w) : formulation(f), config(c), n(f.size()), workspace(w) {}
+  Impl(const ImplicitSystem& f, const SolverConfig& c, SolverWorkspace* w)
+      : formulation(f), config(c), n(f.size()), workspace(w) {}
   ~Impl() {
     if (workspace && r && r->mem) workspace->keep_ida(std::move(r));  // for the workspace's next run
   }
 
   void check(int flag, const char* call) const {
     if (flag < 0)
-      throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag),
-                                           last_ida_message));
+      throw std::runtime_error(fmt::format("SUNDIALS call {} failed: {} {}", call, flag_name(flag), last_ida_message));
   }
 
   static int residual(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void* data) noexcept {
     auto* self = static_cast<Impl*>(data);
     try {
       return self->formulation.residual(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ypv), N_VGetArrayPointer(rv))
-                 ? kOk : kRecoverable;
+                 ? kOk
+                 : kRecoverable;
     } catch (...) {
       self->pending = std::current_exception();
       return kUnrecoverable;
@@ -131,8 +134,8 @@ struct IdaIntegrator::Impl {
     }
   }
 
-  static int jacobian_fn(double t, double cj, N_Vector yv, N_Vector ypv, N_Vector, SUNMatrix J, void* data,
-                         N_Vector, N_Vector, N_Vector) noexcept {
+  static int jacobian_fn(double t, double cj, N_Vector yv, N_Vector ypv, N_Vector, SUNMatrix J, void* data, N_Vector,
+                         N_Vector, N_Vector) noexcept {
     auto* self = static_cast<Impl*>(data);
     try {
       self->formulation.jacobian(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ypv), cj, self->r->jacobian);
@@ -147,7 +150,8 @@ struct IdaIntegrator::Impl {
         std::copy(p.column_start.begin(), p.column_start.end(), colptr);
         std::copy(p.row_index.begin(), p.row_index.end(), rowind);
         for (int c = 0; c < p.n; ++c)
-          for (long k = p.column_start[c]; k < p.column_start[c + 1]; ++k) values[k] = self->r->jacobian(p.row_index[k], c);
+          for (long k = p.column_start[c]; k < p.column_start[c + 1]; ++k)
+            values[k] = self->r->jacobian(p.row_index[k], c);
       } else {
         std::memcpy(SUNDenseMatrix_Data(J), self->r->jacobian.data(), sizeof(double) * self->r->jacobian.size());
       }
@@ -157,7 +161,6 @@ struct IdaIntegrator::Impl {
       return kUnrecoverable;
     }
   }
-
 
   /// The components with the largest weighted local error estimate, for failure messages.
   std::string worst_components() const {
@@ -223,8 +226,7 @@ std::unique_ptr<IdaResources> make_resources(const ImplicitSystem& formulation, 
   if (!r->linear_solver) throw std::runtime_error("creating the linear solver failed");
   if (IDASetLinearSolver(r->mem.get(), r->linear_solver.get(), r->matrix.get()) < 0)
     throw std::runtime_error("SUNDIALS call IDASetLinearSolver failed");
-  if (IDAQuadInit(r->mem.get(), power, r->quad.get()) < 0)
-    throw std::runtime_error("SUNDIALS call IDAQuadInit failed");
+  if (IDAQuadInit(r->mem.get(), power, r->quad.get()) < 0) throw std::runtime_error("SUNDIALS call IDAQuadInit failed");
   return r;
 }
 
@@ -252,11 +254,13 @@ IdaIntegrator::IdaIntegrator(const ImplicitSystem& formulation, const SolverConf
     // KLU starts again from its symbolic analysis (a refactorisation would keep the last run's
     // pivots, and other numbers).
     if (config.linear_solver == LinearSolverKind::klu)
-      m.check(SUNLinSol_KLUReInit(r.linear_solver.get(), r.matrix.get(), static_cast<sunindextype>(r.pattern.nonzeros()), SUNKLU_REINIT_PARTIAL),
+      m.check(SUNLinSol_KLUReInit(r.linear_solver.get(), r.matrix.get(),
+                                  static_cast<sunindextype>(r.pattern.nonzeros()), SUNKLU_REINIT_PARTIAL),
               "SUNLinSol_KLUReInit");
   }
   if (config.linear_solver == LinearSolverKind::klu) {
-    std::copy(r.pattern.column_start.begin(), r.pattern.column_start.end(), SUNSparseMatrix_IndexPointers(r.matrix.get()));
+    std::copy(r.pattern.column_start.begin(), r.pattern.column_start.end(),
+              SUNSparseMatrix_IndexPointers(r.matrix.get()));
     std::copy(r.pattern.row_index.begin(), r.pattern.row_index.end(), SUNSparseMatrix_IndexValues(r.matrix.get()));
   }
   const Eigen::VectorXd ids = formulation.differential_ids(), atol = formulation.absolute_tolerances();
@@ -267,7 +271,8 @@ IdaIntegrator::IdaIntegrator(const ImplicitSystem& formulation, const SolverConf
   m.check(IDASetSuppressAlg(mem, config.multipliers_in_error_test ? SUNFALSE : SUNTRUE), "IDASetSuppressAlg");
   m.check(IDASetMaxOrd(mem, config.max_order), "IDASetMaxOrd");
   m.check(IDASetMaxStep(mem, config.max_step > 0 ? config.max_step : 0.0), "IDASetMaxStep");  // 0: no bound
-  m.check(IDASetInitStep(mem, config.initial_step > 0 ? config.initial_step : 0.0), "IDASetInitStep");  // 0: IDA's estimate
+  m.check(IDASetInitStep(mem, config.initial_step > 0 ? config.initial_step : 0.0),
+          "IDASetInitStep");  // 0: IDA's estimate
   m.t_stop = t_stop;
   m.check(IDASetStopTime(mem, t_stop), "IDASetStopTime");
   m.check(IDASetJacFn(mem, &Impl::jacobian_fn), "IDASetJacFn");

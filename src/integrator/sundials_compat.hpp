@@ -63,5 +63,6 @@ inline int keep_errors(SUNContext ctx, std::string* sink) {
 #if SUNDIALS_VERSION_MAJOR >= 7
 #define KEEP_SOLVER_ERRORS(solver, mem, ctx, sink) ::deltasim::sundials::keep_errors((ctx), (sink))
 #else
-#define KEEP_SOLVER_ERRORS(solver, mem, ctx, sink) solver##SetErrHandlerFn((mem), &::deltasim::sundials::record_error, (sink))
+#define KEEP_SOLVER_ERRORS(solver, mem, ctx, sink) \
+  solver##SetErrHandlerFn((mem), &::deltasim::sundials::record_error, (sink))
 #endif

@@ -87,8 +87,8 @@ void AndrewsSqueezer::mass_matrix(const Vector& q, Matrix& M) const {
 void AndrewsSqueezer::mass_times_accel_dq(const Vector& q, const Vector& a, Matrix& out) const {
   const AndrewsParameters& p = p_;
   out.setZero();
-  const double k2 = p.m2 * p.da * p.rr * std::sin(q[kTheta]);            // -dM01/dTheta, -dM00/dTheta / 2
-  const double k4 = p.m4 * p.zt * (p.e - p.ea) * std::cos(q[kPhi]);      // dM34/dPhi, dM44/dPhi / 2
+  const double k2 = p.m2 * p.da * p.rr * std::sin(q[kTheta]);           // -dM01/dTheta, -dM00/dTheta / 2
+  const double k4 = p.m4 * p.zt * (p.e - p.ea) * std::cos(q[kPhi]);     // dM34/dPhi, dM44/dPhi / 2
   const double k6 = -p.m6 * p.u * (p.zf - p.fa) * std::cos(q[kOmega]);  // dM56/dOmega, dM66/dOmega / 2
   out(0, kTheta) = 2 * k2 * a[0] + k2 * a[1];
   out(1, kTheta) = k2 * a[0];

@@ -28,7 +28,9 @@ void DeltaSystem::forces(double, const Vector& q, const Vector& v, Vector& f) co
 
 void DeltaSystem::constraint(const Vector& q, Vector& g) const { g = deltasim::constraint(model_, six(q)); }
 
-void DeltaSystem::constraint_jacobian(const Vector& q, Matrix& G) const { G = deltasim::constraint_jacobian(model_, six(q)); }
+void DeltaSystem::constraint_jacobian(const Vector& q, Matrix& G) const {
+  G = deltasim::constraint_jacobian(model_, six(q));
+}
 
 void DeltaSystem::constraint_bias(const Vector& q, const Vector& v, Vector& b) const {
   b = deltasim::constraint_bias(model_, six(q), six(v));

@@ -44,31 +44,39 @@ std::vector<DerivativeError> derivative_errors(const MechanicalSystem& s, double
   };
 
   s.mass_times_accel_dq(q, a, nn);
-  out.push_back({"d(M a)/dq", relative(nn, central_differences([&](const Vector& x) {
-                                        Matrix M(n, n);
-                                        s.mass_matrix(x, M);
-                                        return Vector(M * a);
-                                      }, q, n, 1.0))});
+  out.push_back({"d(M a)/dq", relative(nn, central_differences(
+                                               [&](const Vector& x) {
+                                                 Matrix M(n, n);
+                                                 s.mass_matrix(x, M);
+                                                 return Vector(M * a);
+                                               },
+                                               q, n, 1.0))});
   s.forces_dq(t, q, v, nn);
-  out.push_back({"df/dq", relative(nn, central_differences([&](const Vector& x) {
-                                    Vector f(n);
-                                    s.forces(t, x, v, f);
-                                    return f;
-                                  }, q, n, 1.0))});
+  out.push_back({"df/dq", relative(nn, central_differences(
+                                           [&](const Vector& x) {
+                                             Vector f(n);
+                                             s.forces(t, x, v, f);
+                                             return f;
+                                           },
+                                           q, n, 1.0))});
   s.forces_dv(t, q, v, nn);
-  out.push_back({"df/dv", relative(nn, central_differences([&](const Vector& x) {
-                                    Vector f(n);
-                                    s.forces(t, q, x, f);
-                                    return f;
-                                  }, v, n, v_scale))});
-  out.push_back({"G = dg/dq", relative(G_at(q), central_differences([&](const Vector& x) {
-                                        Vector g(m);
-                                        s.constraint(x, g);
-                                        return g;
-                                      }, q, m, 1.0))});
+  out.push_back({"df/dv", relative(nn, central_differences(
+                                           [&](const Vector& x) {
+                                             Vector f(n);
+                                             s.forces(t, q, x, f);
+                                             return f;
+                                           },
+                                           v, n, v_scale))});
+  out.push_back({"G = dg/dq", relative(G_at(q), central_differences(
+                                                    [&](const Vector& x) {
+                                                      Vector g(m);
+                                                      s.constraint(x, g);
+                                                      return g;
+                                                    },
+                                                    q, m, 1.0))});
   s.constraint_jacobian_dq(q, v, mn);
-  out.push_back({"d(G w)/dq", relative(mn, central_differences([&](const Vector& x) { return Vector(G_at(x) * v); }, q,
-                                                                m, 1.0))});
+  out.push_back({"d(G w)/dq",
+                 relative(mn, central_differences([&](const Vector& x) { return Vector(G_at(x) * v); }, q, m, 1.0))});
   s.constraint_transpose_dq(q, lambda, nn);
   out.push_back({"d(G^T lambda)/dq",
                  relative(nn, central_differences([&](const Vector& x) { return Vector(G_at(x).transpose() * lambda); },
@@ -79,17 +87,21 @@ std::vector<DerivativeError> derivative_errors(const MechanicalSystem& s, double
   const double h = 1e-7 / v_scale;
   out.push_back({"(dG/dt) v", relative(b, (G_at(q + h * v) - G_at(q - h * v)) * v / (2 * h))});
   s.constraint_bias_dq(q, v, mn);
-  out.push_back({"d((dG/dt) v)/dq", relative(mn, central_differences([&](const Vector& x) {
-                                               Vector bx(m);
-                                               s.constraint_bias(x, v, bx);
-                                               return bx;
-                                             }, q, m, 1.0))});
+  out.push_back({"d((dG/dt) v)/dq", relative(mn, central_differences(
+                                                     [&](const Vector& x) {
+                                                       Vector bx(m);
+                                                       s.constraint_bias(x, v, bx);
+                                                       return bx;
+                                                     },
+                                                     q, m, 1.0))});
   s.constraint_bias_dv(q, v, mn);
-  out.push_back({"d((dG/dt) v)/dv", relative(mn, central_differences([&](const Vector& x) {
-                                               Vector bx(m);
-                                               s.constraint_bias(q, x, bx);
-                                               return bx;
-                                             }, v, m, v_scale))});
+  out.push_back({"d((dG/dt) v)/dv", relative(mn, central_differences(
+                                                     [&](const Vector& x) {
+                                                       Vector bx(m);
+                                                       s.constraint_bias(q, x, bx);
+                                                       return bx;
+                                                     },
+                                                     v, m, v_scale))});
   return out;
 }
 

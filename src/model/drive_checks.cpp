@@ -26,7 +26,8 @@ std::vector<MotorCheck> motor_checks(const CurrentLoopConfig& c) {
     const double back_emf = m.back_emf_constant * m.max_speed, drop = m.resistance * c.current_limit;
     if (back_emf + drop <= c.voltage_limit) return "";
     return fmt::format(
-        "drive.motor{}: at max_speed = {:.4g} rad/s the back-EMF Ke w = {:.4g} V plus R Imax = {:.4g} V need {:.4g} V, above "
+        "drive.motor{}: at max_speed = {:.4g} rad/s the back-EMF Ke w = {:.4g} V plus R Imax = {:.4g} V need {:.4g} V, "
+        "above "
         "drive.current_loop.voltage_limit = {:.4g} V: the drive cannot give its peak current at top speed",
         arm, m.max_speed, back_emf, drop, back_emf + drop, c.voltage_limit);
   });
@@ -34,7 +35,8 @@ std::vector<MotorCheck> motor_checks(const CurrentLoopConfig& c) {
     const double larger = std::max(m.torque_constant, m.back_emf_constant);
     if (!(larger > 0 && std::abs(m.torque_constant - m.back_emf_constant) > kConstantsTolerance * larger)) return "";
     return fmt::format(
-        "drive.motor{}: torque_constant = {:.4g} N m/A and back_emf_constant = {:.4g} V s/rad differ by {:.0f} %: in SI units "
+        "drive.motor{}: torque_constant = {:.4g} N m/A and back_emf_constant = {:.4g} V s/rad differ by {:.0f} %: in "
+        "SI units "
         "they are one constant (a Ke in V/krpm is 104.7 times the value in V s/rad)",
         arm, m.torque_constant, m.back_emf_constant, 100 * std::abs(m.torque_constant - m.back_emf_constant) / larger);
   });
@@ -72,7 +74,7 @@ std::vector<std::string> drive_warnings(const DriveConfig& d) {
   std::vector<std::string> out;
   if (d.mode == DriveMode::none) return out;
   for (const MotorCheck& check : motor_checks(d.current_loop))
-    for (std::string& w : said_per_arm([&](int i, const std::string& arm) { return check(d.motors[i], arm); }))
+    for (std::string& w : said_per_arm([&](int i, const std::string&arm) { return check(d.motors[i], arm); }))
       out.push_back(std::move(w));
   return out;
 }

@@ -23,7 +23,8 @@ DriveSystem::LoopQuantities<kPartials> DriveSystem::loop_t(const ActuatorState& 
     if (z_position_ >= 0) {
       l.position_error.value = ref.angle[i] - angle;
       const double z = x[z_position_ + i];
-      const double feedback = p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
+      const double feedback =
+          p.kp * l.position_error.value + p.ki * z + p.kd * (p.velocity_feedforward * ref.rate[i] - rate);
       l.current_command.value = feedback / k_torque_[i] + ref.feedforward_current[i];
       if constexpr (kPartials) {
         l.position_error.d[kAngle] = -1.0;
@@ -63,9 +64,9 @@ DriveSystem::LoopQuantities<kPartials> DriveSystem::loop_t(const ActuatorState& 
 }
 
 template DriveSystem::Loop DriveSystem::loop_t<true>(const ActuatorState&, int, double, double, double, const double*,
-                                                      const DriveReference&) const;
+                                                     const DriveReference&) const;
 template DriveSystem::LoopValues DriveSystem::loop_t<false>(const ActuatorState&, int, double, double, double,
-                                                             const double*, const DriveReference&) const;
+                                                            const double*, const DriveReference&) const;
 
 void DriveSystem::sample(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* /*x*/) const {
   if (config_.mode != DriveMode::position || z_position_ >= 0) return;

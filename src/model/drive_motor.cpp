@@ -45,7 +45,8 @@ void DriveSystem::state_residual(const ActuatorState& s, double t, const Vec6& q
     const LoopValues l = loop_values(s, i, t, angle, rate, x, ref);
     if (current_ >= 0) {
       const double current = x[current_ + i];
-      r[current_ + i] = xp[current_ + i] - (l.voltage.value - resistance(i, x) * current - back_emf * rate) / m.inductance;
+      r[current_ + i] =
+          xp[current_ + i] - (l.voltage.value - resistance(i, x) * current - back_emf * rate) / m.inductance;
     }
     if (z_current_ >= 0) {
       const double error = l.current_reference.value - x[current_ + i];
@@ -95,7 +96,8 @@ void DriveSystem::add_state_jacobian(const ActuatorState& s, double t, const Vec
     if (z_position_ >= 0) {
       std::array<double, 5> d{};
       for (std::size_t k = 0; k < 5; ++k)
-        d[k] = -l.position_error.d[k] - aw_position_ * k_torque_[i] * (l.current_reference.d[k] - l.current_command.d[k]);
+        d[k] =
+            -l.position_error.d[k] - aw_position_ * k_torque_[i] * (l.current_reference.d[k] - l.current_command.d[k]);
       d[kZPosition] += cj;
       add(row + z_position_ + i, d);
     }

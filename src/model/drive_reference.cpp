@@ -57,7 +57,8 @@ double DriveSystem::bumpless_integrator(int i, double rate, double pd, const Dri
 
 std::vector<double> DriveSystem::breakpoints() const {
   std::vector<double> b = trajectory_ ? trajectory_->breakpoints() : std::vector<double>{};
-  if (config_.mode != DriveMode::position && (config_.command.kind == SignalKind::step || config_.command.kind == SignalKind::ramp))
+  if (config_.mode != DriveMode::position &&
+      (config_.command.kind == SignalKind::step || config_.command.kind == SignalKind::ramp))
     b.push_back(config_.command.time);
   std::sort(b.begin(), b.end());
   return b;

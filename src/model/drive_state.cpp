@@ -111,7 +111,8 @@ void DriveSystem::initial_states(const ActuatorState& s, double t0, const Vec6& 
     const double integral = p.ki > 0 ? bumpless_integrator(i, rate, pd, ref) : 0.0;
     if (z_position_ >= 0) x[z_position_ + i] = integral;
     const double command = (pd + (p.ki > 0 ? p.ki * integral : 0.0)) / k_torque_[i] + ref.feedforward_current[i];
-    const double current = std::clamp(z_position_ >= 0 ? command : s.held_reference[i], -c.current_limit, c.current_limit);
+    const double current =
+        std::clamp(z_position_ >= 0 ? command : s.held_reference[i], -c.current_limit, c.current_limit);
     x[current_ + i] = current;
     const double back_emf = back_emf_factor(i) * rate;
     const double voltage = std::clamp(resistance(i, x) * current + back_emf, -c.voltage_limit, c.voltage_limit);

@@ -60,7 +60,8 @@ DriveSystem::DriveSystem(const Model& model, const DriveConfig& config, const Tr
 
 std::string DriveSystem::state_name(int k) const {
   if (temperature_ >= 0 && k >= temperature_)
-    return fmt::format("drive.{}_temperature{}", k - temperature_ < 3 ? "winding" : "housing", (k - temperature_) % 3 + 1);
+    return fmt::format("drive.{}_temperature{}", k - temperature_ < 3 ? "winding" : "housing",
+                       (k - temperature_) % 3 + 1);
   if (z_position_ >= 0 && k >= z_position_) return fmt::format("drive.z_position{}", k - z_position_ + 1);
   if (z_current_ >= 0 && k >= z_current_) return fmt::format("drive.z_current{}", k - z_current_ + 1);
   return fmt::format("drive.current{}", k - current_ + 1);
@@ -75,7 +76,8 @@ double DriveSystem::state_tolerance(int k, double angle_tolerance) const {
   const CurrentLoopConfig& c = config_.current_loop;
   const PositionLoopConfig& p = config_.position_loop;
   const bool position = config_.mode == DriveMode::position && p.kp > 0;
-  if (z_position_ >= 0 && k >= z_position_) return p.ki > 0 && p.kp > 0 ? angle_tolerance * p.kp / p.ki : angle_tolerance;
+  if (z_position_ >= 0 && k >= z_position_)
+    return p.ki > 0 && p.kp > 0 ? angle_tolerance * p.kp / p.ki : angle_tolerance;
   const bool integrator = z_current_ >= 0 && k >= z_current_;
   const int i = k - (integrator ? z_current_ : current_);  // the arm
   const double torque = position ? p.kp * angle_tolerance : k_torque_[i] * c.current_limit * angle_tolerance;

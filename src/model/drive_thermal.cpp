@@ -34,7 +34,8 @@ void DriveSystem::thermal_residual(const double* x, const double* xp, double* r)
   }
 }
 
-void DriveSystem::add_thermal_jacobian(const double* x, double cj, Eigen::MatrixXd& J, int row, ActuatorColumns c) const {
+void DriveSystem::add_thermal_jacobian(const double* x, double cj, Eigen::MatrixXd& J, int row,
+                                       ActuatorColumns c) const {
   for (int i = 0; i < kNumChains; ++i) {
     const MotorConfig& m = arms_[i].motor;
     const int w = temperature_ + i, h = temperature_ + 3 + i, k = current_ + i;

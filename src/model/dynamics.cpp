@@ -12,8 +12,7 @@ Mat6 mass_matrix(const Model& model, const Vec6& q) { return mass_matrix_t<doubl
 
 Vec6 passive_force(const Model& model, const Vec6& q, const Vec6& v) { return passive_force_t<double>(model, q, v); }
 
-void dynamics_partials(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a,
-                       DynamicsPartials& out) {
+void dynamics_partials(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, DynamicsPartials& out) {
   const VariantConstants k = variant_constants(model);
   out.mass_times_accel_dq.setZero();
   out.passive_dq.setZero();

@@ -23,8 +23,8 @@ MechanicalPose resolve_initial_pose(const Model& model, const InitialConfig& ini
     const Vec3 p = to_vec3(*initial.position);
     const auto phi = inverse_kinematics(model, p);
     if (!phi)
-      throw std::invalid_argument(fmt::format(
-          "initial.position = ({}, {}, {}) m is outside the workspace: {}", p[0], p[1], p[2], out_of_reach_reason(model, p)));
+      throw std::invalid_argument(fmt::format("initial.position = ({}, {}, {}) m is outside the workspace: {}", p[0],
+                                              p[1], p[2], out_of_reach_reason(model, p)));
     pose.q << p, *phi;
   } else {
     throw std::invalid_argument("the initial pose needs initial.phi or initial.position");

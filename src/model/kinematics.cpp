@@ -84,8 +84,8 @@ std::optional<Vec3> forward_kinematics(const Model& model, const Vec3& phi) {
   // not be exactly 0).
   const bool equal = R1 == R2 && R2 == R3;
   const double x = equal ? d / 2.0 : d / 2.0 + (R1 * R1 - R2 * R2) / (2.0 * d);
-  const double y = equal ? (i * i + j * j - 2.0 * i * x) / (2.0 * j)
-                         : (R1 * R1 - R3 * R3 + i * i + j * j - 2.0 * i * x) / (2.0 * j);
+  const double y =
+      equal ? (i * i + j * j - 2.0 * i * x) / (2.0 * j) : (R1 * R1 - R3 * R3 + i * i + j * j - 2.0 * i * x) / (2.0 * j);
   const double z2 = R1 * R1 - x * x - y * y;
   if (!(z2 >= 0.0)) return std::nullopt;
   const double z = std::sqrt(z2);

@@ -13,7 +13,9 @@ namespace {
 constexpr int kHeightScanSteps = 2000;
 constexpr int kBisections = 60;
 
-bool reachable(const Model& model, double x, double y, double z) { return assembly_angles(model, Vec3(x, y, z)).has_value(); }
+bool reachable(const Model& model, double x, double y, double z) {
+  return assembly_angles(model, Vec3(x, y, z)).has_value();
+}
 
 /// The boundary between a reachable height and an unreachable one.
 double bisect_boundary(const Model& model, double x, double y, double inside, double outside) {
@@ -74,11 +76,13 @@ std::optional<HeightRange> reachable_height_range(const Model& model, double x, 
 
 std::string out_of_reach_reason(const Model& model, const Vec3& p) {
   const std::vector<int> arms = arms_out_of_reach(model, p);
-  std::string s = arms.empty() ? "the platform would be above the elbows (the other assembly)" : arm_list(arms) + " reach it";
+  std::string s =
+      arms.empty() ? "the platform would be above the elbows (the other assembly)" : arm_list(arms) + " reach it";
   const auto range = reachable_height_range(model, p.x(), p.y());
   if (range)
-    s += fmt::format("; at (x, y) = ({:.6g}, {:.6g}) m the platform reaches z from {:.6g} m to {}", p.x(), p.y(),
-                     range->lowest, range->highest == 0.0 ? std::string("the base plane (z = 0)") : fmt::format("{:.6g} m", range->highest));
+    s += fmt::format(
+        "; at (x, y) = ({:.6g}, {:.6g}) m the platform reaches z from {:.6g} m to {}", p.x(), p.y(), range->lowest,
+        range->highest == 0.0 ? std::string("the base plane (z = 0)") : fmt::format("{:.6g} m", range->highest));
   else
     s += fmt::format("; at (x, y) = ({:.6g}, {:.6g}) m the platform reaches no height", p.x(), p.y());
   return s;

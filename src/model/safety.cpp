@@ -11,8 +11,8 @@ std::optional<std::string> singularity_violation(const Model& model, const Safet
   Eigen::Index arm = 0;
   const double serial = s.serial.minCoeff(&arm);
   if (!(serial >= safety.serial_margin))
-    return fmt::format("serial singularity of arm {}: |d.e|/(L1 L2) = {:.3e} < safety.serial_margin = {:.1e}",
-                       arm + 1, serial, safety.serial_margin);
+    return fmt::format("serial singularity of arm {}: |d.e|/(L1 L2) = {:.3e} < safety.serial_margin = {:.1e}", arm + 1,
+                       serial, safety.serial_margin);
   if (!(s.parallel >= safety.parallel_margin))
     return fmt::format("parallel singularity: |det(d1,d2,d3)|/L2^3 = {:.3e} < safety.parallel_margin = {:.1e}",
                        s.parallel, safety.parallel_margin);

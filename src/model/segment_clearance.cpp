@@ -18,7 +18,9 @@ Interval hull(double a, double b, double widen) { return {std::min(a, b) - widen
 Interval operator+(Interval a, Interval b) { return {a.lo + b.lo, a.hi + b.hi}; }
 Interval operator-(Interval a, Interval b) { return {a.lo - b.hi, a.hi - b.lo}; }
 Interval operator+(Interval a, double c) { return {a.lo + c, a.hi + c}; }
-Interval operator*(double c, Interval a) { return c >= 0 ? Interval{c * a.lo, c * a.hi} : Interval{c * a.hi, c * a.lo}; }
+Interval operator*(double c, Interval a) {
+  return c >= 0 ? Interval{c * a.lo, c * a.hi} : Interval{c * a.hi, c * a.lo};
+}
 Interval operator*(Interval a, Interval b) {
   const double p = a.lo * b.lo, q = a.lo * b.hi, r = a.hi * b.lo, s = a.hi * b.hi;
   return {std::min({p, q, r, s}), std::max({p, q, r, s})};
@@ -33,7 +35,7 @@ Interval sqrt_of_positive(Interval a) { return {std::sqrt(a.lo), std::sqrt(a.hi)
 Interval divide_by_positive(Interval a, Interval b) { return a * Interval{1 / b.hi, 1 / b.lo}; }
 Interval cosine_range(Interval a) { return {std::max(a.lo, -1.0), std::min(a.hi, 1.0)}; }
 
-constexpr double kWiden = 1e-12;       // [m]: the rounding of the path's points and of these bounds
+constexpr double kWiden = 1e-12;        // [m]: the rounding of the path's points and of these bounds
 constexpr double kMeasureSlack = 1e-9;  // a proven piece clears each normalised limit by this much
 constexpr int kMaxDepth = 30;           // halvings: pieces down to ~1e-9 of the segment
 constexpr int kBudget = 4000;           // pieces bounded before leaving the segment to the dense scan
@@ -42,7 +44,7 @@ constexpr int kBudget = 4000;           // pieces bounded before leaving the seg
 /// sqrt(R^2 - K^2) / L2 on the elbow-out branch) and |det(d1, d2, d3)|.
 struct Limits {
   std::array<double, 3> h_min;  // per chain [m^2]
-  double det_min;  // [m^3]
+  double det_min;               // [m^3]
 };
 
 /// The elbow-out inverse kinematics of chain_inverse_kinematics_t, in closed form without angles:
@@ -79,8 +81,8 @@ bool piece_clear(const Model& m, const Limits& lim, const Vec3& p0, const Vec3& 
   for (int i = 0; i < kNumChains; ++i)
     if (!bound_forearm(m, lim, i, p0, p1, world, d[i])) return false;
   const auto& [a, b, c] = d;
-  const Interval det = a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
-                       a[2] * (b[0] * c[1] - b[1] * c[0]);
+  const Interval det =
+      a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
   return det.lo >= lim.det_min || det.hi <= -lim.det_min;
 }
 

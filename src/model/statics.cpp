@@ -19,8 +19,7 @@ StaticEquilibrium static_equilibrium(const Model& model, const Vec6& q) {
   StaticEquilibrium s;
   s.multiplier = lu.solve(-Q.segment<3>(kPlatform));
   // Arm rows: tau_i = -Q_phi_i - G(i, phi_i) lambda_i.
-  for (int i = 0; i < kNumChains; ++i)
-    s.torque[i] = -Q[kArms + i] - G(i, kArms + i) * s.multiplier[i];
+  for (int i = 0; i < kNumChains; ++i) s.torque[i] = -Q[kArms + i] - G(i, kArms + i) * s.multiplier[i];
   return s;
 }
 

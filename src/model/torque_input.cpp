@@ -8,8 +8,8 @@
 
 #include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
-#include "deltasim/model/trajectory.hpp"
 #include "deltasim/model/statics.hpp"
+#include "deltasim/model/trajectory.hpp"
 
 namespace deltasim {
 namespace {
@@ -102,10 +102,18 @@ MotorTorque TorqueInput::continuous(const ActuatorState* s, int i, double t, con
   const double omega = 2.0 * std::numbers::pi * c.frequency;
   MotorTorque out;
   switch (c.kind) {
-    case InputKind::constant: out.value = c.torque; break;
-    case InputKind::hold: out.value = m.hold; break;
-    case InputKind::sinusoid: out.value = c.offset + c.amplitude * phase_at(s, i, t).sin; break;
-    case InputKind::table: out.value = interpolate_table(c.table_time, c.table_torque, t); break;
+    case InputKind::constant:
+      out.value = c.torque;
+      break;
+    case InputKind::hold:
+      out.value = m.hold;
+      break;
+    case InputKind::sinusoid:
+      out.value = c.offset + c.amplitude * phase_at(s, i, t).sin;
+      break;
+    case InputKind::table:
+      out.value = interpolate_table(c.table_time, c.table_torque, t);
+      break;
     case InputKind::pd: {
       const Phase phase = phase_at(s, i, t);
       const double ref = m.offset + c.amplitude * phase.sin;

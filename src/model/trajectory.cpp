@@ -63,7 +63,7 @@ bool path_clear(const Model& model, const SafetyConfig& safety, const Trajectory
 /// and the payload schedule both take their times from here, summed in the same order, so that
 /// a pick or a place falls exactly on a segment's start.
 struct CycleTiming {
-  double lead = 0;                      ///< the first cycle's pick dwell, before any motion [s]
+  double lead = 0;                       ///< the first cycle's pick dwell, before any motion [s]
   std::vector<double> durations, dwell;  ///< per segment, 6 per cycle
 };
 
@@ -203,8 +203,8 @@ std::vector<double> Trajectory::breakpoints() const {
 
 bool Trajectory::stays_on_segments() const {
   // Both profiles rise monotonically from 0 to 1 (double_s when its phases have non-negative lengths).
-  if (config_.profile == ProfileKind::double_s &&
-      !(config_.accel_fraction > 0 && config_.accel_fraction <= 0.5 && config_.jerk_fraction > 0 && config_.jerk_fraction <= 0.5))
+  if (config_.profile == ProfileKind::double_s && !(config_.accel_fraction > 0 && config_.accel_fraction <= 0.5 &&
+                                                    config_.jerk_fraction > 0 && config_.jerk_fraction <= 0.5))
     return false;
   return std::isfinite(end_time()) && std::all_of(segments_.begin(), segments_.end(), [](const Segment& s) {
            return std::isfinite(s.t0) && s.T > 0 && s.dwell >= 0;
@@ -223,11 +223,11 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
   for (std::size_t k = 1; k < w.size(); ++k) {
     const auto phi = inverse_kinematics(model, w[k]);
     if (!phi)
-      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: {}", k, w[k].x(),
-                         w[k].y(), w[k].z(), out_of_reach_reason(model, w[k]));
+      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is outside the workspace: {}", k,
+                         w[k].x(), w[k].y(), w[k].z(), out_of_reach_reason(model, w[k]));
     if (auto v = singularity_violation(model, safety, (Vec6() << w[k], *phi).finished()))
-      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is at or near a {}", k, w[k].x(), w[k].y(),
-                         w[k].z(), *v);
+      return fmt::format("trajectory: waypoint {} at ({:.6g}, {:.6g}, {:.6g}) m is at or near a {}", k, w[k].x(),
+                         w[k].y(), w[k].z(), *v);
   }
   // Then the path between them. Every point of it lies on a straight segment between two
   // waypoints, and what is checked depends on the point alone: bounds that show each distinct
@@ -242,14 +242,15 @@ std::optional<std::string> check_trajectory(const Model& model, const SafetyConf
     const PathPoint pt = path.at(t);
     const auto phi = inverse_kinematics(model, pt.p);
     if (!phi)
-      return fmt::format("trajectory: the path from waypoint {} to waypoint {} leaves the workspace at t = {:.6g} s, "
-                         "p = ({:.6g}, {:.6g}, {:.6g}) m: {}",
-                         path.target_at(t) - 1, path.target_at(t), t, pt.p.x(), pt.p.y(), pt.p.z(),
-                         out_of_reach_reason(model, pt.p));
+      return fmt::format(
+          "trajectory: the path from waypoint {} to waypoint {} leaves the workspace at t = {:.6g} s, "
+          "p = ({:.6g}, {:.6g}, {:.6g}) m: {}",
+          path.target_at(t) - 1, path.target_at(t), t, pt.p.x(), pt.p.y(), pt.p.z(), out_of_reach_reason(model, pt.p));
     if (auto v = singularity_violation(model, safety, (Vec6() << pt.p, *phi).finished()))
-      return fmt::format("trajectory: the path from waypoint {} to waypoint {} crosses a {} at t = {:.6g} s, "
-                         "p = ({:.6g}, {:.6g}, {:.6g}) m",
-                         path.target_at(t) - 1, path.target_at(t), *v, t, pt.p.x(), pt.p.y(), pt.p.z());
+      return fmt::format(
+          "trajectory: the path from waypoint {} to waypoint {} crosses a {} at t = {:.6g} s, "
+          "p = ({:.6g}, {:.6g}, {:.6g}) m",
+          path.target_at(t) - 1, path.target_at(t), *v, t, pt.p.x(), pt.p.y(), pt.p.z());
   }
   return std::nullopt;
 }

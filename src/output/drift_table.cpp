@@ -62,7 +62,8 @@ void write_drift_table(Hdf5File& file, const std::vector<DriftRow>& rows) {
   const hid_t space = H5Screate_simple(1, &n, nullptr);
   const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
   H5Pset_obj_track_times(plist, false);
-  const hid_t set = H5Dcreate2(static_cast<hid_t>(file.id()), "drift_table", type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+  const hid_t set =
+      H5Dcreate2(static_cast<hid_t>(file.id()), "drift_table", type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
   const herr_t status = set < 0 ? -1 : H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, records.data());
   if (set >= 0) H5Dclose(set);
   H5Pclose(plist);
@@ -71,6 +72,5 @@ void write_drift_table(Hdf5File& file, const std::vector<DriftRow>& rows) {
   H5Tclose(name_type);
   if (status < 0) throw OutputError("HDF5: writing /drift_table failed");
 }
-
 
 }  // namespace deltasim

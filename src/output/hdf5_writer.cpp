@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cerrno>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -125,8 +125,9 @@ class Series {
     }
     check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
     const hid_t file_type = mem_type == H5T_NATIVE_DOUBLE ? H5T_IEEE_F64LE : H5T_STD_I32LE;
-    dataset_ = Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),
-                      H5Dclose);
+    dataset_ =
+        Handle(checked(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), name),
+               H5Dclose);
     set_attribute(dataset_.get(), "columns", columns);
     set_attribute(dataset_.get(), "units", units);
     buffer_.resize(chunk_rows_ * row_bytes_);
@@ -166,7 +167,8 @@ class Series {
     check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
           "H5Sselect_hyperslab");
     Handle mem_space(checked(H5Screate_simple(rank_, count.data(), nullptr), "H5Screate_simple"), H5Sclose);
-    check(H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer_.data()), "H5Dwrite");
+    check(H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer_.data()),
+          "H5Dwrite");
     rows_ += pending_;
     pending_ = 0;
   }
@@ -190,7 +192,6 @@ Handle make_group(hid_t file, const char* name) {
   check(H5Pset_obj_track_times(plist.get(), false), "H5Pset_obj_track_times");
   return Handle(checked(H5Gcreate2(file, name, H5P_DEFAULT, plist.get(), H5P_DEFAULT), name), H5Gclose);
 }
-
 
 }  // namespace
 
@@ -238,8 +239,7 @@ struct Hdf5File::Impl {
   void open_journal() {
     const std::string name = journal_path(place->temporary());
     journaled.journal_fd = ::open(name.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (journaled.journal_fd < 0)
-      throw OutputError(fmt::format("cannot create '{}': {}", name, std::strerror(errno)));
+    if (journaled.journal_fd < 0) throw OutputError(fmt::format("cannot create '{}': {}", name, std::strerror(errno)));
   }
 };
 
@@ -263,8 +263,9 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
   const hid_t file = H5Fcreate(impl_->place->temporary().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   if (file < 0) {
     impl_->place->discard();
-    throw OutputError(fmt::format("cannot create the output file '{}' (as '{}'): check the directory and its permissions",
-                                  path, impl_->place->temporary()));
+    throw OutputError(
+        fmt::format("cannot create the output file '{}' (as '{}'): check the directory and its permissions", path,
+                    impl_->place->temporary()));
   }
   impl_->file = Handle(file, H5Fclose);
   try {
@@ -272,8 +273,9 @@ Hdf5File::Hdf5File(const std::string& path, const std::vector<std::filesystem::p
       impl_->open_journal();
       impl_->reserve(kMetadataRoom);  // before the first write: a full disk fails here, cleanly
     }
-    set_status(false, "the run did not finish: it is still running, or it was killed; the samples up to t_end were "
-                      "written");
+    set_status(false,
+               "the run did not finish: it is still running, or it was killed; the samples up to t_end were "
+               "written");
     checkpoint(kMetadataRoom);
   } catch (const OutputError&) {
     H5Fclose(impl_->file.get());
@@ -307,9 +309,10 @@ void Hdf5File::set_status(bool complete, const std::string& failure) {
 void Hdf5File::flush() {
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) {
     if (is_full_disk(impl_->journaled.journal_error)) impl_->full_disk = true;  // the journal found no room
-    throw OutputError(impl_->full_disk ? disk_full_message(impl_->path)
-                                       : fmt::format("writing '{}' failed: the disk may be full or the file system failed",
-                                                     impl_->path));
+    throw OutputError(
+        impl_->full_disk
+            ? disk_full_message(impl_->path)
+            : fmt::format("writing '{}' failed: the disk may be full or the file system failed", impl_->path));
   }
 }
 
@@ -369,7 +372,8 @@ Handle untimed_dataset_plist() {
 }  // namespace
 
 void Hdf5File::write_table(const std::string& path, const std::vector<double>& data, std::size_t rows, std::size_t cols,
-                           const std::vector<std::string>& columns, const std::vector<std::string>& units, bool integer) {
+                           const std::vector<std::string>& columns, const std::vector<std::string>& units,
+                           bool integer) {
   std::string name;
   Handle parent = parent_group(impl_->file.get(), path, name);
   const std::array<hsize_t, 2> dims{rows, cols};
@@ -382,7 +386,8 @@ void Hdf5File::write_table(const std::string& path, const std::vector<double>& d
   if (integer) {
     std::vector<long long> ints(data.size());
     for (std::size_t k = 0; k < data.size(); ++k) ints[k] = std::llround(data[k]);
-    if (!ints.empty()) check(H5Dwrite(set.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data()), path.c_str());
+    if (!ints.empty())
+      check(H5Dwrite(set.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data()), path.c_str());
   } else if (!data.empty()) {
     check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), path.c_str());
   }
@@ -412,8 +417,8 @@ namespace {
 /// One dataset of `dims`, shuffled and deflated in chunks of one slice of the first dimension
 /// (a 1-D array is one chunk).
 void write_compressed_array(hid_t file, const std::string& path, const std::vector<unsigned long long>& dims,
-                            hid_t file_type, hid_t memory_type, const void* data, const std::vector<std::string>& columns,
-                            const std::vector<std::string>& units) {
+                            hid_t file_type, hid_t memory_type, const void* data,
+                            const std::vector<std::string>& columns, const std::vector<std::string>& units) {
   std::string name;
   Handle parent = parent_group(file, path, name);
   const std::vector<hsize_t> shape(dims.begin(), dims.end());
@@ -428,9 +433,10 @@ void write_compressed_array(hid_t file, const std::string& path, const std::vect
     check(H5Pset_shuffle(plist.get()), "H5Pset_shuffle");
     check(H5Pset_deflate(plist.get(), 1), "H5Pset_deflate");
   }
-  Handle set(checked(H5Dcreate2(parent.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-                     path.c_str()),
-             H5Dclose);
+  Handle set(
+      checked(H5Dcreate2(parent.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+              path.c_str()),
+      H5Dclose);
   if (!empty) check(H5Dwrite(set.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path.c_str());
   set_attribute(set.get(), "columns", columns);
   set_attribute(set.get(), "units", units);
@@ -443,8 +449,9 @@ void Hdf5File::write_array(const std::string& path, const std::vector<unsigned l
   write_compressed_array(impl_->file.get(), path, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, columns, units);
 }
 
-void Hdf5File::write_array(const std::string& path, const std::vector<unsigned long long>& dims, const std::uint8_t* data,
-                           const std::vector<std::string>& columns, const std::vector<std::string>& units) {
+void Hdf5File::write_array(const std::string& path, const std::vector<unsigned long long>& dims,
+                           const std::uint8_t* data, const std::vector<std::string>& columns,
+                           const std::vector<std::string>& units) {
   write_compressed_array(impl_->file.get(), path, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, data, columns, units);
 }
 
@@ -455,9 +462,10 @@ void Hdf5File::write_strings(const std::string& path, const std::vector<std::str
   Handle type = string_type();
   Handle space(checked(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose);
   Handle plist = untimed_dataset_plist();
-  Handle set(checked(H5Dcreate2(parent.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-                     path.c_str()),
-             H5Dclose);
+  Handle set(
+      checked(H5Dcreate2(parent.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+              path.c_str()),
+      H5Dclose);
   std::vector<const char*> data;
   for (const auto& v : values) data.push_back(v.c_str());
   if (!data.empty()) check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), path.c_str());
@@ -513,8 +521,10 @@ void write_case_attributes(long long location, const CaseConfig& config) {
   // Geometry, for animations: a scalar where the three chains agree, else one value per chain.
   const RobotConfig& robot = config.robot;
   for (const auto& [name, value] : {std::pair{"upper_arm_length", &robot.upper_arm_length},
-                                    {"forearm_length", &robot.forearm_length}, {"base_radius", &robot.base_radius},
-                                    {"platform_radius", &robot.platform_radius}, {"chain_angles", &robot.chain_angles}}) {
+                                    {"forearm_length", &robot.forearm_length},
+                                    {"base_radius", &robot.base_radius},
+                                    {"platform_radius", &robot.platform_radius},
+                                    {"chain_angles", &robot.chain_angles}}) {
     if (value->uniform())
       set_attribute(root, name, (*value)[0]);
     else
@@ -543,45 +553,53 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
       set_attribute(g, name, v);
   };
   // (pairs, not structured bindings: clang 14 cannot capture a binding in a lambda)
-  for (const auto& entry :
-       {std::pair{"motor.resistance", &MotorConfig::resistance}, {"motor.inductance", &MotorConfig::inductance},
-        {"motor.torque_constant", &MotorConfig::torque_constant}, {"motor.back_emf_constant", &MotorConfig::back_emf_constant},
-        {"motor.rotor_inertia", &MotorConfig::rotor_inertia}, {"motor.rated_current", &MotorConfig::rated_current},
-        {"motor.max_speed", &MotorConfig::max_speed},
-        {"motor.winding_thermal_resistance", &MotorConfig::winding_thermal_resistance},
-        {"motor.winding_time_constant", &MotorConfig::winding_time_constant},
-        {"motor.housing_thermal_resistance", &MotorConfig::housing_thermal_resistance},
-        {"motor.housing_time_constant", &MotorConfig::housing_time_constant},
-        {"motor.resistance_temperature", &MotorConfig::resistance_temperature},
-        {"motor.max_winding_temperature", &MotorConfig::max_winding_temperature}}) {
+  for (const auto& entry : {std::pair{"motor.resistance", &MotorConfig::resistance},
+                            {"motor.inductance", &MotorConfig::inductance},
+                            {"motor.torque_constant", &MotorConfig::torque_constant},
+                            {"motor.back_emf_constant", &MotorConfig::back_emf_constant},
+                            {"motor.rotor_inertia", &MotorConfig::rotor_inertia},
+                            {"motor.rated_current", &MotorConfig::rated_current},
+                            {"motor.max_speed", &MotorConfig::max_speed},
+                            {"motor.winding_thermal_resistance", &MotorConfig::winding_thermal_resistance},
+                            {"motor.winding_time_constant", &MotorConfig::winding_time_constant},
+                            {"motor.housing_thermal_resistance", &MotorConfig::housing_thermal_resistance},
+                            {"motor.housing_time_constant", &MotorConfig::housing_time_constant},
+                            {"motor.resistance_temperature", &MotorConfig::resistance_temperature},
+                            {"motor.max_winding_temperature", &MotorConfig::max_winding_temperature}}) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.motors[i].*field; });
   }
   per_arm("motor.rated_torque", [&d](int i) { return d.rated_torque(i); });  // resolved: what the margins used
   per_arm("motor.peak_torque", [&d](int i) { return d.peak_torque(i); });
-  for (const auto& entry :
-       {std::pair{"gearbox.ratio", &GearboxConfig::ratio}, {"gearbox.efficiency", &GearboxConfig::efficiency},
-        {"gearbox.power_smoothing", &GearboxConfig::power_smoothing}, {"gearbox.viscous", &GearboxConfig::viscous},
-        {"gearbox.coulomb", &GearboxConfig::coulomb}, {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed},
-        {"gearbox.inertia", &GearboxConfig::inertia}}) {
+  for (const auto& entry : {std::pair{"gearbox.ratio", &GearboxConfig::ratio},
+                            {"gearbox.efficiency", &GearboxConfig::efficiency},
+                            {"gearbox.power_smoothing", &GearboxConfig::power_smoothing},
+                            {"gearbox.viscous", &GearboxConfig::viscous},
+                            {"gearbox.coulomb", &GearboxConfig::coulomb},
+                            {"gearbox.coulomb_speed", &GearboxConfig::coulomb_speed},
+                            {"gearbox.inertia", &GearboxConfig::inertia}}) {
     const auto field = entry.second;
     per_arm(entry.first, [&d, field](int i) { return d.gearboxes[i].*field; });
   }
   for (const auto& entry : {std::pair{"gearbox.rated_torque", &GearboxConfig::rated_torque},
                             {"gearbox.peak_torque", &GearboxConfig::peak_torque}}) {
     const auto field = entry.second;  // where rated: NaN on an arm whose gearbox is not
-    if (std::any_of(d.gearboxes.begin(), d.gearboxes.end(), [field](const GearboxConfig& box) { return (box.*field).has_value(); }))
+    if (std::any_of(d.gearboxes.begin(), d.gearboxes.end(),
+                    [field](const GearboxConfig& box) { return (box.*field).has_value(); }))
       per_arm(entry.first, [&d, field](int i) { return (d.gearboxes[i].*field).value_or(std::nan("")); });
   }
   set_attribute(g, "ambient_temperature", d.ambient_temperature);
   set_attribute(g, "thermal", static_cast<long>(d.thermal ? 1 : 0));
   set_attribute(g, "current_loop.bandwidth", c.bandwidth);
-  per_arm("current_loop.kp", [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
+  per_arm("current_loop.kp",
+          [&](int i) { return c.proportional_gain(d.motors[i]); });  // as used: each arm's L wc unless given
   per_arm("current_loop.ki", [&](int i) { return c.integral_gain(d.motors[i]); });
   set_attribute(g, "current_loop.voltage_limit", c.voltage_limit);
   set_attribute(g, "current_loop.current_limit", c.current_limit);
   if (d.mode == DriveMode::position)
-    for (auto [name, value] : {std::pair{"position_loop.kp", p.kp}, {"position_loop.ki", p.ki}, {"position_loop.kd", p.kd},
+    for (auto [name, value] : {std::pair{"position_loop.kp", p.kp},
+                               {"position_loop.ki", p.ki},
+                               {"position_loop.kd", p.kd},
                                {"position_loop.velocity_feedforward", p.velocity_feedforward},
                                {"position_loop.sample_rate", p.sample_rate}})
       set_attribute(g, name, value);
@@ -593,7 +611,7 @@ void write_drive_attributes(hid_t run, const DriveConfig& d) {
 struct Hdf5Writer::Impl {
   std::unique_ptr<Hdf5File> owned;  // when the writer made the file itself
   Hdf5File* file = nullptr;
-  Handle group;                     // where the run goes: the root, or one group per run
+  Handle group;  // where the run goes: the root, or one group per run
   bool at_root = true;
   Handle state, input, diagnostics, solver;
   std::vector<Series> series;  // in the order write() fills them
@@ -736,8 +754,9 @@ void Hdf5Writer::write(const Sample& s) {
   Impl& m = *impl_;
   if (s.drive) {
     if (!m.current) {
-      for (auto [id, path] : {std::pair{&m.current, "drive/current"}, std::pair{&m.voltage, "drive/voltage"},
-                              std::pair{&m.shaft_torque, "drive/shaft_torque"}, std::pair{&m.shaft_speed, "drive/shaft_speed"}})
+      for (auto [id, path] :
+           {std::pair{&m.current, "drive/current"}, std::pair{&m.voltage, "drive/voltage"},
+            std::pair{&m.shaft_torque, "drive/shaft_torque"}, std::pair{&m.shaft_speed, "drive/shaft_speed"}})
         *id = add_series(path, sample_dataset(path).columns, sample_dataset(path).units);
     }
     write_series(*m.current, s.current.data());
@@ -754,7 +773,8 @@ void Hdf5Writer::write(const Sample& s) {
   }
   if (s.tracking) {
     if (!m.reference)
-      m.reference = add_series("reference/q", sample_dataset("reference/q").columns, sample_dataset("reference/q").units);
+      m.reference =
+          add_series("reference/q", sample_dataset("reference/q").columns, sample_dataset("reference/q").units);
     write_series(*m.reference, s.reference.data());
   }
   if (s.inverse) {
@@ -807,7 +827,9 @@ void Hdf5Writer::finish(const RunSummary& r) {
   const hid_t group = m.group.get();
   for (const SummaryField& f : summary_fields()) {
     if (!f.in_file || !field_applies(f, m.reference.has_value(), m.current.has_value(), r.drive)) continue;
-    const hid_t where = f.place == FieldPlace::solver ? m.solver.get() : f.place == FieldPlace::diagnostics ? m.diagnostics.get() : group;
+    const hid_t where = f.place == FieldPlace::solver        ? m.solver.get()
+                        : f.place == FieldPlace::diagnostics ? m.diagnostics.get()
+                                                             : group;
     const std::string name(f.name);
     std::visit([&](const auto& v) { set_attribute(where, name.c_str(), v); }, f.get(r));
   }

@@ -308,8 +308,10 @@ long recover_journal(const std::string& path) {
   bool has_length = false;
   for (std::uint64_t at = 0;;) {
     std::uint64_t head[2];
-    if (at + sizeof head > journal_size || !pread_all(jfd, reinterpret_cast<unsigned char*>(head), sizeof head, at)) break;
-    if (head[1] > journal_size || at + sizeof head + head[1] + sizeof(std::uint64_t) > journal_size) break;  // cut short
+    if (at + sizeof head > journal_size || !pread_all(jfd, reinterpret_cast<unsigned char*>(head), sizeof head, at))
+      break;
+    if (head[1] > journal_size || at + sizeof head + head[1] + sizeof(std::uint64_t) > journal_size)
+      break;  // cut short
     Record rec{head[0], std::vector<unsigned char>(head[1])};
     std::uint64_t seal = 0;
     if (!pread_all(jfd, rec.bytes.data(), rec.bytes.size(), at + sizeof head) ||

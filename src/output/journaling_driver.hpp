@@ -23,13 +23,13 @@ namespace deltasim {
 /// One file's state, owned by the writer, shared with the driver's callbacks.
 struct JournaledFile {
   int fd = -1;
-  haddr_t eoa = 0;  ///< HDF5's end of allocation
-  haddr_t eof = 0;  ///< the file's size on disk
-  int journal_fd = -1;        ///< the undo journal, or -1 (no journal: plain sec2 behaviour)
-  haddr_t committed = 0;      ///< the allocation at the last checkpoint: bytes below it are journaled
+  haddr_t eoa = 0;        ///< HDF5's end of allocation
+  haddr_t eof = 0;        ///< the file's size on disk
+  int journal_fd = -1;    ///< the undo journal, or -1 (no journal: plain sec2 behaviour)
+  haddr_t committed = 0;  ///< the allocation at the last checkpoint: bytes below it are journaled
   haddr_t journal_end = 0;
   std::vector<std::pair<haddr_t, haddr_t>> saved;  ///< ranges journaled since the last checkpoint
-  int journal_error = 0;  ///< errno of a failed journal write (the block was then not written)
+  int journal_error = 0;                           ///< errno of a failed journal write (the block was then not written)
 };
 
 /// `fapl` uses the journaling driver on `file` (which must outlive the HDF5 file). Returns

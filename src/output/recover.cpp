@@ -43,9 +43,10 @@ RecoveredFile recover_partial(const std::string& path) {
   const Hdf5Handle handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   const hid_t file = handle.get();
   if (!handle.ok())
-    throw OutputError(fmt::format("'{}' cannot be recovered: it is not an HDF5 file deltasim finished a checkpoint of "
-                                  "(a run killed before its first checkpoint leaves nothing)",
-                                  path));
+    throw OutputError(
+        fmt::format("'{}' cannot be recovered: it is not an HDF5 file deltasim finished a checkpoint of "
+                    "(a run killed before its first checkpoint leaves nothing)",
+                    path));
   result.status = read_string_attribute(file, "status");
   long long samples = 0;
   if (number_attribute(file, "samples", H5T_NATIVE_LLONG, samples)) result.samples = samples;

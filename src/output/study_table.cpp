@@ -20,11 +20,16 @@ constexpr unsigned long long kRoomPerRun = 512;
 
 bool has_group(const StudyTableLayout& layout, MetricGroup g) {
   switch (g) {
-    case MetricGroup::common: return true;
-    case MetricGroup::timing: return layout.wall_time;
-    case MetricGroup::arm_torques: return layout.arm_torques;
-    case MetricGroup::tracking: return layout.tracking;
-    case MetricGroup::drive: return layout.drive;
+    case MetricGroup::common:
+      return true;
+    case MetricGroup::timing:
+      return layout.wall_time;
+    case MetricGroup::arm_torques:
+      return layout.arm_torques;
+    case MetricGroup::tracking:
+      return layout.tracking;
+    case MetricGroup::drive:
+      return layout.drive;
   }
   return false;
 }
@@ -136,7 +141,8 @@ void StudyTableWriter::finish(const StudyRows& rows) {
 StudyRows study_rows_from_columns(const std::vector<StudyColumn>& columns, std::size_t runs, const std::string& path) {
   auto find = [&](std::string_view name) -> const StudyColumn* {
     for (const StudyColumn& c : columns)
-      if (c.path.size() == name.size() + 5 && c.path.compare(5, std::string::npos, name) == 0 && c.path.rfind("runs/", 0) == 0)
+      if (c.path.size() == name.size() + 5 && c.path.compare(5, std::string::npos, name) == 0 &&
+          c.path.rfind("runs/", 0) == 0)
         return &c;
     return nullptr;
   };

@@ -14,13 +14,15 @@ namespace {
 
 std::vector<double> row_major(const Eigen::MatrixXd& m) {
   std::vector<double> out(static_cast<std::size_t>(m.size()));
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), m.rows(), m.cols()) = m;
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), m.rows(), m.cols()) =
+      m;
   return out;
 }
 
 }  // namespace
 
-void write_system_run_group(Hdf5File& file, const std::string& group, const MechanicalSystem& system, const SystemRun& run) {
+void write_system_run_group(Hdf5File& file, const std::string& group, const MechanicalSystem& system,
+                            const SystemRun& run) {
   const std::string at = group.empty() ? "" : group + "/";
   const int n = system.coordinates(), m = system.constraints();
   std::vector<std::string> names, units, rates, accelerations, multipliers, multiplier_units, constraints, g_units,
@@ -53,11 +55,14 @@ void write_system_run_group(Hdf5File& file, const std::string& group, const Mech
     file.write_table(at + "diagnostics/energy",
                      std::vector<double>(run.energy.data(), run.energy.data() + run.energy.size()), samples, 1, {"E"},
                      {"J"});
-  for (const auto& [name, value] :
-       {std::pair{"steps", run.stats.steps}, {"residual_evals", run.stats.residual_evals},
-        {"jacobian_evals", run.stats.jacobian_evals}, {"linear_setups", run.stats.linear_setups},
-        {"nonlinear_iters", run.stats.nonlinear_iters}, {"nonlinear_conv_fails", run.stats.nonlinear_conv_fails},
-        {"error_test_fails", run.stats.error_test_fails}, {"projections", run.projections}})
+  for (const auto& [name, value] : {std::pair{"steps", run.stats.steps},
+                                    {"residual_evals", run.stats.residual_evals},
+                                    {"jacobian_evals", run.stats.jacobian_evals},
+                                    {"linear_setups", run.stats.linear_setups},
+                                    {"nonlinear_iters", run.stats.nonlinear_iters},
+                                    {"nonlinear_conv_fails", run.stats.nonlinear_conv_fails},
+                                    {"error_test_fails", run.stats.error_test_fails},
+                                    {"projections", run.projections}})
     file.set_group_attribute(at + "solver", name, value);
   file.set_group_number(at + "diagnostics", "max_abs_constraint", run.max_constraint);
   file.set_group_number(at + "diagnostics", "max_abs_constraint_velocity", run.max_constraint_velocity);

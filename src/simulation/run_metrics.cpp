@@ -80,7 +80,13 @@ void put_member(RunMetrics& m, const double* row) {
 template <auto Member>
 constexpr MetricField field(std::string_view name, std::string_view unit, MetricGroup group) {
   using T = std::decay_t<decltype(std::declval<RunMetrics>().*Member)>;
-  return {name, std::is_same_v<T, Vec3> ? 3u : 1u, unit, std::is_integral_v<T>, group, get_member<Member>, put_member<Member>};
+  return {name,
+          std::is_same_v<T, Vec3> ? 3u : 1u,
+          unit,
+          std::is_integral_v<T>,
+          group,
+          get_member<Member>,
+          put_member<Member>};
 }
 
 using G = MetricGroup;
@@ -136,8 +142,9 @@ bool case_has_drives(const CaseConfig& config) { return config.drive.mode != Dri
 
 bool case_tracks_reference(const CaseConfig& config) {
   if (case_has_drives(config)) return config.drive.mode == DriveMode::position;
-  return std::any_of(config.input.motors.begin(), config.input.motors.end(),
-                     [](const MotorInputConfig& m) { return m.kind == InputKind::pd || m.kind == InputKind::tracking; });
+  return std::any_of(config.input.motors.begin(), config.input.motors.end(), [](const MotorInputConfig& m) {
+    return m.kind == InputKind::pd || m.kind == InputKind::tracking;
+  });
 }
 
 std::size_t packed_metrics_size() {

@@ -54,11 +54,13 @@ void SummaryAccumulator::add(const Sample& s) {
     for (int i = 0; i < kNumChains; ++i) {
       const MotorConfig& m = d.motors[i];
       // The steady voltage this operating point needs (inductance aside): the supply's line.
-      const double resistance = s.thermal ? winding_resistance(m, s.winding_temperature[i]) : m.resistance;  // hot: less room
-      r.peak_supply_need[i] = std::max(r.peak_supply_need[i],
-                                       std::abs(resistance * s.current[i] + m.back_emf_constant * s.shaft_speed[i]));
+      const double resistance =
+          s.thermal ? winding_resistance(m, s.winding_temperature[i]) : m.resistance;  // hot: less room
+      r.peak_supply_need[i] =
+          std::max(r.peak_supply_need[i], std::abs(resistance * s.current[i] + m.back_emf_constant * s.shaft_speed[i]));
       ArmDriveConfig arm = d.arm(i);
-      if (s.thermal) arm.motor.resistance = winding_resistance(arm.motor, s.winding_temperature[i]);  // the hot copper's loss
+      if (s.thermal)
+        arm.motor.resistance = winding_resistance(arm.motor, s.winding_temperature[i]);  // the hot copper's loss
       const DrivePower p = drive_power(arm, s.current[i], s.voltage[i], s.v[kArms + i]);
       power.electrical += p.electrical;
       power.copper += p.copper;
@@ -123,14 +125,14 @@ void SummaryAccumulator::finish(RunSummary& summary) const {
   r.max_constraint = s.max_constraint;
   r.max_constraint_velocity = s.max_constraint_velocity;
   r.max_energy_error = s.max_energy_error;
-  for (double RunSummary::*f : {&RunSummary::peak_current, &RunSummary::peak_voltage, &RunSummary::electrical_energy,
-                                &RunSummary::regenerated_energy, &RunSummary::peak_regenerative_power,
-                                &RunSummary::copper_loss, &RunSummary::gear_loss, &RunSummary::friction_loss,
-                                &RunSummary::arm_work})
+  for (double RunSummary::*f :
+       {&RunSummary::peak_current, &RunSummary::peak_voltage, &RunSummary::electrical_energy,
+        &RunSummary::regenerated_energy, &RunSummary::peak_regenerative_power, &RunSummary::copper_loss,
+        &RunSummary::gear_loss, &RunSummary::friction_loss, &RunSummary::arm_work})
     r.*f = s.*f;
-  for (Vec3 RunSummary::*f : {&RunSummary::max_abs_current, &RunSummary::max_abs_voltage, &RunSummary::peak_shaft_torque,
-                              &RunSummary::peak_shaft_speed, &RunSummary::peak_supply_need,
-                              &RunSummary::peak_winding_temperature})
+  for (Vec3 RunSummary::*f :
+       {&RunSummary::max_abs_current, &RunSummary::max_abs_voltage, &RunSummary::peak_shaft_torque,
+        &RunSummary::peak_shaft_speed, &RunSummary::peak_supply_need, &RunSummary::peak_winding_temperature})
     r.*f = s.*f;
   r.rms_shaft_torque = (shaft2_ / n).cwiseSqrt();
   if (context_.drive) {
@@ -147,7 +149,8 @@ void SummaryAccumulator::finish(RunSummary& summary) const {
       // The last cycle's mean square current (the whole run's where the cycle has one sample).
       const double span = cycle_to_ - cycle_from_;
       const double mean_i2 = span > 0 ? cycle_i2_[i] / span : r.rms_current[i] * r.rms_current[i];
-      r.steady_state_winding_temperature[i] = steady_state_winding_temperature(d.motors[i], d.ambient_temperature, mean_i2);
+      r.steady_state_winding_temperature[i] =
+          steady_state_winding_temperature(d.motors[i], d.ambient_temperature, mean_i2);
     }
   }
   judge(context_, r);
@@ -190,8 +193,8 @@ void judge(const RecordContext& context, RunSummary& r) {
         {"gearbox_rms_torque", &r.gearbox_rated_torque_margin},
         {"gearbox_peak_torque", &r.gearbox_peak_torque_margin},
     }};
-    static constexpr std::array<const char*, 6> kLimits{"rated", "peak rating", "supply line", "max speed",
-                                                        "gearbox rated", "gearbox peak rating"};
+    static constexpr std::array<const char*, 6> kLimits{"rated",     "peak rating",   "supply line",
+                                                        "max speed", "gearbox rated", "gearbox peak rating"};
     for (std::size_t k = 0; k < margins.size(); ++k) {
       // The smallest finite margin: infinite where nothing is needed, NaN where nothing is rated.
       const Vec3& m = *margins[k].second;
@@ -212,10 +215,10 @@ void judge(const RecordContext& context, RunSummary& r) {
                   (d.motors[i].max_winding_temperature - d.ambient_temperature);
       Vec3::Index motor = 0;
       const double worst = rise.maxCoeff(&motor);
-      checks.push_back({fmt::format("winding_temperature {:.4g} degC at steady state against {:.4g} degC, motor {}",
-                                    r.steady_state_winding_temperature[motor], d.motors[motor].max_winding_temperature,
-                                    motor + 1),
-                        worst});
+      checks.push_back(
+          {fmt::format("winding_temperature {:.4g} degC at steady state against {:.4g} degC, motor {}",
+                       r.steady_state_winding_temperature[motor], d.motors[motor].max_winding_temperature, motor + 1),
+           worst});
     }
     long engaged = 0;
     const ActuatorEvent* first = nullptr;
@@ -232,9 +235,9 @@ void judge(const RecordContext& context, RunSummary& r) {
                                   *q.tracking_error),
                       r.max_settled_tracking_error / *q.tracking_error});
   if (r.tracking && q.platform_error)
-    checks.push_back({fmt::format("platform_error {:.3g} m against {:.3g} m required", r.max_platform_error,
-                                  *q.platform_error),
-                      r.max_platform_error / *q.platform_error});
+    checks.push_back(
+        {fmt::format("platform_error {:.3g} m against {:.3g} m required", r.max_platform_error, *q.platform_error),
+         r.max_platform_error / *q.platform_error});
   const auto worst = std::max_element(checks.begin(), checks.end(),
                                       [](const Check& a, const Check& b) { return a.severity < b.severity; });
   r.feasible = worst == checks.end() || worst->severity <= 1.0;
@@ -260,8 +263,8 @@ FieldValue member(const R& r) {
 }
 
 template <auto Member>
-constexpr SummaryField field(std::string_view name, std::string_view unit, P place, W when, std::string_view description,
-                             bool printed = false, bool in_file = true) {
+constexpr SummaryField field(std::string_view name, std::string_view unit, P place, W when,
+                             std::string_view description, bool printed = false, bool in_file = true) {
   using T = std::decay_t<decltype(std::declval<R>().*Member)>;
   const K kind = std::is_same_v<T, Vec3>          ? K::per_motor
                  : std::is_same_v<T, bool>        ? K::flag
@@ -288,7 +291,8 @@ const std::array kFields{
     field<&R::t_end>("t_end", "s", P::run, W::always, "time reached", true),
     field<&R::samples>("samples", "1", P::run, W::always, "output samples written"),
     field<&R::feasible>("feasible", "", P::run, W::verdict, "every requirement and margin met (docs/sizing.md)", true),
-    field<&R::limiting>("limiting", "", P::run, W::verdict, "the margin or requirement nearest to failing, or failing first", true),
+    field<&R::limiting>("limiting", "", P::run, W::verdict,
+                        "the margin or requirement nearest to failing, or failing first", true),
     solver_field("steps", &stat<&SolverStats::steps>, "integrator steps", true),
     solver_field("residual_evals", &stat<&SolverStats::residual_evals>, "residual (right-hand side) evaluations", true),
     solver_field("jacobian_evals", &stat<&SolverStats::jacobian_evals>, "Jacobian evaluations", true),
@@ -298,19 +302,24 @@ const std::array kFields{
     solver_field("error_test_fails", &stat<&SolverStats::error_test_fails>, "local error test failures"),
     solver_field("root_evals", &stat<&SolverStats::root_evals>, "switching-function evaluations"),
     field<&R::projections>("projections", "1", P::solver, W::always, "restarts after projection onto the constraints"),
-    SummaryField{"switching_events", "1", K::count, P::solver, W::drive, true, true, "drive limits engaged or released", &event_count},
+    SummaryField{"switching_events", "1", K::count, P::solver, W::drive, true, true, "drive limits engaged or released",
+                 &event_count},
     field<&R::restarts>("restarts", "1", P::solver, W::drive, "integrator restarts after a switching event"),
-    field<&R::max_constraint>("max_abs_constraint", "m^2", P::diagnostics, W::always, "max |g(q)| over the samples", true),
+    field<&R::max_constraint>("max_abs_constraint", "m^2", P::diagnostics, W::always, "max |g(q)| over the samples",
+                              true),
     field<&R::max_constraint_velocity>("max_abs_constraint_velocity", "m^2/s", P::diagnostics, W::always,
                                        "max |G(q) v| over the samples"),
-    field<&R::max_energy_error>("max_abs_energy_error", "J", P::diagnostics, W::always, "max |E(t) - E(0)|, E = T + V - W"),
-    field<&R::max_tracking_error>("max_tracking_error", "rad", P::diagnostics, W::tracking, "max |phi - phi_ref|", true),
+    field<&R::max_energy_error>("max_abs_energy_error", "J", P::diagnostics, W::always,
+                                "max |E(t) - E(0)|, E = T + V - W"),
+    field<&R::max_tracking_error>("max_tracking_error", "rad", P::diagnostics, W::tracking, "max |phi - phi_ref|",
+                                  true),
     field<&R::max_settled_tracking_error>("max_settled_tracking_error", "rad", P::diagnostics, W::tracking,
                                           "max |phi - phi_ref| from 0.05 s on", true),
     field<&R::rms_settled_tracking_error>("rms_settled_tracking_error", "rad", P::diagnostics, W::tracking,
                                           "RMS of |phi - phi_ref| from 0.05 s on"),
     field<&R::max_platform_error>("max_platform_error", "m", P::diagnostics, W::tracking, "max |p - p_ref|", true),
-    field<&R::peak_torque>("peak_torque", "N m", P::diagnostics, W::always, "max |tau| at the arms (after the gearbox)", true),
+    field<&R::peak_torque>("peak_torque", "N m", P::diagnostics, W::always, "max |tau| at the arms (after the gearbox)",
+                           true),
     field<&R::max_abs_torque>("max_abs_torque", "N m", P::diagnostics, W::always, "per motor max |tau| at the arm"),
     field<&R::rms_torque>("rms_torque", "N m", P::diagnostics, W::always, "per motor RMS torque at the arm"),
     field<&R::peak_current>("peak_current", "A", P::diagnostics, W::drive, "max |i|", true),
@@ -318,32 +327,39 @@ const std::array kFields{
     field<&R::rms_current>("rms_current", "A", P::diagnostics, W::drive, "per motor RMS current"),
     field<&R::peak_voltage>("peak_voltage", "V", P::diagnostics, W::drive, "max |u|", true),
     field<&R::max_abs_voltage>("max_abs_voltage", "V", P::diagnostics, W::drive, "per motor max |u|"),
-    field<&R::peak_shaft_torque>("peak_shaft_torque", "N m", P::diagnostics, W::drive, "per motor max |Kt i| at the shaft", true),
+    field<&R::peak_shaft_torque>("peak_shaft_torque", "N m", P::diagnostics, W::drive,
+                                 "per motor max |Kt i| at the shaft", true),
     field<&R::rms_shaft_torque>("rms_shaft_torque", "N m", P::diagnostics, W::drive, "per motor RMS of Kt i", true),
     field<&R::peak_shaft_speed>("peak_shaft_speed", "rad/s", P::diagnostics, W::drive, "per motor max |N phi'|", true),
     field<&R::peak_supply_need>("peak_supply_need", "V", P::diagnostics, W::drive,
                                 "per motor max |R i + Ke w_m|: the steady voltage the operating points need"),
-    field<&R::rated_torque_margin>("rated_torque_margin", "1", P::diagnostics, W::drive, "rated torque / RMS shaft torque", true),
-    field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive, "peak torque rating / peak shaft torque", true),
+    field<&R::rated_torque_margin>("rated_torque_margin", "1", P::diagnostics, W::drive,
+                                   "rated torque / RMS shaft torque", true),
+    field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive,
+                                  "peak torque rating / peak shaft torque", true),
     field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need", true),
-    field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed", true),
+    field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed",
+                                  true),
     field<&R::gearbox_rated_torque_margin>("gearbox_rated_torque_margin", "1", P::diagnostics, W::drive,
                                            "gearbox rated output torque / RMS arm torque (NaN: not rated)", true),
     field<&R::gearbox_peak_torque_margin>("gearbox_peak_torque_margin", "1", P::diagnostics, W::drive,
                                           "gearbox peak output torque / max |tau| at the arm (NaN: not rated)", true),
-    field<&R::steady_state_winding_temperature>("steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
-                                                "per motor: where the last cycle's mean copper loss balances the thermal network",
-                                                true),
+    field<&R::steady_state_winding_temperature>(
+        "steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
+        "per motor: where the last cycle's mean copper loss balances the thermal network", true),
     field<&R::peak_winding_temperature>("peak_winding_temperature", "degC", P::diagnostics, W::drive,
                                         "per motor: the hottest winding over the run (drive.thermal; else 0)", true),
     field<&R::electrical_energy>("electrical_energy", "J", P::diagnostics, W::drive, "integral of sum u i"),
     field<&R::supply_energy>("supply_energy", "J", P::diagnostics, W::drive,
                              "what the supply delivers (net on a regenerative bus, else the drawn part)", true),
-    field<&R::regenerated_energy>("regenerated_energy", "J", P::diagnostics, W::drive, "integral of max(0, -sum u i)", true),
-    field<&R::peak_regenerative_power>("peak_regenerative_power", "W", P::diagnostics, W::drive, "max of -sum u i", true),
+    field<&R::regenerated_energy>("regenerated_energy", "J", P::diagnostics, W::drive, "integral of max(0, -sum u i)",
+                                  true),
+    field<&R::peak_regenerative_power>("peak_regenerative_power", "W", P::diagnostics, W::drive, "max of -sum u i",
+                                       true),
     field<&R::copper_loss>("copper_loss", "J", P::diagnostics, W::drive, "integral of sum R i^2", true),
     field<&R::gear_loss>("gear_loss", "J", P::diagnostics, W::drive, "integral of the gear losses", true),
-    field<&R::friction_loss>("friction_loss", "J", P::diagnostics, W::drive, "integral of the gearbox friction's power", true),
+    field<&R::friction_loss>("friction_loss", "J", P::diagnostics, W::drive, "integral of the gearbox friction's power",
+                             true),
     field<&R::arm_work>("arm_work", "J", P::diagnostics, W::drive, "integral of sum tau phi'", true),
     field<&R::wall_seconds>("wall_seconds", "s", P::run, W::always, "wall time of the run", true, false),
 };
@@ -360,10 +376,14 @@ const SummaryField& summary_field(std::string_view name) {
 
 bool field_applies(const SummaryField& f, bool tracking, bool drive, bool judged) {
   switch (f.when) {
-    case FieldWhen::always: return true;
-    case FieldWhen::tracking: return tracking;
-    case FieldWhen::drive: return drive;
-    case FieldWhen::verdict: return drive && judged;
+    case FieldWhen::always:
+      return true;
+    case FieldWhen::tracking:
+      return tracking;
+    case FieldWhen::drive:
+      return drive;
+    case FieldWhen::verdict:
+      return drive && judged;
   }
   return false;
 }

@@ -47,50 +47,77 @@ const DatasetLayout& sample_dataset(std::string_view path) {
 
 bool sample_has(const Sample& s, const DatasetLayout& d) {
   switch (d.when) {
-    case DatasetLayout::When::always: return true;
-    case DatasetLayout::When::drive: return s.drive;
-    case DatasetLayout::When::tracking: return s.tracking;
-    case DatasetLayout::When::inverse: return s.inverse;
-    case DatasetLayout::When::thermal: return s.thermal;
+    case DatasetLayout::When::always:
+      return true;
+    case DatasetLayout::When::drive:
+      return s.drive;
+    case DatasetLayout::When::tracking:
+      return s.tracking;
+    case DatasetLayout::When::inverse:
+      return s.inverse;
+    case DatasetLayout::When::thermal:
+      return s.thermal;
   }
   return false;
 }
 
 void sample_row(const Sample& s, const DatasetLayout& d, double* row) {
   const std::string& p = d.path;
-  if (p == "time") *row = s.t;
-  else if (p == "state/q") copy(s.q, row);
-  else if (p == "state/v") copy(s.v, row);
-  else if (p == "state/lambda") copy(s.lambda, row);
-  else if (p == "input/tau") copy(s.tau, row);
-  else if (p == "diagnostics/constraint") copy(s.constraint, row);
-  else if (p == "diagnostics/constraint_velocity") copy(s.constraint_velocity, row);
-  else if (p == "diagnostics/energy") *row = s.energy;
-  else if (p == "solver/order") *row = s.order;
-  else if (p == "solver/step_size") *row = s.step;
-  else if (p == "drive/current") copy(s.current, row);
-  else if (p == "drive/voltage") copy(s.voltage, row);
-  else if (p == "drive/shaft_torque") copy(s.shaft_torque, row);
-  else if (p == "drive/shaft_speed") copy(s.shaft_speed, row);
-  else if (p == "drive/winding_temperature") copy(s.winding_temperature, row);
-  else if (p == "reference/q") copy(s.reference, row);
-  else if (p == "state/a") copy(s.acceleration, row);
-  else throw std::out_of_range("no sample dataset '" + p + "'");
+  if (p == "time")
+    *row = s.t;
+  else if (p == "state/q")
+    copy(s.q, row);
+  else if (p == "state/v")
+    copy(s.v, row);
+  else if (p == "state/lambda")
+    copy(s.lambda, row);
+  else if (p == "input/tau")
+    copy(s.tau, row);
+  else if (p == "diagnostics/constraint")
+    copy(s.constraint, row);
+  else if (p == "diagnostics/constraint_velocity")
+    copy(s.constraint_velocity, row);
+  else if (p == "diagnostics/energy")
+    *row = s.energy;
+  else if (p == "solver/order")
+    *row = s.order;
+  else if (p == "solver/step_size")
+    *row = s.step;
+  else if (p == "drive/current")
+    copy(s.current, row);
+  else if (p == "drive/voltage")
+    copy(s.voltage, row);
+  else if (p == "drive/shaft_torque")
+    copy(s.shaft_torque, row);
+  else if (p == "drive/shaft_speed")
+    copy(s.shaft_speed, row);
+  else if (p == "drive/winding_temperature")
+    copy(s.winding_temperature, row);
+  else if (p == "reference/q")
+    copy(s.reference, row);
+  else if (p == "state/a")
+    copy(s.acceleration, row);
+  else
+    throw std::out_of_range("no sample dataset '" + p + "'");
 }
 
 const DatasetLayout& event_layout() {
-  static const DatasetLayout events{"drive/events", {"t", "motor", "limit", "side", "engaged"}, {"s", "1", "1", "1", "1"},
+  static const DatasetLayout events{"drive/events",
+                                    {"t", "motor", "limit", "side", "engaged"},
+                                    {"s", "1", "1", "1", "1"},
                                     DatasetLayout::When::drive};
   return events;
 }
 
 const DatasetLayout& payload_event_layout() {
-  static const DatasetLayout events{"payload/events", {"t", "picked", "platform_mass", "energy"}, {"s", "1", "kg", "J"},
-                                    DatasetLayout::When::always};
+  static const DatasetLayout events{
+      "payload/events", {"t", "picked", "platform_mass", "energy"}, {"s", "1", "kg", "J"}, DatasetLayout::When::always};
   return events;
 }
 
-bool is_event_table(std::string_view path) { return path == event_layout().path || path == payload_event_layout().path; }
+bool is_event_table(std::string_view path) {
+  return path == event_layout().path || path == payload_event_layout().path;
+}
 
 std::vector<double> event_row(const ActuatorEvent& e) {
   return {e.t, e.motor + 1.0, static_cast<double>(e.limit), static_cast<double>(e.side), e.engaged ? 1.0 : 0.0};

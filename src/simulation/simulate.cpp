@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/model/drive.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/dynamics.hpp"
@@ -32,7 +32,8 @@ class SingularityError : public std::runtime_error {
 /// largest step the run has taken (a measure that does not depend on the run's duration).
 class CollapseMonitor {
  public:
-  CollapseMonitor(const SolverConfig& c, double t0) : window_(c.collapse_window), fraction_(c.collapse_fraction), times_{t0} {}
+  CollapseMonitor(const SolverConfig& c, double t0)
+      : window_(c.collapse_window), fraction_(c.collapse_fraction), times_{t0} {}
   void record(double t, double h, long steps) {
     largest_ = std::max(largest_, h);
     times_.push_back(t);
@@ -135,7 +136,8 @@ std::vector<Stop> stop_times(const ActuatorView& input, const std::vector<Payloa
   for (const PayloadSchedule::Change& c : payload) stops.push_back({c.t, false});  // (inside (t0, t_end) already)
   const double period = input.sample_period();
   if (period > 0)
-    for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k) stops.push_back({t0 + static_cast<double>(k) * period, true});
+    for (long k = 1; t0 + static_cast<double>(k) * period < t_end; ++k)
+      stops.push_back({t0 + static_cast<double>(k) * period, true});
   std::sort(stops.begin(), stops.end(), [](const Stop& a, const Stop& b) { return a.t < b.t; });
   // A breakpoint on a controller sample is one stop, a sample (IDA rejects a stop time it already reached).
   std::vector<Stop> merged;
@@ -176,7 +178,8 @@ class Run {
     needs_rate_ = formulation_->mechanical_state_needs_rate();
   }
 
-  RunSummary run(const ProgressFn& progress, const std::atomic<bool>* stop, std::chrono::steady_clock::time_point start);
+  RunSummary run(const ProgressFn& progress, const std::atomic<bool>* stop,
+                 std::chrono::steady_clock::time_point start);
 
  private:
   const double* actuator_states(const double* state) const {
@@ -238,8 +241,8 @@ void Run::emit(double t, int order, double h) {
   const ConstraintResidual residual = constraint_and_velocity(model_, s.q, s.v);
   out.constraint = residual.g;
   out.constraint_velocity = residual.gv;
-  out.energy = kinetic_energy(model_, s.q, s.v) + potential_energy(model_, s.q) - (t > t0_ ? integrator_->work(t) : 0.0) -
-               payload_energy_;
+  out.energy = kinetic_energy(model_, s.q, s.v) + potential_energy(model_, s.q) -
+               (t > t0_ ? integrator_->work(t) : 0.0) - payload_energy_;
   out.order = order;
   out.step = h;
   out.drive = input_.electrical_state(t, s.q, s.v, actuator_states(y_.data()), out.current, out.voltage);
@@ -266,7 +269,8 @@ double Run::valid_until(double t_prev, double t, std::optional<std::string>& vio
     ida.interpolate_state(time, y_);
     return singularity_violation(model_, config_.safety, formulation_->mechanical_state(time, y_.data(), nullptr).q);
   };
-  violation = singularity_violation(model_, config_.safety, formulation_->mechanical_state(t, ida.current_state(), nullptr).q);
+  violation =
+      singularity_violation(model_, config_.safety, formulation_->mechanical_state(t, ida.current_state(), nullptr).q);
   if (!violation) return t;
   double lo = t_prev, hi = t;
   for (int k = 0; k < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++k) {
@@ -286,8 +290,8 @@ bool Run::switch_at_root(double t) {
   if (!ida.at_root()) return false;
   ida.interpolate(t, y_, yp_);
   const MechanicalState now = formulation_->mechanical_state(t, y_.data(), nullptr);
-  if (!actuator_->switch_modes(actuator_state_, t, now.q, now.v, actuator_states(y_.data()), ida.root_directions().data(),
-                               summary_.events))
+  if (!actuator_->switch_modes(actuator_state_, t, now.q, now.v, actuator_states(y_.data()),
+                               ida.root_directions().data(), summary_.events))
     return false;
   ida.reinit(y_, yp_);
   ++summary_.restarts;
@@ -338,8 +342,9 @@ bool Run::change_payload(double t, bool restarted) {
   actuator_state_.reference.time = NAN;  // the cached feed-forward is the old model's dynamics
   // The feed-forward jumps with the model, and a limit's switching function with it: a crossing
   // the restart would start past, so the modes switch here (as at a controller sample).
-  if (roots) switch_at_sample(formulation, *actuator_, actuator_state_, t, y_.data(), actuator_states(y_.data()), now, sw,
-                              summary_.events);
+  if (roots)
+    switch_at_sample(formulation, *actuator_, actuator_state_, t, y_.data(), actuator_states(y_.data()), now, sw,
+                     summary_.events);
   formulation.restart_values(t, y_, yp_);
   const double energy = kinetic_energy(model_, now.q, now.v) + potential_energy(model_, now.q) - before;
   payload_energy_ += energy;
@@ -359,11 +364,14 @@ void Run::project(double t, bool restarted) {
   }
 }
 
-RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop, std::chrono::steady_clock::time_point start) {
+RunSummary Run::run(const ProgressFn& progress, const std::atomic<bool>* stop,
+                    std::chrono::steady_clock::time_point start) {
   Integrator& ida = *integrator_;
   // Output grid t_k = k * interval; the last sample sits exactly on t_end.
   const long n_intervals = std::max(1L, std::lround(t_end_ / config_.output.interval));
-  auto sample_time = [&](long k) { return k == n_intervals ? t_end_ : t0_ + static_cast<double>(k) * config_.output.interval; };
+  auto sample_time = [&](long k) {
+    return k == n_intervals ? t_end_ : t0_ + static_cast<double>(k) * config_.output.interval;
+  };
   emit(t0_, 0, 0.0);
   long next = 1;
   stops_ = stop_times(input_, payload_changes_, t0_, t_end_);

@@ -29,7 +29,8 @@ struct Rows {
   std::vector<double> q, v, a, lambda, g, gv, energy;
   void append(std::vector<double>& to, const Eigen::VectorXd& x) { to.insert(to.end(), x.data(), x.data() + x.size()); }
   static Eigen::MatrixXd matrix(const std::vector<double>& data, Eigen::Index rows, Eigen::Index cols) {
-    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(data.data(), rows, cols);
+    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(data.data(), rows,
+                                                                                                    cols);
   }
 };
 
@@ -40,9 +41,10 @@ SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& so
   const auto start = std::chrono::steady_clock::now();
   SolverConfig config = solver;
   if (config.integrator == IntegratorKind::arkode)
-    throw std::invalid_argument(fmt::format("system {}: ARKODE integrates the Delta's task-space ODE only; use "
-                                            "solver.integrator = \"ida\"",
-                                            system.name()));
+    throw std::invalid_argument(
+        fmt::format("system {}: ARKODE integrates the Delta's task-space ODE only; use "
+                    "solver.integrator = \"ida\"",
+                    system.name()));
   config.integrator = IntegratorKind::ida;
   const SystemFormulation f(system, config);
   const int n = system.coordinates(), m = system.constraints();
@@ -90,8 +92,9 @@ SystemRun simulate_system(const MechanicalSystem& system, const SolverConfig& so
         break;
       }
       if (integrator->stats().steps >= config.max_steps)
-        throw SolverError(fmt::format("solver.max_steps = {} reached at t = {:.9g} s", config.max_steps, integrator->time()),
-                          "MAX_STEPS", integrator->time());
+        throw SolverError(
+            fmt::format("solver.max_steps = {} reached at t = {:.9g} s", config.max_steps, integrator->time()),
+            "MAX_STEPS", integrator->time());
       const double t = integrator->step();
       for (; next < grid.size() && grid[next] <= t; ++next) {
         integrator->interpolate(grid[next], ys, yps);

@@ -14,10 +14,10 @@ namespace {
 
 /// The standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
 double normal_quantile(double p) {
-  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+  static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
                                  1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
   static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                 6.680131188771972e+01,  -1.328068155288572e+01};
+                                 6.680131188771972e+01, -1.328068155288572e+01};
   static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
                                  -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
   static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
@@ -52,7 +52,8 @@ std::vector<std::vector<double>> unit_samples(const StudyDefinition& s) {
     std::vector<std::size_t> strata(n);
     std::iota(strata.begin(), strata.end(), 0);
     for (std::size_t i = n; i > 1; --i) std::swap(strata[i - 1], strata[rng() % i]);  // Fisher-Yates
-    for (std::size_t i = 0; i < n; ++i) u[i][j] = (static_cast<double>(strata[i]) + open_unit(rng)) / static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i)
+      u[i][j] = (static_cast<double>(strata[i]) + open_unit(rng)) / static_cast<double>(n);
   }
   return u;
 }
@@ -97,8 +98,9 @@ std::vector<StudyPoint> expand_study(const StudyDefinition& s) {
       const auto& row = u[index[r]];
       for (std::size_t j = 0; j < s.random.size(); ++j) {
         const RandomParameter& q = s.random[j];
-        const double x = q.distribution == RandomParameter::Distribution::uniform ? q.low + (q.high - q.low) * row[j]
-                                                                                   : q.mean + q.std * normal_quantile(row[j]);
+        const double x = q.distribution == RandomParameter::Distribution::uniform
+                             ? q.low + (q.high - q.low) * row[j]
+                             : q.mean + q.std * normal_quantile(row[j]);
         p.values.emplace_back(q.key, fmt::format("{}", x));
       }
     }

@@ -46,16 +46,20 @@ Plugin& plugin() {
     if (handle) break;
   }
   if (!handle)
-    throw StudyError("started by mpirun, but this deltasim was built without MPI (libdeltasim_mpi.so not found beside it; "
-                     "install libopenmpi-dev and rebuild)");
-  auto load = [&](auto& fn, const char* name) { fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(handle, name)); };
+    throw StudyError(
+        "started by mpirun, but this deltasim was built without MPI (libdeltasim_mpi.so not found beside it; "
+        "install libopenmpi-dev and rebuild)");
+  auto load = [&](auto& fn, const char* name) {
+    fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(handle, name));
+  };
   load(p.init, "deltasim_mpi_init");
   load(p.rank, "deltasim_mpi_rank");
   load(p.finish, "deltasim_mpi_finish");
   load(p.abort, "deltasim_mpi_abort");
   load(p.distribute, "deltasim_mpi_distribute");
   load(p.work, "deltasim_mpi_work");
-  if (!p.init || !p.rank || !p.finish || !p.abort || !p.distribute || !p.work) throw StudyError("libdeltasim_mpi.so is incomplete");
+  if (!p.init || !p.rank || !p.finish || !p.abort || !p.distribute || !p.work)
+    throw StudyError("libdeltasim_mpi.so is incomplete");
   return p;
 }
 

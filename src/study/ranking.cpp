@@ -60,11 +60,16 @@ std::vector<RankedDesign> rank_designs(const StudyDefinition& study, const std::
     d.varied = varied_of(points[k], z);
     d.smallest_margin = smallest_margin(m);
     d.limiting = m.limiting;
-    if (z.objective == "mass") d.objective = z.mass.at(k);
-    else if (z.objective == "price") d.objective = z.price.at(k);
-    else if (z.objective == "rotor_inertia") d.objective = z.rotor_inertia.at(k);
-    else if (z.objective == "temperature") d.objective = m.steady_state_winding_temperature.maxCoeff();
-    else d.objective = d.smallest_margin;
+    if (z.objective == "mass")
+      d.objective = z.mass.at(k);
+    else if (z.objective == "price")
+      d.objective = z.price.at(k);
+    else if (z.objective == "rotor_inertia")
+      d.objective = z.rotor_inertia.at(k);
+    else if (z.objective == "temperature")
+      d.objective = m.steady_state_winding_temperature.maxCoeff();
+    else
+      d.objective = d.smallest_margin;
     out.push_back(std::move(d));
   }
   // Smaller is better, but for the margin; then the larger margin, then the earlier row (a total

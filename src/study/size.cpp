@@ -1,4 +1,3 @@
-#include "deltasim/study/design.hpp"
 #include "deltasim/study/size.hpp"
 
 #include <algorithm>
@@ -12,11 +11,12 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "deltasim/study/ranking.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/config/toml_bounds.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/ranking.hpp"
 
 namespace deltasim {
 namespace {
@@ -79,7 +79,8 @@ void check_entries(const std::vector<CatalogEntry>& entries, const char* kind, c
 
 /// The keys a design sets, in order: every entry's, so that every row of the zip group has each.
 /// A key some entries leave out takes the base case's value there.
-std::vector<std::string> design_keys(const Catalog& motors, const Catalog& gearboxes, const std::vector<std::string>& vary) {
+std::vector<std::string> design_keys(const Catalog& motors, const Catalog& gearboxes,
+                                     const std::vector<std::string>& vary) {
   std::vector<std::string> keys;
   auto add = [&](const std::string& k) {
     if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
@@ -101,7 +102,8 @@ std::string base_value(const CaseConfig& c, const std::string& key) {
     return a == b && b == x ? fmt::format("{}", a) : fmt::format("[{}, {}, {}]", a, b, x);
   };
   if (key == "drive.current_loop.current_limit") return fmt::format("{}", d.current_loop.current_limit);
-  if (key == "drive.motor.resistance_temperature") return per_arm([&](int i) { return d.motors[i].resistance_temperature; });
+  if (key == "drive.motor.resistance_temperature")
+    return per_arm([&](int i) { return d.motors[i].resistance_temperature; });
   if (key == "drive.gearbox.coulomb_speed") return per_arm([&](int i) { return d.gearboxes[i].coulomb_speed; });
   if (key == "drive.gearbox.power_smoothing") return per_arm([&](int i) { return d.gearboxes[i].power_smoothing; });
   throw CatalogError(fmt::format("{}: required of every catalogue entry", key));
@@ -127,12 +129,13 @@ std::string toml_number_literal(double x) {
 
 /// The smallest of a run's envelope margins, named: "shaft_speed_margin 0.83, motor 1".
 std::string least_margin_text(const RunMetrics& m) {
-  const std::array<std::pair<const char*, const Vec3*>, 6> margins{{{"rated_torque_margin", &m.rated_torque_margin},
-                                                                   {"peak_torque_margin", &m.peak_torque_margin},
-                                                                   {"supply_margin", &m.supply_margin},
-                                                                   {"shaft_speed_margin", &m.shaft_speed_margin},
-                                                                   {"gearbox_rated_torque_margin", &m.gearbox_rated_torque_margin},
-                                                                   {"gearbox_peak_torque_margin", &m.gearbox_peak_torque_margin}}};
+  const std::array<std::pair<const char*, const Vec3*>, 6> margins{
+      {{"rated_torque_margin", &m.rated_torque_margin},
+       {"peak_torque_margin", &m.peak_torque_margin},
+       {"supply_margin", &m.supply_margin},
+       {"shaft_speed_margin", &m.shaft_speed_margin},
+       {"gearbox_rated_torque_margin", &m.gearbox_rated_torque_margin},
+       {"gearbox_peak_torque_margin", &m.gearbox_peak_torque_margin}}};
   std::string out;
   double least = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < margins.size(); ++k)
@@ -151,8 +154,8 @@ struct PlanVerdict {
   double margin = -std::numeric_limits<double>::infinity();
 };
 
-PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_name, const std::vector<std::string>& set,
-                         const Candidate& c) {
+PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_name,
+                         const std::vector<std::string>& set, const Candidate& c) {
   try {
     std::vector<std::string> o = set;
     for (std::string& x : c.overrides()) o.push_back(std::move(x));
@@ -172,7 +175,8 @@ PlanVerdict plan_verdict(const std::string& case_text, const std::string& case_n
       return {fmt::format("{}: {} (the plan's needs, before simulating)", c.describe(), least_margin_text(m)), least};
     return {std::nullopt, least};
   } catch (const std::exception& e) {
-    return {fmt::format("{}: {}", c.describe(), e.what()), -std::numeric_limits<double>::infinity()};  // a start it cannot hold
+    return {fmt::format("{}: {}", c.describe(), e.what()),
+            -std::numeric_limits<double>::infinity()};  // a start it cannot hold
   }
 }
 
@@ -183,12 +187,13 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   const std::string case_name = case_file.string();
   const CaseConfig base = parse_case(case_text, case_name, options.set);
   if (base.drive.mode != DriveMode::position)
-    throw StudyError(fmt::format("size: {} has no drives in the loop: a search sizes drives ([drive] mode = \"position\")",
-                                 case_name));
+    throw StudyError(fmt::format(
+        "size: {} has no drives in the loop: a search sizes drives ([drive] mode = \"position\")", case_name));
   if (base.trajectory.kind == TrajectoryKind::none)
     throw StudyError(fmt::format("size: {} plans no [trajectory]: a search sizes the drives for a cycle", case_name));
   if (std::find(kSizeObjectives.begin(), kSizeObjectives.end(), options.objective) == kSizeObjectives.end())
-    throw StudyError(fmt::format("size: --objective {}: unknown (valid: {})", options.objective, fmt::join(kSizeObjectives, ", ")));
+    throw StudyError(
+        fmt::format("size: --objective {}: unknown (valid: {})", options.objective, fmt::join(kSizeObjectives, ", ")));
   if (options.top < 1) throw StudyError("size: --top must be at least 1");
   const Catalog motors = read_catalog(options.motors, true);
   const Catalog gearboxes = read_catalog(options.gearboxes, false);
@@ -206,20 +211,24 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   for (const auto& [what, args] : {std::pair{"--set", &options.set}, std::pair{"--vary", &options.vary}})
     for (const std::string& a : *args)
       if (std::find(chosen.begin(), chosen.end(), key_of(a)) != chosen.end())
-        throw StudyError(fmt::format("size: {} {}: the search sets {} for each design (from the catalogues)", what, a, key_of(a)));
+        throw StudyError(
+            fmt::format("size: {} {}: the search sets {} for each design (from the catalogues)", what, a, key_of(a)));
   for (const char* named : {"drive.motor.catalog", "drive.gearbox.catalog"}) {
-    const bool in_set = std::any_of(options.set.begin(), options.set.end(), [&](const std::string& a) { return key_of(a) == named; });
+    const bool in_set =
+        std::any_of(options.set.begin(), options.set.end(), [&](const std::string& a) { return key_of(a) == named; });
     if (in_set || case_names(case_text, named))
-      throw StudyError(fmt::format("size: {} names {}: the search chooses the {}; remove it", in_set ? "--set" : case_name, named,
+      throw StudyError(fmt::format("size: {} names {}: the search chooses the {}; remove it",
+                                   in_set ? "--set" : case_name, named,
                                    std::string(named) == "drive.motor.catalog" ? "motor" : "gearbox"));
   }
   check_entries(motors.motors, "motor", motors, case_text, case_name, options.set);
   check_entries(gearboxes.gearboxes, "gearbox", gearboxes, case_text, case_name, options.set);
   for (double r : options.ratios) {
-    const bool offered = std::any_of(gearboxes.gearboxes.begin(), gearboxes.gearboxes.end(), [r](const CatalogEntry& g) {
-      return std::find(g.ratios.begin(), g.ratios.end(), r) != g.ratios.end();
-    });
-    if (!offered) throw CatalogError(fmt::format("size: --ratios {:g}: no gearbox of {} offers it", r, gearboxes.source));
+    const bool offered = std::any_of(
+        gearboxes.gearboxes.begin(), gearboxes.gearboxes.end(),
+        [r](const CatalogEntry& g) { return std::find(g.ratios.begin(), g.ratios.end(), r) != g.ratios.end(); });
+    if (!offered)
+      throw CatalogError(fmt::format("size: --ratios {:g}: no gearbox of {} offers it", r, gearboxes.source));
   }
 
   // The --vary points, as a sweep would expand them.
@@ -248,12 +257,13 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
       if (options.ratios.empty() || std::find(options.ratios.begin(), options.ratios.end(), r) != options.ratios.end())
         count += static_cast<double>(motors.motors.size() * vary_points.size());
   if (count > static_cast<double>(kMaxSizeCombinations))
-    throw StudyError(fmt::format("size: {:.0f} combinations, more than {}: narrow the catalogues, --ratios or --vary", count,
-                                 kMaxSizeCombinations));
+    throw StudyError(fmt::format("size: {:.0f} combinations, more than {}: narrow the catalogues, --ratios or --vary",
+                                 count, kMaxSizeCombinations));
   for (const CatalogEntry& m : motors.motors)
     for (const CatalogEntry& g : gearboxes.gearboxes)
       for (double r : g.ratios) {
-        if (!options.ratios.empty() && std::find(options.ratios.begin(), options.ratios.end(), r) == options.ratios.end())
+        if (!options.ratios.empty() &&
+            std::find(options.ratios.begin(), options.ratios.end(), r) == options.ratios.end())
           continue;
         for (const auto& v : vary_points) candidates.push_back({&m, &g, r, v});
       }
@@ -263,11 +273,13 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   if (options.prune) {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i; (i = next++) < candidates.size();) plans[i] = plan_verdict(case_text, case_name, options.set, candidates[i]);
+      for (std::size_t i; (i = next++) < candidates.size();)
+        plans[i] = plan_verdict(case_text, case_name, options.set, candidates[i]);
     };
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t threads = std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores,
-                                                        1, std::max<std::size_t>(1, candidates.size()));
+    const std::size_t threads =
+        std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, 1,
+                                std::max<std::size_t>(1, candidates.size()));
     std::vector<std::thread> pool;
     for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
     worker();
@@ -276,8 +288,10 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   std::vector<const Candidate*> survivors;
   std::vector<std::string> reasons;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (plans[i].reason) reasons.push_back(*plans[i].reason);
-    else survivors.push_back(&candidates[i]);
+    if (plans[i].reason)
+      reasons.push_back(*plans[i].reason);
+    else
+      survivors.push_back(&candidates[i]);
   }
   if (survivors.empty()) {
     // No feasible design (exit 1): the nearest by their plan's smallest margin, and what limits each.
@@ -289,16 +303,17 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
     std::string shown;
     for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(options.top), order.size()); ++i)
       shown += "\n  " + *plans[order[i]].reason;
-    throw Error(fmt::format("size: no design is feasible: every one of the {} combinations fails by its plan's needs, before "
-                            "simulating (--no-prune runs them anyway); the nearest:{}",
-                            candidates.size(), shown),
-                kExitFailed);
+    throw Error(
+        fmt::format("size: no design is feasible: every one of the {} combinations fails by its plan's needs, before "
+                    "simulating (--no-prune runs them anyway); the nearest:{}",
+                    candidates.size(), shown),
+        kExitFailed);
   }
 
   // The study file text: one zip group whose rows are the designs.
   const std::vector<std::string> keys = design_keys(motors, gearboxes, vary_keys);
-  std::string text = fmt::format("# deltasim size: {} with the motors of {} and the gearboxes of {}\n",
-                                 case_name, motors.source, gearboxes.source);
+  std::string text = fmt::format("# deltasim size: {} with the motors of {} and the gearboxes of {}\n", case_name,
+                                 motors.source, gearboxes.source);
   text += "case = " + toml_string(std::filesystem::absolute(case_file).lexically_normal().string()) + "\n";
   if (!options.set.empty()) {
     // As --set applies them: the last value of a key given twice.
@@ -317,7 +332,8 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   text += "name = [\"motor\", \"gearbox\"]\nkeys = [";
   for (std::size_t k = 0; k < keys.size(); ++k) text += (k ? ", " : "") + toml_string(keys[k]);
   text += "]\nlabels = [\n";
-  for (const Candidate* c : survivors) text += fmt::format("  [{}, {}],\n", toml_string(c->motor->name), toml_string(c->gearbox->name));
+  for (const Candidate* c : survivors)
+    text += fmt::format("  [{}, {}],\n", toml_string(c->motor->name), toml_string(c->gearbox->name));
   text += "]\nvalues = [\n";
   for (const Candidate* c : survivors) {
     text += "  [";
@@ -339,7 +355,8 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
   text += fmt::format("objective = {}\ncandidates = {}\n", toml_string(options.objective), candidates.size());
   auto per_design = [&](const char* name, auto figure) {
     text += std::string(name) + " = [";
-    for (std::size_t i = 0; i < survivors.size(); ++i) text += (i ? ", " : "") + toml_number_literal(figure(*survivors[i]));
+    for (std::size_t i = 0; i < survivors.size(); ++i)
+      text += (i ? ", " : "") + toml_number_literal(figure(*survivors[i]));
     text += "]\n";
   };
   // Per design: three motors and three gearboxes.

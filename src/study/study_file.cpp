@@ -35,16 +35,17 @@ bool is_case_key(std::string key) {
 }
 
 std::string key_problem(const std::string& key) {
-  return fmt::format("\"{}\" is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha, or "
-                     "one chain's element, e.g. robot.forearm_length[2])",
-                     key);
+  return fmt::format(
+      "\"{}\" is not a case key (names of letters, digits and '_' between dots, e.g. model.alpha, or "
+      "one chain's element, e.g. robot.forearm_length[2])",
+      key);
 }
-
 
 /// A table of the study file: typed getters and a check that nothing unknown is left.
 class StudyTable {
  public:
-  StudyTable(const toml::table& t, std::string path, const std::string& file) : t_(t), path_(std::move(path)), file_(file) {}
+  StudyTable(const toml::table& t, std::string path, const std::string& file)
+      : t_(t), path_(std::move(path)), file_(file) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     const toml::node* n = key.empty() ? nullptr : t_.get(key);
@@ -149,7 +150,8 @@ StudyAxis read_grid_axis(StudyTable t, double points) {
     const long num = t.integer("num").value_or(0);
     if (num < 1 || num > kMaxPoints) t.fail("num", fmt::format("must be 1 to {}", kMaxPoints));
     if (points * static_cast<double>(num) > static_cast<double>(kMaxPoints))
-      t.fail("num", fmt::format("the grid would have {:.3g} points, more than {}", points * static_cast<double>(num), kMaxPoints));
+      t.fail("num", fmt::format("the grid would have {:.3g} points, more than {}", points * static_cast<double>(num),
+                                kMaxPoints));
     for (long k = 0; k < num; ++k) {
       // start (1 - f) + stop f: the end points exactly (start + (stop - start) f missed stop by an
       // ulp, which then failed the key's range), and no overflow of stop - start over all doubles.
@@ -183,7 +185,8 @@ ZipGroup read_zip(StudyTable t) {
   if (rows->empty()) t.fail("values", "needs at least one row");
   if (const toml::node* name = t.get("name")) {
     // One name, or several (a label of each per row).
-    if (name->is_string()) group.names.emplace_back(*name->value<std::string>());
+    if (name->is_string())
+      group.names.emplace_back(*name->value<std::string>());
     else if (const toml::array* names = name->as_array())
       for (const toml::node& n : *names) {
         if (!n.is_string()) t.fail("name", "expected a name or an array of names");
@@ -194,7 +197,9 @@ ZipGroup read_zip(StudyTable t) {
     const auto name_char = [](unsigned char c) { return std::isalnum(c) || c == '_'; };
     for (const std::string& n : group.names)
       if (n.empty() || !std::all_of(n.begin(), n.end(), name_char))
-        t.fail("name", fmt::format("\"{}\": a group's name is letters, digits and underscores (it names the study file's column)", n));
+        t.fail("name",
+               fmt::format(
+                   "\"{}\": a group's name is letters, digits and underscores (it names the study file's column)", n));
     if (group.names.empty()) t.fail("name", "needs at least one name");
   }
   const std::size_t names = group.names.size();
@@ -203,7 +208,8 @@ ZipGroup read_zip(StudyTable t) {
     const std::string one_row = names == 1 ? "a string" : fmt::format("an array of {} strings (one per name)", names);
     for (const toml::node& l : *labels) {
       std::vector<std::string> row;
-      if (l.is_string() && names == 1) row.emplace_back(*l.value<std::string>());
+      if (l.is_string() && names == 1)
+        row.emplace_back(*l.value<std::string>());
       else if (const toml::array* a = l.as_array(); a && a->size() == names)
         for (const toml::node& x : *a) {
           if (!x.is_string()) t.fail("labels", fmt::format("each row's label is {}", one_row));
@@ -249,7 +255,8 @@ SizeSpec read_size(StudyTable t, const StudyDefinition& s) {
   z.mass = number_array(t, "mass", rows);
   z.price = number_array(t, "price", rows);
   z.rotor_inertia = number_array(t, "rotor_inertia", rows);
-  if (z.objective == "price" && (z.price.empty() || std::any_of(z.price.begin(), z.price.end(), [](double p) { return std::isnan(p); })))
+  if (z.objective == "price" &&
+      (z.price.empty() || std::any_of(z.price.begin(), z.price.end(), [](double p) { return std::isnan(p); })))
     t.fail("objective", "price: the catalogues do not give every design's price");
   if ((z.objective == "mass" && z.mass.empty()) || (z.objective == "rotor_inertia" && z.rotor_inertia.empty()))
     t.fail("objective", fmt::format("{}: needs {} (one per design)", z.objective, z.objective));
@@ -290,7 +297,8 @@ void check_size(const StudyDefinition& s, const std::string& where) {
   for (const auto& a : s.grid) points *= static_cast<double>(a.values.size());
   for (const auto& z : s.zipped) points *= static_cast<double>(z.axes.front().values.size());
   if (s.samples > 0) points *= static_cast<double>(s.samples);
-  if (points > kMaxPoints) throw StudyError(fmt::format("{}: the study has {:.3g} points, more than {}", where, points, kMaxPoints));
+  if (points > kMaxPoints)
+    throw StudyError(fmt::format("{}: the study has {:.3g} points, more than {}", where, points, kMaxPoints));
 }
 
 }  // namespace
@@ -348,7 +356,8 @@ StudyDefinition parse_study(const std::string& text, const std::string& source) 
     StudyTable t(*r->as_table(), "random", s.source);
     t.only({"method", "samples", "seed", "parameter"});
     const std::string method = t.string("method", false);
-    if (method == "latin_hypercube") s.latin_hypercube = true;
+    if (method == "latin_hypercube")
+      s.latin_hypercube = true;
     else if (!method.empty() && method != "monte_carlo")
       t.fail("method", fmt::format("unknown value \"{}\" (valid: monte_carlo, latin_hypercube)", method));
     s.samples = t.integer("samples").value_or(0);
@@ -403,7 +412,8 @@ StudyDefinition study_from_arguments(const std::filesystem::path& base_case, con
   return s;
 }
 
-StudyDefinition study_from_text(const std::string& text, const std::string& source, const std::filesystem::path& base_case) {
+StudyDefinition study_from_text(const std::string& text, const std::string& source,
+                                const std::filesystem::path& base_case) {
   if (!text.starts_with(kVaryPrefix)) {
     StudyDefinition s = parse_study(text, source);
     s.base_case = base_case;  // as the study resolved it where it ran

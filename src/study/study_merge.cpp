@@ -3,8 +3,8 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/study/design.hpp"
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/study/design.hpp"
 #include "deltasim/study/ranking.hpp"
 #include "deltasim/study/sweep.hpp"
 #include "study_parts.hpp"
@@ -13,15 +13,17 @@ namespace deltasim {
 
 using namespace study_parts;
 
-SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output, const std::string& csv) {
+SweepSummary merge_study_files(const std::vector<std::string>& shards, const std::string& output,
+                               const std::string& csv) {
   const auto start = std::chrono::steady_clock::now();
   if (shards.empty()) throw StudyError("sweep merge: name the shard files");
   // Every shard a study file: a run file (or another HDF5 file) has no study definition.
   for (const std::string& shard : shards)
     if (read_study_attribute(shard, "study_text").empty())
-      throw StudyError(fmt::format("sweep merge: '{}' is not a study file (no study_text attribute: a run file? "
-                                   "merge takes the files of `deltasim sweep --shard I/N`)",
-                                   shard));
+      throw StudyError(
+          fmt::format("sweep merge: '{}' is not a study file (no study_text attribute: a run file? "
+                      "merge takes the files of `deltasim sweep --shard I/N`)",
+                      shard));
   const std::string text = read_study_attribute(shards.front(), "study_text");
   StudyDefinition study = study_from_text(text, read_study_attribute(shards.front(), "study_source"),
                                           read_study_attribute(shards.front(), "base_case"));

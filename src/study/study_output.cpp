@@ -6,10 +6,10 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/study/design.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/system_case.hpp"
 #include "deltasim/model/bundled_systems.hpp"
+#include "deltasim/study/design.hpp"
 #include "deltasim/study/ranking.hpp"
 #include "study_parts.hpp"
 
@@ -33,7 +33,8 @@ void summarize_rows(const StudyRows& rows, const std::vector<StudyPoint>& points
 }
 
 /// The varied keys and each point's value of them, then the named zip groups' labels.
-static void add_parameters(StudyTableLayout& layout, const std::vector<std::string>& keys, const std::vector<StudyPoint>& points) {
+static void add_parameters(StudyTableLayout& layout, const std::vector<std::string>& keys,
+                           const std::vector<StudyPoint>& points) {
   layout.parameter_values.resize(keys.size());
   for (std::size_t j = 0; j < keys.size(); ++j) {
     layout.parameter_keys.push_back(points.front().values[j].first);
@@ -91,7 +92,8 @@ StudyTableLayout layout_of(const std::vector<StudyColumn>& columns, const StudyD
                            const std::vector<StudyPoint>& points) {
   StudyTableLayout layout;
   auto has = [&](const char* name) {
-    return std::any_of(columns.begin(), columns.end(), [&](const StudyColumn& c) { return c.path == std::string("runs/") + name; });
+    return std::any_of(columns.begin(), columns.end(),
+                       [&](const StudyColumn& c) { return c.path == std::string("runs/") + name; });
   };
   layout.wall_time = has("wall_s");
   layout.arm_torques = has("max_abs_tau");
@@ -159,11 +161,13 @@ void resume_from(const std::string& path, const StudyDefinition& study, const st
   std::string text;
   const std::vector<StudyColumn> old = read_study_columns(path, text);
   if (text != study.text || read_study_attribute(path, "base_case_text") != study.base_case_text)
-    throw StudyError(fmt::format("'{}' was made by another study definition (--resume: remove it or choose another output)", path));
+    throw StudyError(
+        fmt::format("'{}' was made by another study definition (--resume: remove it or choose another output)", path));
   if (const std::string then = read_study_attribute(path, "input_files"); then != inputs)
-    throw StudyError(fmt::format("'{}' was made with other input files: a file the base case reads has changed since ({}) "
-                                 "(--resume: remove it or choose another output)",
-                                 path, then.empty() ? "none recorded" : then.substr(0, then.find('\t'))));
+    throw StudyError(
+        fmt::format("'{}' was made with other input files: a file the base case reads has changed since ({}) "
+                    "(--resume: remove it or choose another output)",
+                    path, then.empty() ? "none recorded" : then.substr(0, then.find('\t'))));
   StudyRows earlier;
   try {
     earlier = study_rows_from_columns(old, rows.size(), path);
@@ -187,12 +191,14 @@ void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long r
   file.set_root_attribute("runs", runs);
   file.set_root_attribute("failed", 0LL);
   if (shard.count > 1) file.set_root_attribute("shard", fmt::format("{}/{}", shard.index, shard.count));
-  file.set_status(false, "the study did not finish: it is still running, or it was killed; the rows with done = 1 are "
-                         "finished runs; --resume completes it");
+  file.set_status(false,
+                  "the study did not finish: it is still running, or it was killed; the rows with done = 1 are "
+                  "finished runs; --resume completes it");
 }
 
-void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows, const std::vector<std::optional<KeptRun>>& kept,
-                  const SweepSummary& summary, const StudyShard& shard, const std::string& csv, const StudyDefinition& study) {
+void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows,
+                  const std::vector<std::optional<KeptRun>>& kept, const SweepSummary& summary, const StudyShard& shard,
+                  const std::string& csv, const StudyDefinition& study) {
   table.finish(rows);
   if (study.size && shard.count == 1) write_ranking(file, *study.size, summary.ranking);  // (a shard's is the merge's)
   for (std::size_t k = 0; k < kept.size(); ++k)
@@ -203,11 +209,13 @@ void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows
     }
   file.set_root_attribute("failed", summary.failed);
   if (shard.count > 1)
-    file.set_status(false, fmt::format("shard {}/{} of the study: `deltasim sweep merge` combines the shards", shard.index,
-                                       shard.count));
+    file.set_status(false, fmt::format("shard {}/{} of the study: `deltasim sweep merge` combines the shards",
+                                       shard.index, shard.count));
   else
-    file.set_status(summary.complete, summary.complete ? "" : fmt::format("interrupted: {} of {} runs done; --resume completes it",
-                                                                            summary.done, summary.runs));
+    file.set_status(summary.complete, summary.complete
+                                          ? ""
+                                          : fmt::format("interrupted: {} of {} runs done; --resume completes it",
+                                                        summary.done, summary.runs));
   file.close();
   if (!csv.empty()) write_csv(csv, study_columns(table.layout(), rows, true), rows.size());
 }

@@ -42,7 +42,8 @@ void resume_from(const std::string& path, const StudyDefinition& study, const st
 void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long runs, const StudyShard& shard,
                             const std::string& inputs);
 /// The table's last write, the ranking, the kept runs, the status; then the CSV.
-void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows, const std::vector<std::optional<KeptRun>>& kept,
-                  const SweepSummary& summary, const StudyShard& shard, const std::string& csv, const StudyDefinition& study);
+void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows,
+                  const std::vector<std::optional<KeptRun>>& kept, const SweepSummary& summary, const StudyShard& shard,
+                  const std::string& csv, const StudyDefinition& study);
 
 }  // namespace deltasim::study_parts

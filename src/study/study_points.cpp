@@ -20,8 +20,8 @@ namespace {
 RunMetrics run_system_point(const StudyDefinition& study, const StudyPoint& point, SolverWorkspace* workspace) {
   const SystemCaseConfig config = parse_system_case(study.base_case_text, study.base_case.string(), point.overrides);
   const auto system = make_bundled_system(config.system);
-  return metrics_of(simulate_system(*system, config.solver, config.simulation.duration, config.output.interval,
-                                    nullptr, workspace));
+  return metrics_of(
+      simulate_system(*system, config.solver, config.simulation.duration, config.output.interval, nullptr, workspace));
 }
 
 }  // namespace

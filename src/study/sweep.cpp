@@ -1,4 +1,3 @@
-#include "deltasim/study/design.hpp"
 #include "deltasim/study/sweep.hpp"
 
 // The scheduler: a study's points expanded, resumed, handed to threads or to MPI ranks, recorded
@@ -14,6 +13,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/recover.hpp"
 #include "deltasim/output/replacing_file.hpp"
+#include "deltasim/study/design.hpp"
 #include "deltasim/study/ranking.hpp"
 #include "study_parts.hpp"
 
@@ -52,7 +52,8 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
     for (const auto& r : rows) summary.resumed += r ? 1 : 0;
   }
   if (study.keep_runs && summary.resumed > 0)
-    throw StudyError("--resume: a study that keeps every run's result cannot resume (the runs are not stored until the end)");
+    throw StudyError(
+        "--resume: a study that keeps every run's result cannot resume (the runs are not stored until the end)");
 
   // Open the output first: a file that cannot be written fails before hours of work. Neither it
   // nor the CSV may be an input (the study, its base case, the case's torque table) or each other.
@@ -88,7 +89,8 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
     if (study.keep_runs) kept[k] = std::move(run);
     ++done;
     const auto now = std::chrono::steady_clock::now();
-    if (!output_failure && std::chrono::duration<double>(now - last_checkpoint).count() >= options.checkpoint_interval) {
+    if (!output_failure &&
+        std::chrono::duration<double>(now - last_checkpoint).count() >= options.checkpoint_interval) {
       try {
         table.checkpoint(rows);
       } catch (const OutputError&) {
@@ -121,7 +123,8 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
     };
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t threads =
-        std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, 1, std::max<std::size_t>(1, todo.size()));
+        std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, 1,
+                                std::max<std::size_t>(1, todo.size()));
     std::vector<std::thread> pool;
     for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
     worker();
@@ -132,9 +135,10 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
   summary.done = done;
   summary.failed = failed;
   summarize_rows(rows, points, summary);
-  const long share = shard.count == 1 ? summary.runs
-                                      : static_cast<long>((points.size() + static_cast<std::size_t>(shard.count - 1 - shard.index)) /
-                                                          static_cast<std::size_t>(shard.count));
+  const long share = shard.count == 1
+                         ? summary.runs
+                         : static_cast<long>((points.size() + static_cast<std::size_t>(shard.count - 1 - shard.index)) /
+                                             static_cast<std::size_t>(shard.count));
   long finished_here = 0;
   for (std::size_t k = 0; k < points.size(); ++k)
     if (static_cast<long>(k) % shard.count == shard.index && rows[k]) ++finished_here;

@@ -2,15 +2,15 @@
 // the summary line.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <array>
-#include <cstdio>
-#include <cstdlib>
-#include <string>
-#include <csignal>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
+#include <array>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include "command_support.hpp"
 #include "test_support.hpp"
@@ -35,8 +35,8 @@ TEST(Cli, RunSucceedsAndPrintsASummary) {
 TEST(Cli, TheDefaultCaseReportsTrackingAndTheDrives) {
   const Result r = run("run " + case_path("pick-and-place.toml") + " -o " + out_path("pp.h5"));
   EXPECT_EQ(r.code, 0) << r.output;
-  for (const char* what : {"tracking error max", "mrad at the motors", "arm torque peak", "motor shafts: torque peak", "verdict: feasible", "|i|", "|u|", "J per cycle",
-                           "0 limit events"})
+  for (const char* what : {"tracking error max", "mrad at the motors", "arm torque peak", "motor shafts: torque peak",
+                           "verdict: feasible", "|i|", "|u|", "J per cycle", "0 limit events"})
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
   const Result info = run("info " + case_path("pick-and-place.toml"));
   EXPECT_EQ(info.code, 0) << info.output;
@@ -98,13 +98,16 @@ TEST(Cli, WarningsGoToStderrAndTheRunGoesOn) {
   SplitResult r = run_split("run " + case_path("report-quintic.toml") + " -o " + out_path("quintic.h5"), "quintic");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("report-quintic: complete at t = 0.4 s"), std::string::npos) << r.out;
-  EXPECT_EQ(r.err.find("deltasim: warning: the case plans a [trajectory] but input kind hold does not follow it"), 0u) << r.err;
-  EXPECT_NE(r.err.find("input.kind = \"tracking\" (torque mode) or drive.mode = \"position\""), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("deltasim: warning: the case plans a [trajectory] but input kind hold does not follow it"), 0u)
+      << r.err;
+  EXPECT_NE(r.err.find("input.kind = \"tracking\" (torque mode) or drive.mode = \"position\""), std::string::npos)
+      << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
   r = run_split("inverse " + case_path("report-quintic.toml") + " -o " + out_path("quintic-id.h5"), "quintic-id");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // inverse is what the trajectory is for
-  r = run_split("run " + case_path("pick-and-place.toml") + " -q -o " + out_path("pp-short.h5") + " --set simulation.duration=0.3",
+  r = run_split("run " + case_path("pick-and-place.toml") + " -q -o " + out_path("pp-short.h5") +
+                    " --set simulation.duration=0.3",
                 "pp-short");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("deltasim: warning: simulation.duration = 0.3 s is shorter than the trajectory (1.2 s)"),
@@ -139,7 +142,8 @@ TEST(Cli, TheRunSummaryGivesTheTrackingErrorAfterSettling) {
   EXPECT_EQ(r.code, 0) << r.output;
   const auto at = r.output.find("tracking error max 174 mrad at the motors (");
   ASSERT_NE(at, std::string::npos) << r.output;
-  const double settled = std::stod(r.output.substr(at + std::string("tracking error max 174 mrad at the motors (").size()));
+  const double settled =
+      std::stod(r.output.substr(at + std::string("tracking error max 174 mrad at the motors (").size()));
   EXPECT_NE(r.output.find(" mrad after the first 0.05 s), "), std::string::npos) << r.output;
   EXPECT_GT(settled, 0.0);
   EXPECT_LT(settled, 100.0);
@@ -147,7 +151,8 @@ TEST(Cli, TheRunSummaryGivesTheTrackingErrorAfterSettling) {
   ASSERT_GE(f, 0);
   const hid_t g = H5Gopen2(f, "diagnostics", H5P_DEFAULT);
   double overall = 0, after = 0;
-  const hid_t a = H5Aopen(g, "max_tracking_error", H5P_DEFAULT), b = H5Aopen(g, "max_settled_tracking_error", H5P_DEFAULT);
+  const hid_t a = H5Aopen(g, "max_tracking_error", H5P_DEFAULT),
+              b = H5Aopen(g, "max_settled_tracking_error", H5P_DEFAULT);
   ASSERT_GE(b, 0);
   H5Aread(a, H5T_NATIVE_DOUBLE, &overall);
   H5Aread(b, H5T_NATIVE_DOUBLE, &after);
@@ -171,7 +176,9 @@ TEST(Cli, AMisspeltSubcommandSuggestsTheNearest) {
   r = run("frobnicate");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.output.find("did you mean"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("(valid: run, info, drift, inverse, workspace, compare, sweep, size, recover)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(valid: run, info, drift, inverse, workspace, compare, sweep, size, recover)"),
+            std::string::npos)
+      << r.output;
   EXPECT_EQ(run("run").code, 2);  // other usage errors as before
   EXPECT_NE(run("run").output.find("case is required"), std::string::npos) << run("run").output;
 }
@@ -192,14 +199,18 @@ TEST(Cli, DriftPrintsTheTableForTheChosenFormulations) {
   const Result r = run("drift " + case_path("report-pd.toml") + " -o " + out_path("drift.h5") +
                        " --formulations index1,ggl --duration 0.2");
   EXPECT_EQ(r.code, 0) << r.output;
-  for (const char* name : {"minimal", "index1", "ggl", "max|g|", "steps"}) EXPECT_NE(r.output.find(name), std::string::npos) << name;
+  for (const char* name : {"minimal", "index1", "ggl", "max|g|", "steps"})
+    EXPECT_NE(r.output.find(name), std::string::npos) << name;
   EXPECT_EQ(r.output.find("baumgarte"), std::string::npos);
-  const Result bad = run("drift " + case_path("report-pd.toml") + " -o " + out_path("drift.h5") + " --formulations index2");
+  const Result bad =
+      run("drift " + case_path("report-pd.toml") + " -o " + out_path("drift.h5") + " --formulations index2");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("unknown formulation 'index2'"), std::string::npos) << bad.output;
 }
 
-std::string reference(const std::string& name) { return deltasim::test::source_path("tests/reference/" + name + ".h5"); }
+std::string reference(const std::string& name) {
+  return deltasim::test::source_path("tests/reference/" + name + ".h5");
+}
 
 TEST(Cli, CompareOfTwoRunsOfTheSameCasePasses) {
   ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("same.h5")).code, 0);
@@ -214,7 +225,9 @@ TEST(Cli, DeliberateModelChangesFailTheReferenceComparison) {
   // report's arm-gravity sign) must all be caught.
   for (const char* change : {"model.alpha=0.505", "robot.links.forearm_mass=0.12524", "model.variant=seed"}) {
     ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("changed.h5") +
-                  " --set output.interval=0.01 --set " + change).code, 0);
+                  " --set output.interval=0.01 --set " + change)
+                  .code,
+              0);
     const Result r = run("compare " + out_path("changed.h5") + " " + reference("report-pd-lumped-index1"));
     EXPECT_EQ(r.code, 1) << change << "\n" << r.output;
     EXPECT_NE(r.output.find("FAIL  state/q:phi"), std::string::npos) << change << "\n" << r.output;
@@ -222,7 +235,10 @@ TEST(Cli, DeliberateModelChangesFailTheReferenceComparison) {
 }
 
 TEST(Cli, CompareReportsAndErrors) {
-  ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + out_path("short.h5") + " --set simulation.duration=1").code, 0);
+  ASSERT_EQ(
+      run("run " + case_path("report-pd.toml") + " -q -o " + out_path("short.h5") + " --set simulation.duration=1")
+          .code,
+      0);
   Result r = run("compare " + out_path("short.h5") + " " + reference("report-pd-lumped-index1") + " --report " +
                  out_path("report.csv"));
   EXPECT_EQ(r.code, 1);
@@ -243,8 +259,8 @@ TEST(Cli, SigintClosesTheFileWithWhatWasComputed) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     const std::string c = case_path("report-coast-long.toml");
-    execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set", "simulation.duration=1e6",
-          "--set", "output.interval=0.1", static_cast<char*>(nullptr));
+    execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set",
+          "simulation.duration=1e6", "--set", "output.interval=0.1", static_cast<char*>(nullptr));
     _exit(127);
   }
   usleep(400000);
@@ -307,7 +323,8 @@ TEST(Cli, AFifoOrADeviceIsRefusedAsTheCaseFile) {
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   Result r = run_bounded("info " + fifo);  // no writer: opening it blocking would wait forever
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find(fifo + ": the case file is a FIFO; it must be a regular file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(fifo + ": the case file is a FIFO; it must be a regular file"), std::string::npos)
+      << r.output;
   std::remove(fifo.c_str());
   for (const char* device : {"/dev/zero", "/dev/urandom"}) {
     r = run_bounded(std::string("run ") + device + " -o " + out_path("device.h5"));
@@ -334,8 +351,8 @@ std::string dotted_key(const char* open, const char* close) {
 }
 
 TEST(Cli, DeepNestingIsABadInputNotACrash) {
-  for (const auto& [name, line] : {std::pair{"deep-key.toml", dotted_key("", " = 1\n")},
-                                   std::pair{"deep-header.toml", dotted_key("[", "]\n")}}) {
+  for (const auto& [name, line] :
+       {std::pair{"deep-key.toml", dotted_key("", " = 1\n")}, std::pair{"deep-header.toml", dotted_key("[", "]\n")}}) {
     const std::string path = write_deep_file(name, line);
     const Result r = run_bounded("info " + path);
     EXPECT_EQ(r.code, 2) << name << ": " << r.output.substr(0, 300);
@@ -355,7 +372,8 @@ TEST(Cli, TheCompareToleranceFileIsBoundedToo) {
 }
 
 TEST(Cli, SimulationFailureExitsWithOne) {
-  const Result r = run("run " + case_path("report-pd.toml") + " -o " + out_path("fail.h5") + " --set solver.max_steps=50");
+  const Result r =
+      run("run " + case_path("report-pd.toml") + " -o " + out_path("fail.h5") + " --set solver.max_steps=50");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("simulation failed"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("INCOMPLETE"), std::string::npos) << r.output;

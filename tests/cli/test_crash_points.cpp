@@ -2,8 +2,8 @@
 // the first to the last (a preloaded shim, tests/support/crash_after_writes.c; for odd k after
 // half of that write, a write cut short), and each time `recover_partial` must give a file that
 // opens, whose every dataset reads whole, and whose `samples` rows are the complete run's to the
-// bit; and where the journal is empty the file must be all that before any recovery. This is what a kill -9 that lands inside
-// a checkpoint's flush does (HDF5 has then rewritten some blocks and not others).
+// bit; and where the journal is empty the file must be all that before any recovery. This is what a kill -9 that lands
+// inside a checkpoint's flush does (HDF5 has then rewritten some blocks and not others).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -90,8 +90,8 @@ int run_killed_at(long k, const std::string& out, const std::string& count_file 
     if (k % 2 == 1) setenv("CRASH_HALF_WRITE", "1", 1);
     if (!count_file.empty()) setenv("CRASH_COUNT_FILE", count_file.c_str(), 1);
     const std::string c = deltasim::test::source_path("cases/report-coast-long.toml");
-    execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set", "simulation.duration=3.5",
-          "--set", "output.interval=1e-3", static_cast<char*>(nullptr));
+    execl(DELTASIM_EXE, DELTASIM_EXE, "run", c.c_str(), "-o", out.c_str(), "--quiet", "--set",
+          "simulation.duration=3.5", "--set", "output.interval=1e-3", static_cast<char*>(nullptr));
     _exit(127);
   }
   int status = 0;
@@ -146,7 +146,8 @@ TEST(CrashPoints, AKillAtAnyWriteRecoversToTheLastCheckpoint) {
     restored += r.restored_blocks > 0;
     EXPECT_FALSE(fs::exists(deltasim::journal_file(partial)));
     Series s;
-    ASSERT_TRUE(read_everything(partial, s, samples, t_end, status)) << "a dataset of the recovered file cannot be read";
+    ASSERT_TRUE(read_everything(partial, s, samples, t_end, status))
+        << "a dataset of the recovered file cannot be read";
     EXPECT_EQ(status, "incomplete");
     if (samples < 0) continue;  // killed before the first sample's checkpoint: nothing promised
     checkpoints.insert(samples);

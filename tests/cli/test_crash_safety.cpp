@@ -120,7 +120,8 @@ FileView read_file(const std::string& path) {
     H5Sget_simple_extent_dims(s, dims.data(), nullptr);
     v.q_rows = dims[0];
     std::vector<double> data(dims[0] * dims[1]);
-    if (!data.empty() && H5Dread(q, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) v.q_finite = false;
+    if (!data.empty() && H5Dread(q, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+      v.q_finite = false;
     for (double x : data) v.q_finite = v.q_finite && std::isfinite(x);
     v.q = data;
     H5Sclose(s);
@@ -260,7 +261,8 @@ TEST(CrashSafety, AnOutputThatIsAnInputIsRefused) {
   }
   EXPECT_EQ(bytes_of(case_copy), text);
   const std::string run_file = dir + "/pd.h5";
-  ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + run_file + " --set simulation.duration=0.1").code, 0);
+  ASSERT_EQ(run("run " + case_path("report-pd.toml") + " -q -o " + run_file + " --set simulation.duration=0.1").code,
+            0);
   const std::string before = bytes_of(run_file);
   const Result c = run("compare " + run_file + " " + run_file + " --report " + run_file);
   EXPECT_EQ(c.code, 2) << c.output;

@@ -10,11 +10,11 @@
 #include <string>
 
 #include "command_support.hpp"
+#include "deltasim/analysis/drift_study.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/study/study_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/output/recover.hpp"
-#include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/study/study_file.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -50,7 +50,8 @@ TEST(ExactInputs, AnIntegerNoDoubleHoldsIsJudgedByTheKeysRangeNotReadAsGarbage) 
   EXPECT_NE(degrees.find("initial.phi: must be in"), std::string::npos) << degrees;
   EXPECT_NE(degrees.find("an angle in degrees?"), std::string::npos) << degrees;
   // An exactly representable integer is read as its value.
-  EXPECT_EQ(load_case(source_path("cases/pick-and-place.toml"), {"drive.position_loop.kp=900"}).drive.position_loop.kp, 900.0);
+  EXPECT_EQ(load_case(source_path("cases/pick-and-place.toml"), {"drive.position_loop.kp=900"}).drive.position_loop.kp,
+            900.0);
 }
 
 std::string study_text(const std::string& body) {
@@ -58,15 +59,17 @@ std::string study_text(const std::string& body) {
 }
 
 TEST(ExactInputs, AGridAxisEndsExactlyOnItsStop) {
-  const StudyDefinition s = parse_study(study_text("[[grid]]\nkey = \"model.alpha\"\nstart = 0.2\nstop = 1.0\nnum = 4\n"),
-                                        source_path("cases/studies/x.toml"));
+  const StudyDefinition s =
+      parse_study(study_text("[[grid]]\nkey = \"model.alpha\"\nstart = 0.2\nstop = 1.0\nnum = 4\n"),
+                  source_path("cases/studies/x.toml"));
   ASSERT_EQ(s.grid.size(), 1u);
   ASSERT_EQ(s.grid[0].values.size(), 4u);
   EXPECT_EQ(s.grid[0].values.front(), "0.2");
   EXPECT_EQ(s.grid[0].values.back(), "1");  // was 1.0000000000000002, then out of alpha's range
   // Over the whole double range the points are finite (stop - start overflowed to NaN points).
-  const StudyDefinition wide = parse_study(
-      study_text("[[grid]]\nkey = \"robot.gravity\"\nstart = -1.7e308\nstop = 1.7e308\nnum = 3\n"), source_path("cases/x.toml"));
+  const StudyDefinition wide =
+      parse_study(study_text("[[grid]]\nkey = \"robot.gravity\"\nstart = -1.7e308\nstop = 1.7e308\nnum = 3\n"),
+                  source_path("cases/x.toml"));
   EXPECT_EQ(wide.grid[0].values[1], "0");
   EXPECT_EQ(wide.grid[0].values[2], "1.7e+308");
 }
@@ -74,7 +77,8 @@ TEST(ExactInputs, AGridAxisEndsExactlyOnItsStop) {
 TEST(ExactInputs, AStudyKeyIsAKey) {
   for (const std::string key : {"model.alpha=0.9 #", "", "model..alpha", "model.alpha ", "model.alpha\n"}) {
     std::ostringstream body;
-    body << "[[grid]]\nkey = \"" << (key == "model.alpha\n" ? std::string("model.alpha\\n") : key) << "\"\nvalues = [0.5]\n";
+    body << "[[grid]]\nkey = \"" << (key == "model.alpha\n" ? std::string("model.alpha\\n") : key)
+         << "\"\nvalues = [0.5]\n";
     try {
       parse_study(study_text(body.str()), source_path("cases/x.toml"));
       ADD_FAILURE() << "accepted the key '" << key << "'";
@@ -94,8 +98,8 @@ TEST(ExactInputs, AFormulationListedTwiceIsRefusedByName) {
     EXPECT_NE(std::string(e.what()).find("formulation 'index1' is listed twice"), std::string::npos) << e.what();
   }
   const test::CommandResult r =
-      test::run_deltasim("drift " + source_path("cases/report-pd.toml") + " --duration 0.01 --formulations index1,index1 -o " +
-                         testing::TempDir() + "/twice.h5");
+      test::run_deltasim("drift " + source_path("cases/report-pd.toml") +
+                         " --duration 0.01 --formulations index1,index1 -o " + testing::TempDir() + "/twice.h5");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("listed twice"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("HDF5"), std::string::npos) << r.output;
@@ -116,14 +120,14 @@ TEST(ExactInputs, TheSummaryJsonNeverLandsOnTheCommandsCaseOrOutput) {
   EXPECT_NE(r.output.find("output file"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
   // Onto the case file (by another spelling of its path): refused, the case intact.
-  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " + dir +
-                         "/./case.toml");
+  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " +
+                         dir + "/./case.toml");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("case file"), std::string::npos) << r.output;
   EXPECT_EQ(file_bytes(case_copy), before);
   // Elsewhere: written.
-  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " + dir +
-                         "/s.json");
+  r = test::run_deltasim("run " + case_copy + " -q --set simulation.duration=0.01 -o " + out + " --summary-json " +
+                         dir + "/s.json");
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir + "/s.json"));
 }
@@ -170,7 +174,10 @@ TEST(ExactInputs, MessagesNameTheCause) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string run = dir + "/run.h5";
-  ASSERT_EQ(test::run_deltasim("run " + source_path("cases/report-pd.toml") + " -q --set simulation.duration=0.01 -o " + run).code, 0);
+  ASSERT_EQ(
+      test::run_deltasim("run " + source_path("cases/report-pd.toml") + " -q --set simulation.duration=0.01 -o " + run)
+          .code,
+      0);
   // `sweep merge` given a run file: not "case: missing required key".
   test::CommandResult r = test::run_deltasim("sweep merge " + run + " -o " + dir + "/m.h5");
   EXPECT_EQ(r.code, 2) << r.output;

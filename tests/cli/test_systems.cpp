@@ -36,8 +36,8 @@ TEST(SystemCli, RunWritesTheRunLayoutAndEndsAtTheDuration) {
   EXPECT_EQ(run.series.at("state/q").units.front(), "rad");
   ASSERT_TRUE(run.series.count("state/lambda"));
   EXPECT_EQ(run.series.at("state/lambda").cols, 6);
-  for (const char* path : {"state/v", "state/a", "diagnostics/constraint", "diagnostics/constraint_velocity",
-                           "diagnostics/energy"})
+  for (const char* path :
+       {"state/v", "state/a", "diagnostics/constraint", "diagnostics/constraint_velocity", "diagnostics/energy"})
     EXPECT_TRUE(run.series.count(path)) << path;
   const hid_t f = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
@@ -49,7 +49,8 @@ TEST(SystemCli, DriftTablesEveryFormulationItTakes) {
   const std::string out = testing::TempDir() + "/andrews-drift.h5";
   const auto r = run_deltasim("drift " + andrews() + " -o " + out);
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"index1 ", "baumgarte ", "projection ", "ggl "}) EXPECT_NE(r.output.find(f), std::string::npos) << f;
+  for (const char* f : {"index1 ", "baumgarte ", "projection ", "ggl "})
+    EXPECT_NE(r.output.find(f), std::string::npos) << f;
   EXPECT_EQ(r.output.find("minimal"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[m/s]"), std::string::npos) << r.output;  // the loops' units, not the Delta's m^2
   const auto bad = run_deltasim("drift " + andrews() + " --formulations index1,minimal -o " + out);
@@ -69,7 +70,8 @@ TEST(SystemCli, CompareJudgesTwoRunsOfTheSystem) {
 
 TEST(SystemCli, SweepTablesTheSystemsOwnFigures) {
   const std::string out = testing::TempDir() + "/andrews-sweep.h5";
-  const auto r = run_deltasim("sweep --case " + andrews() + " --vary solver.formulation=index1,ggl --vary solver.rtol=1e-6,1e-8 -q -o " + out);
+  const auto r = run_deltasim("sweep --case " + andrews() +
+                              " --vary solver.formulation=index1,ggl --vary solver.rtol=1e-6,1e-8 -q -o " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   std::string text;
   bool steps = false, constraint = false;
@@ -103,7 +105,8 @@ TEST(SystemCli, CaseErrorsNameTheFileLineAndKey) {
     return std::string();
   };
   const std::string base = "system = \"andrews\"\n[simulation]\nduration = 0.03\n[output]\ninterval = 1e-3\n";
-  EXPECT_NE(error_of(base + "[robot]\nforearm_length = 0.6\n").find("sys.toml:6: robot: is a Delta robot key, not one of system andrews"),
+  EXPECT_NE(error_of(base + "[robot]\nforearm_length = 0.6\n")
+                .find("sys.toml:6: robot: is a Delta robot key, not one of system andrews"),
             std::string::npos)
       << error_of(base + "[robot]\nforearm_length = 0.6\n");
   EXPECT_NE(error_of(base, {"solver.formulation=minimal"})
@@ -112,7 +115,8 @@ TEST(SystemCli, CaseErrorsNameTheFileLineAndKey) {
       << error_of(base, {"solver.formulation=minimal"});
   EXPECT_NE(error_of(base + "[solver]\nrtoll = 1e-6\n").find("solver.rtoll: unknown key; did you mean 'solver.rtol'?"),
             std::string::npos);
-  EXPECT_NE(error_of(base, {"solver.integrator=arkode"}).find("solver.integrator: arkode integrates the Delta's task-space ODE only"),
+  EXPECT_NE(error_of(base, {"solver.integrator=arkode"})
+                .find("solver.integrator: arkode integrates the Delta's task-space ODE only"),
             std::string::npos)
       << error_of(base, {"solver.integrator=arkode"});
   // A drift study whose reference cannot finish says so (it would compare the runs over part of the interval).
@@ -124,9 +128,10 @@ TEST(SystemCli, CaseErrorsNameTheFileLineAndKey) {
   const std::string misspelt = test::temp_file("misspelt-system.toml", "system = \"andrew\"\n");
   const auto r = run_deltasim("run " + misspelt + " -o " + testing::TempDir() + "/never.h5");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("misspelt-system.toml:1: system: unknown value \"andrew\" (valid: delta, andrews); did you mean "
-                          "\"andrews\"?"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("misspelt-system.toml:1: system: unknown value \"andrew\" (valid: delta, andrews); did you mean "
+                    "\"andrews\"?"),
+      std::string::npos)
       << r.output;
   // A Delta-only command on the system's case says so.
   const auto info = run_deltasim("info " + andrews());

@@ -55,7 +55,7 @@ TEST(Tube, APassingRunSaysHowMuchOfTheTubeItUses) {
   EXPECT_EQ(compare_tube(t, sine(t), t, sine(t), tol).max_fraction, 0.0);
   EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, 0.42e-3), tol).max_fraction, 0.42, 1e-9);
   EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, -0.7e-3), tol).max_fraction, 0.7, 1e-9);  // below as above
-  EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, 3e-3), tol).max_fraction, 3.0, 1e-9);    // a failure: above 1
+  EXPECT_NEAR(compare_tube(t, sine(t), t, sine(t, 0, 3e-3), tol).max_fraction, 3.0, 1e-9);     // a failure: above 1
 }
 
 TEST(Tube, TimeToleranceAcceptsSmallShiftsOnly) {
@@ -142,10 +142,13 @@ TEST(CompareRuns, PassingLinesShowTheirMarginFailingLinesStayAsTheyWere) {
   tube.time = 0;
   tube.absolute = 1e-2;
   o.per_signal["state/q:c0"] = tube;
-  const std::string text = format_compare_summary(compare_runs(synthetic("run.h5", 2, 5e-3), synthetic("ref.h5", 2, 0), o));
-  EXPECT_NE(text.find("pass  state/q:c0                               max 0.5 of the tube\n"), std::string::npos) << text;
-  EXPECT_NE(text.find("FAIL  state/q:c1                               101 of 101 samples outside the tube; max violation"),
-            std::string::npos)
+  const std::string text =
+      format_compare_summary(compare_runs(synthetic("run.h5", 2, 5e-3), synthetic("ref.h5", 2, 0), o));
+  EXPECT_NE(text.find("pass  state/q:c0                               max 0.5 of the tube\n"), std::string::npos)
+      << text;
+  EXPECT_NE(
+      text.find("FAIL  state/q:c1                               101 of 101 samples outside the tube; max violation"),
+      std::string::npos)
       << text;
   EXPECT_NE(text.find("FAIL: 2 signals, 1 failed"), std::string::npos) << text;
 }
@@ -170,7 +173,7 @@ TEST(Tube, ANonFiniteValueIsAViolationNotACoverageGap) {
   y[50] = NAN;
   const TubeResult run_nan = compare_tube(t, sine(t), t, y, TubeTolerance{});
   EXPECT_TRUE(run_nan.covered);
-  EXPECT_EQ(run_nan.violations, 1);  // same grid: that sample only
+  EXPECT_EQ(run_nan.violations, 1);                                          // same grid: that sample only
   EXPECT_GT(compare_tube(t, y, t, sine(t), TubeTolerance{}).violations, 0);  // a NaN in the band
 }
 
@@ -223,7 +226,8 @@ TEST(CompareRuns, NonFiniteValuesAndSignalsMissingFromTheReferenceFail) {
 
 TEST(ToleranceCheck, ValuesMustBeFiniteAndNonNegative) {
   EXPECT_NO_THROW(check_tolerance_value("--relative", 0));
-  for (double bad : {-1.0, double(NAN), double(INFINITY)}) EXPECT_THROW(check_tolerance_value("--relative", bad), CompareError);
+  for (double bad : {-1.0, double(NAN), double(INFINITY)})
+    EXPECT_THROW(check_tolerance_value("--relative", bad), CompareError);
   TubeTolerance t;
   t.time = INFINITY;
   try {

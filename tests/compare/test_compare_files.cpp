@@ -4,12 +4,12 @@
 // compared, each with a message that says where; never a pass, never a crash.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 
 #include "command_support.hpp"
 #include "run_file_edits.hpp"
@@ -24,7 +24,8 @@ Result compare(const std::string& args) { return deltasim::test::run_deltasim(ar
 
 /// Per test: CTest runs the tests in parallel processes.
 std::string temp(const std::string& name) {
-  return testing::TempDir() + "/compare-files-" + testing::UnitTest::GetInstance()->current_test_info()->name() + "-" + name;
+  return testing::TempDir() + "/compare-files-" + testing::UnitTest::GetInstance()->current_test_info()->name() + "-" +
+         name;
 }
 
 /// report-pd over 0.1 s at 10 ms (11 samples), with `set` overrides, run once per name.
@@ -142,7 +143,8 @@ TEST(CompareFiles, DatasetsOfTheWrongTypeAreAnErrorThatSaysWhatIsWrong) {
   RunFileEditor(string_q).make_strings("state/q");
   r = compare("compare " + string_q + " " + base);
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(has(r, string_q + ": /state/q: expected float64 11 or 11 x columns (it has /time's length), got string 11 x 6"))
+  EXPECT_TRUE(
+      has(r, string_q + ": /state/q: expected float64 11 or 11 x columns (it has /time's length), got string 11 x 6"))
       << r.output;
 }
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "deltasim/analysis/drift_study.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
-#include "deltasim/analysis/drift_study.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -62,10 +62,10 @@ TEST(CaseFile, DefaultsApplyToOmittedKeys) {
 }
 
 TEST(CaseFile, SetOverridesPublicKeys) {
-  const CaseConfig c = parse_case(kMinimal, "case.toml",
-                                  {"model.variant=seed", "model.alpha=0.3", "solver.formulation=index1",
-                                   "solver.linear_solver=dense", "solver.rtol=1e-10", "simulation.duration=0.5",
-                                   "output.interval=0.01", "robot.links.forearm_mass=0.2"});
+  const CaseConfig c = parse_case(
+      kMinimal, "case.toml",
+      {"model.variant=seed", "model.alpha=0.3", "solver.formulation=index1", "solver.linear_solver=dense",
+       "solver.rtol=1e-10", "simulation.duration=0.5", "output.interval=0.01", "robot.links.forearm_mass=0.2"});
   EXPECT_EQ(c.model.variant, Variant::seed);
   EXPECT_EQ(c.model.alpha, 0.3);
   EXPECT_EQ(c.solver.linear_solver, LinearSolverKind::dense);
@@ -101,23 +101,26 @@ TEST(CaseFile, DidYouMeanAtEveryLevel) {
   e = error_of(std::string(kMinimal) + "[robot]\nForearm_Length = 0.6\n");
   EXPECT_NE(e.find("robot.Forearm_Length: unknown key; did you mean 'robot.forearm_length'?"), std::string::npos) << e;
   e = error_of(kMinimal, {"Robot.Forearm_Length=0.6"});
-  EXPECT_NE(e.find("--set Robot.Forearm_Length=0.6: Robot.Forearm_Length: unknown key; did you mean 'robot.forearm_length'?"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("--set Robot.Forearm_Length=0.6: Robot.Forearm_Length: unknown key; did you mean 'robot.forearm_length'?"),
+      std::string::npos)
       << e;
   e = error_of(kMinimal, {"robot.links.FOREARM_MASS=0.1"});
   EXPECT_NE(e.find("did you mean 'robot.links.forearm_mass'?"), std::string::npos) << e;
   // A --set through a misspelt table: corrected as far down as its keys are near misses.
   e = error_of(kMinimal, {"drive.motr.resistance=1"});
-  EXPECT_NE(e.find("drive.motr.resistance: unknown key; did you mean 'drive.motor.resistance'?"), std::string::npos) << e;
+  EXPECT_NE(e.find("drive.motr.resistance: unknown key; did you mean 'drive.motor.resistance'?"), std::string::npos)
+      << e;
   e = error_of(kMinimal, {"drive.motr.Kt=1"});
   EXPECT_NE(e.find("drive.motr: unknown key; did you mean 'drive.motor'?"), std::string::npos) << e;
   // Nothing near: the table's keys instead of a guess.
   e = error_of(kMinimal, {"drive.mode=position", "drive.motor.Kt=0.2"});
-  EXPECT_NE(e.find("drive.motor.Kt: unknown key (drive.motor has: back_emf_constant, catalog, housing_thermal_resistance, "
-                   "housing_time_constant, inductance, max_speed, max_winding_temperature, peak_torque, rated_current, "
-                   "rated_torque, resistance, resistance_temperature, rotor_inertia, torque_constant, "
-                   "winding_thermal_resistance, winding_time_constant)"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find("drive.motor.Kt: unknown key (drive.motor has: back_emf_constant, catalog, housing_thermal_resistance, "
+             "housing_time_constant, inductance, max_speed, max_winding_temperature, peak_torque, rated_current, "
+             "rated_torque, resistance, resistance_temperature, rotor_inertia, torque_constant, "
+             "winding_thermal_resistance, winding_time_constant)"),
+      std::string::npos)
       << e;
   EXPECT_EQ(e.find("did you mean"), std::string::npos) << e;
 }
@@ -137,7 +140,9 @@ TEST(CaseFile, ErrorsFromASetValueAreReportedAtTheSetArgument) {
   EXPECT_EQ(e.find("--set trajectory.kind=waypoints: trajectory.waypoints: missing required key"), 0u) << e;
   e = error_of_file(pp, {"solver.formulation=ggl", "solver.integrator=arkode"});
   EXPECT_EQ(e.find("--set solver.formulation=ggl: solver.formulation: solver.integrator = arkode integrates the "
-                   "task-space ODE: it needs minimal, not ggl"), 0u) << e;
+                   "task-space ODE: it needs minimal, not ggl"),
+            0u)
+      << e;
   e = error_of_file(pp, {"solver.integrator=arkode", "solver.arkode_order=2"});
   EXPECT_EQ(e.find("--set solver.arkode_order=2: solver.arkode_order: must be 3 to 5 with drive.mode = position"), 0u)
       << e;
@@ -193,12 +198,18 @@ TEST(CaseFile, WrongTypeSaysWhatWasExpected) {
 }
 
 TEST(CaseFile, OutOfRangeValuesAreRejected) {
-  EXPECT_NE(error_of(std::string(kMinimal) + "[model]\nalpha = 1.5\n").find("model.alpha: must be in [0, 1]"), std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in [1e-14, 0.1], got 0"), std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[robot]\nforearm_length = -0.6\n").find("robot.forearm_length: must be positive"),
+  EXPECT_NE(error_of(std::string(kMinimal) + "[model]\nalpha = 1.5\n").find("model.alpha: must be in [0, 1]"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[simulation]\nduration = nan\n").find("must be finite"), std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nmax_order = 7\n").find("solver.max_order: must be 1 to 5"), std::string::npos);
+  EXPECT_NE(
+      error_of(std::string(kMinimal) + "[solver]\nrtol = 0\n").find("solver.rtol: must be in [1e-14, 0.1], got 0"),
+      std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "[robot]\nforearm_length = -0.6\n")
+                .find("robot.forearm_length: must be positive"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "[simulation]\nduration = nan\n").find("must be finite"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "[solver]\nmax_order = 7\n").find("solver.max_order: must be 1 to 5"),
+            std::string::npos);
 }
 
 TEST(CaseFile, UnknownEnumValueListsTheChoices) {
@@ -209,7 +220,8 @@ TEST(CaseFile, UnknownEnumValueListsTheChoices) {
 
 TEST(CaseFile, OutputCompressionIsNoneUnlessDeflateIsAsked) {
   EXPECT_EQ(parse_case(kMinimal, "case.toml").output.compression, OutputCompression::none);
-  EXPECT_EQ(parse_case(kMinimal, "case.toml", {"output.compression=deflate"}).output.compression, OutputCompression::deflate);
+  EXPECT_EQ(parse_case(kMinimal, "case.toml", {"output.compression=deflate"}).output.compression,
+            OutputCompression::deflate);
   const std::string e = error_of(std::string(kMinimal) + "[output]\ncompression = \"gzip\"\n");
   EXPECT_NE(e.find("output.compression"), std::string::npos) << e;
   EXPECT_NE(e.find("deflate"), std::string::npos) << e;
@@ -239,13 +251,16 @@ position = [0.3, 0.2, -1.0]
 
 TEST(CaseFile, MillimetresAndGramsWhereMetresAndKilogramsBelongAreNamed) {
   const std::string length = error_of(kMinimal, {"robot.forearm_length=350"});
-  EXPECT_NE(length.find("robot.forearm_length: must be in [0.001, 10] m, got 350 m: a length in millimetres? lengths are in metres"),
-            std::string::npos)
+  EXPECT_NE(
+      length.find(
+          "robot.forearm_length: must be in [0.001, 10] m, got 350 m: a length in millimetres? lengths are in metres"),
+      std::string::npos)
       << length;
   const std::string mass = error_of(kMinimal, {"robot.platform_mass=500000"});
   EXPECT_NE(mass.find("got 500000 kg: a mass in grams? masses are in kilograms"), std::string::npos) << mass;
   const std::string width = error_of(kMinimal, {"robot.links.width=5.3"});
-  EXPECT_NE(width.find("robot.links.width: must be in [0.0001, 1] m, got 5.3 m: a length in millimetres?"), std::string::npos)
+  EXPECT_NE(width.find("robot.links.width: must be in [0.0001, 1] m, got 5.3 m: a length in millimetres?"),
+            std::string::npos)
       << width;
   // Out of range in either unit: no guess.
   const std::string huge = error_of(kMinimal, {"robot.forearm_length=50000"});
@@ -261,7 +276,9 @@ TEST(CaseFile, ForearmsTooShortToAssembleAreRejected) {
 
 TEST(CaseFile, SetOnAMissingKeyIsAnUnknownKey) {
   const std::string e = error_of(kMinimal, {"solver.rtoll=1e-6"});
-  EXPECT_NE(e.find("--set solver.rtoll=1e-6: solver.rtoll: unknown key; did you mean 'solver.rtol'?"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set solver.rtoll=1e-6: solver.rtoll: unknown key; did you mean 'solver.rtol'?"),
+            std::string::npos)
+      << e;
 }
 
 TEST(CaseFile, SetWithABadValueNamesTheArgument) {
@@ -298,13 +315,14 @@ TEST(CasePerArm, MotorAndGearboxKeysTakeANumberOrOnePerArm) {
   EXPECT_EQ(d.motors[1].resistance, 0.7);
   EXPECT_EQ(d.motors[2].resistance, 0.35);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(d.motors[i].inductance, 0.5e-3);                  // a number: every arm
+    EXPECT_EQ(d.motors[i].inductance, 0.5e-3);  // a number: every arm
     EXPECT_EQ(d.gearboxes[i].ratio, 50.0 + 10 * i);
     EXPECT_EQ(d.gearboxes[i].efficiency, GearboxConfig{}.efficiency);  // not given: the default
   }
   EXPECT_FALSE(d.alike_on_every_arm());
   // --set takes the array form too, and the gains not given follow each arm's motor.
-  const CaseConfig set = parse_case(kMinimal, "case.toml", {"drive.mode=position", "drive.motor.inductance=[1e-3, 2e-3, 1e-3]"});
+  const CaseConfig set =
+      parse_case(kMinimal, "case.toml", {"drive.mode=position", "drive.motor.inductance=[1e-3, 2e-3, 1e-3]"});
   EXPECT_EQ(set.drive.motors[1].inductance, 2e-3);
   const CurrentLoopConfig& loop = set.drive.current_loop;
   EXPECT_EQ(loop.proportional_gain(set.drive.motors[1]), 2 * loop.proportional_gain(set.drive.motors[0]));
@@ -318,19 +336,25 @@ TEST(CasePerArm, ABadArrayNamesTheFileLineKeyAndArm) {
     return error_of(kMinimal + "[drive]\nmode = \"position\"\n[drive.gearbox]\nviscous = 0.1\n" + line + "\n");
   };
   // kMinimal has 6 lines; the key under test sits on line 11.
-  EXPECT_EQ(with("ratio = [50, 60]"),
-            "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 2");
-  EXPECT_EQ(with("ratio = [50, 60, 70, 80]"),
-            "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 4");
-  EXPECT_EQ(with("coulomb = [0.5, \"x\", 0.5]"), "case.toml:11: drive.gearbox.coulomb: arm 2: expected a number, got the string \"x\"");
-  EXPECT_EQ(with("ratio = [50, [60], 70]"), "case.toml:11: drive.gearbox.ratio: arm 2: expected a number, got an array");
+  EXPECT_EQ(
+      with("ratio = [50, 60]"),
+      "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 2");
+  EXPECT_EQ(
+      with("ratio = [50, 60, 70, 80]"),
+      "case.toml:11: drive.gearbox.ratio: expected a number or an array of 3 numbers (one per arm), got an array of 4");
+  EXPECT_EQ(with("coulomb = [0.5, \"x\", 0.5]"),
+            "case.toml:11: drive.gearbox.coulomb: arm 2: expected a number, got the string \"x\"");
+  EXPECT_EQ(with("ratio = [50, [60], 70]"),
+            "case.toml:11: drive.gearbox.ratio: arm 2: expected a number, got an array");
   EXPECT_EQ(with("ratio = [50, 60, -1]"), "case.toml:11: drive.gearbox.ratio: arm 3: must be positive, got -1");
-  EXPECT_NE(with("efficiency = [0.9, 0.3, 0.9]").find("case.toml:11: drive.gearbox.efficiency: arm 2: must be in [0.5, 1]"),
-            std::string::npos);
+  EXPECT_NE(
+      with("efficiency = [0.9, 0.3, 0.9]").find("case.toml:11: drive.gearbox.efficiency: arm 2: must be in [0.5, 1]"),
+      std::string::npos);
   EXPECT_EQ(with("ratio = -1"), "case.toml:11: drive.gearbox.ratio: must be positive, got -1");  // one number: no arm
   // At the --set argument that gave it.
   EXPECT_EQ(error_of(kMinimal, {"drive.mode=position", "drive.motor.resistance=[1, 2]"}),
-            "--set drive.motor.resistance=[1, 2]: drive.motor.resistance: expected a number or an array of 3 numbers (one per "
+            "--set drive.motor.resistance=[1, 2]: drive.motor.resistance: expected a number or an array of 3 numbers "
+            "(one per "
             "arm), got an array of 2");
   EXPECT_NE(error_of(kMinimal, {"drive.mode=position", "drive.motor.resistance=[1, 2, 2e9]"})
                 .find("drive.motor.resistance: arm 3: must be in [0.0001, 1000] ohm, got 2000000000"),
@@ -340,7 +364,8 @@ TEST(CasePerArm, ABadArrayNamesTheFileLineKeyAndArm) {
 TEST(CaseFile, TorqueTableIsReadRelativeToTheCase) {
   const std::string dir = testing::TempDir();
   std::ofstream(dir + "/tau.csv") << "time,tau1,tau2,tau3\n0,1,2,3\n0.5,1.5,2.5,3.5\n1,2,3,4\n";
-  const CaseConfig c = parse_case(std::string(kMinimal) + "[input]\nkind = \"table\"\nfile = \"tau.csv\"\n", dir + "/case.toml");
+  const CaseConfig c =
+      parse_case(std::string(kMinimal) + "[input]\nkind = \"table\"\nfile = \"tau.csv\"\n", dir + "/case.toml");
   EXPECT_EQ(c.input.motors[2].table_torque, (std::vector<double>{3, 3.5, 4}));
   std::ofstream(dir + "/bad.csv") << "time,tau1,tau2,tau3\n0,1,2,3\n0,1,2\n";
   try {
@@ -436,12 +461,12 @@ TEST(CaseBounds, TheFiftyThousandLevelCasesOfTheIssueAreRejected) {
 TEST(CaseBounds, BracketsInStringsAndCommentsDoNotCount) {
   const std::string b = repeat("[{", 40);
   const std::vector<std::string> names = {
-      "\"" + b + "\"",                                       // basic string
-      "\"\\\"" + b + "\"",                                   // an escaped quote does not end it
-      "'" + b + "'",                                         // literal string
+      "\"" + b + "\"",                                      // basic string
+      "\"\\\"" + b + "\"",                                  // an escaped quote does not end it
+      "'" + b + "'",                                        // literal string
       "\"\"\"\n" + b + "\n\"\" \\\"\"\"\n" + b + "\"\"\"",  // multi-line basic with quotes inside
-      "'''\n" + b + "\n'' '\n''''",                          // multi-line literal, an extra quote at the end
-      "\"x\" # " + b,                                        // comment
+      "'''\n" + b + "\n'' '\n''''",                         // multi-line literal, an extra quote at the end
+      "\"x\" # " + b,                                       // comment
   };
   const std::string rest = kMinimal.substr(kMinimal.find('\n') + 1);
   for (const std::string& name : names) {
@@ -481,7 +506,8 @@ TEST(CaseBounds, SetValuesAndKeyPathsAreBoundedToo) {
 TEST(CaseSet, AControlCharacterIsRejected) {
   std::string e = error_of(kMinimal, {"solver.rtol=1e-6\nmax_order=1"});
   EXPECT_NE(e.find("--set solver.rtol=1e-6\\nmax_order=1: contains a newline: give one KEY.PATH=VALUE per --set"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   e = error_of(kMinimal, {"name=a\tb"});
   EXPECT_NE(e.find("contains a tab"), std::string::npos) << e;
   e = error_of(kMinimal, {std::string("name=a\x01") + "b"});
@@ -492,7 +518,8 @@ TEST(CaseSet, ATableValueIsRejectedWithTheOneKeyForm) {
   // A whole-table replacement would drop the case's other [solver] keys.
   const std::string text = kMinimal + "[solver]\nmax_order = 3\n";
   std::string e = error_of(text, {"solver={rtol=1e-6}"});
-  EXPECT_NE(e.find("--set solver={rtol=1e-6}: --set takes one key: use --set solver.rtol=1e-6"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set solver={rtol=1e-6}: --set takes one key: use --set solver.rtol=1e-6"), std::string::npos)
+      << e;
   e = error_of(text, {"drive={motor = {resistance = 1.5}}"});
   EXPECT_NE(e.find("use --set drive.motor.resistance=1.5"), std::string::npos) << e;
   e = error_of(text, {"robot.links={}"});
@@ -531,15 +558,19 @@ TEST(CaseRanges, ExtremeValuesAreRejectedAtTheKeyWithTheRange) {
       {{"robot.platform_radius=1e308"}, "robot.platform_radius: must be in [0, 10] m"},
       {{"robot.external_force=[0, 0, -1e308]"}, "robot.external_force: must be in [-1e+06, 1e+06] N"},
       {{"initial.phi_rate=[1e308, 0, 0]"}, "initial.phi_rate: must be in [-10000, 10000] rad/s"},
-      {{"drive.mode=\"position\"", "drive.motor.resistance=1e308"}, "drive.motor.resistance: must be in [0.0001, 1000] ohm"},
+      {{"drive.mode=\"position\"", "drive.motor.resistance=1e308"},
+       "drive.motor.resistance: must be in [0.0001, 1000] ohm"},
       {{"drive.mode=\"position\"", "drive.motor.inductance=1e-300"}, "drive.motor.inductance: must be in [1e-07, 1] H"},
-      {{"drive.mode=\"position\"", "drive.motor.rotor_inertia=1e308"}, "drive.motor.rotor_inertia: must be in [0, 1] kg m^2"},
+      {{"drive.mode=\"position\"", "drive.motor.rotor_inertia=1e308"},
+       "drive.motor.rotor_inertia: must be in [0, 1] kg m^2"},
       {{"drive.mode=\"position\"", "drive.gearbox.ratio=1e308"}, "drive.gearbox.ratio: must be in [0.01, 10000], got"},
       {{"drive.mode=\"position\"", "drive.gearbox.coulomb=1e308"}, "drive.gearbox.coulomb: must be in [0, 10000] N m"},
       {{"drive.mode=\"position\"", "drive.current_loop.voltage_limit=1e308"},
        "drive.current_loop.voltage_limit: must be in [0.01, 10000] V"},
-      {{"drive.mode=\"position\"", "drive.position_loop.kp=1e308"}, "drive.position_loop.kp: must be in [0, 1e+07] N m/rad"},
-      {{"drive.mode=\"voltage\"", "drive.command.value=1e308"}, "drive.command.value: must be in [-10000, 10000] (V or A)"},
+      {{"drive.mode=\"position\"", "drive.position_loop.kp=1e308"},
+       "drive.position_loop.kp: must be in [0, 1e+07] N m/rad"},
+      {{"drive.mode=\"voltage\"", "drive.command.value=1e308"},
+       "drive.command.value: must be in [-10000, 10000] (V or A)"},
   };
   for (const auto& [overrides, expected] : cases) {
     const std::string e = error_of(kMinimal, overrides);
@@ -552,15 +583,18 @@ TEST(CaseRanges, ExtremeValuesAreRejectedAtTheKeyWithTheRange) {
 
 TEST(CaseRanges, TheEdgesOfTheRangesAreAccepted) {
   // Any value inside is fine (the check is not off by one scale); the pose still has to assemble.
-  for (const char* edge : {"robot.gravity=100", "robot.gravity=0", "solver.rtol=1e-14", "solver.rtol=0.1",
-                           "solver.max_step=1e-9", "solver.max_step=0", "robot.payload_mass=10000",
-                           "robot.links.forearm_mass=1e-4", "input.torque=-1e6"})
-    EXPECT_EQ(error_of(kMinimal, {edge, std::string(edge).starts_with("input") ? "input.kind=\"constant\"" : "name=\"t\""}), "")
+  for (const char* edge :
+       {"robot.gravity=100", "robot.gravity=0", "solver.rtol=1e-14", "solver.rtol=0.1", "solver.max_step=1e-9",
+        "solver.max_step=0", "robot.payload_mass=10000", "robot.links.forearm_mass=1e-4", "input.torque=-1e6"})
+    EXPECT_EQ(
+        error_of(kMinimal, {edge, std::string(edge).starts_with("input") ? "input.kind=\"constant\"" : "name=\"t\""}),
+        "")
         << edge;
 }
 
 TEST(CaseRanges, MassesFromTheSectionAreInTheMassRange) {
-  const std::string text = "[robot.links]\nwidth = 1\nthickness = 1\ndensity = 100000\n[initial]\nphi = [0.5, 0.5, 0.5]\n";
+  const std::string text =
+      "[robot.links]\nwidth = 1\nthickness = 1\ndensity = 100000\n[initial]\nphi = [0.5, 0.5, 0.5]\n";
   const std::string e = error_of(text);
   EXPECT_NE(e.find("case.toml:4: robot.links.density: gives a link mass of 50000 kg"), std::string::npos) << e;
 }
@@ -569,7 +603,8 @@ TEST(CaseRanges, ATinyRtolIsReportedAtRtolNotAtADerivedTolerance) {
   // 0.1 rtol underflowed to 0 and was reported at solver.atol_multiplier, a key nobody set.
   for (const char* rtol : {"5e-324", "1e-320"}) {
     const std::string e = error_of(kMinimal, {std::string("solver.rtol=") + rtol});
-    EXPECT_NE(e.find(std::string("--set solver.rtol=") + rtol + ": solver.rtol: must be in [1e-14, 0.1]"), std::string::npos)
+    EXPECT_NE(e.find(std::string("--set solver.rtol=") + rtol + ": solver.rtol: must be in [1e-14, 0.1]"),
+              std::string::npos)
         << e;
     EXPECT_EQ(e.find("atol"), std::string::npos) << e;
   }
@@ -584,7 +619,8 @@ TEST(CaseRanges, ATinyRtolIsReportedAtRtolNotAtADerivedTolerance) {
 
 TEST(CaseInitial, AStartAboveTheBasePlaneIsRejected) {
   // The robot hangs below its base (z = 0): the bundled cases start at z = -0.75 m.
-  const std::string text = "[robot.links]\nupper_arm_mass = 0.103\nforearm_mass = 0.124\n[initial]\nposition = [0, 0, %]\n";
+  const std::string text =
+      "[robot.links]\nupper_arm_mass = 0.103\nforearm_mass = 0.124\n[initial]\nposition = [0, 0, %]\n";
   for (const std::string z : {"0.5", "0.0"}) {
     std::string t = text;
     t.replace(t.find('%'), 1, z);
@@ -597,8 +633,10 @@ TEST(CaseInitial, AStartAboveTheBasePlaneIsRejected) {
   std::string t = text;
   t.replace(t.find('%'), 1, "-0.75");
   EXPECT_EQ(error_of(t), "");
-  EXPECT_NE(error_of(kMinimal, {"initial.phi=[0, 0, 0]", "initial.position=[0, 0, 0.5]"}).find("not both"), std::string::npos);
-  EXPECT_NE(error_of(std::string(t), {"initial.position=[0, 0, 0.5]"}).find("--set initial.position=[0, 0, 0.5]: initial.position: z = 0.5 m"),
+  EXPECT_NE(error_of(kMinimal, {"initial.phi=[0, 0, 0]", "initial.position=[0, 0, 0.5]"}).find("not both"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(t), {"initial.position=[0, 0, 0.5]"})
+                .find("--set initial.position=[0, 0, 0.5]: initial.position: z = 0.5 m"),
             std::string::npos);
 }
 

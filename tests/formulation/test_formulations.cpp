@@ -11,8 +11,8 @@
 #include <tuple>
 
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/formulation/initial_state.hpp"
+#include "deltasim/formulation/make_formulation.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/torque_input.hpp"
@@ -74,7 +74,8 @@ struct Fixture {
   /// A random (y, y') in this formulation's layout, off the constraint manifold for the DAE forms.
   std::pair<Eigen::VectorXd, Eigen::VectorXd> random_state(std::mt19937& rng) const {
     const Vec6 q = test::random_pose(model, rng);
-    const Vec6 dq = test::random_vector6(rng, 0.01), v = test::random_vector6(rng, 2.0), a = test::random_vector6(rng, 5.0);
+    const Vec6 dq = test::random_vector6(rng, 0.01), v = test::random_vector6(rng, 2.0),
+               a = test::random_vector6(rng, 5.0);
     const Vec6 m = test::random_vector6(rng, 5.0), mp = test::random_vector6(rng, 5.0);
     const int n = formulation->size();
     Eigen::VectorXd y(n), yp(n);
@@ -103,15 +104,16 @@ class EveryFormulation : public ::testing::TestWithParam<Case> {
     return Fixture(std::get<1>(GetParam()), std::get<0>(GetParam()), std::get<2>(GetParam()));
   }
 };
-INSTANTIATE_TEST_SUITE_P(
-    All, EveryFormulation,
-    ::testing::Combine(::testing::Values(FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl,
-                                         FormulationKind::minimal, FormulationKind::projection),
-                       ::testing::Values(Variant::seed, Variant::lumped, Variant::rod), ::testing::Bool()),
-    [](const auto& p) {
-      return std::string(to_string(std::get<0>(p.param))) + "_" + to_string(std::get<1>(p.param)) +
-             (std::get<2>(p.param) ? "_asymmetric" : "");
-    });
+INSTANTIATE_TEST_SUITE_P(All, EveryFormulation,
+                         ::testing::Combine(::testing::Values(FormulationKind::index1, FormulationKind::baumgarte,
+                                                              FormulationKind::ggl, FormulationKind::minimal,
+                                                              FormulationKind::projection),
+                                            ::testing::Values(Variant::seed, Variant::lumped, Variant::rod),
+                                            ::testing::Bool()),
+                         [](const auto& p) {
+                           return std::string(to_string(std::get<0>(p.param))) + "_" + to_string(std::get<1>(p.param)) +
+                                  (std::get<2>(p.param) ? "_asymmetric" : "");
+                         });
 
 TEST_P(EveryFormulation, JacobianMatchesCentralDifferences) {
   const Fixture f = fixture();
@@ -148,7 +150,8 @@ TEST_P(EveryFormulation, NonzerosStayInsideThePattern) {
     // each when chain 1 lies in the XZ plane, as in the symmetric robot (its elbow moves with no Y
     // component).
     const int in_plane = std::get<2>(GetParam()) ? 0 : 2;
-    EXPECT_EQ(p.nonzeros(), (std::get<1>(GetParam()) == Variant::rod ? 96 : 78) - (std::get<1>(GetParam()) == Variant::rod ? 2 * in_plane : in_plane));
+    EXPECT_EQ(p.nonzeros(), (std::get<1>(GetParam()) == Variant::rod ? 96 : 78) -
+                                (std::get<1>(GetParam()) == Variant::rod ? 2 * in_plane : in_plane));
   }
 }
 
@@ -245,14 +248,16 @@ TEST(Index1, SeedResidualReproducesReportEquations57To62) {
       sy += 2 * lam[i] * (Yp - (m.chains[0].r + m.chains[0].L1 * std::cos(ph)) * std::sin(th));
       sz += 2 * lam[i] * (Zp + m.chains[0].L1 * std::sin(ph));
     }
-    EXPECT_NEAR(r[6], mp3 * yp[6 + 0] - (0 + sx), 1e-11);                // eq. 57, Fpx = 0
-    EXPECT_NEAR(r[7], mp3 * yp[6 + 1] - (0 + sy), 1e-11);                // eq. 58
-    EXPECT_NEAR(r[8], mp3 * yp[6 + 2] + mp3 * g - (0 + sz), 1e-11);      // eq. 59
-    for (int i = 0; i < 3; ++i) {                                        // eqs. 60-62
+    EXPECT_NEAR(r[6], mp3 * yp[6 + 0] - (0 + sx), 1e-11);            // eq. 57, Fpx = 0
+    EXPECT_NEAR(r[7], mp3 * yp[6 + 1] - (0 + sy), 1e-11);            // eq. 58
+    EXPECT_NEAR(r[8], mp3 * yp[6 + 2] + mp3 * g - (0 + sz), 1e-11);  // eq. 59
+    for (int i = 0; i < 3; ++i) {                                    // eqs. 60-62
       const double th = 2 * M_PI * i / 3, ph = y[3 + i];
-      const double lhs = (m.chains[0].m1 / 3 + m.chains[0].m2) * m.chains[0].L1 * m.chains[0].L1 * yp[9 + i] + (m.chains[0].m1 / 2 + m.chains[0].m2) * g * m.chains[0].L1 * std::cos(ph);
-      const double rhs = tau[i] + 2 * lam[i] * m.chains[0].L1 *
-                                      ((Xp * std::cos(th) + Yp * std::sin(th) - m.chains[0].r) * std::sin(ph) + Zp * std::cos(ph));
+      const double lhs = (m.chains[0].m1 / 3 + m.chains[0].m2) * m.chains[0].L1 * m.chains[0].L1 * yp[9 + i] +
+                         (m.chains[0].m1 / 2 + m.chains[0].m2) * g * m.chains[0].L1 * std::cos(ph);
+      const double rhs =
+          tau[i] + 2 * lam[i] * m.chains[0].L1 *
+                       ((Xp * std::cos(th) + Yp * std::sin(th) - m.chains[0].r) * std::sin(ph) + Zp * std::cos(ph));
       EXPECT_NEAR(r[9 + i], lhs - rhs, 1e-11) << "eq. " << 60 + i;
     }
   }
@@ -290,9 +295,9 @@ TEST(Index1, SeedResidualOfAnAsymmetricRobotIsTheReportEquationsChainByChain) {
       const Chain& c = m.chains[i];
       const double th = test::asymmetric_robot().chain_angles[i], ph = y[3 + i];
       const double lhs = (c.I1 + c.m2 * c.L1 * c.L1) * yp[9 + i] + (c.m1 / 2 + c.m2) * g * c.L1 * std::cos(ph);
-      const double rhs = tau[i] + 2 * lam[i] * c.L1 *
-                                      ((Xp * std::cos(th) + Yp * std::sin(th) - (c.rA - c.rB)) * std::sin(ph) +
-                                       Zp * std::cos(ph));
+      const double rhs =
+          tau[i] + 2 * lam[i] * c.L1 *
+                       ((Xp * std::cos(th) + Yp * std::sin(th) - (c.rA - c.rB)) * std::sin(ph) + Zp * std::cos(ph));
       EXPECT_NEAR(r[9 + i], lhs - rhs, 1e-11) << "chain " << i + 1;
     }
     // The constraint rows: g_i'' along q(s) = q + s v + s^2 a / 2, from g_i = |p - B_i|^2 - L2_i^2

@@ -31,7 +31,9 @@ void add(std::vector<std::uint8_t>& input, File file, Edit edit, std::uint8_t da
   input.insert(input.end(), bytes, bytes + 8);
 }
 
-void exercise(const std::vector<std::uint8_t>& input) { deltasim::fuzz::exercise_compare_input(input.data(), input.size()); }
+void exercise(const std::vector<std::uint8_t>& input) {
+  deltasim::fuzz::exercise_compare_input(input.data(), input.size());
+}
 
 TEST(FuzzCompare, EditsThatCrashedOrPassedByAccident) {
   std::vector<std::uint8_t> input;

@@ -127,7 +127,8 @@ TEST_F(CompiledVectorOps, ScaleLinearCombinationAndScaleAddMultiAreBitIdentical)
         c.push_back(i == 0 && mode == 1 ? 1.0 : 0.3 * (i + 1) - 0.7);
       }
       auto [z1, z2] = twin(9);
-      N_Vector o1 = mode == 0 ? z1 : (mode == 3 ? X1.back() : X1[0]), o2 = mode == 0 ? z2 : (mode == 3 ? X2.back() : X2[0]);
+      N_Vector o1 = mode == 0 ? z1 : (mode == 3 ? X1.back() : X1[0]),
+               o2 = mode == 0 ? z2 : (mode == 3 ? X2.back() : X2[0]);
       ASSERT_EQ(N_VLinearCombination(nvec, c.data(), X1.data(), o1), 0);
       ASSERT_EQ(N_VLinearCombination(nvec, c.data(), X2.data(), o2), 0);
       EXPECT_TRUE(same(o1, o2)) << "nvec " << nvec << " mode " << mode;

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "deltasim/formulation/system_formulation.hpp"
-#include "deltasim/model/derivative_check.hpp"
 #include "deltasim/model/andrews.hpp"
+#include "deltasim/model/derivative_check.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
 #include "jacobian_check.hpp"
 
@@ -77,7 +77,9 @@ class Miswritten final : public MechanicalSystem {
   void constraint_jacobian_dq(const Vector& q, const Vector& w, Matrix& out) const override {
     s_.constraint_jacobian_dq(q, w, out);
   }
-  void constraint_bias_dq(const Vector& q, const Vector& v, Matrix& out) const override { s_.constraint_bias_dq(q, v, out); }
+  void constraint_bias_dq(const Vector& q, const Vector& v, Matrix& out) const override {
+    s_.constraint_bias_dq(q, v, out);
+  }
   State initial_state() const override { return s_.initial_state(); }
 
  private:
@@ -90,16 +92,18 @@ TEST(DerivativeCheck, FindsAMiswrittenDerivative) {
   const Vector q = kSystem.initial_state().q + random_vector(rng, 7, 0.5), v = random_vector(rng, 7, 100.0);
   const Vector a = random_vector(rng, 7, 1e4), lambda = random_vector(rng, 6, 100.0);
   // Each slip shows in the derivatives it feeds; none shows elsewhere.
-  const std::vector<std::vector<std::string>> flagged = {
-      {"G = dg/dq", "d(G w)/dq", "d(G^T lambda)/dq", "(dG/dt) v"}, {"(dG/dt) v", "d((dG/dt) v)/dq", "d((dG/dt) v)/dv"},
-      {"d(M a)/dq"}, {"df/dq"}};
+  const std::vector<std::vector<std::string>> flagged = {{"G = dg/dq", "d(G w)/dq", "d(G^T lambda)/dq", "(dG/dt) v"},
+                                                         {"(dG/dt) v", "d((dG/dt) v)/dq", "d((dG/dt) v)/dv"},
+                                                         {"d(M a)/dq"},
+                                                         {"df/dq"}};
   for (int which = 0; which < 4; ++which) {
     std::vector<std::string> found;
     for (const DerivativeError& e : derivative_errors(Miswritten(which), 0.0, q, v, a, lambda))
       if (e.error > 1e-6) found.push_back(e.what);
     EXPECT_FALSE(found.empty()) << "slip " << which;
     for (const std::string& f : found)
-      EXPECT_NE(std::find(flagged[which].begin(), flagged[which].end(), f), flagged[which].end()) << f << ", slip " << which;
+      EXPECT_NE(std::find(flagged[which].begin(), flagged[which].end(), f), flagged[which].end())
+          << f << ", slip " << which;
   }
 }
 
@@ -116,7 +120,8 @@ TEST(Andrews, PublishedInitialValuesAreConsistent) {
   // The accelerations and multipliers the saddle-point solve gives are the test set's.
   const Vector a0 = andrews_initial_acceleration(), lambda0 = andrews_initial_multipliers();
   for (int k = 0; k < 7; ++k) EXPECT_NEAR(yp[7 + k], a0[k], 1e-9 * (1 + std::abs(a0[k]))) << "a" << k + 1;
-  for (int k = 0; k < 6; ++k) EXPECT_NEAR(y[14 + k], lambda0[k], 1e-9 * (1 + std::abs(lambda0[k]))) << "lambda" << k + 1;
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(y[14 + k], lambda0[k], 1e-9 * (1 + std::abs(lambda0[k]))) << "lambda" << k + 1;
 }
 
 class AndrewsFormulation : public ::testing::TestWithParam<FormulationKind> {};
@@ -169,7 +174,9 @@ TEST_P(AndrewsFormulation, EndsExactlyAtTheDurationAndConservesEnergy) {
 }
 
 /// -log10 of the mixed error |y - y_ref| / (1 + |y_ref|): the test set's significant digits.
-double mixed_digits(double y, double reference) { return -std::log10(std::abs(y - reference) / (1 + std::abs(reference))); }
+double mixed_digits(double y, double reference) {
+  return -std::log10(std::abs(y - reference) / (1 + std::abs(reference)));
+}
 
 TEST(Andrews, SolutionAtTheEndMatchesTheTestSetReference) {
   SolverConfig solver;
@@ -195,7 +202,8 @@ TEST(Andrews, MinimalAndArkodeAreRefusedWithTheReason) {
     simulate_system(kSystem, solver, 0.03, 1e-3);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("formulation minimal is the Delta's task-space ODE"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("formulation minimal is the Delta's task-space ODE"), std::string::npos)
+        << e.what();
   }
   solver.formulation = FormulationKind::index1;
   solver.integrator = IntegratorKind::arkode;

@@ -45,10 +45,12 @@ double reference_kinetic_energy(const Model& m, const Vec6& q, const Vec6& v) {
     T += 0.5 * m.chains[i].I1 * rate * rate;
     switch (m.variant) {
       case Variant::seed:  // eq. 17: m2 at the platform and (as m2 L1^2) at the elbow
-        T += 0.5 * m.chains[i].m2 * pv.squaredNorm() + 0.5 * m.chains[i].m2 * m.chains[i].L1 * m.chains[i].L1 * rate * rate;
+        T += 0.5 * m.chains[i].m2 * pv.squaredNorm() +
+             0.5 * m.chains[i].m2 * m.chains[i].L1 * m.chains[i].L1 * rate * rate;
         break;
       case Variant::lumped:
-        T += 0.5 * (1 - m.alpha) * m.chains[i].m2 * pv.squaredNorm() + 0.5 * m.alpha * m.chains[i].m2 * Bv.squaredNorm();
+        T +=
+            0.5 * (1 - m.alpha) * m.chains[i].m2 * pv.squaredNorm() + 0.5 * m.alpha * m.chains[i].m2 * Bv.squaredNorm();
         break;
       case Variant::rod:
         T += m.chains[i].m2 / 6.0 * (Bv.squaredNorm() + Bv.dot(pv) + pv.squaredNorm());
@@ -65,10 +67,12 @@ double reference_potential(const Model& m, const Vec6& q) {
     const double zB = -m.chains[i].L1 * std::sin(q[3 + i]);
     switch (m.variant) {
       case Variant::seed:  // eq. 24 with the report's sign on the arm terms
-        V += m.chains[i].m1 * g * m.chains[i].L1 / 2 * std::sin(q[3 + i]) + m.chains[i].m2 * g * (q[2] + m.chains[i].L1 * std::sin(q[3 + i]));
+        V += m.chains[i].m1 * g * m.chains[i].L1 / 2 * std::sin(q[3 + i]) +
+             m.chains[i].m2 * g * (q[2] + m.chains[i].L1 * std::sin(q[3 + i]));
         break;
       case Variant::lumped:
-        V += m.chains[i].m1 * g * zB / 2 + m.alpha * m.chains[i].m2 * g * zB + (1 - m.alpha) * m.chains[i].m2 * g * q[2];
+        V +=
+            m.chains[i].m1 * g * zB / 2 + m.alpha * m.chains[i].m2 * g * zB + (1 - m.alpha) * m.chains[i].m2 * g * q[2];
         break;
       case Variant::rod:
         V += m.chains[i].m1 * g * zB / 2 + m.chains[i].m2 * g * (zB + q[2]) / 2;
@@ -170,7 +174,8 @@ TEST_P(DynamicsVariant, HoldingTorquesFollowFromVirtualWork) {
       Vec3 up = phi, down = phi;
       up[i] += h;
       down[i] -= h;
-      const double dV = reference_potential(m, *pose_from_angles(m, up)) - reference_potential(m, *pose_from_angles(m, down));
+      const double dV =
+          reference_potential(m, *pose_from_angles(m, up)) - reference_potential(m, *pose_from_angles(m, down));
       EXPECT_NEAR(tau[i], dV / (2 * h), 1e-7 * (1 + std::abs(tau[i]))) << "trial " << trial << ", arm " << i + 1;
     }
   }

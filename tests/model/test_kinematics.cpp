@@ -66,7 +66,7 @@ TEST(Kinematics, InverseThenForwardRoundTripsOnAPlatformGrid) {
 
 TEST(Kinematics, UnreachablePointsAreRejected) {
   const Model m = report_model(Variant::lumped);
-  EXPECT_FALSE(inverse_kinematics(m, Vec3(0, 0, -1.2)));   // beyond L1 + L2
+  EXPECT_FALSE(inverse_kinematics(m, Vec3(0, 0, -1.2)));  // beyond L1 + L2
   EXPECT_FALSE(inverse_kinematics(m, Vec3(0.9, 0, -0.3)));
   EXPECT_FALSE(forward_kinematics(m, Vec3(0.0, 0.0, 3.0)));  // elbows too far apart for L2
 }

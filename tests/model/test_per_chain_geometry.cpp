@@ -9,15 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/study/design.hpp"
-#include "deltasim/study/sweep.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/study/study_file.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
-#include "deltasim/analysis/workspace_map.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/study_file.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -65,7 +65,8 @@ TEST(PerChainKinematics, ConstraintAndItsDerivativesMatchTheChainsOwnFormula) {
     auto g = [&](const Vec6& x) {
       Vec3 out;
       for (int i = 0; i < 3; ++i)
-        out[i] = (x.head<3>() - reference_elbow(r, i, x[3 + i])).squaredNorm() - r.forearm_length[i] * r.forearm_length[i];
+        out[i] =
+            (x.head<3>() - reference_elbow(r, i, x[3 + i])).squaredNorm() - r.forearm_length[i] * r.forearm_length[i];
       return out;
     };
     EXPECT_LT((constraint(m, q) - g(q)).cwiseAbs().maxCoeff(), 1e-14);
@@ -164,15 +165,16 @@ TEST(PerChainCase, OneElementIsSetByKeyIndex) {
   const CaseConfig b = load_case(base, {"robot.chain_angles[1]=2.1"});
   EXPECT_EQ(b.robot.chain_angles, PerChain(default_chain_angles()[0], 2.1, default_chain_angles()[2]));
   // Elements apply in order over the whole key; a later whole key replaces them.
-  const CaseConfig c = load_case(base, {"robot.forearm_length[0]=0.61", "robot.forearm_length[0]=0.59",
-                                        "robot.forearm_length[1]=0.605"});
+  const CaseConfig c = load_case(
+      base, {"robot.forearm_length[0]=0.61", "robot.forearm_length[0]=0.59", "robot.forearm_length[1]=0.605"});
   EXPECT_EQ(c.robot.forearm_length, PerChain(0.59, 0.605, 0.6));
   const CaseConfig d = load_case(base, {"robot.forearm_length[0]=0.61", "robot.forearm_length=0.62"});
   EXPECT_EQ(d.robot.forearm_length, PerChain(0.62));
   // Drive data take elements the same way.
   const CaseConfig e = load_case(test::source_path("cases/pick-and-place.toml"), {"drive.gearbox.ratio[1]=40"});
   EXPECT_EQ(e.drive.gearboxes[1].ratio, 40.0);
-  EXPECT_EQ(e.drive.gearboxes[0].ratio, load_case(test::source_path("cases/pick-and-place.toml")).drive.gearboxes[0].ratio);
+  EXPECT_EQ(e.drive.gearboxes[0].ratio,
+            load_case(test::source_path("cases/pick-and-place.toml")).drive.gearboxes[0].ratio);
 }
 
 TEST(PerChainCase, BadPerChainInputIsRefusedAtTheKey) {
@@ -216,7 +218,8 @@ TEST(PerChainCase, BadPerChainInputIsRefusedAtTheKey) {
 }
 
 TEST(PerChainCase, ElementsAreGivenKeysForEveryCheckAndErrorsNameWhereTheValueCameFrom) {
-  const std::string pd = test::source_path("cases/report-pd.toml"), pick = test::source_path("cases/pick-and-place.toml");
+  const std::string pd = test::source_path("cases/report-pd.toml"),
+                    pick = test::source_path("cases/pick-and-place.toml");
   const auto error_of_file = test::case_error_of_file;
   // A key its input kind does not read, given as one element, is refused as the whole key is.
   std::string e = error_of_file(pd, {"input.torque[0]=1"});
@@ -238,7 +241,8 @@ TEST(PerChainCase, ElementsAreGivenKeysForEveryCheckAndErrorsNameWhereTheValueCa
       << e;
   // A key with three values that are not one per chain (a vector) takes no element.
   e = error_of(kAsymmetric, {"initial.phi[0]=0.4"});
-  EXPECT_NE(e.find("initial.phi: [0] sets one element of a key with one number per chain or arm"), std::string::npos) << e;
+  EXPECT_NE(e.find("initial.phi: [0] sets one element of a key with one number per chain or arm"), std::string::npos)
+      << e;
   // The upper arm's inertia has a default to change one chain of: m1 L1^2 / 3.
   const CaseConfig c = load_case(pd, {"robot.links.upper_arm_inertia[1]=0.01"});
   const double bar = 0.103 * 0.5 * 0.5 / 3.0;
@@ -248,7 +252,8 @@ TEST(PerChainCase, ElementsAreGivenKeysForEveryCheckAndErrorsNameWhereTheValueCa
 TEST(PerChainKinematics, LinkMassesAloneKeepTheSymmetricWorkspaceBound) {
   RobotConfig heavier = test::report_robot();
   heavier.links.forearm_mass = PerChain(0.124, 0.13, 0.124);
-  const WorkspaceBox a = workspace_box(build_model(heavier, ModelConfig{})), b = workspace_box(test::report_model(Variant::lumped));
+  const WorkspaceBox a = workspace_box(build_model(heavier, ModelConfig{})),
+                     b = workspace_box(test::report_model(Variant::lumped));
   EXPECT_EQ(a.lower, b.lower);
   EXPECT_EQ(a.upper, b.upper);
 }
@@ -276,9 +281,10 @@ TEST(PerChainRun, AnAsymmetricCoastConservesEnergy) {
   text += "[input]\nkind = \"hold\"\n";
   std::vector<double> errors;
   for (const char* rtol : {"1e-7", "1e-10"}) {
-    const RunSummary r = simulate(parse_case(text, "asym.toml", {std::string("solver.rtol=") + rtol,
-                                                                 "initial.platform_velocity=[0.2, 0.1, 0.0]"}),
-                                  nullptr);
+    const RunSummary r =
+        simulate(parse_case(text, "asym.toml",
+                            {std::string("solver.rtol=") + rtol, "initial.platform_velocity=[0.2, 0.1, 0.0]"}),
+                 nullptr);
     ASSERT_TRUE(r.complete) << r.failure;
     errors.push_back(r.max_energy_error);
   }
@@ -292,7 +298,8 @@ TEST(PerChainRun, AsymmetricRobotRunsWithEveryFormulationAndTheyAgree) {
   const RunResult reference = run_in_memory(parse_case(text, "asym.toml", {"solver.rtol=1e-9"}));
   ASSERT_TRUE(reference.summary.complete);
   for (const char* formulation : {"baumgarte", "ggl", "projection", "minimal"}) {
-    const RunResult r = run_in_memory(parse_case(text, "asym.toml", {"solver.rtol=1e-9", std::string("solver.formulation=") + formulation}));
+    const RunResult r = run_in_memory(
+        parse_case(text, "asym.toml", {"solver.rtol=1e-9", std::string("solver.formulation=") + formulation}));
     ASSERT_TRUE(r.summary.complete) << formulation << ": " << r.summary.failure;
     const Eigen::MatrixXd dq = r.dataset("state/q") - reference.dataset("state/q");
     EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-6) << formulation;
@@ -319,10 +326,11 @@ TEST(PerChainStudy, ASweepOverOneChainsKeyVariesThatChainOnly) {
 }
 
 TEST(PerChainStudy, MonteCarloOverOneChainsKeyIsAValidStudy) {
-  const std::string study = test::temp_file("per-chain-mc.toml", "case = \"" + test::source_path("cases/report-pd.toml") +
-                                                                     "\"\n[random]\nsamples = 4\nseed = 3\n"
-                                                                     "[[random.parameter]]\nkey = \"robot.forearm_length[1]\"\n"
-                                                                     "distribution = \"normal\"\nmean = 0.6\nstd = 0.001\n");
+  const std::string study =
+      test::temp_file("per-chain-mc.toml", "case = \"" + test::source_path("cases/report-pd.toml") +
+                                               "\"\n[random]\nsamples = 4\nseed = 3\n"
+                                               "[[random.parameter]]\nkey = \"robot.forearm_length[1]\"\n"
+                                               "distribution = \"normal\"\nmean = 0.6\nstd = 0.001\n");
   const auto points = expand_study(load_study(study));
   ASSERT_EQ(points.size(), 4u);
   for (const StudyPoint& p : points) {

@@ -10,16 +10,16 @@
 #include <iterator>
 #include <vector>
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <hdf5.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "command_support.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/output/recover.hpp"
-#include "command_support.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -52,7 +52,8 @@ std::vector<double> read_doubles(hid_t file, const char* name, std::vector<hsize
 
 using test::string_attribute;
 
-RunSummary run_to(const std::string& path, const std::vector<std::string>& overrides, std::vector<Sample>* samples = nullptr) {
+RunSummary run_to(const std::string& path, const std::vector<std::string>& overrides,
+                  std::vector<Sample>* samples = nullptr) {
   const CaseConfig c = load_case(test::source_path("cases/report-pd.toml"), overrides);
   Hdf5Writer writer(path, c);
   Recorder rec(&writer);
@@ -160,9 +161,9 @@ std::pair<int, std::vector<double>> drive_attribute(hid_t file, const char* name
 
 TEST(Hdf5Writer, DriveDataIsOneNumberWhereTheArmsAgreeAndThreeWhereTheyDiffer) {
   const std::string path = testing::TempDir() + "/per-arm.h5";
-  const CaseConfig c = load_case(test::source_path("cases/pick-and-place.toml"),
-                                 {"simulation.duration=0.01", "drive.motor.resistance=[0.35, 0.7, 0.35]",
-                                  "drive.gearbox.ratio=[40, 40, 40]"});
+  const CaseConfig c = load_case(
+      test::source_path("cases/pick-and-place.toml"),
+      {"simulation.duration=0.01", "drive.motor.resistance=[0.35, 0.7, 0.35]", "drive.gearbox.ratio=[40, 40, 40]"});
   Hdf5Writer writer(path, c);
   writer.finish(simulate(c, &writer));
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -171,7 +172,7 @@ TEST(Hdf5Writer, DriveDataIsOneNumberWhereTheArmsAgreeAndThreeWhereTheyDiffer) {
   const double wc = c.drive.current_loop.bandwidth;
   EXPECT_EQ(drive_attribute(f, "motor.resistance"), (Attribute{1, {0.35, 0.7, 0.35}}));
   EXPECT_EQ(drive_attribute(f, "current_loop.ki"), (Attribute{1, {0.35 * wc, 0.7 * wc, 0.35 * wc}}));  // follows R
-  EXPECT_EQ(drive_attribute(f, "gearbox.ratio"), (Attribute{0, {40.0}}));      // three alike: one number
+  EXPECT_EQ(drive_attribute(f, "gearbox.ratio"), (Attribute{0, {40.0}}));        // three alike: one number
   EXPECT_EQ(drive_attribute(f, "motor.inductance"), (Attribute{0, {0.35e-3}}));  // the default on every arm
   EXPECT_EQ(drive_attribute(f, "current_loop.kp"), (Attribute{0, {0.35e-3 * wc}}));
   H5Fclose(f);
@@ -227,7 +228,8 @@ TEST(Hdf5Writer, IdenticalRunsGiveIdenticalBytes) {
     SCOPED_TRACE(compression);
     const std::string a = testing::TempDir() + "/same_a.h5", b = testing::TempDir() + "/same_b.h5";
     // 1501 samples: a full chunk of 1024 rows and a last one written part-filled.
-    const std::vector<std::string> overrides{"simulation.duration=1.5", fmt::format("output.compression={}", compression)};
+    const std::vector<std::string> overrides{"simulation.duration=1.5",
+                                             fmt::format("output.compression={}", compression)};
     run_to(a, overrides);
     run_to(b, overrides);
     const auto x = file_bytes(a), y = file_bytes(b);
@@ -263,12 +265,13 @@ TEST(Hdf5Writer, DeflateShrinksTheFileAndKeepsEveryValue) {
   run_to(plain, {"simulation.duration=0.5"});
   run_to(packed, {"simulation.duration=0.5", "output.compression=deflate"});
   EXPECT_LT(file_bytes(packed).size(), file_bytes(plain).size());
-  const hid_t p = H5Fopen(plain.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), d = H5Fopen(packed.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t p = H5Fopen(plain.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
+              d = H5Fopen(packed.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(p, 0);
   ASSERT_GE(d, 0);
   EXPECT_EQ(string_attribute(d, "output_compression"), "deflate");
-  for (const char* name : {"/time", "/state/q", "/state/v", "/state/lambda", "/input/tau", "/diagnostics/energy",
-                           "/solver/step_size"}) {
+  for (const char* name :
+       {"/time", "/state/q", "/state/v", "/state/lambda", "/input/tau", "/diagnostics/energy", "/solver/step_size"}) {
     std::vector<hsize_t> dims_p, dims_d;
     EXPECT_EQ(read_doubles(p, name, dims_p), read_doubles(d, name, dims_d)) << name;  // to the bit
     EXPECT_EQ(dims_p, dims_d) << name;

@@ -44,7 +44,8 @@ TEST(Arkode, SampledTorqueControlTakesOneStepPerSampleAndBeatsIdasRestarts) {
     return bundled("report-pd.toml", o);
   };
   Recorder ref, ida, ark;
-  ASSERT_TRUE(simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-12"}), &ref).complete);
+  ASSERT_TRUE(
+      simulate(with({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-12"}), &ref).complete);
   const RunSummary si = simulate(with({"solver.integrator=ida"}), &ida);
   EXPECT_EQ(resolved_solver(with({})).integrator, IntegratorKind::arkode);  // the default for sampled control
   EXPECT_EQ(resolved_solver(bundled("report-pd.toml")).integrator, IntegratorKind::ida);  // and not otherwise
@@ -70,23 +71,26 @@ TEST(Arkode, SampledDriveLoopStaysWithinTwoAndAHalfStepsPerSample) {
   // each new held reference; the phi error stays at or below the continuous IDA run's.
   const std::vector<std::string> tight = {"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-10"};
   Recorder ref_s, ref_c, ark, ida_c;
-  ASSERT_TRUE(simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", tight[0], tight[1], tight[2]}),
-                       &ref_s).complete);
+  ASSERT_TRUE(
+      simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", tight[0], tight[1], tight[2]}),
+               &ref_s)
+          .complete);
   ASSERT_TRUE(simulate(bundled("pick-and-place.toml", tight), &ref_c).complete);
-  const RunSummary sa =
-      simulate(bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", "solver.integrator=arkode"}), &ark);
+  const RunSummary sa = simulate(
+      bundled("pick-and-place.toml", {"drive.position_loop.sample_rate=1000", "solver.integrator=arkode"}), &ark);
   const RunSummary sc = simulate(bundled("pick-and-place.toml"), &ida_c);
   ASSERT_TRUE(sa.complete && sc.complete) << sa.failure << sc.failure;
   EXPECT_LE(sa.stats.steps, 2.5 * 1200) << sa.stats.steps;
-  EXPECT_LE(phi_error(ark, ref_s), phi_error(ida_c, ref_c)) << phi_error(ark, ref_s) << " vs " << phi_error(ida_c, ref_c);
+  EXPECT_LE(phi_error(ark, ref_s), phi_error(ida_c, ref_c))
+      << phi_error(ark, ref_s) << " vs " << phi_error(ida_c, ref_c);
 }
 
 TEST(Arkode, ConservesEnergyOnTheCoastingRobot) {
   // No inputs, no friction: kinetic + potential energy is constant up to the integration error.
   for (int order : {4, 5, 8}) {
-    const RunSummary r = simulate(bundled("report-coast.toml", {"solver.integrator=arkode", "solver.arkode_order=" +
-                                                                                                std::to_string(order)}),
-                                  nullptr);
+    const RunSummary r = simulate(
+        bundled("report-coast.toml", {"solver.integrator=arkode", "solver.arkode_order=" + std::to_string(order)}),
+        nullptr);
     ASSERT_TRUE(r.complete) << r.failure;
     EXPECT_LT(r.max_energy_error, 1e-6) << "order " << order;
     EXPECT_LT(r.max_constraint, 1e-14);
@@ -126,7 +130,8 @@ TEST(Arkode, ALimitAControllerSampleJumpsAcrossSwitchesAtTheSample) {
   // or the arm stays at -20 V and the robot runs off (it once reached a serial singularity).
   Recorder ark, ida;
   const RunSummary a = simulate(weak_drive({"solver.integrator=arkode"}), &ark);
-  const RunSummary i = simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ida);
+  const RunSummary i =
+      simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ida);
   ASSERT_TRUE(a.complete) << a.failure;
   ASSERT_TRUE(i.complete) << i.failure;
   EXPECT_LT(phi_error(ark, ida), 1e-4);
@@ -151,11 +156,13 @@ TEST(Arkode, IdaSwitchesAtTheSampleTooAndRestartsFromConsistentRates) {
   // drive states' rates of the new mode, and a projecting formulation may project right after
   // that restart (IDA has no y' to interpolate there).
   Recorder ref;
-  ASSERT_TRUE(simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ref).complete);
+  ASSERT_TRUE(
+      simulate(weak_drive({"solver.integrator=ida", "solver.formulation=minimal", "solver.rtol=1e-9"}), &ref).complete);
   for (const char* formulation : {"baumgarte", "projection", "index1"}) {
     SCOPED_TRACE(formulation);
     Recorder run;
-    const RunSummary r = simulate(weak_drive({"solver.integrator=ida", fmt::format("solver.formulation={}", formulation)}), &run);
+    const RunSummary r =
+        simulate(weak_drive({"solver.integrator=ida", fmt::format("solver.formulation={}", formulation)}), &run);
     ASSERT_TRUE(r.complete) << r.failure;
     EXPECT_LT(phi_error(run, ref), 1e-3);
     EXPECT_GT(r.restarts, 0);

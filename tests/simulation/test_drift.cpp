@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <vector>
 
-#include "deltasim/config/case_file.hpp"
-#include "deltasim/app/commands.hpp"
 #include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/app/commands.hpp"
+#include "deltasim/config/case_file.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 
@@ -37,7 +37,8 @@ struct Drift : SampleSink {
 
 Drift run_long(const std::string& formulation) {
   Drift d;
-  const RunSummary r = simulate(load_case(source_path("cases/report-coast-long.toml"), {"solver.formulation=" + formulation}), &d);
+  const RunSummary r =
+      simulate(load_case(source_path("cases/report-coast-long.toml"), {"solver.formulation=" + formulation}), &d);
   EXPECT_TRUE(r.complete) << formulation << ": " << r.failure;
   return d;
 }
@@ -48,9 +49,9 @@ const DriftRow& row(const std::vector<DriftRow>& rows, FormulationKind k) {
 
 TEST(Drift, GglKeepsTheConstraintAtTheToleranceOverTheLongCoast) {
   const Drift ggl = run_long("ggl"), index1 = run_long("index1");
-  const double rtol = 1e-8;  // the case's tolerance
-  EXPECT_LT(ggl.max_between(0, 61), 5 * rtol);        // between steps, the interpolant's error
-  EXPECT_LT(ggl.max_between(59.9, 61), 5 * rtol);     // and no growth to the end
+  const double rtol = 1e-8;                        // the case's tolerance
+  EXPECT_LT(ggl.max_between(0, 61), 5 * rtol);     // between steps, the interpolant's error
+  EXPECT_LT(ggl.max_between(59.9, 61), 5 * rtol);  // and no growth to the end
   EXPECT_GT(index1.max_between(59, 61), 100 * ggl.max_between(0, 61));
 }
 
@@ -74,7 +75,8 @@ TEST(Drift, EveryFormulationAgreesWithMinimalInProportionToTheTolerance) {
       EXPECT_LT(r.max_position_deviation, 100 * rtol) << to_string(r.formulation) << " at rtol " << rtol;
     }
   }
-  for (FormulationKind k : {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl, FormulationKind::projection})
+  for (FormulationKind k :
+       {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl, FormulationKind::projection})
     EXPECT_LT(row(studies[1], k).max_angle_deviation, row(studies[0], k).max_angle_deviation / 10) << to_string(k);
   // Minimal holds the constraints to roundoff.
   EXPECT_LT(row(studies[0], FormulationKind::minimal).max_constraint, 1e-14);
@@ -136,7 +138,8 @@ TEST(Drift, TableFiguresMatchTheDatasetsTheySummarise) {
 }
 
 TEST(Drift, ProjectionCountsItsProjections) {
-  const RunSummary r = simulate(load_case(source_path("cases/report-coast-long.toml"), {"solver.formulation=projection"}), nullptr);
+  const RunSummary r =
+      simulate(load_case(source_path("cases/report-coast-long.toml"), {"solver.formulation=projection"}), nullptr);
   ASSERT_TRUE(r.complete);
   EXPECT_GT(r.projections, 0);
   EXPECT_LT(r.max_constraint, 2e-7);  // projection_threshold = 10 rtol = 1e-7, plus one step's growth

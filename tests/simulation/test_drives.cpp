@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/formulation/initial_state.hpp"
 #include "deltasim/formulation/make_formulation.hpp"
@@ -17,8 +19,6 @@
 #include "deltasim/model/drive_checks.hpp"
 #include "deltasim/model/drive_system.hpp"
 #include "deltasim/model/kinematics.hpp"
-#include "deltasim/analysis/drift_study.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "jacobian_check.hpp"
 #include "test_support.hpp"
@@ -55,26 +55,32 @@ class DriveJacobian : public ::testing::TestWithParam<DriveJacobianCase> {};
 std::vector<DriveJacobianCase> jacobian_cases() {
   std::vector<DriveJacobianCase> out;
   const std::vector<std::pair<std::string, std::vector<std::string>>> modes = {
-      {"voltage", {"drive.mode=voltage", "drive.command.kind=sinusoid", "drive.command.amplitude=30",
-                   "drive.command.frequency=3"}},
+      {"voltage",
+       {"drive.mode=voltage", "drive.command.kind=sinusoid", "drive.command.amplitude=30",
+        "drive.command.frequency=3"}},
       {"current", {"drive.mode=current", "drive.command.kind=ramp", "drive.command.slope=100"}},
       {"position", {"drive.mode=position"}},
       {"position_sampled", {"drive.mode=position", "drive.position_loop.sample_rate=1000"}},
-      {"position_no_feedforward", {"drive.mode=position", "drive.position_loop.dynamics_feedforward=false",
-                                   "drive.current_loop.back_emf_feedforward=false"}},
+      {"position_no_feedforward",
+       {"drive.mode=position", "drive.position_loop.dynamics_feedforward=false",
+        "drive.current_loop.back_emf_feedforward=false"}},
       {"position_rod", {"drive.mode=position", "model.variant=rod"}},
       {"position_seed", {"drive.mode=position", "model.variant=seed"}},
       // The windings' thermal states, with R(T_w) in the electrical rows.
       {"position_thermal", {"drive.mode=position", "drive.thermal=true", "drive.motor.winding_time_constant=0.3"}},
-      {"voltage_thermal", {"drive.mode=voltage", "drive.thermal=true", "drive.command.kind=sinusoid",
-                           "drive.command.amplitude=30", "drive.command.frequency=3", "drive.ambient_temperature=60"}},
+      {"voltage_thermal",
+       {"drive.mode=voltage", "drive.thermal=true", "drive.command.kind=sinusoid", "drive.command.amplitude=30",
+        "drive.command.frequency=3", "drive.ambient_temperature=60"}},
   };
   for (const auto& [name, o] : modes)
     for (FormulationKind f :
          {FormulationKind::index1, FormulationKind::baumgarte, FormulationKind::ggl, FormulationKind::minimal})
       for (int forced : {0, 1, -1})
-        out.push_back({name + "_" + to_string(f) + (forced == 0 ? "_free" : forced > 0 ? "_upper" : "_lower"), o, f,
-                       forced});
+        out.push_back({name + "_" + to_string(f) +
+                           (forced == 0  ? "_free"
+                            : forced > 0 ? "_upper"
+                                         : "_lower"),
+                       o, f, forced});
   return out;
 }
 
@@ -176,7 +182,8 @@ TEST(Drives, TheTaskSpaceOdesExplicitFormSolvesItsResidualAndItsImplicitPartsJac
         ASSERT_TRUE(f->explicit_rhs(t, yl.data(), fl.data(), ImplicitSystem::RhsPart::actuator));
         fd.col(k) = (fh - fl) / (2 * h);
       }
-      EXPECT_LT((J - fd).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + fd.lpNorm<Eigen::Infinity>())) << mode << " trial " << trial;
+      EXPECT_LT((J - fd).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + fd.lpNorm<Eigen::Infinity>()))
+          << mode << " trial " << trial;
       EXPECT_EQ(J.topRows(6).lpNorm<Eigen::Infinity>(), 0.0);  // the mechanics are the explicit part
       // Without a continuous position loop the laws are pose-free: the implicit part is the
       // actuator at rest, independent of the pose and the motion.
@@ -255,10 +262,10 @@ TEST(Drives, VoltageStepGivesTheFirstOrderCurrentResponse) {
   // Without back-EMF the current obeys L di/dt = u - R i whatever the arm does:
   // i(t) = u/R (1 - exp(-R t / L)).
   Recorder rec;
-  const RunSummary r = simulate(drive_case("voltage", {"drive.command.kind=step", "drive.command.value=5.0",
-                                                       "drive.motor.back_emf_constant=0", "simulation.duration=0.005",
-                                                       "output.interval=1e-5"}),
-                                &rec);
+  const RunSummary r = simulate(
+      drive_case("voltage", {"drive.command.kind=step", "drive.command.value=5.0", "drive.motor.back_emf_constant=0",
+                             "simulation.duration=0.005", "output.interval=1e-5"}),
+      &rec);
   ASSERT_TRUE(r.complete) << r.failure;
   const MotorConfig m;  // defaults: R = 0.5 ohm, L = 0.5 mH
   double worst = 0;
@@ -300,11 +307,11 @@ TEST(Drives, CurrentLimitSwitchesWhereTheCommandCrossesIt) {
   // An ideal current source commanded 25 sin(2 pi 2 t) A, limited to 20 A: the limit engages
   // at asin(0.8) / w and releases at (pi - asin(0.8)) / w, then the lower one likewise.
   Recorder rec;
-  const RunSummary r = simulate(drive_case("current", {"drive.command.kind=sinusoid", "drive.command.amplitude=25",
-                                                       "drive.command.frequency=2", "simulation.duration=0.5",
-                                                       "safety.serial_margin=0", "safety.parallel_margin=0",
-                                                       "drive.gearbox.ratio=2"}),
-                                &rec);
+  const RunSummary r =
+      simulate(drive_case("current", {"drive.command.kind=sinusoid", "drive.command.amplitude=25",
+                                      "drive.command.frequency=2", "simulation.duration=0.5", "safety.serial_margin=0",
+                                      "safety.parallel_margin=0", "drive.gearbox.ratio=2"}),
+               &rec);
   ASSERT_TRUE(r.complete) << r.failure;
   const double w = 2 * std::numbers::pi * 2, s = std::asin(0.8);
   const std::vector<double> expected = {s / w, (std::numbers::pi - s) / w, (std::numbers::pi + s) / w,
@@ -328,9 +335,8 @@ TEST(Drives, CurrentLimitSwitchesWhereTheCommandCrossesIt) {
 TEST(Drives, VoltageLimitEngagesAtTheRampCrossing) {
   // u(t) = 1000 t V limited to 48 V: the limit engages at t = 0.048 s.
   Recorder rec;
-  const RunSummary r = simulate(drive_case("voltage", {"drive.command.kind=ramp", "drive.command.slope=1000",
-                                                       "simulation.duration=0.06"}),
-                                &rec);
+  const RunSummary r = simulate(
+      drive_case("voltage", {"drive.command.kind=ramp", "drive.command.slope=1000", "simulation.duration=0.06"}), &rec);
   ASSERT_TRUE(r.complete) << r.failure;
   ASSERT_EQ(r.events.size(), 3u);
   for (const ActuatorEvent& e : r.events) {
@@ -361,8 +367,10 @@ TEST(Gearbox, EfficiencyFollowsThePowerDirectionAndTheTorqueIsSmooth) {
     EXPECT_GE(gear_loss(d, i, w), 0.0) << i << " A, " << w << " rad/s";
     const DriveTorque g = gear_torque(d, i, w);
     const double h = 1e-6;
-    EXPECT_NEAR(g.d_current, (gear_torque(d, i + h, w).value - gear_torque(d, i - h, w).value) / (2 * h), 1e-5 * (1 + std::abs(g.d_current)));
-    EXPECT_NEAR(g.d_rate, (gear_torque(d, i, w + h).value - gear_torque(d, i, w - h).value) / (2 * h), 1e-4 * (1 + std::abs(g.d_rate)));
+    EXPECT_NEAR(g.d_current, (gear_torque(d, i + h, w).value - gear_torque(d, i - h, w).value) / (2 * h),
+                1e-5 * (1 + std::abs(g.d_current)));
+    EXPECT_NEAR(g.d_rate, (gear_torque(d, i, w + h).value - gear_torque(d, i, w - h).value) / (2 * h),
+                1e-4 * (1 + std::abs(g.d_rate)));
     // The current for a gear torque is its inverse.
     EXPECT_NEAR(current_for_gear_torque(d, g.value, w), i, 1e-10 * (1 + std::abs(i)));
   }
@@ -381,8 +389,9 @@ INSTANTIATE_TEST_SUITE_P(Drives, EnergyBalance,
                                            EnergyCase{"arm2_resistance", {"drive.motor.resistance=[0.35, 0.7, 0.35]"}},
                                            EnergyCase{"arm2_ratio", {"drive.gearbox.ratio=[50, 60, 50]"}},
                                            // Windings that heat within the run: R(T_w) in the loop and the loss.
-                                           EnergyCase{"thermal", {"drive.thermal=true", "drive.motor.winding_time_constant=0.5",
-                                                                  "drive.motor.housing_time_constant=5"}}),
+                                           EnergyCase{"thermal",
+                                                      {"drive.thermal=true", "drive.motor.winding_time_constant=0.5",
+                                                       "drive.motor.housing_time_constant=5"}}),
                          [](const auto& p) { return p.param.name; });
 
 TEST_P(EnergyBalance, ClosesAndNoSampleCreatesEnergy) {
@@ -447,14 +456,16 @@ TEST(MotorData, TheDefaultMotorIsConsistentAndOddDataIsNamed) {
   EXPECT_TRUE(drive_warnings(d).empty()) << drive_warnings(d).front();
   const MotorConfig& m = d.motors[0];
   EXPECT_TRUE(d.alike_on_every_arm());
-  EXPECT_LE(m.back_emf_constant * m.max_speed + m.resistance * d.current_loop.current_limit, d.current_loop.voltage_limit);
+  EXPECT_LE(m.back_emf_constant * m.max_speed + m.resistance * d.current_loop.current_limit,
+            d.current_loop.voltage_limit);
   EXPECT_NEAR(m.torque_constant * m.rated_current * m.max_speed, 400.0, 10.0);  // the 400 W class
   auto warnings = [](const std::vector<std::string>& overrides) {
     std::string all;
     for (const std::string& w : drive_warnings(default_case(overrides).drive)) all += w + "\n";
     return all;
   };
-  EXPECT_NE(warnings({"drive.motor.back_emf_constant=0.1"}).find("cannot give its peak current at top speed"), std::string::npos);
+  EXPECT_NE(warnings({"drive.motor.back_emf_constant=0.1"}).find("cannot give its peak current at top speed"),
+            std::string::npos);
   EXPECT_NE(warnings({"drive.motor.torque_constant=0.06"}).find("differ by"), std::string::npos);
   EXPECT_NE(warnings({"drive.current_loop.kp=10"}).find("drive.current_loop.kp"), std::string::npos);
   EXPECT_EQ(warnings({"drive.current_loop.kp=1.2"}), "");  // a choice near L wc is no warning
@@ -508,7 +519,8 @@ TEST(Drives, PositionLoopHoldsTheStartPoseInEquilibrium) {
   // The current holds the static torque: at rest no power flows, so the gear passes N Kt i
   // whole (no efficiency either way, no friction): N Kt i = tau_hold.
   const ArmDriveConfig d = drive_case("position").drive.arm(0);
-  EXPECT_NEAR(d.gearbox.ratio * d.motor.torque_constant * rec.samples.back().current[0], rec.samples.back().tau[0], 1e-9);
+  EXPECT_NEAR(d.gearbox.ratio * d.motor.torque_constant * rec.samples.back().current[0], rec.samples.back().tau[0],
+              1e-9);
 }
 
 TEST(Drives, PositionLoopTracksThePickAndPlaceCycle) {
@@ -621,7 +633,8 @@ TEST(Drives, CaseFileRulesNameTheKey) {
             std::string::npos)
       << case_error({"drive.command.kind=step"});
   EXPECT_NE(case_error({"drive.gearbox.efficiency=1.5"}).find("drive.gearbox.efficiency"), std::string::npos);
-  EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"), std::string::npos);
+  EXPECT_NE(case_error({"drive.motor.resistance=0"}).find("drive.motor.resistance: must be positive"),
+            std::string::npos);
   EXPECT_NE(case_error({"drive.mode=posiiton"}).find("did you mean"), std::string::npos);
   EXPECT_NE(case_error({"drive.motor.resistence=1"}).find("unknown key"), std::string::npos);
   EXPECT_NE(case_error({"solver.integrator=ida", "solver.arkode_order=4"})

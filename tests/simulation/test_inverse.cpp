@@ -7,13 +7,13 @@
 
 #include <fmt/format.h>
 
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/model/dynamics.hpp"
 #include "deltasim/model/inverse_dynamics.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 
@@ -38,14 +38,17 @@ TEST_P(Profiles, RestToRestAndConsistentDerivatives) {
   }
   for (double tau = 0.01; tau < 1; tau += 0.0731) {
     const double h = 1e-6;
-    EXPECT_NEAR(motion_profile(c, tau)[1], (motion_profile(c, tau + h)[0] - motion_profile(c, tau - h)[0]) / (2 * h), 1e-6);
-    EXPECT_NEAR(motion_profile(c, tau)[2], (motion_profile(c, tau + h)[1] - motion_profile(c, tau - h)[1]) / (2 * h), 1e-4);
+    EXPECT_NEAR(motion_profile(c, tau)[1], (motion_profile(c, tau + h)[0] - motion_profile(c, tau - h)[0]) / (2 * h),
+                1e-6);
+    EXPECT_NEAR(motion_profile(c, tau)[2], (motion_profile(c, tau + h)[1] - motion_profile(c, tau - h)[1]) / (2 * h),
+                1e-4);
   }
 }
 
 TEST(InverseDynamics, TorquesSatisfyTheForwardEquationsForEveryVariant) {
   for (Variant v : {Variant::seed, Variant::lumped, Variant::rod}) {
-    const CaseConfig c = load_case(source_path("cases/report-quintic.toml"), {std::string("model.variant=") + to_string(v)});
+    const CaseConfig c =
+        load_case(source_path("cases/report-quintic.toml"), {std::string("model.variant=") + to_string(v)});
     const Model m = build_model(c.robot, c.model);
     const Vec6 q0 = *pose_from_angles(m, Vec3(0.5, 0.5, 0.5));
     const Trajectory path(m, c.trajectory, q0.head<3>());
@@ -76,12 +79,13 @@ TEST(InverseDynamics, FeedingTheTorquesBackReproducesTheTrajectory) {
   {
     std::ofstream out(table);
     out << "time,tau1,tau2,tau3\n";
-    for (const Sample& s : planned.samples) out << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.tau[0], s.tau[1], s.tau[2]);
+    for (const Sample& s : planned.samples)
+      out << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t, s.tau[0], s.tau[1], s.tau[2]);
   }
   Recorder forward;
   const RunSummary r = simulate(
-      load_case(source_path("cases/report-quintic.toml"),
-                {"input.kind=table", "input.file=\"" + table + "\"", "solver.rtol=1e-10", "solver.formulation=baumgarte"}),
+      load_case(source_path("cases/report-quintic.toml"), {"input.kind=table", "input.file=\"" + table + "\"",
+                                                           "solver.rtol=1e-10", "solver.formulation=baumgarte"}),
       &forward);
   ASSERT_TRUE(r.complete) << r.failure;
   double worst_phi = 0, worst_p = 0;
@@ -106,7 +110,8 @@ std::string case_error(const std::vector<std::string>& overrides) {
 }
 
 TEST(Trajectory, UnreachableWaypointsAreRejectedByName) {
-  const std::string e = case_error({"trajectory.waypoints=[[0.05, 0, 0], [0, 0, -0.6]]", "trajectory.durations=[0.2, 0.2]"});
+  const std::string e =
+      case_error({"trajectory.waypoints=[[0.05, 0, 0], [0, 0, -0.6]]", "trajectory.durations=[0.2, 0.2]"});
   EXPECT_NE(e.find("trajectory.waypoints: trajectory: waypoint 2 at"), std::string::npos) << e;
   EXPECT_NE(e.find("outside the workspace"), std::string::npos) << e;
 }
@@ -117,15 +122,17 @@ TEST(Trajectory, PathsThroughASingularityAreRejectedWithTheSegment) {
 }
 
 TEST(Trajectory, MalformedTrajectoriesNameTheKey) {
-  EXPECT_NE(case_error({"trajectory.durations=[0.2, 0.2]"}).find("trajectory.durations: needs one duration per waypoint"),
-            std::string::npos);
+  EXPECT_NE(
+      case_error({"trajectory.durations=[0.2, 0.2]"}).find("trajectory.durations: needs one duration per waypoint"),
+      std::string::npos);
   EXPECT_NE(case_error({"trajectory.profile=cubic"}).find("valid: quintic, double_s"), std::string::npos);
   EXPECT_NE(case_error({"trajectory.waypoints_phi=[[0.6, 0.6, 0.6]]"}).find("not both"), std::string::npos);
 }
 
 TEST(Trajectory, PickAndPlaceCycleVisitsItsCorners) {
-  const CaseConfig c = load_case(source_path("cases/report-quintic.toml"),
-                                 {"trajectory.kind=pick_and_place", "trajectory.cycle_time=0.6", "simulation.duration=0.6"});
+  const CaseConfig c =
+      load_case(source_path("cases/report-quintic.toml"),
+                {"trajectory.kind=pick_and_place", "trajectory.cycle_time=0.6", "simulation.duration=0.6"});
   const Model m = build_model(c.robot, c.model);
   const Vec3 p0 = pose_from_angles(m, Vec3(0.5, 0.5, 0.5))->head<3>();
   const Trajectory path(m, c.trajectory, p0);
@@ -160,8 +167,8 @@ double tracking_error(const std::vector<std::string>& overrides) {
 TEST(Tracking, InverseDynamicsFeedForwardTracksThePickAndPlaceCycle) {
   const double with_ff = tracking_error({});
   const double pd_only = tracking_error({"input.feedforward=false"});
-  EXPECT_LT(with_ff, 1e-5);             // computed torque: only integration error remains
-  EXPECT_GT(pd_only, 100 * with_ff);    // the PD loop alone lags the fast cycle
+  EXPECT_LT(with_ff, 1e-5);           // computed torque: only integration error remains
+  EXPECT_GT(pd_only, 100 * with_ff);  // the PD loop alone lags the fast cycle
 }
 
 }  // namespace

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/model/initial_pose.hpp"
 #include "deltasim/model/statics.hpp"
 #include "deltasim/model/trajectory.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
 
@@ -27,9 +27,9 @@ using test::source_path;
 // The default case with a 0.5 kg payload picked after a 0.4 s dwell and placed after another
 // 0.4 s, in cycles of 1.4 s (0.6 s of motion: well within the drives, so that each dwell settles).
 std::vector<std::string> carrying(std::vector<std::string> more = {}) {
-  std::vector<std::string> o = {"robot.payload_mass=0.5",      "trajectory.carry_payload=true",
-                                "trajectory.dwell_pick=0.4",   "trajectory.dwell_place=0.4",
-                                "trajectory.cycle_time=1.4",   "simulation.duration=2.8"};
+  std::vector<std::string> o = {"robot.payload_mass=0.5",    "trajectory.carry_payload=true",
+                                "trajectory.dwell_pick=0.4", "trajectory.dwell_place=0.4",
+                                "trajectory.cycle_time=1.4", "simulation.duration=2.8"};
   o.insert(o.end(), more.begin(), more.end());
   return o;
 }
@@ -39,8 +39,9 @@ CaseConfig default_case(const std::vector<std::string>& overrides = {}) {
 }
 
 const Sample& sample_at(const RunResult& r, double t) {
-  const auto it = std::min_element(r.samples.begin(), r.samples.end(),
-                                   [&](const Sample& a, const Sample& b) { return std::abs(a.t - t) < std::abs(b.t - t); });
+  const auto it = std::min_element(r.samples.begin(), r.samples.end(), [&](const Sample& a, const Sample& b) {
+    return std::abs(a.t - t) < std::abs(b.t - t);
+  });
   return *it;
 }
 
@@ -101,7 +102,8 @@ TEST(Payload, TheRunChangesItsModelAtEachPickAndPlaceAndListsThem) {
   const Eigen::MatrixXd events = r.dataset("payload/events");
   ASSERT_EQ(events.rows(), 4);
   const double platform = c.robot.platform_mass, loaded = platform + c.robot.payload_mass;
-  const std::vector<std::array<double, 3>> expected = {{0.4, 1, loaded}, {1.1, 0, platform}, {1.8, 1, loaded}, {2.5, 0, platform}};
+  const std::vector<std::array<double, 3>> expected = {
+      {0.4, 1, loaded}, {1.1, 0, platform}, {1.8, 1, loaded}, {2.5, 0, platform}};
   for (int k = 0; k < 4; ++k) {
     EXPECT_NEAR(events(k, 0), expected[k][0], 1e-12);
     EXPECT_EQ(events(k, 1), expected[k][1]);
@@ -121,12 +123,13 @@ TEST(Payload, HoldingTorqueInEachDwellIsTheStaticTorqueOfWhatTheArmsCarry) {
   const PayloadSchedule s = payload_schedule(c.trajectory);
   // At the end of each dwell (one sample before the change): the arms at rest hold exactly what
   // is on the platform; the other model's statics differ by far more than the tolerance.
-  for (const auto& [t, model, other] : {std::tuple{s.places[0] - 1e-3, &with, &without},
-                                        std::tuple{s.picks[1] - 1e-3, &without, &with},
-                                        std::tuple{s.places[1] - 1e-3, &with, &without}}) {
+  for (const auto& [t, model, other] :
+       {std::tuple{s.places[0] - 1e-3, &with, &without}, std::tuple{s.picks[1] - 1e-3, &without, &with},
+        std::tuple{s.places[1] - 1e-3, &with, &without}}) {
     const Sample& x = sample_at(r, t);
     const Vec3 held = static_equilibrium(*model, x.q).torque, wrong = static_equilibrium(*other, x.q).torque;
-    EXPECT_LT((x.tau - held).norm(), 2e-3 * held.norm()) << "t = " << t << ": " << x.tau.transpose() << " vs " << held.transpose();
+    EXPECT_LT((x.tau - held).norm(), 2e-3 * held.norm())
+        << "t = " << t << ": " << x.tau.transpose() << " vs " << held.transpose();
     EXPECT_GT((x.tau - wrong).norm(), 0.1 * held.norm()) << t;
   }
 }
@@ -149,9 +152,9 @@ TEST(Payload, ALimitTheChangeCarriesAcrossSwitchesAtTheChange) {
   // 12 kg set down after a 20 ms dwell: motor 1 is still at its current limit braking the load
   // when it is placed; the need drops below the limit at that instant, so the limit is released
   // there, not a step later (or never: the next engage would then be on the other side).
-  const CaseConfig c = default_case({"robot.payload_mass=12", "trajectory.carry_payload=true", "trajectory.dwell_pick=0.1",
-                                     "trajectory.dwell_place=0.02", "trajectory.cycle_time=0.8", "trajectory.cycles=1",
-                                     "simulation.duration=0.8"});
+  const CaseConfig c = default_case({"robot.payload_mass=12", "trajectory.carry_payload=true",
+                                     "trajectory.dwell_pick=0.1", "trajectory.dwell_place=0.02",
+                                     "trajectory.cycle_time=0.8", "trajectory.cycles=1", "simulation.duration=0.8"});
   const RunResult r = run_in_memory(c);
   ASSERT_TRUE(r.summary.complete) << r.summary.failure;
   ASSERT_EQ(r.summary.payload_changes.size(), 2u);

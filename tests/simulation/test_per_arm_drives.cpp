@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/config/case_file.hpp"
-#include "deltasim/model/drive_checks.hpp"
 #include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/analysis/robot_report.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/model/drive_checks.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "test_support.hpp"
 
@@ -33,7 +33,8 @@ Vec3 copper_per_arm(const DriveConfig& d, const Recorder& rec) {
   for (std::size_t k = 1; k < rec.samples.size(); ++k) {
     const Sample &a = rec.samples[k - 1], &b = rec.samples[k];
     for (int i = 0; i < 3; ++i)
-      loss[i] += 0.5 * d.motors[i].resistance * (a.current[i] * a.current[i] + b.current[i] * b.current[i]) * (b.t - a.t);
+      loss[i] +=
+          0.5 * d.motors[i].resistance * (a.current[i] * a.current[i] + b.current[i] * b.current[i]) * (b.t - a.t);
   }
   return loss;
 }
@@ -88,7 +89,8 @@ TEST(PerArmDrives, TwiceTheResistanceOnArm2LosesTwiceTheCopperThereForTheSameCur
   EXPECT_NEAR(c1[1] / c1[2], 2.0, 0.02);
   EXPECT_NEAR(r1.copper_loss, c1.sum(), 1e-9 * c1.sum());
   EXPECT_NEAR(r1.copper_loss - r0.copper_loss, c0[1], 0.02 * c0[1]);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r1.rms_current[i], r0.rms_current[i], 0.005 * r0.rms_current[i]) << "arm " << i + 1;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(r1.rms_current[i], r0.rms_current[i], 0.005 * r0.rms_current[i]) << "arm " << i + 1;
   // Arm 2 needs R i more voltage for the same current.
   double worst = 0;
   for (std::size_t k = 0; k < odd.samples.size(); ++k) {

@@ -95,12 +95,14 @@ TEST(RunResult, ARunOnTheIdaOfEarlierRunsEqualsAFreshOne) {
     ASSERT_TRUE(fresh.summary.complete);
     SolverWorkspace workspace;
     // Another size and formulation, then the same case failing, then with other options.
-    run_in_memory(load_case(test::source_path("cases/pick-and-place.toml"), {ls, "simulation.duration=0.05"}), {}, nullptr,
+    run_in_memory(load_case(test::source_path("cases/pick-and-place.toml"), {ls, "simulation.duration=0.05"}), {},
+                  nullptr, &workspace);
+    run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {ls, "solver.max_steps=30"}), {}, nullptr,
                   &workspace);
-    run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {ls, "solver.max_steps=30"}), {}, nullptr, &workspace);
-    run_in_memory(load_case(test::source_path("cases/report-pd.toml"),
-                            {ls, "simulation.duration=0.2", "solver.max_order=2", "solver.max_step=1e-3", "solver.rtol=1e-4"}),
-                  {}, nullptr, &workspace);
+    run_in_memory(
+        load_case(test::source_path("cases/report-pd.toml"),
+                  {ls, "simulation.duration=0.2", "solver.max_order=2", "solver.max_step=1e-3", "solver.rtol=1e-4"}),
+        {}, nullptr, &workspace);
     const RunResult again = run_in_memory(c, {}, nullptr, &workspace);
     EXPECT_GE(workspace.reuses(), 2) << "the later runs did not reuse the IDA memory";
     expect_same_run(fresh, again);

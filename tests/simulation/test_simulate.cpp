@@ -30,7 +30,8 @@ INSTANTIATE_TEST_SUITE_P(Variants, RunVariant, ::testing::Values("seed", "lumped
 
 TEST_P(RunVariant, HoldingTorqueKeepsTheRobotAtRest) {
   Recorder rec;
-  const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + GetParam(), "initial.platform_velocity=[0,0,0]"}), &rec);
+  const RunSummary r = simulate(
+      bundled("report-coast.toml", {"model.variant=" + GetParam(), "initial.platform_velocity=[0,0,0]"}), &rec);
   ASSERT_TRUE(r.complete) << r.failure;
   for (const Sample& s : rec.samples) {
     EXPECT_LT((s.q - rec.samples.front().q).cwiseAbs().maxCoeff(), 1e-10) << "t = " << s.t;
@@ -47,9 +48,10 @@ TEST_P(RunVariantAndFormulation, CoastConservesEnergyBetterAsTheToleranceTighten
   const auto& [variant, formulation] = GetParam();
   std::vector<double> errors;
   for (const char* rtol : {"1e-6", "1e-8", "1e-10"}) {
-    const RunSummary r = simulate(bundled("report-coast.toml", {"model.variant=" + variant, "solver.formulation=" + formulation,
-                                                                std::string("solver.rtol=") + rtol}),
-                                  nullptr);
+    const RunSummary r = simulate(
+        bundled("report-coast.toml",
+                {"model.variant=" + variant, "solver.formulation=" + formulation, std::string("solver.rtol=") + rtol}),
+        nullptr);
     ASSERT_TRUE(r.complete) << r.failure;
     errors.push_back(r.max_energy_error);
   }
@@ -74,7 +76,8 @@ TEST(Simulate, KluAndDenseAgree) {
   // (about 7e-9 rad in phi at rtol 1e-8; the platform carries index-1 drift of ~2e-7 m).
   EXPECT_LT(worst_phi, 5e-9);
   EXPECT_LT(worst_p, 3e-7);
-  EXPECT_NEAR(static_cast<double>(a.stats.steps), static_cast<double>(b.stats.steps), 0.05 * static_cast<double>(a.stats.steps));
+  EXPECT_NEAR(static_cast<double>(a.stats.steps), static_cast<double>(b.stats.steps),
+              0.05 * static_cast<double>(a.stats.steps));
 }
 
 TEST(Simulate, SamplesSitExactlyOnTheOutputGrid) {
@@ -82,7 +85,8 @@ TEST(Simulate, SamplesSitExactlyOnTheOutputGrid) {
   const RunSummary r = simulate(bundled("report-pd.toml", {"simulation.duration=0.25", "output.interval=0.01"}), &rec);
   ASSERT_TRUE(r.complete);
   ASSERT_EQ(rec.samples.size(), 26u);
-  for (std::size_t k = 0; k < rec.samples.size(); ++k) EXPECT_NEAR(rec.samples[k].t, 0.01 * static_cast<double>(k), 1e-15);
+  for (std::size_t k = 0; k < rec.samples.size(); ++k)
+    EXPECT_NEAR(rec.samples[k].t, 0.01 * static_cast<double>(k), 1e-15);
   EXPECT_EQ(rec.samples.back().t, 0.25);
   EXPECT_LT(r.stats.steps, 400);  // the grid does not force steps
 }
@@ -123,7 +127,8 @@ TEST(Simulate, CollapsingStepSizeStopsWithAMessage) {
 TEST(Simulate, CollapseMonitorUsesTheConfiguredWindow) {
   // IDA's first steps grow, so their mean is below the largest: a 10-step window that asks for
   // 99 % of the largest step trips as soon as it is full.
-  const RunSummary r = simulate(bundled("report-pd.toml", {"solver.collapse_window=10", "solver.collapse_fraction=0.99"}), nullptr);
+  const RunSummary r =
+      simulate(bundled("report-pd.toml", {"solver.collapse_window=10", "solver.collapse_fraction=0.99"}), nullptr);
   ASSERT_FALSE(r.complete);
   EXPECT_NE(r.failure.find("the last 10 steps averaged"), std::string::npos) << r.failure;
   EXPECT_EQ(r.stats.steps, 10);
@@ -132,9 +137,10 @@ TEST(Simulate, CollapseMonitorUsesTheConfiguredWindow) {
 TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
   // Large constant torques drive the arms until the forearms become coplanar.
   Recorder rec;
-  const RunSummary r = simulate(bundled("report-coast.toml", {"input.kind=constant", "input.torque=6.0",
-                                                              "initial.platform_velocity=[0,0,0]", "simulation.duration=3"}),
-                                &rec);
+  const RunSummary r =
+      simulate(bundled("report-coast.toml", {"input.kind=constant", "input.torque=6.0",
+                                             "initial.platform_velocity=[0,0,0]", "simulation.duration=3"}),
+               &rec);
   ASSERT_FALSE(r.complete);
   EXPECT_NE(r.failure.find("singularity"), std::string::npos) << r.failure;
   ASSERT_GT(rec.samples.size(), 2u);
@@ -148,7 +154,8 @@ TEST(Simulate, DrivingIntoASingularityStopsAtTheMeasureThatTripped) {
 }
 
 TEST(Simulate, LongSmoothRunsAreNotMistakenForACollapse) {
-  const RunSummary r = simulate(bundled("report-coast-long.toml", {"simulation.duration=600", "output.interval=1"}), nullptr);
+  const RunSummary r =
+      simulate(bundled("report-coast-long.toml", {"simulation.duration=600", "output.interval=1"}), nullptr);
   EXPECT_TRUE(r.complete) << r.failure;
 }
 
@@ -164,9 +171,9 @@ TEST(Simulate, AStopRequestEndsTheRunWithWhatWasComputed) {
 
 TEST(Simulate, SampledControlHoldsTheTorqueBetweenSamples) {
   Recorder sampled, continuous;
-  const RunSummary a = simulate(bundled("report-pd.toml", {"input.sample_rate=1000", "output.interval=1e-4",
-                                                           "simulation.duration=0.2"}),
-                                &sampled);
+  const RunSummary a =
+      simulate(bundled("report-pd.toml", {"input.sample_rate=1000", "output.interval=1e-4", "simulation.duration=0.2"}),
+               &sampled);
   simulate(bundled("report-pd.toml", {"output.interval=1e-4", "simulation.duration=0.2"}), &continuous);
   ASSERT_TRUE(a.complete) << a.failure;
   // Within each 1 ms hold the torque is constant; it changes at the samples.

@@ -13,9 +13,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "test_support.hpp"
@@ -30,7 +30,8 @@ CaseConfig default_case(const std::vector<std::string>& overrides = {}) {
 }
 
 TEST(Sizing, ShaftTorqueIsKtTimesCurrentAndShaftSpeedIsRatioTimesRate) {
-  const CaseConfig c = default_case({"drive.motor.torque_constant=[0.08, 0.09, 0.07]", "drive.gearbox.ratio=[50, 40, 60]"});
+  const CaseConfig c =
+      default_case({"drive.motor.torque_constant=[0.08, 0.09, 0.07]", "drive.gearbox.ratio=[50, 40, 60]"});
   const RunResult r = run_in_memory(c);
   ASSERT_TRUE(r.summary.complete) << r.summary.failure;
   const Eigen::MatrixXd i = r.dataset("drive/current"), torque = r.dataset("drive/shaft_torque");
@@ -81,7 +82,8 @@ TEST(Sizing, RequirementsAndTheRequiredMarginDecide) {
   const RunResult tight = run_in_memory(default_case({"requirements.tracking_error=1e-4"}));
   EXPECT_FALSE(tight.summary.feasible);
   EXPECT_EQ(tight.summary.limiting.rfind("tracking_error", 0), 0u) << tight.summary.limiting;
-  const RunResult loose = run_in_memory(default_case({"requirements.tracking_error=0.01", "requirements.platform_error=0.01"}));
+  const RunResult loose =
+      run_in_memory(default_case({"requirements.tracking_error=0.01", "requirements.platform_error=0.01"}));
   EXPECT_TRUE(loose.summary.feasible) << loose.summary.limiting;
   // The default case's speed margin is about 1.47: a required margin of 1.5 fails on it.
   const RunResult margin = run_in_memory(default_case({"requirements.margin=1.5"}));
@@ -170,14 +172,15 @@ TEST(Sizing, SteadyWindingTemperatureBalancesTheLastCyclesCopperLoss) {
 TEST(Sizing, TheThermalNetworkAtAConstantCurrentFollowsItsClosedForm) {
   // The report's robot held at rest in position mode: each motor's current is its holding current,
   // constant, so the network is linear with constant coefficients, T' = A T + b, solved exactly.
-  const CaseConfig c = load_case(source_path("tests/simulation/drive-at-rest.toml"),
-                                 {"drive.mode=position", "drive.thermal=true", "simulation.duration=2", "output.interval=0.01",
-                                  "solver.rtol=1e-9", "drive.motor.winding_time_constant=0.4",
-                                  "drive.motor.housing_time_constant=3", "drive.motor.resistance_temperature=20",
-                                  "drive.ambient_temperature=30"});
+  const CaseConfig c =
+      load_case(source_path("tests/simulation/drive-at-rest.toml"),
+                {"drive.mode=position", "drive.thermal=true", "simulation.duration=2", "output.interval=0.01",
+                 "solver.rtol=1e-9", "drive.motor.winding_time_constant=0.4", "drive.motor.housing_time_constant=3",
+                 "drive.motor.resistance_temperature=20", "drive.ambient_temperature=30"});
   const RunResult r = run_in_memory(c);
   ASSERT_TRUE(r.summary.complete) << r.summary.failure;
-  const Eigen::MatrixXd t = r.dataset("time"), i = r.dataset("drive/current"), w = r.dataset("drive/winding_temperature");
+  const Eigen::MatrixXd t = r.dataset("time"), i = r.dataset("drive/current"),
+                        w = r.dataset("drive/winding_temperature");
   for (int m = 0; m < 3; ++m) {
     const MotorConfig& motor = c.drive.motors[m];
     const double i2 = i(i.rows() - 1, m) * i(i.rows() - 1, m);
@@ -187,7 +190,8 @@ TEST(Sizing, TheThermalNetworkAtAConstantCurrentFollowsItsClosedForm) {
     const double cw = motor.winding_time_constant * g_wh, ch = motor.housing_time_constant * g_ha;
     Eigen::Matrix2d A;
     A << (i2 * r0 * a - g_wh) / cw, g_wh / cw, g_wh / ch, -(g_wh + g_ha) / ch;
-    const Eigen::Vector2d b(i2 * r0 * (1 - a * motor.resistance_temperature) / cw, g_ha * c.drive.ambient_temperature / ch);
+    const Eigen::Vector2d b(i2 * r0 * (1 - a * motor.resistance_temperature) / cw,
+                            g_ha * c.drive.ambient_temperature / ch);
     const Eigen::Vector2d steady = -A.inverse() * b, start = Eigen::Vector2d::Constant(c.drive.ambient_temperature);
     const Eigen::EigenSolver<Eigen::Matrix2d> eig(A);
     const Eigen::Matrix2d V = eig.eigenvectors().real(), Vinv = V.inverse();
@@ -228,11 +232,21 @@ TEST(Sizing, EveryFieldHasOneNameAndItsValueHasItsKind) {
     EXPECT_TRUE(names.insert(f.name).second) << f.name;
     const FieldValue v = f.get(r);
     switch (f.kind) {
-      case FieldKind::real: EXPECT_TRUE(std::holds_alternative<double>(v)) << f.name; break;
-      case FieldKind::per_motor: EXPECT_TRUE(std::holds_alternative<Vec3>(v)) << f.name; break;
-      case FieldKind::count: EXPECT_TRUE(std::holds_alternative<long>(v)) << f.name; break;
-      case FieldKind::flag: EXPECT_TRUE(std::holds_alternative<bool>(v)) << f.name; break;
-      case FieldKind::text: EXPECT_TRUE(std::holds_alternative<std::string>(v)) << f.name; break;
+      case FieldKind::real:
+        EXPECT_TRUE(std::holds_alternative<double>(v)) << f.name;
+        break;
+      case FieldKind::per_motor:
+        EXPECT_TRUE(std::holds_alternative<Vec3>(v)) << f.name;
+        break;
+      case FieldKind::count:
+        EXPECT_TRUE(std::holds_alternative<long>(v)) << f.name;
+        break;
+      case FieldKind::flag:
+        EXPECT_TRUE(std::holds_alternative<bool>(v)) << f.name;
+        break;
+      case FieldKind::text:
+        EXPECT_TRUE(std::holds_alternative<std::string>(v)) << f.name;
+        break;
     }
   }
   EXPECT_EQ(&summary_field("feasible"), &summary_field("feasible"));

@@ -15,12 +15,12 @@
 #include <vector>
 
 #include "command_support.hpp"
-#include "deltasim/study/size.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/catalog.hpp"
 #include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 #include "deltasim/simulation/run_result.hpp"
+#include "deltasim/study/size.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -60,11 +60,14 @@ TEST(Catalog, BadEntriesAreNamedByFileLineAndName) {
   const std::string motor = "[[motor]]\nname = \"M1\"\nmass = 1\nresistance = 0.3\n";
   EXPECT_NE(error_of(motor).find("cat.toml:1: motor 'M1': missing required key inductance"), std::string::npos)
       << error_of(motor);
-  EXPECT_NE(error_of("[[motor]]\nname = \"M1\"\nmass = 1\nresistanse = 0.3\n").find("cat.toml:4: motor 'M1': resistanse: unknown key"),
+  EXPECT_NE(error_of("[[motor]]\nname = \"M1\"\nmass = 1\nresistanse = 0.3\n")
+                .find("cat.toml:4: motor 'M1': resistanse: unknown key"),
             std::string::npos);
-  const std::string gear = "[[gearbox]]\nname = \"G\"\nratios = [5, 5]\nmass = 1\nefficiency = 0.9\nviscous = 0\ncoulomb = 0\n"
-                           "inertia = 0\nrated_torque = 10\npeak_torque = 20\n";
-  EXPECT_NE(error_of(gear).find("cat.toml:3: gearbox 'G': ratios: 5 is offered twice"), std::string::npos) << error_of(gear);
+  const std::string gear =
+      "[[gearbox]]\nname = \"G\"\nratios = [5, 5]\nmass = 1\nefficiency = 0.9\nviscous = 0\ncoulomb = 0\n"
+      "inertia = 0\nrated_torque = 10\npeak_torque = 20\n";
+  EXPECT_NE(error_of(gear).find("cat.toml:3: gearbox 'G': ratios: 5 is offered twice"), std::string::npos)
+      << error_of(gear);
   std::string twice = gear;
   for (std::size_t at; (at = twice.find("[5, 5]")) != std::string::npos;) twice.replace(at, 6, "[5, 10]");
   EXPECT_NE(error_of(twice + twice).find("cat.toml:11: gearbox 'G': the name is taken"), std::string::npos)
@@ -115,11 +118,13 @@ TEST(Catalog, ACaseNamesEntriesInsteadOfTheirNumbers) {
     return std::string();
   };
   EXPECT_NE(error_of_case({"drive.motor.catalog=LV401"}).find("no motor named \"LV401\""), std::string::npos);
-  EXPECT_NE(error_of_case({"drive.motor.catalog=LV400", "drive.motor.resistance=0.3"}).find("given with drive.motor.catalog"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of_case({"drive.motor.catalog=LV400", "drive.motor.resistance=0.3"}).find("given with drive.motor.catalog"),
+      std::string::npos);
   EXPECT_NE(error_of_case({"drive.catalog_file=\"none.toml\""}).find("names no entry"), std::string::npos);
-  EXPECT_NE(error_of_case({"drive.motor.catalog=LV400", "drive.catalog_file=\"missing.toml\""}).find("drive.catalog_file"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of_case({"drive.motor.catalog=LV400", "drive.catalog_file=\"missing.toml\""}).find("drive.catalog_file"),
+      std::string::npos);
 }
 
 TEST(Size, OptionsTheCataloguesCannotMeetAreRefused) {
@@ -148,7 +153,8 @@ TEST(Size, WhatTheSearchChoosesOrReadsIsNeitherOverriddenNorOverwritten) {
            {"--set drive.motor.resistance=5", "the search sets drive.motor.resistance for each design"},
            {"--vary drive.gearbox.ratio=10,50", "the search sets drive.gearbox.ratio for each design"},
            {"--set drive.motor.catalog=LV400", "the search chooses the motor"},
-           {"--vary robot.platform_mass=0.5,-1", "size: --vary: --set robot.platform_mass=-1: robot.platform_mass: must be positive"},
+           {"--vary robot.platform_mass=0.5,-1",
+            "size: --vary: --set robot.platform_mass=-1: robot.platform_mass: must be positive"},
            {"--ratios 0x32", "expected auto or positive numbers"}}) {
     const test::CommandResult r = test::run_deltasim(size + args + (args.find("--ratios") == 0 ? "" : " --ratios 50"));
     EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
@@ -157,8 +163,9 @@ TEST(Size, WhatTheSearchChoosesOrReadsIsNeitherOverriddenNorOverwritten) {
   // The catalogues are inputs: -o and --csv never replace them.
   const std::string motors = temp_file("guarded-motors.toml", bundled_motor_catalog().text);
   for (const std::string& args : {"--motors " + motors + " -o " + motors, "--motors " + motors + " --csv " + motors}) {
-    const test::CommandResult r = test::run_deltasim("size " + default_case() + " -q --ratios 50 " + args +
-                                                     (args.find("--csv") != std::string::npos ? " -o " + testing::TempDir() + "/g2.h5" : ""));
+    const test::CommandResult r =
+        test::run_deltasim("size " + default_case() + " -q --ratios 50 " + args +
+                           (args.find("--csv") != std::string::npos ? " -o " + testing::TempDir() + "/g2.h5" : ""));
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_EQ(file_bytes(motors), bundled_motor_catalog().text) << args;
   }
@@ -209,7 +216,8 @@ TEST(Size, TheBestDesignIsTheBruteForceLoopsBest) {
 TEST(Size, PruningRemovesNoDesignTheFullRunsFindFeasibleOnTheBundledSearch) {
   SweepOptions sweep;
   sweep.wall_time = false;
-  const std::string pruned_file = testing::TempDir() + "/size-pruned.h5", full_file = testing::TempDir() + "/size-full.h5";
+  const std::string pruned_file = testing::TempDir() + "/size-pruned.h5",
+                    full_file = testing::TempDir() + "/size-full.h5";
   SizeOptions o;
   const SweepSummary pruned = size_to_file(default_case(), o, pruned_file, sweep);
   o.prune = false;
@@ -261,7 +269,8 @@ TEST(Size, ASearchWithoutAFeasibleDesignSaysWhichComeNearestAndExitsOne) {
   const std::string heavy = temp_file("heavy.toml", text + "\n[requirements]\nmargin = 50\n");
   const auto h = test::run_deltasim("size " + heavy + " -q -o " + testing::TempDir() + "/heavy.h5");
   EXPECT_EQ(h.code, 1) << h.output;
-  EXPECT_NE(h.output.find("no design is feasible: every one of the 160 combinations fails"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("no design is feasible: every one of the 160 combinations fails"), std::string::npos)
+      << h.output;
 }
 
 }  // namespace

@@ -11,20 +11,20 @@
 #include <iterator>
 #include <set>
 
-#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
 
 #include <fmt/format.h>
 
 #include "command_support.hpp"
-#include "deltasim/study/design.hpp"
-#include "deltasim/study/sweep.hpp"
-#include "deltasim/config/case_file.hpp"
-#include "deltasim/study/study_file.hpp"
-#include "deltasim/output/study_table.hpp"
 #include "deltasim/analysis/robot_report.hpp"
+#include "deltasim/config/case_file.hpp"
+#include "deltasim/output/study_table.hpp"
 #include "deltasim/simulation/run_result.hpp"
+#include "deltasim/study/design.hpp"
+#include "deltasim/study/study_file.hpp"
+#include "deltasim/study/sweep.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -49,46 +49,54 @@ const StudyColumn& column(const std::vector<StudyColumn>& t, const std::string& 
 }
 
 TEST(StudyFile, ErrorsNameTheFileLineAndKey) {
-  const std::string unknown = write_study("bad1.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvaluez = [0.3]\n");
+  const std::string unknown =
+      write_study("bad1.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvaluez = [0.3]\n");
   try {
     load_study(unknown);
     FAIL();
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("bad1.toml:6: grid.valuez: unknown key"), std::string::npos) << e.what();
   }
-  const std::string dist = write_study(
-      "bad2.toml", study_header() + "[random]\nsamples = 3\n[[random.parameter]]\nkey = \"model.alpha\"\ndistribution = \"gauss\"\n");
+  const std::string dist =
+      write_study("bad2.toml",
+                  study_header() +
+                      "[random]\nsamples = 3\n[[random.parameter]]\nkey = \"model.alpha\"\ndistribution = \"gauss\"\n");
   EXPECT_THROW(load_study(dist), StudyError);
   const std::string nothing = write_study("bad3.toml", study_header());
   EXPECT_THROW(load_study(nothing), StudyError);
   const std::string twice = write_study(
-      "bad4.toml", study_header() + "[[grid]]\nkey = \"model.alpha\"\nvalues = [0.3]\n[[grid]]\nkey = \"model.alpha\"\nvalues = [0.4]\n");
+      "bad4.toml",
+      study_header() +
+          "[[grid]]\nkey = \"model.alpha\"\nvalues = [0.3]\n[[grid]]\nkey = \"model.alpha\"\nvalues = [0.4]\n");
   EXPECT_THROW(load_study(twice), StudyError);
   // An axis that takes the grid over the limit is refused before its values are made.
-  const std::string huge = write_study("bad5.toml", study_header() +
-                                                        "[[grid]]\nkey = \"model.alpha\"\nstart = 0.1\nstop = 0.9\nnum = 10000\n"
-                                                        "[[grid]]\nkey = \"robot.platform_mass\"\nstart = 0.4\nstop = 0.6\nnum = 10000\n");
+  const std::string huge =
+      write_study("bad5.toml", study_header() +
+                                   "[[grid]]\nkey = \"model.alpha\"\nstart = 0.1\nstop = 0.9\nnum = 10000\n"
+                                   "[[grid]]\nkey = \"robot.platform_mass\"\nstart = 0.4\nstop = 0.6\nnum = 10000\n");
   try {
     load_study(huge);
     ADD_FAILURE();
   } catch (const StudyError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad5.toml:13: grid.num: the grid would have 1e+08 points"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad5.toml:13: grid.num: the grid would have 1e+08 points"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha"}), StudyError);
   EXPECT_THROW(study_from_arguments(base_case(), {"model.alpha=0.3,,0.4"}), StudyError);
 }
 
 TEST(StudyFile, PointsComeGridFirstAxisSlowestThenZipThenSamples) {
-  const std::string path = write_study("order.toml", study_header() +
-                                                         "[[grid]]\nkey = \"a\"\nstart = 0.0\nstop = 1.0\nnum = 3\n"
-                                                         "[[grid]]\nkey = \"b\"\nvalues = [\"x\", \"y\"]\n"
-                                                         "[[zip]]\nkeys = [\"c\", \"d\"]\nvalues = [[1, 10], [2, 20]]\n");
+  const std::string path =
+      write_study("order.toml", study_header() +
+                                    "[[grid]]\nkey = \"a\"\nstart = 0.0\nstop = 1.0\nnum = 3\n"
+                                    "[[grid]]\nkey = \"b\"\nvalues = [\"x\", \"y\"]\n"
+                                    "[[zip]]\nkeys = [\"c\", \"d\"]\nvalues = [[1, 10], [2, 20]]\n");
   const StudyDefinition s = load_study(path);
   const auto points = expand_study(s);
   ASSERT_EQ(points.size(), 3u * 2u * 2u);
   EXPECT_EQ(points[0].values[0].second, "0");
   EXPECT_EQ(points[0].values[1].second, "'x'");  // a TOML literal string
-  EXPECT_EQ(points[1].values[2].second, "2");  // the zip group varies fastest
+  EXPECT_EQ(points[1].values[2].second, "2");    // the zip group varies fastest
   EXPECT_EQ(points[1].values[3].second, "20");
   EXPECT_EQ(points[2].values[1].second, "'y'");
   EXPECT_EQ(points[4].values[0].second, "0.5");
@@ -98,8 +106,9 @@ TEST(StudyFile, PointsComeGridFirstAxisSlowestThenZipThenSamples) {
 }
 
 TEST(StudyFile, ANamedZipGroupLabelsEachRowAndRefusesLabelsThatDoNotFit) {
-  const std::string zip = "[[zip]]\nname = \"motor\"\nlabels = [\"small\", \"400\"]\nkeys = [\"c\", \"d\"]\n"
-                          "values = [[1, 10], [2, 20]]\n";
+  const std::string zip =
+      "[[zip]]\nname = \"motor\"\nlabels = [\"small\", \"400\"]\nkeys = [\"c\", \"d\"]\n"
+      "values = [[1, 10], [2, 20]]\n";
   const auto points = expand_study(load_study(write_study("named.toml", study_header() + zip)));
   ASSERT_EQ(points.size(), 2u);
   EXPECT_EQ(points[0].labels, (std::vector<std::pair<std::string, std::string>>{{"motor", "small"}}));
@@ -114,27 +123,31 @@ TEST(StudyFile, ANamedZipGroupLabelsEachRowAndRefusesLabelsThatDoNotFit) {
     return std::string();
   };
   const std::string rows = "keys = [\"c\"]\nvalues = [[1], [2]]\n";
-  EXPECT_NE(error_of("z1.toml", "[[zip]]\nname = \"m\"\nlabels = [\"a\"]\n" + rows).find("zip.labels: needs one label per row (2), got 1"),
+  EXPECT_NE(error_of("z1.toml", "[[zip]]\nname = \"m\"\nlabels = [\"a\"]\n" + rows)
+                .find("zip.labels: needs one label per row (2), got 1"),
             std::string::npos);
   EXPECT_NE(error_of("z2.toml", "[[zip]]\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.labels: labels need a name"),
             std::string::npos);
-  EXPECT_NE(error_of("z3.toml", "[[zip]]\nname = \"m\"\n" + rows).find("zip.name: a named group needs labels"), std::string::npos);
+  EXPECT_NE(error_of("z3.toml", "[[zip]]\nname = \"m\"\n" + rows).find("zip.name: a named group needs labels"),
+            std::string::npos);
   EXPECT_NE(error_of("z4.toml", "[[zip]]\nname = [\"m\", \"n\"]\nlabels = [\"a\", \"b\"]\n" + rows)
                 .find("each row's label is an array of 2 strings"),
             std::string::npos);
   // Several names: a label of each per row.
   const auto two = expand_study(load_study(write_study(
-      "named2.toml", study_header() + "[[zip]]\nname = [\"m\", \"n\"]\nlabels = [[\"a\", \"x\"], [\"a\", \"y\"]]\n" + rows)));
+      "named2.toml",
+      study_header() + "[[zip]]\nname = [\"m\", \"n\"]\nlabels = [[\"a\", \"x\"], [\"a\", \"y\"]]\n" + rows)));
   EXPECT_EQ(two[1].labels, (std::vector<std::pair<std::string, std::string>>{{"m", "a"}, {"n", "y"}}));
-  EXPECT_NE(error_of("z5.toml", "[[zip]]\nname = \"a/b\"\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.name"), std::string::npos);
+  EXPECT_NE(error_of("z5.toml", "[[zip]]\nname = \"a/b\"\nlabels = [\"a\", \"b\"]\n" + rows).find("zip.name"),
+            std::string::npos);
   EXPECT_NE(error_of("z6.toml", "[[zip]]\nname = \"c\"\nlabels = [\"a\", \"b\"]\n" + rows).find("c names two columns"),
             std::string::npos);
 }
 
 TEST(Sweep, ANamedZipGroupsLabelsAreATextColumnOfTheTable) {
   const std::string path = write_study("labelled.toml", study_header() +
-                                                          "[[zip]]\nname = \"gain\"\nlabels = [\"soft\", \"7\"]\n"
-                                                          "keys = [\"input.kp\"]\nvalues = [[20.0], [40.0]]\n");
+                                                            "[[zip]]\nname = \"gain\"\nlabels = [\"soft\", \"7\"]\n"
+                                                            "keys = [\"input.kp\"]\nvalues = [[20.0], [40.0]]\n");
   const std::string out = testing::TempDir() + "/labelled.h5";
   const SweepSummary r = sweep_to_file(load_study(path), out);
   EXPECT_EQ(r.failed, 0);
@@ -164,7 +177,8 @@ TEST(StudyFile, LatinHypercubeSamplesOnePointPerStratumAndSeedsRepeat) {
   EXPECT_NEAR(mean, 1.0, 0.01);  // stratified: the mean is close
   const auto again = expand_study(load_study(write_study("lhs2.toml", text)));
   EXPECT_EQ(again[17].overrides, points[17].overrides);
-  const auto other_seed = expand_study(load_study(write_study("lhs3.toml", std::string(text).replace(text.find("seed = 7"), 8, "seed = 8"))));
+  const auto other_seed = expand_study(
+      load_study(write_study("lhs3.toml", std::string(text).replace(text.find("seed = 7"), 8, "seed = 8"))));
   EXPECT_NE(other_seed[17].overrides, points[17].overrides);
 }
 
@@ -195,7 +209,8 @@ TEST(Sweep, TheTableDoesNotDependOnThreadsAndHoldsTheRunsOwnFigures) {
 }
 
 TEST(Sweep, WithoutWallTimeTheFileIsTheSameToTheByteWhateverThreadsCheckpointsOrShards) {
-  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "solver.max_steps=30,100000"});
+  const StudyDefinition s =
+      study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "solver.max_steps=30,100000"});
   const std::string dir = testing::TempDir();
   SweepOptions one, two;
   one.wall_time = two.wall_time = false;
@@ -239,12 +254,15 @@ TEST(Sweep, AKilledStudyKeepsItsFinishedRunsAndResumesFromThem) {
   fs::create_directories(dir);
   const std::string out = dir + "/study.h5", partial = out + ".partial";
   const std::string coast = test::source_path("cases/report-coast-long.toml");
-  const std::string study = write_study("kill9.toml", "case = \"" + coast + "\"\n[set]\nsimulation.duration = 1200.0\n"
-                                                      "output.interval = 1.0\n[[grid]]\nkey = \"robot.platform_mass\"\n"
-                                                      "values = [0.5, 0.53, 0.56, 0.59, 0.62, 0.65, 0.68, 0.71, 0.74, 0.77]\n");
+  const std::string study =
+      write_study("kill9.toml", "case = \"" + coast +
+                                    "\"\n[set]\nsimulation.duration = 1200.0\n"
+                                    "output.interval = 1.0\n[[grid]]\nkey = \"robot.platform_mass\"\n"
+                                    "values = [0.5, 0.53, 0.56, 0.59, 0.62, 0.65, 0.68, 0.71, 0.74, 0.77]\n");
   const pid_t pid = fork();
   if (pid == 0) {
-    execl(DELTASIM_EXE, DELTASIM_EXE, "sweep", study.c_str(), "-o", out.c_str(), "-j", "1", "--quiet", static_cast<char*>(nullptr));
+    execl(DELTASIM_EXE, DELTASIM_EXE, "sweep", study.c_str(), "-o", out.c_str(), "-j", "1", "--quiet",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   ASSERT_GT(pid, 0);
@@ -288,9 +306,10 @@ TEST(Sweep, AKilledStudyKeepsItsFinishedRunsAndResumesFromThem) {
 }
 
 TEST(Sweep, FailingPointsAreRecordedAndTheStudyGoesOn) {
-  const std::string path = write_study("failing.toml", study_header() +
-                                                           "[[grid]]\nkey = \"solver.max_steps\"\nvalues = [20, 100000]\n"
-                                                           "[[grid]]\nkey = \"robot.gravity\"\nvalues = [9.81, 1e308]\n");
+  const std::string path =
+      write_study("failing.toml", study_header() +
+                                      "[[grid]]\nkey = \"solver.max_steps\"\nvalues = [20, 100000]\n"
+                                      "[[grid]]\nkey = \"robot.gravity\"\nvalues = [9.81, 1e308]\n");
   const SweepSummary r = sweep_to_file(load_study(path), testing::TempDir() + "/failing.h5");
   EXPECT_TRUE(r.complete);
   EXPECT_EQ(r.failed, 3);
@@ -325,7 +344,8 @@ TEST(Sweep, RunsWithDrivesCarryTheVerdictAndTheSummaryCountsInfeasibleDesigns) {
   const RunResult direct = run_in_memory(load_case(test::source_path("cases/pick-and-place.toml")));
   for (int m = 0; m < 3; ++m) {
     EXPECT_EQ(column(t, "shaft_speed_margin").values[3 + m], direct.summary.shaft_speed_margin[m]);
-    EXPECT_EQ(column(t, "steady_state_winding_temperature").values[3 + m], direct.summary.steady_state_winding_temperature[m]);
+    EXPECT_EQ(column(t, "steady_state_winding_temperature").values[3 + m],
+              direct.summary.steady_state_winding_temperature[m]);
   }
 }
 
@@ -361,7 +381,8 @@ TEST(Sweep, AnInterruptedStudyResumesWithoutRedoingFinishedRuns) {
 }
 
 TEST(Sweep, ShardsMergeIntoTheFileOneProcessWrites) {
-  const StudyDefinition s = study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "simulation.duration=0.2"});
+  const StudyDefinition s =
+      study_from_arguments(base_case(), {"model.alpha=0.1,0.2,0.3,0.4,0.5", "simulation.duration=0.2"});
   const std::string dir = testing::TempDir();
   std::vector<std::string> shards;
   for (long i = 0; i < 3; ++i) {
@@ -377,7 +398,8 @@ TEST(Sweep, ShardsMergeIntoTheFileOneProcessWrites) {
   EXPECT_EQ(m.done, 5);
   sweep_to_file(s, dir + "/single.h5");
   std::string text;
-  const auto merged = read_study_columns(dir + "/merged.h5", text), single = read_study_columns(dir + "/single.h5", text);
+  const auto merged = read_study_columns(dir + "/merged.h5", text),
+             single = read_study_columns(dir + "/single.h5", text);
   ASSERT_EQ(merged.size(), single.size());
   for (std::size_t k = 0; k < merged.size(); ++k) {
     EXPECT_EQ(merged[k].path, single[k].path);
@@ -411,9 +433,11 @@ TEST(Sweep, DriveStudiesKeepTheMarginsInfoPrints) {
 
 TEST(Sweep, TheCommandLineExitCodes) {
   const std::string out = testing::TempDir() + "/cli-sweep.h5", csv = testing::TempDir() + "/cli-sweep.csv";
-  const auto ok = test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 --set-nothing -o " + out);
+  const auto ok =
+      test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 --set-nothing -o " + out);
   EXPECT_EQ(ok.code, 2) << ok.output;  // an unknown option is a usage error
-  const auto good = test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 -o " + out + " --csv " + csv);
+  const auto good =
+      test::run_deltasim("sweep --case " + base_case() + " --vary model.alpha=0.3,0.5 -o " + out + " --csv " + csv);
   EXPECT_EQ(good.code, 0) << good.output;
   EXPECT_NE(good.output.find("2 of 2 runs done"), std::string::npos) << good.output;
   std::ifstream in(csv);

@@ -10,13 +10,13 @@
 #include <hdf5.h>
 
 #include "command_support.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 #include "deltasim/app/commands.hpp"
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/error.hpp"
 #include "deltasim/model/kinematics.hpp"
 #include "deltasim/model/model_terms.hpp"
 #include "deltasim/model/reach.hpp"
-#include "deltasim/analysis/workspace_map.hpp"
 #include "test_support.hpp"
 
 namespace deltasim {
@@ -28,11 +28,14 @@ using test::source_path;
 constexpr int kSmallGrid = 13;
 
 const WorkspaceMap& report_map() {
-  static const WorkspaceMap map = workspace_map(report_model(Variant::lumped), SafetyConfig{}, WorkspaceGrid{kSmallGrid});
+  static const WorkspaceMap map =
+      workspace_map(report_model(Variant::lumped), SafetyConfig{}, WorkspaceGrid{kSmallGrid});
   return map;
 }
 
-Vec3 shoulder(const Model& m, int i) { return {m.chains[0].r * m.chains[i].cos_theta, m.chains[0].r * m.chains[i].sin_theta, 0.0}; }
+Vec3 shoulder(const Model& m, int i) {
+  return {m.chains[0].r * m.chains[i].cos_theta, m.chains[0].r * m.chains[i].sin_theta, 0.0};
+}
 
 TEST(WorkspaceMap, TheGridAxesAreWhatWasAsked) {
   const Model m = report_model(Variant::lumped);
@@ -47,7 +50,8 @@ TEST(WorkspaceMap, TheGridAxesAreWhatWasAsked) {
     const double spacing = (box.upper[a] - box.lower[a]) / (kSmallGrid - 1);
     for (int k = 1; k < kSmallGrid; ++k) EXPECT_NEAR(axis[k] - axis[k - 1], spacing, 1e-15);
   }
-  EXPECT_DOUBLE_EQ(box.lower.z(), -(m.chains[0].L1 + m.chains[0].L2));  // from the arms stretched down to the base plane
+  EXPECT_DOUBLE_EQ(box.lower.z(),
+                   -(m.chains[0].L1 + m.chains[0].L2));  // from the arms stretched down to the base plane
   EXPECT_DOUBLE_EQ(box.upper.z(), 0.0);
   EXPECT_EQ(map.points(), kSmallGrid * kSmallGrid * kSmallGrid);
   EXPECT_EQ(map.holding_torque.rows(), map.points());
@@ -84,7 +88,8 @@ TEST(WorkspaceMap, NothingBeyondTheArmsReachIsMarked) {
       for (Eigen::Index iz = 0; iz < map.z.size(); ++iz) {
         const Vec3 p(map.x[ix], map.y[iy], map.z[iz]);
         bool out_of_reach = false;
-        for (int i = 0; i < kNumChains; ++i) out_of_reach |= (p - shoulder(m, i)).norm() > m.chains[0].L1 + m.chains[0].L2;
+        for (int i = 0; i < kNumChains; ++i)
+          out_of_reach |= (p - shoulder(m, i)).norm() > m.chains[0].L1 + m.chains[0].L2;
         if (!out_of_reach) continue;
         ++beyond;
         EXPECT_EQ(map.reachable[map.index(ix, iy, iz)], 0) << p.transpose();
@@ -194,7 +199,8 @@ TEST(WorkspaceMap, TheReachableHeightRangeIsTheEdgeOfTheMap) {
   }
   // Straight below the base the lowest point has every arm stretched: r^2 + z^2 = (L1 + L2)^2.
   const auto centre = reachable_height_range(m, 0, 0);
-  EXPECT_NEAR(centre->lowest, -std::sqrt(std::pow(m.chains[0].L1 + m.chains[0].L2, 2) - m.chains[0].r * m.chains[0].r), 1e-12);
+  EXPECT_NEAR(centre->lowest, -std::sqrt(std::pow(m.chains[0].L1 + m.chains[0].L2, 2) - m.chains[0].r * m.chains[0].r),
+              1e-12);
   EXPECT_FALSE(reachable_height_range(m, 0.0, 0.65));  // farther than L2 from arm 1's plane
 }
 

@@ -12,14 +12,13 @@
 
 namespace deltasim {
 
-
 /// One formulation's run summary plus what the study adds to it.
 struct DriftRow : RunSummary {
   FormulationKind formulation = FormulationKind::index1;
-  double final_constraint = 0;            ///< max_i |g_i| at the last sample [m^2]
-  double final_constraint_velocity = 0;   ///< max_i |(G v)_i| at the last sample [m^2/s]
-  double max_angle_deviation = 0;         ///< max |phi - phi_reference| [rad]
-  double max_position_deviation = 0;      ///< max |p - p_reference| [m]
+  double final_constraint = 0;           ///< max_i |g_i| at the last sample [m^2]
+  double final_constraint_velocity = 0;  ///< max_i |(G v)_i| at the last sample [m^2/s]
+  double max_angle_deviation = 0;        ///< max |phi - phi_reference| [rad]
+  double max_position_deviation = 0;     ///< max |p - p_reference| [m]
 };
 
 /// Run `config` under each formulation (`minimal` is always included, first, except with drives),

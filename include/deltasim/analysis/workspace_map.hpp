@@ -35,15 +35,17 @@ struct WorkspaceMap {
 
   Eigen::ArrayXd x, y, z;  ///< grid axes [m]
   // One entry per grid point, x slowest and z fastest: index(ix, iy, iz). NaN where unreachable.
-  Flags reachable;                  ///< 1 where every arm reaches in the simulator's assembly
-  Flags safe;                       ///< reachable and clear of the case's singularity margins
-  Eigen::ArrayXd condition_number;  ///< of the task-space Jacobian (p' = J phi'); >= 1
-  Eigen::ArrayXd serial_distance;   ///< smallest serial measure over the arms, in [0, 1]
-  Eigen::ArrayXd parallel_distance; ///< parallel measure, in [0, 1]
-  PerMotor holding_torque;          ///< static holding torque per motor [N m]
+  Flags reachable;                   ///< 1 where every arm reaches in the simulator's assembly
+  Flags safe;                        ///< reachable and clear of the case's singularity margins
+  Eigen::ArrayXd condition_number;   ///< of the task-space Jacobian (p' = J phi'); >= 1
+  Eigen::ArrayXd serial_distance;    ///< smallest serial measure over the arms, in [0, 1]
+  Eigen::ArrayXd parallel_distance;  ///< parallel measure, in [0, 1]
+  PerMotor holding_torque;           ///< static holding torque per motor [N m]
 
   Eigen::Index points() const { return reachable.size(); }
-  Eigen::Index index(Eigen::Index ix, Eigen::Index iy, Eigen::Index iz) const { return (ix * y.size() + iy) * z.size() + iz; }
+  Eigen::Index index(Eigen::Index ix, Eigen::Index iy, Eigen::Index iz) const {
+    return (ix * y.size() + iy) * z.size() + iz;
+  }
   Eigen::Index reachable_points() const;
   double reachable_fraction() const;
   /// Reachable points times the volume of one grid cell [m^3].

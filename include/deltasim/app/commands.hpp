@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/analysis/inverse_run.hpp"
+#include "deltasim/analysis/system_drift_study.hpp"
+#include "deltasim/analysis/workspace_map.hpp"
 #include "deltasim/compare/compare_runs.hpp"
 #include "deltasim/config/case_config.hpp"
 #include "deltasim/config/system_case.hpp"
-#include "deltasim/analysis/drift_study.hpp"
-#include "deltasim/analysis/inverse_run.hpp"
 #include "deltasim/simulation/run_result.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
-#include "deltasim/analysis/system_drift_study.hpp"
-#include "deltasim/analysis/workspace_map.hpp"
 
 namespace deltasim {
 
@@ -44,7 +44,8 @@ void write_run_file(const CaseConfig& config, const RunResult& result, const std
 InverseSummary inverse_to_file(const CaseConfig& config, const std::string& output);
 
 /// `deltasim drift`: the case under `formulations` ("index1,ggl"; empty: all) into `output`.
-std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations, const std::string& output);
+std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string& formulations,
+                                    const std::string& output);
 
 /// `deltasim workspace`: the reachable workspace of the case's robot on `grid` into `output`
 /// (docs/workspace.md). Throws InputError for a bad resolution (before any file is made).
@@ -55,8 +56,8 @@ struct CompareRequest {
   std::string run, reference;
   std::optional<TubeTolerance> tolerance;  ///< --relative/--range/--absolute/--time, when any is given
   std::string tolerance_file;
-  std::vector<std::string> signals;        ///< names, or comma-separated lists of names
-  std::string report;                      ///< .csv or .h5; empty: none
+  std::vector<std::string> signals;  ///< names, or comma-separated lists of names
+  std::string report;                ///< .csv or .h5; empty: none
 };
 
 /// `deltasim compare`. Throws CompareError (exit 2) for unusable files or tolerances.

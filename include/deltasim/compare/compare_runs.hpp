@@ -14,7 +14,7 @@
 namespace deltasim {
 
 struct SignalVerdict {
-  std::string name;     ///< "state/q:phi1"
+  std::string name;  ///< "state/q:phi1"
   std::string unit;
   bool pass = false;
   std::string problem;  ///< why it could not be compared (missing, shape, not finite), empty otherwise

@@ -22,14 +22,14 @@ class CatalogError : public InputError {
 /// One motor or gearbox: what the designer picks by name.
 struct CatalogEntry {
   std::string name;
-  int line = 0;                  ///< in its file, for messages
-  double mass = 0;               ///< [kg], one unit
-  std::optional<double> price;   ///< one unit
-  double rotor_inertia = 0;      ///< motors: Jm; gearboxes: the input inertia Jg [kg m^2]
-  std::vector<double> ratios;    ///< gearboxes: those offered
+  int line = 0;                 ///< in its file, for messages
+  double mass = 0;              ///< [kg], one unit
+  std::optional<double> price;  ///< one unit
+  double rotor_inertia = 0;     ///< motors: Jm; gearboxes: the input inertia Jg [kg m^2]
+  std::vector<double> ratios;   ///< gearboxes: those offered
   /// The case keys it sets ("drive.motor.resistance", ...) with their values, in file order.
   std::vector<std::pair<std::string, double>> keys;
-  std::vector<int> key_lines;    ///< the line of each of keys
+  std::vector<int> key_lines;  ///< the line of each of keys
   /// keys as --set arguments ("drive.motor.resistance=0.29").
   std::vector<std::string> overrides() const;
 };

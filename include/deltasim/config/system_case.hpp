@@ -20,7 +20,6 @@ std::string case_system(const std::string& text, const std::string& source,
                         const std::vector<std::string>& overrides = {});
 std::string case_system_of_file(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
-
 /// Throws CaseError (with file, line and key); a Delta key ([robot], [drive], ...) is refused
 /// as not a key of the system.
 SystemCaseConfig parse_system_case(const std::string& text, const std::string& source,

@@ -17,12 +17,18 @@ class ConstrainedFormulation : public Formulation {
   int actuator_offset() const final { return actuator_.offset(); }
   int root_count() const final { return actuator_.root_count(); }
   void roots(double t, const double* y, double* g) const final { actuator_.roots(t, y, g); }
-  void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const final { actuator_.mark_structure(s); }
+  void mark_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s) const final {
+    actuator_.mark_structure(s);
+  }
 
  protected:
   /// `mechanical_size` unknowns (q, v, lambda, ...) come first, the actuator's after them.
   ConstrainedFormulation(const Model& model, const ActuatorView& input, const SolverConfig& solver, int mechanical_size)
-      : model_(model), input_(input), actuator_(input, mechanical_size), solver_(solver), mechanical_size_(mechanical_size) {}
+      : model_(model),
+        input_(input),
+        actuator_(input, mechanical_size),
+        solver_(solver),
+        mechanical_size_(mechanical_size) {}
 
   const Model& model_;
   ActuatorView input_;

@@ -77,9 +77,9 @@ class ImplicitSystem {
   virtual void actuator_rhs_jacobian(double /*t*/, const double* /*y*/, Eigen::MatrixXd& /*J*/) const {}
 };
 
-
 /// Structural nonzeros found by evaluating the Jacobian at the given (y, y') samples with a
 /// generic cj. Samples should be generic (random, nonzero multipliers).
-SparsityPattern probe_pattern(const ImplicitSystem& f, const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples);
+SparsityPattern probe_pattern(const ImplicitSystem& f,
+                              const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& samples);
 
 }  // namespace deltasim

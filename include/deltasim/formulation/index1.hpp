@@ -14,9 +14,9 @@ namespace deltasim {
 
 /// Offsets in y of the acceleration-level formulations.
 struct Index1Layout {
-  static constexpr int q = 0;       ///< (6) positions and angles
-  static constexpr int v = 6;       ///< (6) their rates
-  static constexpr int lambda = 12; ///< (3) multipliers
+  static constexpr int q = 0;        ///< (6) positions and angles
+  static constexpr int v = 6;        ///< (6) their rates
+  static constexpr int lambda = 12;  ///< (3) multipliers
   static constexpr int size = 15;
 };
 

@@ -6,9 +6,9 @@
 
 #include <Eigen/Core>
 
+#include "deltasim/formulation/formulation.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/model/actuation_config.hpp"
-#include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/initial_pose.hpp"
 
 namespace deltasim {

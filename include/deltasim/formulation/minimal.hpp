@@ -10,18 +10,18 @@
 // through the same model expressions (model/model_terms.hpp), chained through the lift for the
 // actuator rows. It is also an explicit ODE y' = f(t, y) (T^T M T is 3 x 3 and positive
 // definite), which one-step integrators (solver.integrator = arkode) take directly.
+#include "deltasim/formulation/formulation.hpp"
 #include "deltasim/formulation/solver_config.hpp"
 #include "deltasim/model/actuation_config.hpp"
-#include "deltasim/formulation/formulation.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/task_space.hpp"
 
 namespace deltasim {
 
 struct MinimalLayout {
-  static constexpr int p = 0;      ///< (3) platform position
-  static constexpr int pdot = 3;   ///< (3) platform velocity
-  static constexpr int states = 6; ///< actuator states, if any
+  static constexpr int p = 0;       ///< (3) platform position
+  static constexpr int pdot = 3;    ///< (3) platform velocity
+  static constexpr int states = 6;  ///< actuator states, if any
   static constexpr int mechanical_size = 6;
 };
 

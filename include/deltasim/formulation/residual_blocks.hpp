@@ -40,7 +40,8 @@ void add_acceleration_jacobian(const Model& model, const Vec6& q, const Vec6& v,
                                double beta, double cj, Eigen::MatrixXd& J, int row, BlockColumns c);
 
 /// Input power tau . phi' + F_p . p' [W].
-double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const double* x);
+double input_power(const Model& model, const ActuatorView& input, double t, const Vec6& q, const Vec6& v,
+                   const double* x);
 
 /// The state of a formulation that carries q, v and lambda itself.
 MechanicalState joint_state(const ActuatorView& input, double t, const Vec6& q, const Vec6& v, const Vec3& lambda,

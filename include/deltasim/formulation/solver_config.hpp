@@ -1,20 +1,20 @@
 #pragma once
 // Solver settings, owned where they are used: the formulation (its tolerances per component,
 // stabilisation gains, projection threshold) and the integrator above it (order, steps, limits).
-#include "deltasim/enum_names.hpp"
 #include <optional>
+#include "deltasim/enum_names.hpp"
 
 namespace deltasim {
 
 enum class LinearSolverKind { klu, dense };
-inline constexpr EnumNames<LinearSolverKind, 2> kLinearSolverNames{{{"klu", LinearSolverKind::klu},
-                                                                   {"dense", LinearSolverKind::dense}}};
+inline constexpr EnumNames<LinearSolverKind, 2> kLinearSolverNames{
+    {{"klu", LinearSolverKind::klu}, {"dense", LinearSolverKind::dense}}};
 enum class FormulationKind { index1, baumgarte, ggl, minimal, projection };
 inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", FormulationKind::index1},
-                                                                 {"baumgarte", FormulationKind::baumgarte},
-                                                                 {"ggl", FormulationKind::ggl},
-                                                                 {"minimal", FormulationKind::minimal},
-                                                                 {"projection", FormulationKind::projection}}};
+                                                                  {"baumgarte", FormulationKind::baumgarte},
+                                                                  {"ggl", FormulationKind::ggl},
+                                                                  {"minimal", FormulationKind::minimal},
+                                                                  {"projection", FormulationKind::projection}}};
 
 /// IDA (variable-order BDF) on any formulation, or ARKODE's one-step Runge-Kutta methods on the
 /// task-space ODE (formulation minimal): explicit without actuator states, additive (the
@@ -23,9 +23,8 @@ inline constexpr EnumNames<FormulationKind, 5> kFormulationNames{{{"index1", For
 /// (the default) is arkode on minimal for sampled control, ida on `formulation` otherwise:
 /// resolved by resolved_solver() (simulation/case.hpp).
 enum class IntegratorKind { automatic, ida, arkode };
-inline constexpr EnumNames<IntegratorKind, 3> kIntegratorNames{{{"auto", IntegratorKind::automatic},
-                                                               {"ida", IntegratorKind::ida},
-                                                               {"arkode", IntegratorKind::arkode}}};
+inline constexpr EnumNames<IntegratorKind, 3> kIntegratorNames{
+    {{"auto", IntegratorKind::automatic}, {"ida", IntegratorKind::ida}, {"arkode", IntegratorKind::arkode}}};
 
 struct SolverConfig {
   FormulationKind formulation = FormulationKind::baumgarte;
@@ -77,7 +76,6 @@ struct SolverConfig {
   int collapse_window = 500;
   double collapse_fraction = 1e-3;
 };
-
 
 const char* to_string(LinearSolverKind k);
 const char* to_string(FormulationKind k);

@@ -22,9 +22,8 @@ class IdaIntegrator final : public Integrator {
  public:
   /// With a workspace, the run starts on the memory its last run left (when it fits) and leaves
   /// its own there; without, it starts fresh and frees it.
-  IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
-                const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop,
-                SolverWorkspace* workspace = nullptr);
+  IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0, const Eigen::VectorXd& y0,
+                const Eigen::VectorXd& yp0, double t_stop, SolverWorkspace* workspace = nullptr);
   ~IdaIntegrator();
   IdaIntegrator(const IdaIntegrator&) = delete;
   IdaIntegrator& operator=(const IdaIntegrator&) = delete;

@@ -18,13 +18,13 @@ namespace deltasim {
 /// Counters from the integrator, cumulative over the run.
 struct SolverStats {
   long steps = 0;
-  long residual_evals = 0;       ///< residual (IDA) or right-hand side (ARKODE, both parts) evaluations
+  long residual_evals = 0;  ///< residual (IDA) or right-hand side (ARKODE, both parts) evaluations
   long jacobian_evals = 0;
   long linear_setups = 0;
   long nonlinear_iters = 0;
   long nonlinear_conv_fails = 0;
   long error_test_fails = 0;
-  long root_evals = 0;           ///< evaluations of the switching functions
+  long root_evals = 0;  ///< evaluations of the switching functions
 };
 
 /// A solver failure: the integrator's flag name, the time reached and a readable account.

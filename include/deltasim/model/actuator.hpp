@@ -23,11 +23,11 @@ namespace deltasim {
 /// Torque of one motor with its partial derivatives (it depends on its own joint and at most one
 /// actuator state).
 struct MotorTorque {
-  double value = 0;     ///< tau_i [N m]
-  double d_angle = 0;   ///< dtau_i/dphi_i [N m/rad]
-  double d_rate = 0;    ///< dtau_i/dphi_i' [N m s/rad]
-  double d_state = 0;   ///< dtau_i/dx_state [N m per unit of the state]
-  int state = -1;       ///< index in x of that state (-1: none)
+  double value = 0;    ///< tau_i [N m]
+  double d_angle = 0;  ///< dtau_i/dphi_i [N m/rad]
+  double d_rate = 0;   ///< dtau_i/dphi_i' [N m s/rad]
+  double d_state = 0;  ///< dtau_i/dx_state [N m per unit of the state]
+  int state = -1;      ///< index in x of that state (-1: none)
 };
 
 /// Column offsets of q, v and x in y, for the actuator's Jacobian rows.
@@ -39,10 +39,10 @@ struct ActuatorColumns {
 struct ActuatorEvent {
   enum Limit { current = 1, voltage = 2 };
   double t = 0;
-  int motor = 0;          ///< 0, 1, 2
+  int motor = 0;  ///< 0, 1, 2
   Limit limit = current;
-  int side = 1;           ///< +1 upper, -1 lower limit
-  bool engaged = true;    ///< false: released
+  int side = 1;         ///< +1 upper, -1 lower limit
+  bool engaged = true;  ///< false: released
 };
 
 /// The position-loop reference of all motors at one time: angle, rate, feed-forward torque and
@@ -199,7 +199,9 @@ class ActuatorView {
   bool electrical_state(double t, const Vec6& q, const Vec6& v, const double* x, Vec3& current, Vec3& voltage) const {
     return actuator_->electrical_state(*state_, t, q, v, x, current, voltage);
   }
-  bool winding_temperatures(const double* x, Vec3& winding) const { return actuator_->winding_temperatures(x, winding); }
+  bool winding_temperatures(const double* x, Vec3& winding) const {
+    return actuator_->winding_temperatures(x, winding);
+  }
 
  private:
   const Actuator* actuator_;

@@ -14,15 +14,15 @@ namespace deltasim {
 struct AndrewsParameters {
   double m1 = .04325, m2 = .00365, m3 = .02373, m4 = .00706, m5 = .07050, m6 = .00706, m7 = .05498;  ///< [kg]
   double i1 = 2.194e-6, i2 = 4.410e-7, i3 = 5.255e-6, i4 = 5.667e-7, i5 = 1.169e-5, i6 = 5.667e-7,
-         i7 = 1.912e-5;  ///< [kg m^2]
+         i7 = 1.912e-5;                                                                ///< [kg m^2]
   double xa = -.06934, ya = -.00227, xb = -.03635, yb = .03273, xc = .014, yc = .072;  ///< fixed points [m]
-  double d = 28e-3, da = 115e-4, e = 2e-2, ea = 1421e-5, rr = 7e-3, ra = 92e-5;         ///< [m]
-  double ss = 35e-3, sa = 1874e-5, sb = 1043e-5, sc = 18e-3, sd = 2e-2;                  ///< [m]
-  double ta = 2308e-5, tb = 916e-5, u = 4e-2, ua = 1228e-5, ub = 449e-5;                  ///< [m]
-  double zf = 2e-2, zt = 4e-2, fa = 1421e-5;                                              ///< [m]
-  double c0 = 4530;   ///< spring stiffness [N/m]
-  double l0 = 7785e-5;  ///< spring rest length [m]
-  double mom = 33e-3;   ///< driving torque on beta [N m]
+  double d = 28e-3, da = 115e-4, e = 2e-2, ea = 1421e-5, rr = 7e-3, ra = 92e-5;        ///< [m]
+  double ss = 35e-3, sa = 1874e-5, sb = 1043e-5, sc = 18e-3, sd = 2e-2;                ///< [m]
+  double ta = 2308e-5, tb = 916e-5, u = 4e-2, ua = 1228e-5, ub = 449e-5;               ///< [m]
+  double zf = 2e-2, zt = 4e-2, fa = 1421e-5;                                           ///< [m]
+  double c0 = 4530;                                                                    ///< spring stiffness [N/m]
+  double l0 = 7785e-5;                                                                 ///< spring rest length [m]
+  double mom = 33e-3;                                                                  ///< driving torque on beta [N m]
 };
 
 class AndrewsSqueezer final : public MechanicalSystem {

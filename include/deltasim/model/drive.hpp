@@ -67,6 +67,7 @@ struct MotorOperatingPoint {
   double voltage = 0;      ///< [V]
   double motor_speed = 0;  ///< [rad/s]
 };
-MotorOperatingPoint operating_point(const ArmDriveConfig& d, double joint_torque, double rate, double current_rate = 0.0);
+MotorOperatingPoint operating_point(const ArmDriveConfig& d, double joint_torque, double rate,
+                                    double current_rate = 0.0);
 
 }  // namespace deltasim

@@ -55,8 +55,8 @@ class DriveSystem final : public Actuator {
   bool state_laws_affine_in_states() const override { return temperature_ < 0; }  // i^2 R(T) is not
   std::string state_name(int k) const override;
   double state_tolerance(int k, double angle_tolerance) const override;
-  void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
-                      const double* xp, double* r) const override;
+  void state_residual(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, const double* xp,
+                      double* r) const override;
   void add_state_jacobian(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, double cj,
                           Eigen::MatrixXd& J, int row, ActuatorColumns c) const override;
   void mark_state_structure(Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>& s, int row,
@@ -69,8 +69,7 @@ class DriveSystem final : public Actuator {
   std::vector<double> breakpoints() const override;
 
   int root_count() const override;
-  void roots(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x,
-             double* g) const override;
+  void roots(const ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, double* g) const override;
   bool switch_modes(ActuatorState& s, double t, const Vec6& q, const Vec6& v, const double* x, const int* crossed,
                     std::vector<ActuatorEvent>& events) const override;
 
@@ -130,7 +129,9 @@ class DriveSystem final : public Actuator {
   /// Which limits switch by root functions: the current limit unless the position loop is
   /// sampled (then it acts at the samples), the voltage limit unless the source is ideal.
   bool current_limit_has_roots() const { return config_.mode == DriveMode::current || z_position_ >= 0; }
-  bool voltage_limit_has_roots() const { return config_.mode == DriveMode::voltage || config_.mode == DriveMode::position; }
+  bool voltage_limit_has_roots() const {
+    return config_.mode == DriveMode::voltage || config_.mode == DriveMode::position;
+  }
   /// Ke N of arm i [V s/rad]: back-EMF per arm rate.
   double back_emf_factor(int i) const { return arms_[i].motor.back_emf_constant * arms_[i].gearbox.ratio; }
   /// The position integrator that, with the proportional and damping part `pd` and the
@@ -153,10 +154,10 @@ class DriveSystem final : public Actuator {
   DriveConfig config_;
   std::array<ArmDriveConfig, 3> arms_;  ///< motor and gearbox per arm
   // Per arm:
-  std::array<double, 3> k_torque_{};    ///< eta N Kt [N m/A]
+  std::array<double, 3> k_torque_{};                   ///< eta N Kt [N m/A]
   std::array<double, 3> kp_current_{}, ki_current_{};  ///< the current loop's resolved gains [V/A, V/(A s)]
-  std::array<double, 3> aw_current_{};  ///< back-calculation gain of the current integrator [1/V]
-  double aw_position_ = 0;              ///< of the position integrator [1/(N m s)]
+  std::array<double, 3> aw_current_{};                 ///< back-calculation gain of the current integrator [1/V]
+  double aw_position_ = 0;                             ///< of the position integrator [1/(N m s)]
   std::unique_ptr<const Trajectory> trajectory_;
   Vec3 hold_angle_, hold_torque_;  ///< reference without a trajectory: stay at the initial pose
   double sample_period_ = 0;

@@ -18,8 +18,7 @@ struct DynamicsPartials {
   Mat6 passive_dq;           ///< dQ/dq
   Mat6 passive_dv;           ///< dQ/dv
 };
-void dynamics_partials(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a,
-                       DynamicsPartials& out);
+void dynamics_partials(const Model& model, const Vec6& q, const Vec6& v, const Vec6& a, DynamicsPartials& out);
 
 /// True when M(q) has p-phi coupling (its sparsity then has off-diagonal blocks).
 bool has_mass_coupling(const Model& model);

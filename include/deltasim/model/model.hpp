@@ -26,11 +26,11 @@ inline constexpr int kArms = 3;      ///< offset of (phi1, phi2, phi3) in q
 /// (manufacturing tolerances, asymmetric designs); the symmetric Delta has three equal ones.
 struct Chain {
   // geometry [m]
-  double L1 = 0;  ///< upper arm |A_i B_i|
-  double L2 = 0;  ///< forearm |B_i D_i|
-  double rA = 0;  ///< base radius |O A_i|
-  double rB = 0;  ///< platform radius |P D_i|
-  double r = 0;   ///< rA - rB: the platform offset folded into the base (report eq. 5)
+  double L1 = 0;     ///< upper arm |A_i B_i|
+  double L2 = 0;     ///< forearm |B_i D_i|
+  double rA = 0;     ///< base radius |O A_i|
+  double rB = 0;     ///< platform radius |P D_i|
+  double r = 0;      ///< rA - rB: the platform offset folded into the base (report eq. 5)
   double theta = 0;  ///< the chain's direction on the base [rad]
   double cos_theta = 1, sin_theta = 0;
   // links
@@ -46,11 +46,11 @@ struct Model {
   bool symmetric = true;
 
   // inertia
-  double mp = 0;  ///< platform mass including payload [kg]
+  double mp = 0;               ///< platform mass including payload [kg]
   std::array<double, 3> Jr{};  ///< reflected drive inertia N^2 Jm of arm 1..3 [kg m^2] (0 without drives)
 
   // loads
-  double gravity = 9.81;   ///< [m/s^2] along -Z
+  double gravity = 9.81;               ///< [m/s^2] along -Z
   Vec3 external_force = Vec3::Zero();  ///< on the platform [N]
 
   Variant variant = Variant::lumped;

@@ -89,11 +89,11 @@ bool chain_inverse_kinematics_t(const Model& model, const Vec3T<S>& p, int i, S&
 /// Jr), gravity weights on Zp and on each arm (Q_phi_i = arm_weight_i g L1_i cos phi_i), and the
 /// p-phi coupling M(p, phi_i) = coupling_i e_i.
 struct VariantConstants {
-  double platform_mass;                 ///< diagonal of the p block [kg]
-  double platform_weight;               ///< mass whose weight acts on Zp [kg]
-  std::array<double, 3> arm_inertia;    ///< diagonal of the phi block less Jr [kg m^2]
-  std::array<double, 3> arm_weight;     ///< signed mass whose weight acts on arm i at L1_i [kg]
-  std::array<double, 3> coupling;       ///< [kg]
+  double platform_mass;               ///< diagonal of the p block [kg]
+  double platform_weight;             ///< mass whose weight acts on Zp [kg]
+  std::array<double, 3> arm_inertia;  ///< diagonal of the phi block less Jr [kg m^2]
+  std::array<double, 3> arm_weight;   ///< signed mass whose weight acts on arm i at L1_i [kg]
+  std::array<double, 3> coupling;     ///< [kg]
 };
 
 inline VariantConstants variant_constants(const Model& m) {

@@ -1,9 +1,9 @@
 #pragma once
 // The robot's settings, owned by the model layer: geometry, masses, model variant, the initial
 // pose and the singularity margins, with their defaults and units. build_model() reads them.
-#include "deltasim/enum_names.hpp"
 #include <array>
 #include <optional>
+#include "deltasim/enum_names.hpp"
 
 namespace deltasim {
 
@@ -21,11 +21,11 @@ struct PerChain : std::array<double, 3> {
 
 /// Link masses: given directly or computed from bar geometry and density (report eq. 77).
 struct LinkConfig {
-  std::optional<PerChain> upper_arm_mass;   ///< m1 [kg]
-  std::optional<PerChain> forearm_mass;     ///< m2 [kg]
-  std::optional<double> width;              ///< bar width w [m] (eq. 77)
-  std::optional<double> thickness;          ///< bar thickness h [m] (eq. 77)
-  std::optional<double> density;            ///< material density rho [kg/m^3] (eq. 77)
+  std::optional<PerChain> upper_arm_mass;     ///< m1 [kg]
+  std::optional<PerChain> forearm_mass;       ///< m2 [kg]
+  std::optional<double> width;                ///< bar width w [m] (eq. 77)
+  std::optional<double> thickness;            ///< bar thickness h [m] (eq. 77)
+  std::optional<double> density;              ///< material density rho [kg/m^3] (eq. 77)
   std::optional<PerChain> upper_arm_inertia;  ///< I1 about the motor axis [kg m^2]; default m1 L1^2 / 3
 };
 
@@ -33,22 +33,23 @@ struct LinkConfig {
 PerChain default_chain_angles();
 
 struct RobotConfig {
-  PerChain upper_arm_length = 0.5;   ///< L1 = |A_i B_i| [m]
-  PerChain forearm_length = 0.6;     ///< L2 = |B_i D_i| [m]
-  PerChain base_radius = 0.1;        ///< rA = |O A_i| [m]
-  PerChain platform_radius = 0.05;   ///< rB = |P D_i| [m]
+  PerChain upper_arm_length = 0.5;  ///< L1 = |A_i B_i| [m]
+  PerChain forearm_length = 0.6;    ///< L2 = |B_i D_i| [m]
+  PerChain base_radius = 0.1;       ///< rA = |O A_i| [m]
+  PerChain platform_radius = 0.05;  ///< rB = |P D_i| [m]
   /// theta_i: each chain's direction on the base, from +X towards +Y [rad]; the platform joint D_i
   /// lies on the same ray from P as A_i from O.
   PerChain chain_angles = default_chain_angles();
-  double platform_mass = 0.5;      ///< mp [kg]
-  double payload_mass = 0.0;       ///< added to mp [kg]
-  double gravity = 9.81;           ///< along -Z [m/s^2]
+  double platform_mass = 0.5;                ///< mp [kg]
+  double payload_mass = 0.0;                 ///< added to mp [kg]
+  double gravity = 9.81;                     ///< along -Z [m/s^2]
   Vec3Config external_force{0.0, 0.0, 0.0};  ///< constant force on the platform [N]
   LinkConfig links;
 };
 
 enum class Variant { seed, lumped, rod };
-inline constexpr EnumNames<Variant, 3> kVariantNames{{{"seed", Variant::seed}, {"lumped", Variant::lumped}, {"rod", Variant::rod}}};
+inline constexpr EnumNames<Variant, 3> kVariantNames{
+    {{"seed", Variant::seed}, {"lumped", Variant::lumped}, {"rod", Variant::rod}}};
 
 struct ModelConfig {
   Variant variant = Variant::lumped;
@@ -62,7 +63,6 @@ struct InitialConfig {
   std::optional<Vec3Config> phi_rate;           ///< motor rates [rad/s]
   std::optional<Vec3Config> platform_velocity;  ///< platform velocity p' [m/s]
 };
-
 
 struct SafetyConfig {
   double serial_margin = 1e-3;    ///< min |forearm . elbow direction| / (L1 L2) allowed

@@ -4,8 +4,8 @@
 #include <optional>
 #include <string>
 
-#include "deltasim/model/robot_config.hpp"
 #include "deltasim/model/model.hpp"
+#include "deltasim/model/robot_config.hpp"
 
 namespace deltasim {
 

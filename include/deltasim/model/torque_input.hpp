@@ -56,7 +56,7 @@ class TorqueInput final : public Actuator {
   double sample_period_ = 0;
   const Model* model_ = nullptr;
   std::unique_ptr<const class Trajectory> trajectory_;  ///< for `tracking`
-  std::array<double, 3> initial_hold_{};  ///< the torques sampled at the initial pose at rest [N m]
+  std::array<double, 3> initial_hold_{};                ///< the torques sampled at the initial pose at rest [N m]
 };
 
 }  // namespace deltasim

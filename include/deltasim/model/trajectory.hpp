@@ -24,8 +24,10 @@ class Trajectory {
   /// Throws std::invalid_argument naming the offending key or waypoint.
   Trajectory(const Model& model, const TrajectoryConfig& config, const Vec3& start);
 
-  PathPoint at(double t) const;   ///< holds the last waypoint after the end
-  double end_time() const { return segments_.empty() ? 0.0 : segments_.back().t0 + segments_.back().T + segments_.back().dwell; }
+  PathPoint at(double t) const;  ///< holds the last waypoint after the end
+  double end_time() const {
+    return segments_.empty() ? 0.0 : segments_.back().t0 + segments_.back().T + segments_.back().dwell;
+  }
   const std::vector<Vec3>& waypoints() const { return waypoints_; }  ///< [0] is the start
   /// Index of the waypoint the motion at t heads for (1 .. n).
   int target_at(double t) const;
@@ -52,8 +54,8 @@ class Trajectory {
 /// of the place dwell). The times are those of the Trajectory's segment starts, bit for bit.
 struct PayloadSchedule {
   struct Change {
-    double t;      ///< [s]
-    bool picked;   ///< true: the payload joins the platform; false: it is released
+    double t;     ///< [s]
+    bool picked;  ///< true: the payload joins the platform; false: it is released
   };
   bool always = true;                 ///< no schedule: the payload is on the platform throughout
   std::vector<double> picks, places;  ///< one of each per cycle, ascending

@@ -3,8 +3,8 @@
 // (docs/drift.md), beside the runs' groups the study's sinks wrote.
 #include <vector>
 
-#include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/analysis/drift_study.hpp"
+#include "deltasim/output/hdf5_writer.hpp"
 
 namespace deltasim {
 

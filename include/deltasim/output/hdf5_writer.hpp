@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/simulation/case.hpp"
 #include "deltasim/output/output_error.hpp"
+#include "deltasim/simulation/case.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace deltasim {
@@ -40,7 +40,7 @@ class Hdf5File {
   Hdf5File& operator=(const Hdf5File&) = delete;
   long long id() const;  ///< the HDF5 file identifier (hid_t)
   void set_status(bool complete, const std::string& failure);
-  void flush();       ///< throws OutputError (e.g. disk full)
+  void flush();  ///< throws OutputError (e.g. disk full)
   /// Flush, and reserve `room` bytes on disk for what follows; a kill from here on leaves the file
   /// as it is now (after recover_partial()). Throws OutputError (disk full).
   void checkpoint(unsigned long long room);
@@ -55,7 +55,8 @@ class Hdf5File {
   /// A whole (rows x cols) table at `path` (groups made as needed; cols == 1 gives a 1-D dataset),
   /// stored as float64 or, with `integer`, int64; with `columns` and `units` attributes.
   void write_table(const std::string& path, const std::vector<double>& row_major, std::size_t rows, std::size_t cols,
-                   const std::vector<std::string>& columns, const std::vector<std::string>& units, bool integer = false);
+                   const std::vector<std::string>& columns, const std::vector<std::string>& units,
+                   bool integer = false);
   /// Overwrites the numbers of a table write_table made, in place (same size; stored as it was
   /// made): no metadata changes, so a crash between two rewrites leaves the earlier numbers.
   void rewrite_table(const std::string& path, const std::vector<double>& row_major);

@@ -18,11 +18,11 @@
 namespace deltasim {
 
 struct StudyColumn {
-  std::string path;                           ///< e.g. "runs/max_abs_tau", "runs/parameters/robot.forearm_length"
-  std::size_t cols = 1;                       ///< 3 for per-motor figures
+  std::string path;      ///< e.g. "runs/max_abs_tau", "runs/parameters/robot.forearm_length"
+  std::size_t cols = 1;  ///< 3 for per-motor figures
   bool integer = false, text = false;
-  std::vector<double> values;                 ///< rows x cols, row-major (numbers)
-  std::vector<std::string> strings;           ///< rows (text)
+  std::vector<double> values;        ///< rows x cols, row-major (numbers)
+  std::vector<std::string> strings;  ///< rows (text)
   std::vector<std::string> columns, units;
 };
 
@@ -35,11 +35,11 @@ struct StudyTableLayout {
   std::vector<std::vector<std::string>> parameter_values;  ///< [key][run]: the TOML text of each value
   /// Named zip groups (`[[zip]] name`): each run's row label, a text column beside the parameters.
   std::vector<std::string> label_names;
-  std::vector<std::vector<std::string>> label_values;      ///< [group][run]
-  bool tracking = false, drive = false;                     ///< which figure groups it has
-  bool arm_torques = true;                                  ///< the Delta's; another system has none
-  std::string constraint_unit = "m^2";                      ///< max_constraint's: the system's g
-  bool wall_time = true;                                    ///< `wall_s` (the only figure that is the machine's)
+  std::vector<std::vector<std::string>> label_values;  ///< [group][run]
+  bool tracking = false, drive = false;                ///< which figure groups it has
+  bool arm_torques = true;                             ///< the Delta's; another system has none
+  std::string constraint_unit = "m^2";                 ///< max_constraint's: the system's g
+  bool wall_time = true;                               ///< `wall_s` (the only figure that is the machine's)
 };
 
 /// The table as columns: done, the figures, the message (`final` only), the parameters. Figures

@@ -19,7 +19,8 @@ void write_system_run(const std::string& path, const SystemCaseConfig& config, c
 
 /// The run's datasets and counters into `group` of `file` ("" for the root), with its own
 /// `status` and `failure` (a drift study: one group per formulation).
-void write_system_run_group(Hdf5File& file, const std::string& group, const MechanicalSystem& system, const SystemRun& run);
+void write_system_run_group(Hdf5File& file, const std::string& group, const MechanicalSystem& system,
+                            const SystemRun& run);
 /// The case on the root: program, version, case text, system, formulation and tolerances.
 void write_system_case_attributes(Hdf5File& file, const SystemCaseConfig& config);
 

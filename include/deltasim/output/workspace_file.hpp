@@ -1,9 +1,9 @@
 #pragma once
 // A workspace map in its HDF5 file (docs/workspace.md): the grid axes, the reachable region and
 // the fields on it, with the case and the figures of the map as root attributes.
+#include "deltasim/analysis/workspace_map.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/case.hpp"
-#include "deltasim/analysis/workspace_map.hpp"
 
 namespace deltasim {
 

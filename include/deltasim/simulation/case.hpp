@@ -22,8 +22,8 @@ struct SimulationConfig {
 /// third but cost twice the whole solve of report-pd (docs/bench/output.md); readers undo them
 /// transparently, so a file's consumers see no difference either way.
 enum class OutputCompression { none, deflate };
-inline constexpr EnumNames<OutputCompression, 2> kCompressionNames{{{"none", OutputCompression::none},
-                                                                    {"deflate", OutputCompression::deflate}}};
+inline constexpr EnumNames<OutputCompression, 2> kCompressionNames{
+    {{"none", OutputCompression::none}, {"deflate", OutputCompression::deflate}}};
 
 struct OutputConfig {
   double interval = 1e-3;  ///< sample spacing [s]
@@ -38,9 +38,9 @@ struct RequirementsConfig {
 };
 
 struct CaseConfig {
-  std::string name;       ///< case name (file stem unless given)
-  std::string source;     ///< path of the case file
-  std::string text;       ///< full case text, stored in the output
+  std::string name;                    ///< case name (file stem unless given)
+  std::string source;                  ///< path of the case file
+  std::string text;                    ///< full case text, stored in the output
   std::vector<std::string> overrides;  ///< --set arguments applied, in order
   std::vector<std::string> files;      ///< the other files it reads (a torque table, a catalogue), resolved
   RobotConfig robot;
@@ -55,7 +55,6 @@ struct CaseConfig {
   OutputConfig output;
   RequirementsConfig requirements;
 };
-
 
 /// The case file and every other file it reads: what no output may replace.
 std::vector<std::filesystem::path> input_paths(const CaseConfig& config);

@@ -12,19 +12,18 @@
 
 namespace deltasim {
 
-
 struct RunMetrics {
-  int status = 0;            ///< 0 ok, 1 the simulation failed, 2 bad input for this point
-  std::string message;       ///< why it failed; empty when ok
-  std::string limiting;      ///< the verdict's nearest or failing limit (drives; RunSummary::limiting)
-  double t_end = 0;          ///< [s]
+  int status = 0;        ///< 0 ok, 1 the simulation failed, 2 bad input for this point
+  std::string message;   ///< why it failed; empty when ok
+  std::string limiting;  ///< the verdict's nearest or failing limit (drives; RunSummary::limiting)
+  double t_end = 0;      ///< [s]
   long steps = 0;
   double wall_s = 0;
   Vec3 max_abs_tau = Vec3::Zero(), rms_tau = Vec3::Zero();  ///< [N m]
   double max_constraint = 0;                                ///< max |g| [m^2]
   double max_energy_error = 0;                              ///< [J]
   bool tracking = false;
-  double max_tracking_error = 0, rms_tracking_error = 0;    ///< |phi - phi_ref| after settling [rad]
+  double max_tracking_error = 0, rms_tracking_error = 0;  ///< |phi - phi_ref| after settling [rad]
   bool drive = false;
   Vec3 max_abs_current = Vec3::Zero(), rms_current = Vec3::Zero();  ///< [A]
   Vec3 max_abs_voltage = Vec3::Zero();                              ///< [V]
@@ -37,7 +36,7 @@ struct RunMetrics {
   Vec3 rated_torque_margin = Vec3::Zero(), peak_torque_margin = Vec3::Zero(), supply_margin = Vec3::Zero();
   Vec3 shaft_speed_margin = Vec3::Zero();
   Vec3 gearbox_rated_torque_margin = Vec3::Zero(), gearbox_peak_torque_margin = Vec3::Zero();  ///< NaN: not rated
-  Vec3 steady_state_winding_temperature = Vec3::Zero();  ///< [degC]
+  Vec3 steady_state_winding_temperature = Vec3::Zero();                                        ///< [degC]
   long feasible = 0;  ///< 1 when the run meets every requirement (a number: the study table holds numbers)
 };
 

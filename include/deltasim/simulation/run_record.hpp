@@ -44,8 +44,9 @@ class SummaryAccumulator {
   double energy0_ = 0, last_time_ = 0;
   DrivePower last_power_;
   Vec3 tau2_ = Vec3::Zero(), i2_ = Vec3::Zero(), shaft2_ = Vec3::Zero();
-  Vec3 cycle_i2_ = Vec3::Zero(), last_i2_ = Vec3::Zero();  ///< integral of i^2 over the last cycle, i^2 of the last sample
-  double cycle_from_ = -1, cycle_to_ = -1;                 ///< the samples of the last cycle seen so far [s]
+  Vec3 cycle_i2_ = Vec3::Zero(),
+       last_i2_ = Vec3::Zero();             ///< integral of i^2 over the last cycle, i^2 of the last sample
+  double cycle_from_ = -1, cycle_to_ = -1;  ///< the samples of the last cycle seen so far [s]
   double settled2_ = 0;
 };
 
@@ -76,8 +77,8 @@ struct SummaryField {
   FieldKind kind;
   FieldPlace place;
   FieldWhen when;
-  bool in_file;           ///< written to the run file (the wall time is not: files stay reproducible)
-  bool printed;           ///< on the CLI's summary lines after a run
+  bool in_file;  ///< written to the run file (the wall time is not: files stay reproducible)
+  bool printed;  ///< on the CLI's summary lines after a run
   std::string_view description;
   FieldValue (*get)(const RunSummary&);
 };

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/simulation/case.hpp"
 #include "deltasim/integrator/integrator.hpp"
 #include "deltasim/model/actuator.hpp"
 #include "deltasim/model/model.hpp"
+#include "deltasim/simulation/case.hpp"
 
 namespace deltasim {
 
@@ -64,46 +64,47 @@ struct PayloadChange {
 struct RunSummary {
   SolverStats stats;
   long samples = 0;
-  double t_end = 0;                  ///< time reached [s]
-  double max_constraint = 0;         ///< max |g| over samples [m^2]
-  double max_constraint_velocity = 0;///< max |G v| over samples [m^2/s]
-  double max_energy_error = 0;       ///< max |E(t) - E(0)| [J]
-  long projections = 0;              ///< restarts after projection onto the constraints
-  double max_tracking_error = 0;     ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
+  double t_end = 0;                    ///< time reached [s]
+  double max_constraint = 0;           ///< max |g| over samples [m^2]
+  double max_constraint_velocity = 0;  ///< max |G v| over samples [m^2/s]
+  double max_energy_error = 0;         ///< max |E(t) - E(0)| [J]
+  long projections = 0;                ///< restarts after projection onto the constraints
+  double max_tracking_error = 0;       ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
   /// The same from kTrackingSettlingTime on (run_metrics.hpp): without the reference's initial
   /// step, which dominates the overall max [rad] (0 without a reference or a shorter run).
   double max_settled_tracking_error = 0;
-  double max_platform_error = 0;     ///< max |p - p_ref| over samples [m]
-  double peak_torque = 0;            ///< max |tau| over samples [N m]
-  Vec3 rms_torque = Vec3::Zero();    ///< per motor, over the samples [N m] (what sizes a motor thermally)
-  Vec3 rms_current = Vec3::Zero();   ///< per motor, over the samples [A] (drives)
-  double peak_current = 0;           ///< max |i| [A] (drives)
-  double peak_voltage = 0;           ///< max |u| [V] (drives)
-  double electrical_energy = 0;      ///< integral of sum u i over the samples (trapezoid) [J] (drives)
+  double max_platform_error = 0;    ///< max |p - p_ref| over samples [m]
+  double peak_torque = 0;           ///< max |tau| over samples [N m]
+  Vec3 rms_torque = Vec3::Zero();   ///< per motor, over the samples [N m] (what sizes a motor thermally)
+  Vec3 rms_current = Vec3::Zero();  ///< per motor, over the samples [A] (drives)
+  double peak_current = 0;          ///< max |i| [A] (drives)
+  double peak_voltage = 0;          ///< max |u| [V] (drives)
+  double electrical_energy = 0;     ///< integral of sum u i over the samples (trapezoid) [J] (drives)
   // Drives: where the energy went, each the integral over the samples (trapezoid) [J], and what
   // the bus takes back. electrical = copper + magnetic change + gear + friction + arm work.
-  double regenerated_energy = 0;     ///< integral of max(0, -sum u i): returned to the bus (or burnt in a braking resistor)
-  double peak_regenerative_power = 0;///< max of -sum u i [W] (0 if the drives never return power)
-  double copper_loss = 0;            ///< integral of sum R i^2
-  double gear_loss = 0;              ///< integral of the gear losses (efficiency by power direction)
-  double friction_loss = 0;          ///< integral of the gearbox friction's power
-  double arm_work = 0;               ///< integral of sum tau phi' (work done on the arms)
+  double regenerated_energy =
+      0;  ///< integral of max(0, -sum u i): returned to the bus (or burnt in a braking resistor)
+  double peak_regenerative_power = 0;  ///< max of -sum u i [W] (0 if the drives never return power)
+  double copper_loss = 0;              ///< integral of sum R i^2
+  double gear_loss = 0;                ///< integral of the gear losses (efficiency by power direction)
+  double friction_loss = 0;            ///< integral of the gearbox friction's power
+  double arm_work = 0;                 ///< integral of sum tau phi' (work done on the arms)
   /// What the supply delivers: the net electrical energy on a regenerative bus, the drawn part
   /// (integral of max(0, sum u i)) where it cannot take energy back.
   double supply_energy = 0;
-  std::vector<ActuatorEvent> events; ///< limits engaged and released, in time order (drives)
+  std::vector<ActuatorEvent> events;           ///< limits engaged and released, in time order (drives)
   std::vector<PayloadChange> payload_changes;  ///< picks and places (trajectory.carry_payload), in time order
-  bool tracking = false;             ///< a controller followed a reference (the tracking figures are set)
-  bool drive = false;                ///< drives in the loop (the drive figures are set)
-  Vec3 max_abs_torque = Vec3::Zero();   ///< per motor max |tau| at the arm [N m]
-  double rms_settled_tracking_error = 0;///< RMS of |phi - phi_ref| from kTrackingSettlingTime on [rad]
-  Vec3 max_abs_current = Vec3::Zero();  ///< per motor [A] (drives)
-  Vec3 max_abs_voltage = Vec3::Zero();  ///< per motor [V] (drives)
+  bool tracking = false;                       ///< a controller followed a reference (the tracking figures are set)
+  bool drive = false;                          ///< drives in the loop (the drive figures are set)
+  Vec3 max_abs_torque = Vec3::Zero();          ///< per motor max |tau| at the arm [N m]
+  double rms_settled_tracking_error = 0;       ///< RMS of |phi - phi_ref| from kTrackingSettlingTime on [rad]
+  Vec3 max_abs_current = Vec3::Zero();         ///< per motor [A] (drives)
+  Vec3 max_abs_voltage = Vec3::Zero();         ///< per motor [V] (drives)
   // The motor side (drives): at the motor shaft, before the gearbox, as a datasheet gives it.
-  Vec3 peak_shaft_torque = Vec3::Zero();///< max |Kt i| [N m]
-  Vec3 rms_shaft_torque = Vec3::Zero(); ///< RMS of Kt i over the samples [N m]
-  Vec3 peak_shaft_speed = Vec3::Zero(); ///< max |N phi'| [rad/s]
-  Vec3 peak_supply_need = Vec3::Zero(); ///< max |R i + Ke w_m|: the steady voltage the operating points need [V]
+  Vec3 peak_shaft_torque = Vec3::Zero();  ///< max |Kt i| [N m]
+  Vec3 rms_shaft_torque = Vec3::Zero();   ///< RMS of Kt i over the samples [N m]
+  Vec3 peak_shaft_speed = Vec3::Zero();   ///< max |N phi'| [rad/s]
+  Vec3 peak_supply_need = Vec3::Zero();   ///< max |R i + Ke w_m|: the steady voltage the operating points need [V]
   // The motors' envelopes (drives), each limit / need per motor, over every operating point.
   Vec3 rated_torque_margin = Vec3::Zero();  ///< rated (S1) torque / RMS shaft torque
   Vec3 peak_torque_margin = Vec3::Zero();   ///< peak torque rating / peak shaft torque
@@ -120,15 +121,14 @@ struct RunSummary {
   /// margin or requirement nearest to failing, or the one that fails first).
   bool feasible = false;
   std::string limiting;
-  long restarts = 0;                 ///< IDA restarts after a switching event
+  long restarts = 0;  ///< IDA restarts after a switching event
   double wall_seconds = 0;
   bool complete = false;
-  std::string failure;               ///< why the run stopped early (empty when complete)
+  std::string failure;  ///< why the run stopped early (empty when complete)
 };
 
 /// Called every few steps with (t, steps, h) so a front end can show progress.
 using ProgressFn = std::function<void(double t, long steps, double h)>;
-
 
 /// What drives the arms in this case: its torque inputs, or its drives; const, with each run
 /// holding its own state (Actuator::initial_state). Throws std::invalid_argument.

@@ -21,13 +21,13 @@ struct SystemRun {
   double t_end = 0;     ///< time reached [s]
   // One row per sample.
   std::vector<double> time;
-  Eigen::MatrixXd q, v, a, lambda;  ///< coordinates, rates, accelerations, multipliers
+  Eigen::MatrixXd q, v, a, lambda;                  ///< coordinates, rates, accelerations, multipliers
   Eigen::MatrixXd constraint, constraint_velocity;  ///< g(q) and G(q) v
-  Eigen::VectorXd energy;  ///< the system's energy (empty where it has none)
+  Eigen::VectorXd energy;                           ///< the system's energy (empty where it has none)
   SolverStats stats;
   long projections = 0;
   double max_constraint = 0, max_constraint_velocity = 0;  ///< max |g|, max |G v|
-  double max_energy_error = 0;  ///< max |E(t) - E(0)| (0 where the system has no energy)
+  double max_energy_error = 0;                             ///< max |E(t) - E(0)| (0 where the system has no energy)
   double wall_seconds = 0;
 };
 

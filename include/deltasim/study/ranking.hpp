@@ -7,21 +7,21 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/study/study_file.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
+#include "deltasim/study/study_file.hpp"
 
 namespace deltasim {
 
 class Hdf5File;
 
 struct RankedDesign {
-  std::size_t run = 0;            ///< its row in /runs
-  std::string motor, gearbox;     ///< catalogue names
+  std::size_t run = 0;         ///< its row in /runs
+  std::string motor, gearbox;  ///< catalogue names
   double ratio = 0;
   std::vector<std::pair<std::string, std::string>> varied;  ///< the --vary keys' values (TOML literals)
-  double objective = 0;           ///< in the objective's unit (kg, EUR, kg m^2, degC; margin: 1)
-  double smallest_margin = 0;     ///< the least of its envelope margins over every motor
-  std::string limiting;           ///< the verdict's nearest limit
+  double objective = 0;        ///< in the objective's unit (kg, EUR, kg m^2, degC; margin: 1)
+  double smallest_margin = 0;  ///< the least of its envelope margins over every motor
+  std::string limiting;        ///< the verdict's nearest limit
 };
 
 /// The smallest finite envelope margin of a run (motor and gearbox margins, every motor); NaN

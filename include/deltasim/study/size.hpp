@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/study/sweep.hpp"
 #include "deltasim/study/study_file.hpp"
+#include "deltasim/study/sweep.hpp"
 
 namespace deltasim {
 
@@ -19,8 +19,8 @@ struct SizeOptions {
   std::vector<std::string> set;    ///< KEY=VALUE applied to the case for every design (as --set)
   std::string objective = "mass";  ///< kSizeObjectives
   long top = 5;
-  bool prune = true;               ///< false: simulate every combination
-  int threads = 0;                 ///< for the pruning pass (0: every core)
+  bool prune = true;  ///< false: simulate every combination
+  int threads = 0;    ///< for the pruning pass (0: every core)
 };
 
 /// A plan's margin below this share of requirements.margin prunes a design before simulating:

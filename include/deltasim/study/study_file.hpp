@@ -29,9 +29,9 @@ struct StudyAxis {
 /// "large"; or several names, "motor" and "gearbox", a label of each per row), and the study
 /// file records each run's labels as the parameters of those names.
 struct ZipGroup {
-  std::vector<std::string> names;               ///< empty: unnamed
+  std::vector<std::string> names;                ///< empty: unnamed
   std::vector<std::vector<std::string>> labels;  ///< [row][name]
-  std::vector<StudyAxis> axes;                  ///< of equal length
+  std::vector<StudyAxis> axes;                   ///< of equal length
 };
 
 /// A random parameter: uniform on [low, high] or normal (mean, std).
@@ -46,29 +46,30 @@ struct RandomParameter {
 struct SizeSpec {
   std::string objective = "mass";  ///< mass, price, rotor_inertia, temperature, margin
   long top = 5;                    ///< designs printed
-  std::vector<double> mass, price, rotor_inertia;  ///< per design row: 3 motors and 3 gearboxes [kg]; [EUR]; Jm [kg m^2]
-  long candidates = 0;             ///< combinations considered, pruned ones included
-  std::vector<std::string> pruned; ///< each pruned combination and why
-  std::vector<std::string> varied; ///< the --vary keys among the designs' keys
+  std::vector<double> mass, price,
+      rotor_inertia;                ///< per design row: 3 motors and 3 gearboxes [kg]; [EUR]; Jm [kg m^2]
+  long candidates = 0;              ///< combinations considered, pruned ones included
+  std::vector<std::string> pruned;  ///< each pruned combination and why
+  std::vector<std::string> varied;  ///< the --vary keys among the designs' keys
 };
 
 inline constexpr std::array<const char*, 5> kSizeObjectives{"mass", "price", "rotor_inertia", "temperature", "margin"};
 
 struct StudyDefinition {
-  std::string source;                 ///< the study file ("" for --vary)
-  std::string text;                   ///< its text, stored in the study file
-  std::filesystem::path base_case;    ///< resolved against the study file's folder
-  std::string base_case_text;         ///< the base case, read once per study (with_base_case_text)
-  std::string system = "delta";       ///< the system it names, read with its text
-  std::vector<std::string> fixed;     ///< "key=value" applied to every run
-  std::vector<StudyAxis> grid;        ///< full grid over these (the first varies slowest)
-  std::vector<ZipGroup> zipped;       ///< each group's axes varied together
+  std::string source;               ///< the study file ("" for --vary)
+  std::string text;                 ///< its text, stored in the study file
+  std::filesystem::path base_case;  ///< resolved against the study file's folder
+  std::string base_case_text;       ///< the base case, read once per study (with_base_case_text)
+  std::string system = "delta";     ///< the system it names, read with its text
+  std::vector<std::string> fixed;   ///< "key=value" applied to every run
+  std::vector<StudyAxis> grid;      ///< full grid over these (the first varies slowest)
+  std::vector<ZipGroup> zipped;     ///< each group's axes varied together
   std::vector<RandomParameter> random;
-  long samples = 0;                   ///< random points per grid point
-  bool latin_hypercube = false;       ///< stratified samples instead of independent ones
+  long samples = 0;              ///< random points per grid point
+  bool latin_hypercube = false;  ///< stratified samples instead of independent ones
   std::uint64_t seed = 1;
-  bool keep_runs = false;             ///< also store each run's full result under /runs/<k>
-  std::optional<SizeSpec> size;       ///< a sizing search ([size]): the study file gets /ranking
+  bool keep_runs = false;                     ///< also store each run's full result under /runs/<k>
+  std::optional<SizeSpec> size;               ///< a sizing search ([size]): the study file gets /ranking
   std::vector<std::filesystem::path> inputs;  ///< other files it read (catalogues): no output may replace them
 };
 
@@ -91,7 +92,8 @@ StudyDefinition load_study(const std::filesystem::path& file);
 StudyDefinition parse_study(const std::string& text, const std::string& source);
 /// A study again from what its study file stores (`study_text`, `study_source`, `base_case`):
 /// for `sweep merge` and `--resume`.
-StudyDefinition study_from_text(const std::string& text, const std::string& source, const std::filesystem::path& base_case);
+StudyDefinition study_from_text(const std::string& text, const std::string& source,
+                                const std::filesystem::path& base_case);
 
 /// How --vary studies record themselves in `study_text`: one "--vary KEY=V1,V2" line per axis.
 inline const std::string kVaryPrefix = "--vary ";

@@ -7,26 +7,26 @@
 #include <functional>
 #include <string>
 
+#include "deltasim/simulation/run_metrics.hpp"
 #include "deltasim/study/ranking.hpp"
 #include "deltasim/study/study_file.hpp"
-#include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {
 
 /// Where a study's points run when not in this process's threads (MPI ranks, say): given the
 /// indices still to run, it has each run somewhere (run_study_point) and reports every result
 /// through `done`, in any order, from the calling thread.
-using PointDistributor = std::function<void(const std::vector<std::size_t>& todo,
-                                            const std::function<void(std::size_t, RunMetrics)>& done)>;
+using PointDistributor =
+    std::function<void(const std::vector<std::size_t>& todo, const std::function<void(std::size_t, RunMetrics)>& done)>;
 
 struct SweepOptions {
-  int threads = 0;                ///< 0: every core
-  bool resume = false;            ///< keep the finished runs of an earlier, interrupted study file
-  std::string csv;                ///< also write the table as CSV
-  bool wall_time = true;          ///< keep `wall_s` per run (off: the file is the same to the byte on any machine)
+  int threads = 0;                   ///< 0: every core
+  bool resume = false;               ///< keep the finished runs of an earlier, interrupted study file
+  std::string csv;                   ///< also write the table as CSV
+  bool wall_time = true;             ///< keep `wall_s` per run (off: the file is the same to the byte on any machine)
   double checkpoint_interval = 1.0;  ///< [s] between checkpoints of the table (0: after every run)
-  StudyShard shard;               ///< run only this share of the points (batch job arrays)
-  PointDistributor distributor;   ///< empty: threads of this process
+  StudyShard shard;                  ///< run only this share of the points (batch job arrays)
+  PointDistributor distributor;      ///< empty: threads of this process
   const std::atomic<bool>* stop = nullptr;  ///< set (by a signal): no new runs start
   /// Called after each run with (done, total, failed), from the thread that finished it.
   std::function<void(long, long, long)> progress;
@@ -36,7 +36,7 @@ struct SweepSummary {
   long runs = 0, done = 0, failed = 0, resumed = 0;
   bool complete = false;  ///< every run finished (ok or failed)
   double wall_seconds = 0;
-  long infeasible = 0;    ///< runs with drives that completed but whose design is not feasible
+  long infeasible = 0;                ///< runs with drives that completed but whose design is not feasible
   std::vector<std::string> failures;  ///< each failed run: its index, its values and why, in point order
   std::vector<RankedDesign> ranking;  ///< a sizing search's feasible designs, best first (ranking.hpp)
   std::vector<RankedDesign> nearest;  ///< and those that ran but are not feasible, nearest first
