@@ -145,10 +145,10 @@ std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSumma
 std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r) {
   // The overall max is often the reference's step at the start (report-pd: 174 mrad at 3 ms): the
   // figure after the settling time says how well it tracks.
-  const std::string settled = r.t_end > deltasim::kTrackingSettlingTime
-                                  ? fmt::format(" ({:.3g} mrad after the first {:g} s)",
-                                                r.max_settled_tracking_error * 1e3, deltasim::kTrackingSettlingTime)
-                                  : "";
+  const double settling = c.requirements.settling_time;
+  const std::string settled = r.t_end > settling ? fmt::format(" ({:.3g} mrad after the first {:g} s)",
+                                                               r.max_settled_tracking_error * 1e3, settling)
+                                                 : "";
   std::string s = fmt::format(
       "  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; arm torque peak {:.4g} N m, "
       "rms ({:.4g}, {:.4g}, {:.4g}) N m",

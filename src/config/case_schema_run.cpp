@@ -26,6 +26,9 @@ void read_requirements(Section s, RequirementsConfig& r) {
     s.check_range(key, x, 0, hi, unit);
     *field = x;
   }
+  r.settling_time = s.number("settling_time", r.settling_time);
+  if (!(r.settling_time >= 0)) s.fail("settling_time", fmt::format("must be non-negative, got {}", r.settling_time));
+  s.check_range("settling_time", r.settling_time, 0, 1e4, "s");
   r.margin = s.number("margin", r.margin);
   if (!(r.margin >= 0.1 && r.margin <= 100)) s.fail("margin", fmt::format("must be in [0.1, 100], got {}", r.margin));
   s.finish();

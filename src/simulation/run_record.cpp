@@ -30,7 +30,7 @@ void SummaryAccumulator::add(const Sample& s) {
     r.tracking = true;
     const double error = (s.q.tail<3>() - s.reference.tail<3>()).lpNorm<Eigen::Infinity>();
     r.max_tracking_error = std::max(r.max_tracking_error, error);
-    if (s.t >= kTrackingSettlingTime) {
+    if (s.t >= context_.requirements.settling_time) {
       r.max_settled_tracking_error = std::max(r.max_settled_tracking_error, error);
       settled2_ += error * error;
       ++settled_;
@@ -314,9 +314,9 @@ const std::array kFields{
     field<&R::max_tracking_error>("max_tracking_error", "rad", P::diagnostics, W::tracking, "max |phi - phi_ref|",
                                   true),
     field<&R::max_settled_tracking_error>("max_settled_tracking_error", "rad", P::diagnostics, W::tracking,
-                                          "max |phi - phi_ref| from 0.05 s on", true),
+                                          "max |phi - phi_ref| from requirements.settling_time on", true),
     field<&R::rms_settled_tracking_error>("rms_settled_tracking_error", "rad", P::diagnostics, W::tracking,
-                                          "RMS of |phi - phi_ref| from 0.05 s on"),
+                                          "RMS of |phi - phi_ref| from requirements.settling_time on"),
     field<&R::max_platform_error>("max_platform_error", "m", P::diagnostics, W::tracking, "max |p - p_ref|", true),
     field<&R::peak_torque>("peak_torque", "N m", P::diagnostics, W::always, "max |tau| at the arms (after the gearbox)",
                            true),

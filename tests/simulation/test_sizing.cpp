@@ -289,3 +289,31 @@ TEST(Sizing, GearboxRatingsAreJudgedAgainstTheArmTorqueAndItsInertiaIsReflected)
 
 }  // namespace
 }  // namespace deltasim
+
+namespace deltasim {
+namespace {
+
+// requirements.settling_time: the "after settling" figures leave out the start, as much of it as
+// the case says; 0 leaves out nothing, so they are the whole run's.
+TEST(Sizing, TheSettlingTimeIsTheCasesAndZeroGivesTheWholeRunsFigures) {
+  const std::string pd = test::source_path("cases/report-pd.toml");
+  const RunSummary whole =
+      run_in_memory(load_case(pd, {"simulation.duration=0.3", "requirements.settling_time=0"})).summary;
+  EXPECT_EQ(whole.max_settled_tracking_error, whole.max_tracking_error);
+  const RunSummary usual = run_in_memory(load_case(pd, {"simulation.duration=0.3"})).summary;
+  EXPECT_LT(usual.max_settled_tracking_error, 0.5 * usual.max_tracking_error)
+      << "the initial step is left out by default";
+  const RunSummary later =
+      run_in_memory(load_case(pd, {"simulation.duration=0.3", "requirements.settling_time=0.2"})).summary;
+  EXPECT_LE(later.max_settled_tracking_error, usual.max_settled_tracking_error);
+  EXPECT_NE(later.rms_settled_tracking_error, usual.rms_settled_tracking_error);
+  try {
+    load_case(pd, {"requirements.settling_time=-1"});
+    ADD_FAILURE() << "a negative settling time was taken";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("settling_time"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace deltasim

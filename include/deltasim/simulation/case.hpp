@@ -35,6 +35,9 @@ struct RequirementsConfig {
   std::optional<double> tracking_error;  ///< max |phi - phi_ref| after settling [rad]; unset: not required
   std::optional<double> platform_error;  ///< max |p - p_ref| [m]; unset: not required
   double margin = 1.0;                   ///< every envelope margin (limit / need) at least this
+  /// The tracking-error figures "after settling" leave out the first this many seconds: the
+  /// reference's initial step (report-pd: 174 mrad at t = 3 ms) is not a tracking error [s].
+  double settling_time = 0.05;
 };
 
 struct CaseConfig {

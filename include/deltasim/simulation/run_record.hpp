@@ -14,10 +14,6 @@
 
 namespace deltasim {
 
-/// Tracking-error figures "after settling" leave out the first this many seconds: the reference's
-/// initial step (report-pd: 174 mrad at t = 3 ms) is not a tracking error.
-inline constexpr double kTrackingSettlingTime = 0.05;  // [s]
-
 /// What the summary's figures are gathered against: the drives (motor side, envelope) and the
 /// case's requirements (the verdict).
 struct RecordContext {

@@ -70,7 +70,7 @@ struct RunSummary {
   double max_energy_error = 0;         ///< max |E(t) - E(0)| [J]
   long projections = 0;                ///< restarts after projection onto the constraints
   double max_tracking_error = 0;       ///< max |phi - phi_ref| over samples [rad] (0 without a reference)
-  /// The same from kTrackingSettlingTime on (run_metrics.hpp): without the reference's initial
+  /// The same from requirements.settling_time on (run_metrics.hpp): without the reference's initial
   /// step, which dominates the overall max [rad] (0 without a reference or a shorter run).
   double max_settled_tracking_error = 0;
   double max_platform_error = 0;    ///< max |p - p_ref| over samples [m]
@@ -97,7 +97,7 @@ struct RunSummary {
   bool tracking = false;                       ///< a controller followed a reference (the tracking figures are set)
   bool drive = false;                          ///< drives in the loop (the drive figures are set)
   Vec3 max_abs_torque = Vec3::Zero();          ///< per motor max |tau| at the arm [N m]
-  double rms_settled_tracking_error = 0;       ///< RMS of |phi - phi_ref| from kTrackingSettlingTime on [rad]
+  double rms_settled_tracking_error = 0;       ///< RMS of |phi - phi_ref| from requirements.settling_time on [rad]
   Vec3 max_abs_current = Vec3::Zero();         ///< per motor [A] (drives)
   Vec3 max_abs_voltage = Vec3::Zero();         ///< per motor [V] (drives)
   // The motor side (drives): at the motor shaft, before the gearbox, as a datasheet gives it.
