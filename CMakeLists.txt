@@ -82,6 +82,8 @@ if(DELTASIM_MOTOR_CATALOG MATCHES "\\)deltasim_catalog" OR DELTASIM_GEARBOX_CATA
 endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${DELTASIM_CATALOG_FILES})
 configure_file(cmake/bundled_catalogs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/bundled_catalogs.cpp @ONLY)
+# The Python package's version, also for its copy without the compiled module (the plot scripts').
+configure_file(cmake/version.py.in ${CMAKE_CURRENT_BINARY_DIR}/python/deltasim/_version.py @ONLY)
 
 add_subdirectory(src)
 option(DELTASIM_PYTHON "Build the Python module when pybind11 and the Python headers are found" ON)
@@ -114,10 +116,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersi
 # The bundled cases and the plotting scripts (with the pure-Python reader they import).
 install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/cases)
 install(PROGRAMS postprocess/plot_run.py postprocess/plot_compare.py postprocess/plot_drift.py postprocess/plot_sweep.py
-                 postprocess/plot_torque_speed.py
+                 postprocess/plot_torque_speed.py postprocess/plot_size.py
                  postprocess/animate.py postprocess/plot_workspace.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/postprocess)
-install(FILES python/deltasim/__init__.py DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/python/deltasim)
+install(FILES python/deltasim/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/python/deltasim/_version.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/deltasim/python/deltasim)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/deltasimConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deltasim)

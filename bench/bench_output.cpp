@@ -16,6 +16,7 @@
 #include <zlib.h>
 
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/output/hdf5_writer.hpp"
 #include "deltasim/simulation/sample_layout.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -35,8 +36,9 @@ void no_file(benchmark::State& state, const std::vector<std::string>& overrides)
     void write(const Sample&) override {}
   } sink;
   RunSummary r;
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
   for (auto _ : state) {
-    r = simulate(config, &sink);
+    r = simulate(config, &sink, {}, nullptr, &workspace);
     benchmark::DoNotOptimize(r);
   }
   state.counters["samples"] = static_cast<double>(r.samples);
@@ -46,9 +48,10 @@ void to_hdf5(benchmark::State& state, bool crash_safe, const std::vector<std::st
   const CaseConfig config = load_case(kCase, overrides);
   const std::string path = (std::filesystem::temp_directory_path() / "deltasim-bench-output.h5").string();
   long checkpoints = 0, samples = 0;
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
   for (auto _ : state) {
     Hdf5Writer writer(path, config, Hdf5Options{crash_safe});
-    const RunSummary r = simulate(config, &writer);
+    const RunSummary r = simulate(config, &writer, {}, nullptr, &workspace);
     writer.finish(r);
     checkpoints = writer.checkpoints();
     samples = r.samples;

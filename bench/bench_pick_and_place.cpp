@@ -9,6 +9,7 @@
 
 #include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace {
@@ -38,8 +39,9 @@ void pick_and_place(benchmark::State& state, std::vector<std::string> overrides)
   overrides.push_back("output.interval=1.2");  // two samples: time the solver only
   const CaseConfig config = load_case(kCase, overrides);
   RunSummary r;
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
   for (auto _ : state) {
-    r = simulate(config, nullptr);
+    r = simulate(config, nullptr, {}, nullptr, &workspace);
     benchmark::DoNotOptimize(r);
   }
   bench::solver_counters(state, config.simulation.duration, r);

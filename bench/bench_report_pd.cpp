@@ -10,6 +10,7 @@
 
 #include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace {
@@ -45,8 +46,9 @@ void report_pd(benchmark::State& state, const std::string& rtol, const std::stri
   solver_only.push_back("output.interval=2");
   const CaseConfig config = load_case(kCase, solver_only);
   RunSummary r;
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
   for (auto _ : state) {
-    r = simulate(config, nullptr);
+    r = simulate(config, nullptr, {}, nullptr, &workspace);
     benchmark::DoNotOptimize(r);
   }
   solver_counters(state, config.simulation.duration, r);
@@ -59,7 +61,8 @@ void full_run_with_output(benchmark::State& state) {
   struct Null : SampleSink {
     void write(const Sample&) override {}
   } sink;
-  for (auto _ : state) benchmark::DoNotOptimize(simulate(config, &sink));
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
+  for (auto _ : state) benchmark::DoNotOptimize(simulate(config, &sink, {}, nullptr, &workspace));
 }
 
 void report_pd_formulation(benchmark::State& state, const std::string& formulation) {
@@ -68,7 +71,8 @@ void report_pd_formulation(benchmark::State& state, const std::string& formulati
   solver_only.push_back("output.interval=2");
   const CaseConfig config = load_case(kCase, solver_only);
   RunSummary r;
-  for (auto _ : state) r = simulate(config, nullptr);
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
+  for (auto _ : state) r = simulate(config, nullptr, {}, nullptr, &workspace);
   solver_counters(state, config.simulation.duration, r);
   state.counters["phi_err"] = phi_error(overrides);
 }
@@ -76,7 +80,8 @@ void report_pd_formulation(benchmark::State& state, const std::string& formulati
 void report_pd_sampled(benchmark::State& state, const std::string& rate) {
   const CaseConfig config = load_case(kCase, {"input.sample_rate=" + rate, "output.interval=2"});
   RunSummary r;
-  for (auto _ : state) r = simulate(config, nullptr);
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
+  for (auto _ : state) r = simulate(config, nullptr, {}, nullptr, &workspace);
   solver_counters(state, config.simulation.duration, r);
 }
 

@@ -11,6 +11,7 @@
 
 #include "bench_support.hpp"
 #include "deltasim/config/case_file.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/simulation/simulate.hpp"
 
 namespace {
@@ -35,8 +36,9 @@ void sampled(benchmark::State& state, const std::string& name, std::vector<std::
   CaseConfig config = load_case(case_path(name), overrides);
   config.output.interval = config.simulation.duration;  // two samples: time the solver only
   RunSummary r;
+  deltasim::SolverWorkspace workspace;  // as a loop or a study keeps it: IDA set up once
   for (auto _ : state) {
-    r = simulate(config, nullptr);
+    r = simulate(config, nullptr, {}, nullptr, &workspace);
     benchmark::DoNotOptimize(r);
   }
   bench::solver_counters(state, config.simulation.duration, r);

@@ -13,7 +13,7 @@
 #include <fmt/ranges.h>
 
 #include "deltasim/config/case_file.hpp"
-#include "deltasim/integrator/ida_integrator.hpp"
+#include "deltasim/integrator/solver_workspace.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 #include "deltasim/study/design.hpp"
 #include "deltasim/study/sweep.hpp"

@@ -9,7 +9,6 @@ reference and its tube, and the difference run - reference with the tube drawn a
 """
 import argparse
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -25,14 +24,13 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 import deltasim  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def find_deltasim(given):
-    for candidate in (given, os.path.join(HERE, "..", "build", "deltasim"), shutil.which("deltasim")):
-        if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
-            return candidate
-    sys.exit("cannot find the deltasim executable: pass --deltasim PATH")
+    exe = deltasim.find_executable(given)
+    if exe is None:
+        sys.exit("cannot find the deltasim executable: pass --deltasim PATH or set DELTASIM_EXE")
+    return exe
 
 
 def main(argv=None):
@@ -41,10 +39,12 @@ def main(argv=None):
     parser.add_argument("reference")
     parser.add_argument("-o", "--output", default="plots")
     parser.add_argument("--signals", nargs="*", default=["state/q", "input/tau", "state/lambda"],
-                        help="datasets to draw (default: state/q input/tau state/lambda)")
+                        help="datasets or columns to draw, separated by spaces or commas as deltasim compare takes "
+                             "them (default: state/q input/tau state/lambda; a column: input/tau:tau1)")
     parser.add_argument("--deltasim", help="path of the deltasim executable")
     args, extra = parser.parse_known_args(argv)  # the rest goes to deltasim compare
     extra = [a for a in extra if a != "--"]
+    args.signals = [s for arg in args.signals for s in arg.split(",") if s]
     os.makedirs(args.output, exist_ok=True)
     run = deltasim.read(args.run)
 
@@ -59,15 +59,23 @@ def main(argv=None):
         with h5py.File(report, "r") as f:
             groups = {name: {k: f[name][k][()] for k in f[name]} | {"pass": bool(f[name].attrs["pass"])} for name in f}
 
+    written = []
     for dataset in args.signals:
-        columns = sorted(n for n in groups if n.startswith(dataset.replace("/", ".") + ":"))
+        # A dataset's columns, or the one column named (input/tau:tau1).
+        key = dataset.replace("/", ".")
+        columns = sorted(n for n in groups if n.startswith(key + ":") or n == key)
         if not columns:
+            print(f"plot_compare.py: {dataset}: no signal of that name in the comparison (not in both files?)",
+                  file=sys.stderr)
             continue
+        dataset = dataset.split(":")[0]
         # Left: the run over the reference and its tube. Right: the difference run - reference with
         # the tube as a band around zero, which stays visible however large the signal is.
         fig, axes = plt.subplots(len(columns), 2, figsize=(14, 2.4 * len(columns)), sharex=True, squeeze=False)
-        units = run.units(dataset) if dataset in run else []
-        for (ax, dax), name, unit in zip(axes, columns, units + [""] * len(columns)):
+        all_columns, all_units = run.columns(dataset), run.units(dataset)
+        units = [all_units[all_columns.index(n.split(":")[1])] if n.split(":")[1] in all_columns and
+                 len(all_units) == len(all_columns) else "" for n in columns]
+        for (ax, dax), name, unit in zip(axes, columns, units):
             g = groups[name]
             t, ref, actual = g["time"], g["reference"], g["actual"]
             column = name.split(":")[1]
@@ -98,9 +106,16 @@ def main(argv=None):
             a.set_xlabel("t [s]")
         fig.suptitle(f"{run.label} against {os.path.basename(args.reference)}", y=1 - 0.15 / height)
         fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / height))
-        fig.savefig(os.path.join(args.output, f"compare_{dataset.replace('/', '_')}.png"), dpi=110, bbox_inches="tight")
+        path = os.path.join(args.output, f"compare_{dataset.replace('/', '_')}.png")
+        if path in written:  # two columns of one dataset asked for: one figure each
+            path = path[:-4] + "_" + columns[0].split(":")[1] + ".png"
+        fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
-    print(f"comparison plots written to {args.output}/")
+        written.append(path)
+    if not written:
+        print("plot_compare.py: no plots written: none of the signals asked for was compared", file=sys.stderr)
+        return 2
+    print(f"comparison plots written to {args.output}/: " + ", ".join(os.path.basename(p) for p in written))
     return verdict.returncode
 
 

@@ -11,7 +11,6 @@ needs Debian's python3-h5py and python3-matplotlib).
 """
 import argparse
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -119,13 +118,6 @@ def best_overrides(size):
     return out
 
 
-def find_deltasim(given):
-    for candidate in (given, os.path.join(HERE, "..", "build", "deltasim"), shutil.which("deltasim")):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    return None
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("size", help="deltasim size HDF5 file")
@@ -143,9 +135,10 @@ def main(argv=None):
         return
     pareto_figure(size, os.path.join(args.output, "size_pareto.png"))
     if not args.no_run:
-        exe = find_deltasim(args.deltasim)
+        exe = deltasim.find_executable(args.deltasim)
         if exe is None:
-            sys.exit("cannot find the deltasim executable for the best design's run: pass --deltasim PATH or --no-run")
+            sys.exit("cannot find the deltasim executable for the best design's run: pass --deltasim PATH, set "
+                     "DELTASIM_EXE, or --no-run")
         with tempfile.TemporaryDirectory() as tmp:
             run_file = os.path.join(tmp, "best.h5")
             command = [exe, "run", size.attrs["base_case"], "-q", "-o", run_file]

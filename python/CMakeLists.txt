@@ -38,4 +38,4 @@ add_dependencies(deltasim_python_package deltasim_python)  # the module's direct
 set(DELTASIM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the deltasim package, relative to the prefix")
 install(TARGETS deltasim_python LIBRARY DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)
-install(FILES deltasim/__init__.py deltasim/py.typed DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)
+install(FILES deltasim/__init__.py deltasim/py.typed ${package_dir}/_version.py DESTINATION ${DELTASIM_PYTHON_INSTALL_DIR}/deltasim)

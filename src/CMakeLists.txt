@@ -70,6 +70,9 @@ add_library(deltasim_objects OBJECT
   output/journaling_driver.cpp
   output/recover.cpp
   output/hdf5_handle.cpp
+  output/hdf5_attributes.cpp
+  output/hdf5_file.cpp
+  output/hdf5_tables.cpp
   output/hdf5_writer.cpp
   output/drift_table.cpp
   output/system_run_file.cpp

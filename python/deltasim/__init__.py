@@ -25,9 +25,22 @@ from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["__version__", "Case", "Result", "SolverWorkspace", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
+__all__ = ["__version__", "find_executable", "Case", "Result", "SolverWorkspace", "CompareOutcome", "load_case", "run", "inverse", "drift", "workspace", "compare", "sweep", "size",
            "read", "read_catalog", "recover",
            "Error", "InputError", "CaseError", "CompareError", "StudyError", "OutputError", "SimulationError"]
+
+
+def find_executable(given: str | os.PathLike[str] | None = None) -> str | None:
+    """The `deltasim` executable the plot scripts call: `given`, else $DELTASIM_EXE, else the
+    repository's build/deltasim (beside the source tree this package was imported from), else
+    `deltasim` on PATH; None when none of them is an executable file."""
+    import shutil
+    here = os.path.dirname(os.path.abspath(__file__))
+    for candidate in (given, os.environ.get("DELTASIM_EXE"), os.path.join(here, "..", "..", "build", "deltasim"),
+                      shutil.which("deltasim")):
+        if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
+            return os.fspath(candidate)
+    return None
 
 
 def _lib() -> Any:
@@ -51,12 +64,14 @@ def _source_tree_version() -> str:
     return found.group(1) if found else "unknown"
 
 
-try:
-    from ._core import Error, InputError, CaseError, CompareError, StudyError, OutputError, SimulationError  # noqa: F401
-    from ._core import __version__
-except ImportError:  # reading only; the library's errors cannot occur without it
+try:  # written by CMake beside the package in the build and install trees
+    from ._version import __version__
+except ImportError:
     __version__ = _source_tree_version()
 
+try:
+    from ._core import Error, InputError, CaseError, CompareError, StudyError, OutputError, SimulationError  # noqa: F401
+except ImportError:  # reading only; the library's errors cannot occur without it
     class Error(Exception):
         pass
 

@@ -32,6 +32,7 @@
 #include "deltasim/output/recover.hpp"
 #include "deltasim/simulation/case_warnings.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
+#include "deltasim/simulation/run_record.hpp"
 #include "deltasim/simulation/simulate.hpp"
 #include "deltasim/study/size.hpp"
 #include "deltasim/study/sweep.hpp"
@@ -108,70 +109,32 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
-/// The motors' side and the verdict of a run with drives: what a datasheet is read against.
-std::string sizing_lines(const deltasim::RunSummary& r) {
-  constexpr double kRpm = 60.0 / (2.0 * 3.14159265358979323846);
-  const auto three = [](const deltasim::Vec3& v, double scale = 1.0) {
-    return fmt::format("({:.4g}, {:.4g}, {:.4g})", v[0] * scale, v[1] * scale, v[2] * scale);
-  };
-  return fmt::format(
-      "  motor shafts: torque peak {} N m, rms {} N m; speed peak {} rpm\n"
-      "  margins (limit / need): rated torque {}, peak torque {}, supply line {}, speed {}{}\n"
-      "  winding {}at steady state (the last cycle repeated): {} degC\n"
-      "  verdict: {}{}",
-      three(r.peak_shaft_torque), three(r.rms_shaft_torque), three(r.peak_shaft_speed, kRpm),
-      three(r.rated_torque_margin), three(r.peak_torque_margin), three(r.supply_margin), three(r.shaft_speed_margin),
-      r.gearbox_rated_torque_margin.allFinite() || r.gearbox_peak_torque_margin.allFinite()
-          ? fmt::format("; gearbox rated {}, peak {}", three(r.gearbox_rated_torque_margin),
-                        three(r.gearbox_peak_torque_margin))
-          : "",
-      r.peak_winding_temperature.maxCoeff() > 0
-          ? fmt::format("peak over the run {} degC, ", three(r.peak_winding_temperature))
-          : "",
-      three(r.steady_state_winding_temperature), r.feasible ? "feasible" : "NOT feasible",
-      r.limiting.empty() ? "" : (r.feasible ? "; nearest limit: " : "; limited by ") + r.limiting);
+/// The run's first line: where it got to and where it went.
+std::string headline(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, const std::string& out) {
+  return fmt::format("{}: {} at t = {:.6g} s -> {}", c.name, r.complete ? "complete" : "INCOMPLETE", r.t_end, out);
 }
 
-std::string summary_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, const std::string& out) {
-  return fmt::format(
-      "{}: {} at t = {:.6g} s: {} steps, {} residual and {} Jacobian evaluations, max |g| {:.2e} m^2, "
-      "max |G v| {:.2e} m^2/s, max energy error {:.2e} J, wall {:.1f} ms -> {}",
-      c.name, r.complete ? "complete" : "INCOMPLETE", r.t_end, r.stats.steps, r.stats.residual_evals,
-      r.stats.jacobian_evals, r.max_constraint, r.max_constraint_velocity, r.max_energy_error, r.wall_seconds * 1e3,
-      out);
+/// What the printout of a case's run shows (run_record.hpp's table says where each figure goes).
+deltasim::PrintoutContext printout_context(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, bool judged) {
+  deltasim::PrintoutContext context;
+  context.tracking = deltasim::case_tracks_reference(c);
+  context.drive = deltasim::case_has_drives(c);
+  context.judged = judged;
+  if (c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place && c.trajectory.cycle_time > 0) {
+    const double cycles = r.t_end / c.trajectory.cycle_time;
+    context.cycles = cycles >= 1.0 - 1e-9 ? cycles : 0.0;
+  }
+  return context;
 }
 
-/// What a controller case is run for: how well it tracked, and what it took.
-std::string tracking_line(const deltasim::CaseConfig& c, const deltasim::RunSummary& r) {
-  // The overall max is often the reference's step at the start (report-pd: 174 mrad at 3 ms): the
-  // figure after the settling time says how well it tracks.
-  const double settling = c.requirements.settling_time;
-  const std::string settled = r.t_end > settling ? fmt::format(" ({:.3g} mrad after the first {:g} s)",
-                                                               r.max_settled_tracking_error * 1e3, settling)
-                                                 : "";
-  std::string s = fmt::format(
-      "  tracking error max {:.3g} mrad at the motors{}, {:.3g} mm at the platform; arm torque peak {:.4g} N m, "
-      "rms ({:.4g}, {:.4g}, {:.4g}) N m",
-      r.max_tracking_error * 1e3, settled, r.max_platform_error * 1e3, r.peak_torque, r.rms_torque[0], r.rms_torque[1],
-      r.rms_torque[2]);
-  if (c.drive.mode == deltasim::DriveMode::none) return s;
-  s += fmt::format(", |i| {:.4g} A (rms ({:.4g}, {:.4g}, {:.4g}) A), |u| {:.4g} V", r.peak_current, r.rms_current[0],
-                   r.rms_current[1], r.rms_current[2], r.peak_voltage);
-  const bool cycle = c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place;
-  const double cycles = cycle ? r.t_end / c.trajectory.cycle_time : 0.0;
-  const bool per_cycle = cycles >= 1.0 - 1e-9;
-  const double n = per_cycle ? cycles : 1.0;
-  const char* unit = per_cycle ? "J per cycle" : "J";
-  s += fmt::format("; {} limit events", r.events.size());
-  // Where the energy went, and what the bus must take back (a braking resistor or capacitance).
-  s += fmt::format(
-      "\n  energy: supply {:.4g} {} ({}), copper {:.4g}, gear {:.4g}, friction {:.4g}, to the arms {:.4g}; "
-      "returned {:.4g} {}, peak regenerative power {:.4g} W{}",
-      r.supply_energy / n, unit, c.drive.regenerative_supply ? "net, regenerative bus" : "drawn, no regeneration",
-      r.copper_loss / n, r.gear_loss / n, r.friction_loss / n, r.arm_work / n, r.regenerated_energy / n, unit,
-      r.peak_regenerative_power, c.drive.regenerative_supply ? "" : " (burnt in the braking resistor)");
-  return s;
+void print_lines(const std::vector<std::string>& lines) {
+  for (const std::string& line : lines) std::cout << line << "\n";
+  std::cout << std::flush;
 }
+
+/// What a trajectory asks of each motor and the verdict (inverse dynamics, info).
+constexpr deltasim::PrintLine kSizingLines[] = {deltasim::PrintLine::shafts, deltasim::PrintLine::margins,
+                                                deltasim::PrintLine::winding, deltasim::PrintLine::verdict};
 
 /// The case, with what looks wrong in its data said on stderr (the run goes on): the drives'
 /// data, and for a command that simulates (`use`) a trajectory nothing follows or a duration
@@ -219,11 +182,9 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
     summary = deltasim::run_to_file(
         config, output, [&](double t, long n, double h) { progress(t, n, h); }, &g_stop);
   }
-  std::cout << summary_line(config, summary, output) << std::endl;
-  if (summary.max_tracking_error > 0 || config.drive.mode != deltasim::DriveMode::none)
-    std::cout << tracking_line(config, summary) << std::endl;
   const bool drives = config.drive.mode != deltasim::DriveMode::none;
-  if (drives && summary.complete) std::cout << sizing_lines(summary) << std::endl;
+  std::cout << headline(config, summary, output) << "\n";
+  print_lines(deltasim::summary_printout(summary, printout_context(config, summary, drives && summary.complete)));
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::run_summary_json(config, summary, output));
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";
@@ -251,7 +212,7 @@ int inverse(const std::string& case_file, const std::vector<std::string>& overri
       s.peak_voltage[1], s.peak_voltage[2], config.drive.mode == deltasim::DriveMode::none ? " (default drive)" : "",
       s.rms_torque[0], s.rms_torque[1], s.rms_torque[2], s.rms_current[0], s.rms_current[1], s.rms_current[2],
       s.wall_seconds * 1e3, output);
-  std::cout << sizing_lines(s.sizing) << std::endl;  // what the trajectory needs of each motor
+  print_lines(deltasim::summary_printout(s.sizing, {false, true, true, 0.0}, kSizingLines));
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::inverse_summary_json(config, s, output));
   return kExitOk;
@@ -712,8 +673,8 @@ int main(int argc, char** argv) {
       std::optional<deltasim::RunSummary> plan;  // computed once, for the printout and the JSON
       if (config.drive.mode != deltasim::DriveMode::none && config.trajectory.kind != deltasim::TrajectoryKind::none) {
         plan = deltasim::run_inverse(config).sizing;
-        std::cout << "sizing      along the planned trajectory (inverse dynamics; docs/sizing.md):\n"
-                  << sizing_lines(*plan) << "\n";
+        std::cout << "sizing      along the planned trajectory (inverse dynamics; docs/sizing.md):\n";
+        print_lines(deltasim::summary_printout(*plan, {false, true, true, 0.0}, kSizingLines));
       }
       if (!summary_json.empty())
         deltasim::cli::write_summary_json(summary_json,

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/hdf5_file.hpp"
 #include "deltasim/output/replacing_file.hpp"
 
 namespace deltasim {
@@ -159,6 +159,7 @@ void write_compare_report(const std::string& path, const CompareResult& r,
   }
   // The run file's crash-safe file type: written as PATH.partial, renamed when closed.
   Hdf5File file(path, inputs);
+  file.set_status(false, "the comparison was interrupted before its report was whole");
   file.set_root_attribute("program", "deltasim compare");
   file.set_root_attribute("pass", static_cast<long long>(r.pass));
   for (const SignalVerdict& v : r.signals) {

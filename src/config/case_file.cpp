@@ -77,6 +77,14 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   if (c.input.sample_rate * c.simulation.duration > 1e8)
     root.sub("input").fail("sample_rate", "gives more than 1e8 controller samples over simulation.duration",
                            {"simulation.duration"});
+  // A tracking requirement judges the samples after settling: there must be some.
+  if (c.requirements.tracking_error && !(c.requirements.settling_time < c.simulation.duration))
+    root.sub("requirements")
+        .fail("settling_time",
+              fmt::format("{:g} s is not shorter than simulation.duration = {:g} s: requirements.tracking_error would "
+                          "judge no sample",
+                          c.requirements.settling_time, c.simulation.duration),
+              {"simulation.duration"});
   case_reader::read_output(root.sub("output"), c.output, c.simulation.duration);
   root.finish();
   case_reader::check_elements_applied(origin);

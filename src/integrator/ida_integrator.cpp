@@ -65,11 +65,20 @@ struct IdaResources {
 
 SolverWorkspace::SolverWorkspace() = default;
 SolverWorkspace::~SolverWorkspace() = default;
-SolverWorkspace::SolverWorkspace(SolverWorkspace&&) noexcept = default;
-SolverWorkspace& SolverWorkspace::operator=(SolverWorkspace&&) noexcept = default;
-void SolverWorkspace::release() { ida_.reset(); }
+void SolverWorkspace::release() {
+  if (in_use_) throw std::logic_error("SolverWorkspace::release during a run on it");
+  ida_.reset();
+}
+void SolverWorkspace::claim() {
+  if (in_use_.exchange(true))
+    throw std::logic_error("this SolverWorkspace is in use by another run: give each thread its own");
+}
 std::unique_ptr<IdaResources> SolverWorkspace::take_ida() { return std::move(ida_); }
-void SolverWorkspace::keep_ida(std::unique_ptr<IdaResources> resources) { ida_ = std::move(resources); }
+void SolverWorkspace::give_back(std::unique_ptr<IdaResources> resources) {
+  if (resources) ida_ = std::move(resources);
+  in_use_ = false;
+}
+void SolverWorkspace::give_back() { in_use_ = false; }
 
 struct IdaIntegrator::Impl {
   const ImplicitSystem& formulation;
@@ -92,7 +101,11 @@ struct IdaIntegrator::Impl {
   Impl(const ImplicitSystem& f, const SolverConfig& c, SolverWorkspace* w)
       : formulation(f), config(c), n(f.size()), workspace(w) {}
   ~Impl() {
-    if (workspace && r && r->mem) workspace->keep_ida(std::move(r));  // for the workspace's next run
+    // The memory for the workspace's next run (only IDA memory that was made whole).
+    if (workspace && r && r->mem)
+      workspace->give_back(std::move(r));
+    else if (workspace)
+      workspace->give_back();
   }
 
   void check(int flag, const char* call) const {
@@ -235,7 +248,9 @@ std::unique_ptr<IdaResources> make_resources(const ImplicitSystem& formulation, 
 IdaIntegrator::IdaIntegrator(const ImplicitSystem& formulation, const SolverConfig& config, double t0,
                              const Eigen::VectorXd& y0, const Eigen::VectorXd& yp0, double t_stop,
                              SolverWorkspace* workspace)
-    : impl_(std::make_unique<Impl>(formulation, config, workspace)), t_(t0) {
+    : t_(t0) {
+  if (workspace) workspace->claim();  // before Impl, whose destructor gives it back
+  impl_ = std::make_unique<Impl>(formulation, config, workspace);
   Impl& m = *impl_;
   const bool reuse = workspace && workspace->ida() && workspace->ida()->fits(formulation, config);
   if (reuse) workspace->count_reuse();

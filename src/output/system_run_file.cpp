@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/enum_names.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/hdf5_file.hpp"
 #include "deltasim/version.hpp"
 
 namespace deltasim {

@@ -230,10 +230,16 @@ void judge(const RecordContext& context, RunSummary& r) {
                                     first->motor + 1, first->t),
                         std::numeric_limits<double>::infinity()});
   }
-  if (r.tracking && q.tracking_error)
-    checks.push_back({fmt::format("tracking_error {:.3g} rad against {:.3g} rad required", r.max_settled_tracking_error,
-                                  *q.tracking_error),
-                      r.max_settled_tracking_error / *q.tracking_error});
+  if (r.tracking && q.tracking_error) {
+    if (r.t_end <= q.settling_time)  // no sample after settling: nothing was shown to meet it
+      checks.push_back(
+          {fmt::format("tracking_error: no sample after requirements.settling_time = {:.3g} s", q.settling_time),
+           std::numeric_limits<double>::infinity()});
+    else
+      checks.push_back({fmt::format("tracking_error {:.3g} rad against {:.3g} rad required",
+                                    r.max_settled_tracking_error, *q.tracking_error),
+                        r.max_settled_tracking_error / *q.tracking_error});
+  }
   if (r.tracking && q.platform_error)
     checks.push_back(
         {fmt::format("platform_error {:.3g} m against {:.3g} m required", r.max_platform_error, *q.platform_error),
@@ -264,14 +270,14 @@ FieldValue member(const R& r) {
 
 template <auto Member>
 constexpr SummaryField field(std::string_view name, std::string_view unit, P place, W when,
-                             std::string_view description, bool printed = false, bool in_file = true) {
+                             std::string_view description, FieldPrint print = {}, bool in_file = true) {
   using T = std::decay_t<decltype(std::declval<R>().*Member)>;
   const K kind = std::is_same_v<T, Vec3>          ? K::per_motor
                  : std::is_same_v<T, bool>        ? K::flag
                  : std::is_same_v<T, std::string> ? K::text
                  : std::is_same_v<T, double>      ? K::real
                                                   : K::count;
-  return {name, unit, kind, place, when, in_file, printed, description, &member<Member>};
+  return {name, unit, kind, place, when, in_file, print, description, &member<Member>};
 }
 
 template <auto Stat>
@@ -279,89 +285,117 @@ FieldValue stat(const R& r) {
   return static_cast<long>(r.stats.*Stat);
 }
 constexpr SummaryField solver_field(std::string_view name, FieldValue (*get)(const R&), std::string_view description,
-                                    bool printed = false) {
-  return {name, "1", K::count, P::solver, W::always, true, printed, description, get};
+                                    FieldPrint print = {}) {
+  return {name, "1", K::count, P::solver, W::always, true, print, description, get};
 }
 
 FieldValue event_count(const R& r) { return static_cast<long>(r.events.size()); }
 
+using L = PrintLine;
+constexpr FieldPrint on(PrintLine line, std::string_view label, std::string_view unit = {}, double scale = 1,
+                        bool hide_zero = false) {
+  return {line, label, unit, scale, hide_zero};
+}
+constexpr double kRpm = 60.0 / (2.0 * 3.14159265358979323846);  // per rad/s
+
 const std::array kFields{
-    field<&R::complete>("complete", "", P::run, W::always, "the run reached simulation.duration", true, false),
-    field<&R::failure>("failure", "", P::run, W::always, "why it stopped early (empty when complete)", true, false),
-    field<&R::t_end>("t_end", "s", P::run, W::always, "time reached", true),
+    field<&R::complete>("complete", "", P::run, W::always, "the run reached simulation.duration", {}, false),
+    field<&R::failure>("failure", "", P::run, W::always, "why it stopped early (empty when complete)", {}, false),
+    field<&R::t_end>("t_end", "s", P::run, W::always, "time reached"),
     field<&R::samples>("samples", "1", P::run, W::always, "output samples written"),
-    field<&R::feasible>("feasible", "", P::run, W::verdict, "every requirement and margin met (docs/sizing.md)", true),
+    field<&R::feasible>("feasible", "", P::run, W::verdict, "every requirement and margin met (docs/sizing.md)",
+                        on(L::verdict, "feasible")),
     field<&R::limiting>("limiting", "", P::run, W::verdict,
-                        "the margin or requirement nearest to failing, or failing first", true),
-    solver_field("steps", &stat<&SolverStats::steps>, "integrator steps", true),
-    solver_field("residual_evals", &stat<&SolverStats::residual_evals>, "residual (right-hand side) evaluations", true),
-    solver_field("jacobian_evals", &stat<&SolverStats::jacobian_evals>, "Jacobian evaluations", true),
+                        "the margin or requirement nearest to failing, or failing first", on(L::verdict, "limiting")),
+    solver_field("steps", &stat<&SolverStats::steps>, "integrator steps", on(L::solver, "steps")),
+    solver_field("residual_evals", &stat<&SolverStats::residual_evals>, "residual (right-hand side) evaluations",
+                 on(L::solver, "residual evaluations")),
+    solver_field("jacobian_evals", &stat<&SolverStats::jacobian_evals>, "Jacobian evaluations",
+                 on(L::solver, "Jacobian evaluations")),
     solver_field("linear_setups", &stat<&SolverStats::linear_setups>, "linear solver set-ups (factorisations)"),
     solver_field("nonlinear_iters", &stat<&SolverStats::nonlinear_iters>, "Newton iterations"),
     solver_field("nonlinear_conv_fails", &stat<&SolverStats::nonlinear_conv_fails>, "Newton convergence failures"),
     solver_field("error_test_fails", &stat<&SolverStats::error_test_fails>, "local error test failures"),
     solver_field("root_evals", &stat<&SolverStats::root_evals>, "switching-function evaluations"),
-    field<&R::projections>("projections", "1", P::solver, W::always, "restarts after projection onto the constraints"),
-    SummaryField{"switching_events", "1", K::count, P::solver, W::drive, true, true, "drive limits engaged or released",
-                 &event_count},
+    field<&R::projections>("projections", "1", P::solver, W::always, "restarts after projection onto the constraints",
+                           on(L::solver, "projections", "", 1, true)),
+    SummaryField{"switching_events", "1", K::count, P::solver, W::drive, true, on(L::solver, "limit events"),
+                 "drive limits engaged or released", &event_count},
     field<&R::restarts>("restarts", "1", P::solver, W::drive, "integrator restarts after a switching event"),
     field<&R::max_constraint>("max_abs_constraint", "m^2", P::diagnostics, W::always, "max |g(q)| over the samples",
-                              true),
+                              on(L::constraints, "max |g|")),
     field<&R::max_constraint_velocity>("max_abs_constraint_velocity", "m^2/s", P::diagnostics, W::always,
-                                       "max |G(q) v| over the samples"),
+                                       "max |G(q) v| over the samples", on(L::constraints, "max |G v|")),
     field<&R::max_energy_error>("max_abs_energy_error", "J", P::diagnostics, W::always,
-                                "max |E(t) - E(0)|, E = T + V - W"),
+                                "max |E(t) - E(0)|, E = T + V - W", on(L::constraints, "max energy error")),
     field<&R::max_tracking_error>("max_tracking_error", "rad", P::diagnostics, W::tracking, "max |phi - phi_ref|",
-                                  true),
+                                  on(L::tracking, "max error at the motors", "mrad", 1e3)),
     field<&R::max_settled_tracking_error>("max_settled_tracking_error", "rad", P::diagnostics, W::tracking,
-                                          "max |phi - phi_ref| from requirements.settling_time on", true),
+                                          "max |phi - phi_ref| from requirements.settling_time on",
+                                          on(L::tracking, "after settling", "mrad", 1e3)),
     field<&R::rms_settled_tracking_error>("rms_settled_tracking_error", "rad", P::diagnostics, W::tracking,
-                                          "RMS of |phi - phi_ref| from requirements.settling_time on"),
-    field<&R::max_platform_error>("max_platform_error", "m", P::diagnostics, W::tracking, "max |p - p_ref|", true),
+                                          "RMS of |phi - phi_ref| from requirements.settling_time on",
+                                          on(L::tracking, "rms after settling", "mrad", 1e3)),
+    field<&R::max_platform_error>("max_platform_error", "m", P::diagnostics, W::tracking, "max |p - p_ref|",
+                                  on(L::tracking, "max error at the platform", "mm", 1e3)),
     field<&R::peak_torque>("peak_torque", "N m", P::diagnostics, W::always, "max |tau| at the arms (after the gearbox)",
-                           true),
+                           on(L::arms, "peak torque")),
     field<&R::max_abs_torque>("max_abs_torque", "N m", P::diagnostics, W::always, "per motor max |tau| at the arm"),
-    field<&R::rms_torque>("rms_torque", "N m", P::diagnostics, W::always, "per motor RMS torque at the arm"),
-    field<&R::peak_current>("peak_current", "A", P::diagnostics, W::drive, "max |i|", true),
+    field<&R::rms_torque>("rms_torque", "N m", P::diagnostics, W::always, "per motor RMS torque at the arm",
+                          on(L::arms, "rms torque")),
+    field<&R::peak_current>("peak_current", "A", P::diagnostics, W::drive, "max |i|", on(L::drive, "peak |i|")),
     field<&R::max_abs_current>("max_abs_current", "A", P::diagnostics, W::drive, "per motor max |i|"),
-    field<&R::rms_current>("rms_current", "A", P::diagnostics, W::drive, "per motor RMS current"),
-    field<&R::peak_voltage>("peak_voltage", "V", P::diagnostics, W::drive, "max |u|", true),
+    field<&R::rms_current>("rms_current", "A", P::diagnostics, W::drive, "per motor RMS current",
+                           on(L::drive, "rms current")),
+    field<&R::peak_voltage>("peak_voltage", "V", P::diagnostics, W::drive, "max |u|", on(L::drive, "peak |u|")),
     field<&R::max_abs_voltage>("max_abs_voltage", "V", P::diagnostics, W::drive, "per motor max |u|"),
     field<&R::peak_shaft_torque>("peak_shaft_torque", "N m", P::diagnostics, W::drive,
-                                 "per motor max |Kt i| at the shaft", true),
-    field<&R::rms_shaft_torque>("rms_shaft_torque", "N m", P::diagnostics, W::drive, "per motor RMS of Kt i", true),
-    field<&R::peak_shaft_speed>("peak_shaft_speed", "rad/s", P::diagnostics, W::drive, "per motor max |N phi'|", true),
+                                 "per motor max |Kt i| at the shaft", on(L::shafts, "peak torque")),
+    field<&R::rms_shaft_torque>("rms_shaft_torque", "N m", P::diagnostics, W::drive, "per motor RMS of Kt i",
+                                on(L::shafts, "rms torque")),
+    field<&R::peak_shaft_speed>("peak_shaft_speed", "rad/s", P::diagnostics, W::drive, "per motor max |N phi'|",
+                                on(L::shafts, "peak speed", "rpm", kRpm)),
     field<&R::peak_supply_need>("peak_supply_need", "V", P::diagnostics, W::drive,
                                 "per motor max |R i + Ke w_m|: the steady voltage the operating points need"),
     field<&R::rated_torque_margin>("rated_torque_margin", "1", P::diagnostics, W::drive,
-                                   "rated torque / RMS shaft torque", true),
+                                   "rated torque / RMS shaft torque", on(L::margins, "rated torque")),
     field<&R::peak_torque_margin>("peak_torque_margin", "1", P::diagnostics, W::drive,
-                                  "peak torque rating / peak shaft torque", true),
-    field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need", true),
+                                  "peak torque rating / peak shaft torque", on(L::margins, "peak torque")),
+    field<&R::supply_margin>("supply_margin", "1", P::diagnostics, W::drive, "supply voltage / peak_supply_need",
+                             on(L::margins, "supply line")),
     field<&R::shaft_speed_margin>("shaft_speed_margin", "1", P::diagnostics, W::drive, "max speed / peak shaft speed",
-                                  true),
+                                  on(L::margins, "speed")),
     field<&R::gearbox_rated_torque_margin>("gearbox_rated_torque_margin", "1", P::diagnostics, W::drive,
-                                           "gearbox rated output torque / RMS arm torque (NaN: not rated)", true),
+                                           "gearbox rated output torque / RMS arm torque (NaN: not rated)",
+                                           on(L::margins, "gearbox rated")),
     field<&R::gearbox_peak_torque_margin>("gearbox_peak_torque_margin", "1", P::diagnostics, W::drive,
-                                          "gearbox peak output torque / max |tau| at the arm (NaN: not rated)", true),
+                                          "gearbox peak output torque / max |tau| at the arm (NaN: not rated)",
+                                          on(L::margins, "gearbox peak")),
     field<&R::steady_state_winding_temperature>(
         "steady_state_winding_temperature", "degC", P::diagnostics, W::drive,
-        "per motor: where the last cycle's mean copper loss balances the thermal network", true),
+        "per motor: where the last cycle's mean copper loss balances the thermal network",
+        on(L::winding, "at steady state (the last cycle repeated)")),
     field<&R::peak_winding_temperature>("peak_winding_temperature", "degC", P::diagnostics, W::drive,
-                                        "per motor: the hottest winding over the run (drive.thermal; else 0)", true),
+                                        "per motor: the hottest winding over the run (drive.thermal; else 0)",
+                                        on(L::winding, "peak over the run", "", 1, true)),
     field<&R::electrical_energy>("electrical_energy", "J", P::diagnostics, W::drive, "integral of sum u i"),
     field<&R::supply_energy>("supply_energy", "J", P::diagnostics, W::drive,
-                             "what the supply delivers (net on a regenerative bus, else the drawn part)", true),
+                             "what the supply delivers (net on a regenerative bus, else the drawn part)",
+                             on(L::energy, "supply")),
     field<&R::regenerated_energy>("regenerated_energy", "J", P::diagnostics, W::drive, "integral of max(0, -sum u i)",
-                                  true),
+                                  on(L::energy, "returned")),
     field<&R::peak_regenerative_power>("peak_regenerative_power", "W", P::diagnostics, W::drive, "max of -sum u i",
-                                       true),
-    field<&R::copper_loss>("copper_loss", "J", P::diagnostics, W::drive, "integral of sum R i^2", true),
-    field<&R::gear_loss>("gear_loss", "J", P::diagnostics, W::drive, "integral of the gear losses", true),
+                                       on(L::drive, "peak regenerative power")),
+    field<&R::copper_loss>("copper_loss", "J", P::diagnostics, W::drive, "integral of sum R i^2",
+                           on(L::energy, "copper")),
+    field<&R::gear_loss>("gear_loss", "J", P::diagnostics, W::drive, "integral of the gear losses",
+                         on(L::energy, "gear")),
     field<&R::friction_loss>("friction_loss", "J", P::diagnostics, W::drive, "integral of the gearbox friction's power",
-                             true),
-    field<&R::arm_work>("arm_work", "J", P::diagnostics, W::drive, "integral of sum tau phi'", true),
-    field<&R::wall_seconds>("wall_seconds", "s", P::run, W::always, "wall time of the run", true, false),
+                             on(L::energy, "friction")),
+    field<&R::arm_work>("arm_work", "J", P::diagnostics, W::drive, "integral of sum tau phi'",
+                        on(L::energy, "to the arms")),
+    field<&R::wall_seconds>("wall_seconds", "s", P::run, W::always, "wall time of the run",
+                            on(L::solver, "wall", "ms", 1e3), false),
 };
 
 }  // namespace
@@ -386,6 +420,75 @@ bool field_applies(const SummaryField& f, bool tracking, bool drive, bool judged
       return drive && judged;
   }
   return false;
+}
+
+namespace {
+
+std::string_view line_title(PrintLine line, double cycles) {
+  // In PrintLine's order.
+  constexpr std::array<std::string_view, 11> titles{"",
+                                                    "solver",
+                                                    "constraints",
+                                                    "tracking",
+                                                    "arms",
+                                                    "drive",
+                                                    "energy [J]",
+                                                    "motor shafts",
+                                                    "margins (limit / need)",
+                                                    "winding [degC]",
+                                                    "verdict"};
+  if (line == PrintLine::energy && cycles >= 1) return "energy [J per cycle]";
+  return titles[static_cast<std::size_t>(line)];
+}
+
+/// "label value unit", or empty where the field has nothing to show.
+std::string printed_field(const SummaryField& f, const RunSummary& r, double cycles) {
+  const FieldPrint& p = f.print;
+  // Energies per cycle on the energy line (its title carries the unit), the winding's likewise.
+  const bool untitled_unit = p.line == PrintLine::energy || p.line == PrintLine::winding;
+  const double scale = p.scale * (p.line == PrintLine::energy && cycles >= 1 ? 1.0 / cycles : 1.0);
+  std::string_view unit = p.unit.empty() ? f.unit : p.unit;
+  if (unit == "1" || untitled_unit) unit = "";
+  const std::string suffix = unit.empty() ? std::string() : fmt::format(" {}", unit);
+  return std::visit(
+      [&](const auto& v) -> std::string {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, Vec3>) {
+          if (v.array().isNaN().all() || (p.hide_zero && (v.array() == 0).all())) return "";
+          const Vec3 x = v * scale;
+          return fmt::format("{} ({:.4g}, {:.4g}, {:.4g}){}", p.label, x[0], x[1], x[2], suffix);
+        } else if constexpr (std::is_same_v<T, double>) {
+          if (p.hide_zero && v == 0) return "";
+          return fmt::format("{} {:.4g}{}", p.label, v * scale, suffix);
+        } else if constexpr (std::is_same_v<T, long>) {
+          if (p.hide_zero && v == 0) return "";
+          return fmt::format("{} {}{}", v, p.label, suffix);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return fmt::format("{}{}", v ? "" : "NOT ", p.label);
+        } else {
+          return v.empty() ? std::string() : fmt::format("{} {}", p.label, v);
+        }
+      },
+      f.get(r));
+}
+
+}  // namespace
+
+std::vector<std::string> summary_printout(const RunSummary& summary, const PrintoutContext& context,
+                                          std::span<const PrintLine> lines) {
+  std::vector<std::string> out;
+  for (int k = static_cast<int>(PrintLine::solver); k <= static_cast<int>(PrintLine::verdict); ++k) {
+    const auto line = static_cast<PrintLine>(k);
+    if (!lines.empty() && std::find(lines.begin(), lines.end(), line) == lines.end()) continue;
+    std::string text;
+    for (const SummaryField& f : kFields) {
+      if (f.print.line != line || !field_applies(f, context.tracking, context.drive, context.judged)) continue;
+      const std::string item = printed_field(f, summary, context.cycles);
+      if (!item.empty()) text = text.empty() ? item : fmt::format("{}, {}", text, item);
+    }
+    if (!text.empty()) out.push_back(fmt::format("  {}: {}", line_title(line, context.cycles), text));
+  }
+  return out;
 }
 
 }  // namespace deltasim

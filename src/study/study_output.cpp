@@ -9,6 +9,7 @@
 #include "deltasim/config/case_file.hpp"
 #include "deltasim/config/system_case.hpp"
 #include "deltasim/model/bundled_systems.hpp"
+#include "deltasim/output/replacing_file.hpp"
 #include "deltasim/study/design.hpp"
 #include "deltasim/study/ranking.hpp"
 #include "study_parts.hpp"
@@ -107,7 +108,9 @@ StudyTableLayout layout_of(const std::vector<StudyColumn>& columns, const StudyD
 }
 
 static void write_csv(const std::string& path, const std::vector<StudyColumn>& t, std::size_t rows) {
-  std::ofstream out(path);
+  // As every output: PATH.partial, renamed over PATH once whole (the caller refused the inputs).
+  ReplacingFile file(path, {});
+  std::ofstream out(file.temporary());
   if (!out) throw OutputError(fmt::format("cannot write the CSV file '{}'", path));
   std::string header = "run";
   for (const StudyColumn& c : t) {
@@ -132,7 +135,10 @@ static void write_csv(const std::string& path, const std::vector<StudyColumn>& t
     }
     out << "\n";
   }
+  out.flush();
   if (!out) throw OutputError(fmt::format("writing the CSV file '{}' failed", path));
+  out.close();
+  file.commit();
 }
 
 /// The files the base case reads besides itself (a torque table, a catalogue), each with a

@@ -35,8 +35,9 @@ TEST(Cli, RunSucceedsAndPrintsASummary) {
 TEST(Cli, TheDefaultCaseReportsTrackingAndTheDrives) {
   const Result r = run("run " + case_path("pick-and-place.toml") + " -o " + out_path("pp.h5"));
   EXPECT_EQ(r.code, 0) << r.output;
-  for (const char* what : {"tracking error max", "mrad at the motors", "arm torque peak", "motor shafts: torque peak",
-                           "verdict: feasible", "|i|", "|u|", "J per cycle", "0 limit events"})
+  for (const char* what :
+       {"tracking: max error at the motors", " mrad", "arms: peak torque", "motor shafts: peak torque",
+        "verdict: feasible", "peak |i|", "peak |u|", "energy [J per cycle]", "0 limit events"})
     EXPECT_NE(r.output.find(what), std::string::npos) << what << "\n" << r.output;
   const Result info = run("info " + case_path("pick-and-place.toml"));
   EXPECT_EQ(info.code, 0) << info.output;
@@ -140,11 +141,10 @@ TEST(Cli, TheRunSummaryGivesTheTrackingErrorAfterSettling) {
   const std::string out = out_path("pd-settled.h5");
   const Result r = run("run " + case_path("report-pd.toml") + " -q -o " + out);
   EXPECT_EQ(r.code, 0) << r.output;
-  const auto at = r.output.find("tracking error max 174 mrad at the motors (");
+  const std::string printed = "tracking: max error at the motors 174 mrad, after settling ";
+  const auto at = r.output.find(printed);
   ASSERT_NE(at, std::string::npos) << r.output;
-  const double settled =
-      std::stod(r.output.substr(at + std::string("tracking error max 174 mrad at the motors (").size()));
-  EXPECT_NE(r.output.find(" mrad after the first 0.05 s), "), std::string::npos) << r.output;
+  const double settled = std::stod(r.output.substr(at + printed.size()));
   EXPECT_GT(settled, 0.0);
   EXPECT_LT(settled, 100.0);
   const hid_t f = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

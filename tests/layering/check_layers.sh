@@ -21,16 +21,21 @@ for dir in "$root"/include/deltasim/*/ "$root"/src/*/; do
   fi
   while IFS= read -r line; do
     file=${line%%:*}
-    target=$(sed -E 's/.*#include [<"](deltasim\/|\.\.\/)([a-z_]+)\/.*/\2/' <<<"${line#*:}")
+    target=$(sed -E 's/.*#include [<"](deltasim\/|(\.\.\/)+)([a-z_]+)\/.*/\3/' <<<"${line#*:}")
     if [[ -z ${rank[$target]+set} ]] || (( rank[$target] > rank[$layer] )); then
       echo "${file#$root/}: includes $target/ from $layer/" >&2
       status=1
     fi
-  done < <(grep -rHE '#include [<"](deltasim/|\.\./)[a-z_]+/' "$dir" || true)
-  if (( rank[$layer] < rank[output] )) && grep -rlE '#include <hdf5\.h>' "$dir"; then
+  done < <(grep -rHE '#include [<"](deltasim/|(\.\./)+)[a-z_]+/' "$dir" || true)
+  if (( rank[$layer] < rank[output] )) && grep -rlE '#include <(hdf5|H5[A-Za-z]*)\.h>' "$dir"; then
     echo "$layer/ includes HDF5 (only output/ and the layers above it may)" >&2
     status=1
   fi
 done
+# The top-level headers (error.hpp, enum_names.hpp) sit below every folder.
+if grep -HE '#include [<"]deltasim/[a-z_]+/' "$root"/include/deltasim/*.hpp >&2; then
+  echo "include/deltasim/*.hpp: a top-level header includes a folder's header" >&2
+  status=1
+fi
 [ $status -eq 0 ] && echo "layers point down: ${order[*]}"
 exit $status

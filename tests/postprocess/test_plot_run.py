@@ -91,6 +91,20 @@ compare = subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess"
                           "-o", plots, "--deltasim", exe, "--signals", "state/q"], stdout=subprocess.DEVNULL)
 if compare.returncode != 1:
     failures.append(f"plot_compare.py should report the changed alpha as a failure, got exit {compare.returncode}")
+# Signals as deltasim compare takes them (commas, one column), the executable from DELTASIM_EXE.
+both = os.path.join(work, "compare-both")
+compare = subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_compare.py"), full, reference,
+                          "-o", both, "--signals", "state/q,input/tau:tau1"], capture_output=True, text=True,
+                         env={**os.environ, "DELTASIM_EXE": exe, "PATH": "/usr/bin:/bin"})
+for name in ("compare_state_q.png", "compare_input_tau.png"):
+    if compare.returncode != 1 or not os.path.exists(os.path.join(both, name)):
+        failures.append(f"plot_compare.py --signals state/q,input/tau:tau1 made no {name} (exit {compare.returncode}): "
+                        f"{compare.stdout} {compare.stderr}")
+none = subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "plot_compare.py"), full, reference,
+                       "-o", both, "--deltasim", exe, "--signals", "state/nothing"], capture_output=True, text=True)
+if none.returncode != 2 or "no plots written" not in none.stderr:
+    failures.append(f"plot_compare.py on a signal not compared should say no plots were written and exit 2, got "
+                    f"{none.returncode}: {none.stdout} {none.stderr}")
 gif = os.path.join(work, "robot.gif")
 # few frames to stay fast: --min-frames lifts the 0.5 s at 8 fps (5 frames) to 12
 subprocess.run(["/usr/bin/python3", os.path.join(source, "postprocess", "animate.py"), run, "-o", gif, "--fps", "8",

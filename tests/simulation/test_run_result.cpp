@@ -113,6 +113,12 @@ TEST(RunResult, ARunOnTheIdaOfEarlierRunsEqualsAFreshOne) {
     workspace.release();
     expect_same_run(fresh, run_in_memory(c, {}, nullptr, &workspace));
     EXPECT_EQ(workspace.reuses(), reuses) << "a released workspace starts fresh";
+    // A workspace serves one run at a time: a run on one that another run holds is refused.
+    workspace.claim();
+    EXPECT_THROW(run_in_memory(c, {}, nullptr, &workspace), SimulationError);
+    EXPECT_THROW(workspace.release(), std::logic_error);
+    workspace.give_back();
+    expect_same_run(fresh, run_in_memory(c, {}, nullptr, &workspace));
   }
 }
 

@@ -7,10 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include <fmt/format.h>
 #include <Eigen/Eigenvalues>
 
 #include "deltasim/analysis/inverse_run.hpp"
@@ -307,12 +310,83 @@ TEST(Sizing, TheSettlingTimeIsTheCasesAndZeroGivesTheWholeRunsFigures) {
       run_in_memory(load_case(pd, {"simulation.duration=0.3", "requirements.settling_time=0.2"})).summary;
   EXPECT_LE(later.max_settled_tracking_error, usual.max_settled_tracking_error);
   EXPECT_NE(later.rms_settled_tracking_error, usual.rms_settled_tracking_error);
+  // A tracking requirement must judge some samples: a settling time as long as the run is refused.
+  try {
+    load_case(pd, {"simulation.duration=0.3", "requirements.tracking_error=0.01", "requirements.settling_time=0.3"});
+    ADD_FAILURE() << "a tracking requirement that judges no sample was taken";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("settling_time"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("judge no sample"), std::string::npos) << e.what();
+  }
   try {
     load_case(pd, {"requirements.settling_time=-1"});
     ADD_FAILURE() << "a negative settling time was taken";
   } catch (const CaseError& e) {
     EXPECT_NE(std::string(e.what()).find("settling_time"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace deltasim
+
+namespace deltasim {
+namespace {
+
+// The CLI's printout is the field table's: every field the table puts on a line is on that line
+// (by its label, in its shown unit), unless its value is one the table says to leave out.
+TEST(Sizing, ThePrintoutShowsEveryPrintedFieldOnItsLineAndNothingElse) {
+  const CaseConfig c = load_case(test::source_path("cases/pick-and-place.toml"), {});
+  const RunSummary r = run_in_memory(c).summary;
+  ASSERT_TRUE(r.complete) << r.failure;
+  const PrintoutContext context{true, true, true, r.t_end / c.trajectory.cycle_time};
+  const std::vector<std::string> lines = summary_printout(r, context);
+  std::string all;
+  for (const std::string& l : lines) all += l + "\n";
+  int printed = 0;
+  for (const SummaryField& f : summary_fields()) {
+    if (f.print.line == PrintLine::none) continue;
+    const bool nan = std::holds_alternative<Vec3>(f.get(r)) && std::get<Vec3>(f.get(r)).array().isNaN().all();
+    const bool zero = f.print.hide_zero && std::visit(
+                                               [](const auto& v) {
+                                                 using T = std::decay_t<decltype(v)>;
+                                                 if constexpr (std::is_same_v<T, Vec3>)
+                                                   return (v.array() == 0).all();
+                                                 else if constexpr (std::is_arithmetic_v<T>)
+                                                   return v == T{};
+                                                 else
+                                                   return false;
+                                               },
+                                               f.get(r));
+    const std::string label(f.print.label);
+    const bool shown = std::any_of(lines.begin(), lines.end(), [&](const std::string& l) {
+      return l.find(", " + label) != std::string::npos || l.find(": " + label) != std::string::npos ||
+             l.find(" " + label + ",") != std::string::npos || l.ends_with(" " + label);
+    });
+    if (nan || zero || (f.kind == FieldKind::text && std::get<std::string>(f.get(r)).empty()))
+      EXPECT_FALSE(shown && f.name.starts_with("gearbox")) << f.name << "\n" << all;
+    else {
+      EXPECT_TRUE(shown) << f.name << " (" << label << ") is not printed\n" << all;
+      ++printed;
+    }
+  }
+  EXPECT_GT(printed, 30);
+  // Shown units and scales: the tracking error in mrad, the shaft speed in rpm, energies per cycle.
+  EXPECT_NE(all.find(fmt::format("max error at the motors {:.4g} mrad", r.max_tracking_error * 1e3)), std::string::npos)
+      << all;
+  EXPECT_NE(all.find(fmt::format("peak speed ({:.4g}", r.peak_shaft_speed[0] * 60 / (2 * std::numbers::pi))),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find(fmt::format("copper {:.4g}", r.copper_loss / context.cycles)), std::string::npos) << all;
+  // A line asked for alone; a run without drives has no drive lines.
+  const PrintLine verdict[] = {PrintLine::verdict};
+  ASSERT_EQ(summary_printout(r, context, verdict).size(), 1u);
+  EXPECT_TRUE(summary_printout(r, context, verdict)[0].starts_with("  verdict: feasible"));
+  const RunSummary pd =
+      run_in_memory(load_case(test::source_path("cases/report-pd.toml"), {"simulation.duration=0.2"})).summary;
+  for (const std::string& l : summary_printout(pd, {true, false, false, 0.0}))
+    EXPECT_TRUE(l.starts_with("  solver:") || l.starts_with("  constraints:") || l.starts_with("  tracking:") ||
+                l.starts_with("  arms:"))
+        << l;
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "deltasim/analysis/drift_study.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/hdf5_file.hpp"
 
 namespace deltasim {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/hdf5_file.hpp"
 #include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {

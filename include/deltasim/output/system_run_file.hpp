@@ -7,7 +7,7 @@
 #include <string>
 
 #include "deltasim/model/mechanical_system.hpp"
-#include "deltasim/output/hdf5_writer.hpp"
+#include "deltasim/output/hdf5_file.hpp"
 #include "deltasim/simulation/simulate_system.hpp"
 #include "deltasim/simulation/system_case.hpp"
 

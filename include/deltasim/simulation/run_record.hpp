@@ -1,13 +1,14 @@
 #pragma once
 // The run summary described once. Its figures are gathered from the samples by one accumulator
 // (simulate() and the inverse run feed it; a study reads the summary it fills), and every field
-// is listed in one table with its name, unit, shape and place: the HDF5 writer, --summary-json,
-// the Python module and the CLI read the table, so a new figure is added in RunSummary, the
-// accumulator and the table alone.
+// is listed in one table with its name, unit, shape, place and where it is printed: the HDF5
+// writer, --summary-json, the Python module and the CLI's printout (summary_printout) read the
+// table, so a new figure is added in RunSummary, the accumulator and the table alone.
 #include <span>
 #include <string>
 #include <string_view>
 #include <variant>
+#include <vector>
 
 #include "deltasim/model/drive.hpp"
 #include "deltasim/simulation/simulate.hpp"
@@ -67,14 +68,28 @@ enum class FieldWhen { always, tracking, drive, verdict };
 
 using FieldValue = std::variant<double, Vec3, long, bool, std::string>;
 
+/// The line of the CLI's printout after a run that a field is on (none: not printed), in the
+/// order the lines are printed.
+enum class PrintLine { none, solver, constraints, tracking, arms, drive, energy, shafts, margins, winding, verdict };
+
+/// How a field is printed: its line, its label there, and the unit and scale it is shown in
+/// (mrad for rad: "mrad", 1e3); an empty unit shows the field's own.
+struct FieldPrint {
+  PrintLine line = PrintLine::none;
+  std::string_view label;
+  std::string_view unit;
+  double scale = 1;
+  bool hide_zero = false;  ///< left out where it is zero (a figure only some runs make)
+};
+
 struct SummaryField {
   std::string_view name;  ///< the one name: HDF5 attribute, JSON key, Python key
   std::string_view unit;
   FieldKind kind;
   FieldPlace place;
   FieldWhen when;
-  bool in_file;  ///< written to the run file (the wall time is not: files stay reproducible)
-  bool printed;  ///< on the CLI's summary lines after a run
+  bool in_file;      ///< written to the run file (the wall time is not: files stay reproducible)
+  FieldPrint print;  ///< where the CLI prints it after a run
   std::string_view description;
   FieldValue (*get)(const RunSummary&);
 };
@@ -84,5 +99,18 @@ const SummaryField& summary_field(std::string_view name);  ///< throws std::out_
 /// Whether a run with (tracking, drive) has the field; `judged`: the summary has a verdict
 /// (its drives were in the accumulator's record).
 bool field_applies(const SummaryField& f, bool tracking, bool drive, bool judged);
+
+/// What the printout is of: which fields apply (field_applies), and the cycles run (at least one
+/// whole pick-and-place cycle: the energies are per cycle).
+struct PrintoutContext {
+  bool tracking = false, drive = false, judged = false;
+  double cycles = 0;
+};
+/// The printed lines of `lines` (every line when empty), each "  title: label value unit, ...",
+/// from the field table: a field is printed where its table entry says, nowhere else. A
+/// per-motor value is three numbers; a per-motor figure that is NaN for all three (a gearbox
+/// without ratings) is left out.
+std::vector<std::string> summary_printout(const RunSummary& summary, const PrintoutContext& context,
+                                          std::span<const PrintLine> lines = {});
 
 }  // namespace deltasim

@@ -24,7 +24,7 @@ struct SizeOptions {
 };
 
 /// A plan's margin below this share of requirements.margin prunes a design before simulating:
-/// a followed run needs at least what its plan needs (tests/app/test_size.cpp checks that no
+/// a followed run needs at least what its plan needs (tests/study/test_size.cpp checks that no
 /// design the full runs find feasible is pruned).
 inline constexpr double kPruneShare = 0.9;
 /// Combinations at most (before pruning).
