@@ -157,7 +157,7 @@ std::vector<DriftRow> drift_to_file(const CaseConfig& config, const std::string&
 }
 
 WorkspaceMap workspace_to_file(const CaseConfig& config, const WorkspaceGrid& grid, const std::string& output) {
-  const WorkspaceMap map = workspace_map(build_model(config), config.safety, grid);
+  WorkspaceMap map = workspace_map(build_model(config), config.safety, grid);  // (not const: returned by move)
   Hdf5File file(output, input_paths(config));
   write_workspace(file, config, map);
   file.set_status(true, "");
@@ -183,7 +183,7 @@ CompareResult compare_files(const CompareRequest& request) {
     for (std::string item; std::getline(ss, item, ',');)
       if (!item.empty()) options.signals.push_back(item);
   }
-  const CompareResult result = compare_runs(read_run(request.run), read_run(request.reference), options);
+  CompareResult result = compare_runs(read_run(request.run), read_run(request.reference), options);
   if (!request.report.empty()) {
     std::vector<std::filesystem::path> inputs{request.run, request.reference};
     if (!request.tolerance_file.empty()) inputs.emplace_back(request.tolerance_file);

@@ -46,7 +46,7 @@ std::vector<int> arms_out_of_reach(const Model& model, const Vec3& p) {
 }
 
 std::optional<Vec3> assembly_angles(const Model& model, const Vec3& p) {
-  const auto phi = inverse_kinematics(model, p);
+  auto phi = inverse_kinematics(model, p);  // (not const: returned by move)
   if (!phi) return std::nullopt;
   // Above the elbows the chains close too, but forward kinematics (and so the simulator) takes
   // the mirror point below them: that pose belongs to another assembly.

@@ -38,7 +38,7 @@ constexpr hsize_t kMaxChunkRows = 1024;  // 48 KB for a 6-column dataset: inside
 /// An (N x cols) or (N) dataset that grows by appending buffered rows.
 class Series {
  public:
-  Series(hid_t parent, const char* name, std::vector<std::string> columns, std::vector<std::string> units,
+  Series(hid_t parent, const char* name, const std::vector<std::string>& columns, const std::vector<std::string>& units,
          hid_t mem_type, bool one_dimensional, hsize_t chunk_rows, OutputCompression compression)
       : cols_(columns.size()),
         mem_type_(mem_type),

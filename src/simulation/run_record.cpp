@@ -22,7 +22,7 @@ RecordContext record_context(const CaseConfig& config) {
   return c;
 }
 
-SummaryAccumulator::SummaryAccumulator(RecordContext context) : context_(std::move(context)) {}
+SummaryAccumulator::SummaryAccumulator(RecordContext context) : context_(context) {}
 
 void SummaryAccumulator::add(const Sample& s) {
   RunSummary& r = sums_;
