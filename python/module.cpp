@@ -169,6 +169,10 @@ PYBIND11_MODULE(_core, m) {
       .def("columns", [](const PyRun&, const std::string& path) { return layout_of(path).columns; })
       .def("units", [](const PyRun&, const std::string& path) { return layout_of(path).units; })
       .def("summary", [](const PyRun& r) { return summary_dict(r.result.summary); })
+      .def("printout",
+           [](const PyRun& r) {
+             return summary_printout(r.result.summary, printout_context(r.source->config, r.result.summary));
+           })
       .def(
           "write_hdf5",
           [](const PyRun& r, const std::string& path) { write_run_file(r.source->config, r.result, path); },

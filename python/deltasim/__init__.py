@@ -285,6 +285,14 @@ class Result:
         return out
 
     @property
+    def printout(self) -> list[str]:
+        """The lines `deltasim run` prints after its first, from the run record's table (each
+        figure on its line with its label and shown unit); for runs made in this process."""
+        if self._run is None:
+            raise Error("only a run made in this process has the printout (a file has its summary: r.summary)")
+        return list(self._run.printout())
+
+    @property
     def complete(self) -> bool:
         if self._summary is not None:
             return bool(self._summary["complete"])

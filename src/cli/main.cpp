@@ -114,19 +114,6 @@ std::string headline(const deltasim::CaseConfig& c, const deltasim::RunSummary& 
   return fmt::format("{}: {} at t = {:.6g} s -> {}", c.name, r.complete ? "complete" : "INCOMPLETE", r.t_end, out);
 }
 
-/// What the printout of a case's run shows (run_record.hpp's table says where each figure goes).
-deltasim::PrintoutContext printout_context(const deltasim::CaseConfig& c, const deltasim::RunSummary& r, bool judged) {
-  deltasim::PrintoutContext context;
-  context.tracking = deltasim::case_tracks_reference(c);
-  context.drive = deltasim::case_has_drives(c);
-  context.judged = judged;
-  if (c.trajectory.kind == deltasim::TrajectoryKind::pick_and_place && c.trajectory.cycle_time > 0) {
-    const double cycles = r.t_end / c.trajectory.cycle_time;
-    context.cycles = cycles >= 1.0 - 1e-9 ? cycles : 0.0;
-  }
-  return context;
-}
-
 void print_lines(const std::vector<std::string>& lines) {
   for (const std::string& line : lines) std::cout << line << "\n";
   std::cout << std::flush;
@@ -184,7 +171,7 @@ int run(const std::string& case_file, const std::vector<std::string>& overrides,
   }
   const bool drives = config.drive.mode != deltasim::DriveMode::none;
   std::cout << headline(config, summary, output) << "\n";
-  print_lines(deltasim::summary_printout(summary, printout_context(config, summary, drives && summary.complete)));
+  print_lines(deltasim::summary_printout(summary, deltasim::printout_context(config, summary)));
   if (!summary_json.empty())
     deltasim::cli::write_summary_json(summary_json, deltasim::cli::run_summary_json(config, summary, output));
   if (!summary.complete) std::cerr << "deltasim: simulation failed: " << summary.failure << "\n";

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "deltasim/model/drive.hpp"
+#include "deltasim/simulation/run_metrics.hpp"
 
 namespace deltasim {
 
@@ -489,6 +490,19 @@ std::vector<std::string> summary_printout(const RunSummary& summary, const Print
     if (!text.empty()) out.push_back(fmt::format("  {}: {}", line_title(line, context.cycles), text));
   }
   return out;
+}
+
+PrintoutContext printout_context(const CaseConfig& config, const RunSummary& summary) {
+  PrintoutContext context;
+  context.tracking = case_tracks_reference(config);
+  context.drive = case_has_drives(config);
+  context.judged = context.drive && summary.complete;
+  const TrajectoryConfig& tr = config.trajectory;
+  if (tr.kind == TrajectoryKind::pick_and_place && tr.cycle_time > 0) {
+    const double cycles = summary.t_end / tr.cycle_time;
+    context.cycles = cycles >= 1.0 - 1e-9 ? cycles : 0.0;
+  }
+  return context;
 }
 
 }  // namespace deltasim

@@ -17,6 +17,7 @@
 #include "deltasim/config/toml_bounds.hpp"
 #include "deltasim/study/design.hpp"
 #include "deltasim/study/ranking.hpp"
+#include "study_parts.hpp"
 
 namespace deltasim {
 namespace {
@@ -276,14 +277,7 @@ StudyDefinition size_study(const std::filesystem::path& case_file, const SizeOpt
       for (std::size_t i; (i = next++) < candidates.size();)
         plans[i] = plan_verdict(case_text, case_name, options.set, candidates[i]);
     };
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t threads =
-        std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, 1,
-                                std::max<std::size_t>(1, candidates.size()));
-    std::vector<std::thread> pool;
-    for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    study_parts::run_on_threads(options.threads, candidates.size(), worker);
   }
   std::vector<const Candidate*> survivors;
   std::vector<std::string> reasons;

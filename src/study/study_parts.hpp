@@ -1,8 +1,10 @@
 #pragma once
 // The parts of a study that sweep.cpp (the scheduler) and study_merge.cpp share: a point's run
 // (study_points.cpp) and the study file's layout, attributes, resume and CSV (study_output.cpp).
+#include <algorithm>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "deltasim/config/case_config.hpp"
@@ -45,5 +47,18 @@ void write_study_attributes(Hdf5File& file, const StudyDefinition& study, long r
 void finish_study(Hdf5File& file, StudyTableWriter& table, const StudyRows& rows,
                   const std::vector<std::optional<KeptRun>>& kept, const SweepSummary& summary, const StudyShard& shard,
                   const std::string& csv, const StudyDefinition& study);
+
+/// `worker` on `requested` threads (0: every core), never more than `tasks`, the calling thread
+/// one of them; returns when all have returned. Each worker takes its tasks itself.
+template <typename Worker>
+void run_on_threads(int requested, std::size_t tasks, Worker&& worker) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t threads = std::clamp<std::size_t>(requested > 0 ? static_cast<std::size_t>(requested) : cores, 1,
+                                                      std::max<std::size_t>(1, tasks));
+  std::vector<std::thread> pool;
+  for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
 
 }  // namespace deltasim::study_parts

@@ -121,14 +121,7 @@ SweepSummary sweep_to_file(const StudyDefinition& definition, const std::string&
         record(todo[i], std::move(m), std::move(run));
       }
     };
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t threads =
-        std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : cores, 1,
-                                std::max<std::size_t>(1, todo.size()));
-    std::vector<std::thread> pool;
-    for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    run_on_threads(options.threads, todo.size(), worker);
   }
   if (output_failure) std::rethrow_exception(output_failure);
 

@@ -438,3 +438,17 @@ def test_a_solver_workspace_carries_ida_from_run_to_run_with_the_numbers_of_a_fr
     ws.release()
     deltasim.run(base, workspace=ws)
     assert ws.reuses == 1, "a released workspace starts fresh"
+
+
+def test_a_runs_printout_is_the_clis(tmp_path):
+    case = deltasim.load_case(os.path.join(SOURCE, "cases", "pick-and-place.toml"))
+    r = deltasim.run(case)
+    p = cli("run", os.path.join(SOURCE, "cases", "pick-and-place.toml"), "-q", "-o", str(tmp_path / "pp.h5"))
+    assert p.returncode == 0, p.stderr
+    printed = p.stdout.splitlines()[1:]
+    # The wall time differs from run to run; every other figure is the CLI's to the digit.
+    strip = lambda lines: [line.split(", wall ")[0] for line in lines]  # noqa: E731
+    assert strip(r.printout) == strip(printed)
+    assert any(line.startswith("  motor shafts: peak torque") for line in r.printout)
+    with pytest.raises(deltasim.Error):
+        deltasim.read(tmp_path / "pp.h5").printout

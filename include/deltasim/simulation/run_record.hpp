@@ -112,5 +112,8 @@ struct PrintoutContext {
 /// without ratings) is left out.
 std::vector<std::string> summary_printout(const RunSummary& summary, const PrintoutContext& context,
                                           std::span<const PrintLine> lines = {});
+/// The context of a run of `config` that ended as `summary`: what `deltasim run` prints (the
+/// verdict where the drives were in the loop and the run completed).
+PrintoutContext printout_context(const CaseConfig& config, const RunSummary& summary);
 
 }  // namespace deltasim
